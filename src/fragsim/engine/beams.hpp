@@ -1,0 +1,123 @@
+// Beams: massless elastic elements joining two spheres (SPEC §1.2), the breaking rule (P5).
+#pragma once
+
+#include <cstdint>
+#include <numbers>
+#include <vector>
+
+#include "fragsim/engine/particles.hpp"
+#include "fragsim/engine/vec.hpp"
+
+namespace fragsim {
+
+/// Structure-of-arrays store of beams. Topology (ends) never changes; breaking clears `intact`.
+struct BeamStore {
+  std::vector<std::int32_t> end_i, end_j;  ///< particle slots
+  std::vector<double> rest_length_m;
+  /// Rest frame of the beam (x axis along x_j - x_i) expressed in the body frame of each end:
+  /// the current end frame is orientation[end] * rest_frame_*.
+  std::vector<Quat> rest_frame_i, rest_frame_j;
+  std::vector<double> strain_threshold;      ///< eps_th of (P5), from (P6)
+  std::vector<double> rotation_threshold_rad;  ///< theta_th of (P5), from (P6)
+  std::vector<std::uint8_t> intact;
+
+  [[nodiscard]] std::size_t size() const { return end_i.size(); }
+
+  /// Adds a beam between slots i and j whose rest state is the current state of `p`.
+  std::size_t add_beam_at_rest(const ParticleStore& p, std::int32_t i, std::int32_t j,
+                               double strain_threshold, double rotation_threshold_rad);
+
+  /// Resets every beam's rest length and rest frames to the current configuration (SPEC §2.3).
+  void reset_rest_state(const ParticleStore& p);
+
+  /// Renumbers ends after a particle reorder (`perm`: new slot k holds old slot perm[k]).
+  void renumber_ends(const std::vector<std::size_t>& perm);
+
+  [[nodiscard]] std::size_t count_intact() const;
+};
+
+/// Circular cross-section of diameter d: A = pi d^2/4, I = pi d^4/64, J = pi d^4/32 (SPEC §1.2).
+struct BeamSection {
+  double diameter_m;
+  [[nodiscard]] double area_m2() const { return std::numbers::pi * diameter_m * diameter_m / 4.0; }
+  [[nodiscard]] double second_moment_m4() const {
+    return std::numbers::pi * std::pow(diameter_m, 4) / 64.0;
+  }
+  [[nodiscard]] double polar_moment_m4() const {
+    return std::numbers::pi * std::pow(diameter_m, 4) / 32.0;
+  }
+};
+
+/// Quadratic form of the bending energy in the end rotations relative to the chord,
+/// U_b = (EI/L) (c_self (|b_i|^2 + |b_j|^2) + c_cross b_i.b_j).
+enum class BendingVariant : std::uint8_t {
+  /// Consistent Euler–Bernoulli frame element: end moments EI(4Θi+2Θj)/L, EI(2Θi+4Θj)/L,
+  /// shear 6EI(Θi+Θj)/L^2 (VALIDATION.md): c_self = 2, c_cross = 2.
+  euler_bernoulli = 0,
+  /// The study's literal (P3) reading: shear EI(Θi+Θj)/L^2, end moments EI(Θi−Θj)/L plus half the
+  /// moment of the shear force, i.e. M_i = EI(1.5Θi − 0.5Θj)/L: c_self = 0.75, c_cross = −0.5.
+  /// 2.25 times softer than the frame element for a cantilever tip force (tests/unit/test_beam).
+  study_literal = 1,
+};
+
+/// Loads one beam exerts on its two ends (force on i is -force_on_j).
+struct BeamLoad {
+  Vec3 force_on_j_N;
+  Vec3 torque_on_i_N_m;
+  Vec3 torque_on_j_N_m;
+};
+
+/// Deformation measures of one beam used by (P5) and diagnostics.
+struct BeamDeformation {
+  double strain;          ///< eps = (|r_ij| - l0) / l0   (P2)
+  double angle_i_rad;     ///< general rotation angle of end i w.r.t. the chord, cos = e_x^i . e_x
+  double angle_j_rad;
+  double twist_rad;       ///< 2 sin(phi/2) of the relative twist about the chord
+};
+
+/// Elastic law of a beam in the co-rotated (chord) frame. Energy
+///   U = (EA/2L0)(L−L0)^2 + (GJ/2L0) phi^2 + (EI/L0)(c_s(|b_i|^2+|b_j|^2) + c_c b_i.b_j),
+/// b_k = n × a_k (n chord direction, a_k the beam axis carried by end k), phi = 2 n.vec(Q_j Q_i*).
+/// Forces and torques are its exact derivatives (tests/unit/test_beam), so the beam conserves
+/// energy; to first order in the rotations it is the 3D Euler–Bernoulli frame element.
+struct BeamLaw {
+  double youngs_modulus_Pa;
+  double shear_modulus_Pa;
+  BeamSection section;
+  BendingVariant variant = BendingVariant::euler_bernoulli;
+
+  [[nodiscard]] double bending_c_self() const {
+    return variant == BendingVariant::euler_bernoulli ? 2.0 : 0.75;
+  }
+  [[nodiscard]] double bending_c_cross() const {
+    return variant == BendingVariant::euler_bernoulli ? 2.0 : -0.5;
+  }
+
+  struct Result {
+    BeamLoad load;
+    BeamDeformation deformation;
+    double energy_J;
+  };
+
+  /// Evaluates one beam from its end positions and current end frames (orientation * rest frame).
+  [[nodiscard]] Result evaluate(const Vec3& x_i, const Vec3& x_j, const Quat& frame_i,
+                                const Quat& frame_j, double rest_length) const;
+};
+
+/// (P5): (max(eps,0)/eps_th)^2 + max(theta_i, theta_j)/theta_th >= 1. Returns the left side.
+inline double breaking_measure(const BeamDeformation& d, double eps_th, double theta_th) {
+  const double stretch = d.strain > 0.0 ? d.strain / eps_th : 0.0;
+  const double angle = d.angle_i_rad > d.angle_j_rad ? d.angle_i_rad : d.angle_j_rad;
+  return stretch * stretch + angle / theta_th;
+}
+
+/// Which term of (P5) dominated when a beam broke.
+enum class BreakMode : std::uint8_t { stretching = 0, bending = 1 };
+
+inline BreakMode dominant_break_mode(const BeamDeformation& d, double eps_th, double theta_th) {
+  const double stretch = d.strain > 0.0 ? d.strain / eps_th : 0.0;
+  const double angle = d.angle_i_rad > d.angle_j_rad ? d.angle_i_rad : d.angle_j_rad;
+  return stretch * stretch >= angle / theta_th ? BreakMode::stretching : BreakMode::bending;
+}
+
+}  // namespace fragsim

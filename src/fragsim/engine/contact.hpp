@@ -1,0 +1,118 @@
+// Hertz contact with viscoelastic normal damping and viscous friction capped by Coulomb (SPEC §1.1).
+#pragma once
+
+#include <cmath>
+
+#include "fragsim/engine/vec.hpp"
+
+namespace fragsim {
+
+/// Effective modulus of two elastic bodies, 1/E* = (1-nu1^2)/E1 + (1-nu2^2)/E2 (Johnson 1985).
+inline double effective_modulus(double E1, double nu1, double E2, double nu2) {
+  return 1.0 / ((1.0 - nu1 * nu1) / E1 + (1.0 - nu2 * nu2) / E2);
+}
+
+/// Contact law between two spheres, or a sphere and the plate (R_j = inf, m_j = inf).
+///   normal elastic  (P1): F_e = k_H xi^{3/2},  k_H = (4/3) E* sqrt(R_eff)
+///   normal damping      : F_d = gamma_n sqrt(m_eff k_H) xi^{1/4} dxi/dt
+///       (Tsuji et al. 1992: gives a restitution coefficient independent of the impact speed)
+///   total normal force  : F_n = max(F_e + F_d, 0)   (no attraction)
+///   friction            : F_t = -min(gamma_t sqrt(m_eff k_H) xi^{1/4} |v_t|, mu F_n) v_t/|v_t|
+///       (viscous friction with a Coulomb cap, Pöschel & Schwager 2005, §2.2; no tangential spring,
+///        so a contact carries no history)
+struct HertzContactLaw {
+  double effective_modulus_Pa;  ///< E* (for (P1) between two spheres: E_p/(1-nu_p^2))
+  double damping_normal = 0.0;  ///< gamma_n, dimensionless
+  double damping_tangential = 0.0;  ///< gamma_t, dimensionless
+  double friction_coefficient = 0.0;  ///< mu
+
+  [[nodiscard]] double hertz_stiffness(double radius_eff) const {
+    return (4.0 / 3.0) * effective_modulus_Pa * std::sqrt(radius_eff);
+  }
+  /// Stored elastic energy (2/5) k_H xi^{5/2}.
+  [[nodiscard]] double elastic_energy(double radius_eff, double overlap) const {
+    return 0.4 * hertz_stiffness(radius_eff) * overlap * overlap * std::sqrt(overlap);
+  }
+};
+
+/// Force and torque on sphere i from one contact, and the power the contact dissipates.
+struct ContactLoad {
+  Vec3 force_on_i_N = Vec3::Zero();
+  Vec3 torque_on_i_N_m = Vec3::Zero();
+  double dissipated_power_W = 0.0;
+};
+
+/// Kinematic state of a body at a contact.
+struct ContactBody {
+  const Vec3& position;
+  const Vec3& velocity;
+  const Vec3& angular_velocity;
+  double radius;
+  double mass;
+};
+
+/// Evaluates a sphere–sphere contact on i from j. The caller has checked overlap > 0.
+/// `n` is the unit vector from i to j, `overlap` = R_i + R_j - |x_j - x_i|.
+/// The result for (j, i) is the exact negative of the one for (i, j) (tests/unit/test_contact).
+inline ContactLoad sphere_contact(const HertzContactLaw& law, const ContactBody& i,
+                                  const ContactBody& j, const Vec3& n, double overlap) {
+  const double radius_eff = 1.0 / (1.0 / i.radius + 1.0 / j.radius);
+  const double mass_eff = 1.0 / (1.0 / i.mass + 1.0 / j.mass);
+  const double k_hertz = law.hertz_stiffness(radius_eff);
+  const double sqrt_xi = std::sqrt(overlap);
+  const double elastic = k_hertz * overlap * sqrt_xi;
+  const double damping_coeff = std::sqrt(mass_eff * k_hertz) * std::sqrt(sqrt_xi);
+
+  // Contact-point velocities; lever arms reach the middle of the overlap.
+  const double arm_i = i.radius - 0.5 * overlap;
+  const double arm_j = j.radius - 0.5 * overlap;
+  const Vec3 v_rel = (j.velocity + j.angular_velocity.cross((-arm_j) * n)) -
+                     (i.velocity + i.angular_velocity.cross(arm_i * n));
+  const double v_normal = v_rel.dot(n);  // = -dxi/dt
+  double normal = elastic - law.damping_normal * damping_coeff * v_normal;
+  if (normal < 0.0) normal = 0.0;
+
+  ContactLoad out;
+  out.force_on_i_N = -normal * n;
+  out.dissipated_power_W = (elastic - normal) * v_normal;  // damping force times approach speed
+  if (law.friction_coefficient > 0.0 && law.damping_tangential > 0.0) {
+    const Vec3 v_t = v_rel - v_normal * n;
+    const double speed_t = v_t.norm();
+    if (speed_t > 0.0) {
+      const double viscous = law.damping_tangential * damping_coeff * speed_t;
+      const double coulomb = law.friction_coefficient * normal;
+      const double magnitude = viscous < coulomb ? viscous : coulomb;
+      const Vec3 f_t = (magnitude / speed_t) * v_t;  // drags i along j's relative motion
+      out.force_on_i_N += f_t;
+      out.torque_on_i_N_m = (arm_i * n).cross(f_t);
+      out.dissipated_power_W += magnitude * speed_t;
+    }
+  }
+  return out;
+}
+
+/// A rigid, fixed half-space z < top_z (normal +z): the impact plate.
+struct Plate {
+  double top_z_m = 0.0;
+  HertzContactLaw law;  ///< E* from the sphere's and the plate's moduli
+};
+
+/// Contact of sphere i with the plate; zero when not touching.
+inline ContactLoad plate_contact(const Plate& plate, const ContactBody& i, double* elastic_energy) {
+  const double overlap = i.radius - (i.position.z() - plate.top_z_m);
+  ContactLoad out;
+  if (overlap <= 0.0) return out;
+  const double k_hertz = plate.law.hertz_stiffness(i.radius);
+  const double sqrt_xi = std::sqrt(overlap);
+  const double elastic = k_hertz * overlap * sqrt_xi;
+  const double damping_coeff = std::sqrt(i.mass * k_hertz) * std::sqrt(sqrt_xi);
+  const double v_normal = -i.velocity.z();  // approach speed dxi/dt
+  double normal = elastic + plate.law.damping_normal * damping_coeff * v_normal;
+  if (normal < 0.0) normal = 0.0;
+  out.force_on_i_N = Vec3(0.0, 0.0, normal);
+  out.dissipated_power_W = (normal - elastic) * v_normal;
+  if (elastic_energy) *elastic_energy = 0.4 * elastic * overlap;
+  return out;
+}
+
+}  // namespace fragsim

@@ -1,0 +1,184 @@
+#include "fragsim/engine/forces.hpp"
+
+#include <algorithm>
+
+namespace fragsim {
+
+ForceField::ForceField(ForceModel model, const ParticleStore& p, const BeamStore& b, double skin_m)
+    : model_(std::move(model)), neighbors_(skin_m) {
+  build_incidence(p.size(), b);
+  beam_loads_.assign(b.size(), BeamLoad{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()});
+  sphere_power_W_.assign(p.size(), 0.0);
+}
+
+void ForceField::build_incidence(std::size_t n, const BeamStore& b) {
+  incidence_offsets_.assign(n + 1, 0);
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    ++incidence_offsets_[b.end_i[k] + 1];
+    ++incidence_offsets_[b.end_j[k] + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) incidence_offsets_[i + 1] += incidence_offsets_[i];
+  incidence_.resize(2 * b.size());
+  std::vector<std::int64_t> fill(incidence_offsets_.begin(), incidence_offsets_.end() - 1);
+  for (std::size_t k = 0; k < b.size(); ++k) {  // ascending beam order within each sphere
+    incidence_[fill[b.end_i[k]]++] = static_cast<std::int32_t>(2 * k);
+    incidence_[fill[b.end_j[k]]++] = static_cast<std::int32_t>(2 * k + 1);
+  }
+}
+
+bool ForceField::bonded(std::size_t i, std::int32_t j, const BeamStore& b) const {
+  for (std::int32_t e : incident_beams(i)) {
+    const std::int32_t beam = e >> 1;
+    const std::int32_t other = (e & 1) ? b.end_i[beam] : b.end_j[beam];
+    if (other == j && b.intact[beam]) return true;
+  }
+  return false;
+}
+
+void ForceField::refresh_neighbors(const ParticleStore& p) {
+  if (neighbors_.needs_rebuild(p)) neighbors_.build(p);
+}
+
+void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
+                         std::vector<BreakEvent>* breaks) {
+  const std::int64_t n_beams = static_cast<std::int64_t>(b.size());
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+
+  // Phase 1: beams, one independent evaluation per beam into its own slot (no shared writes).
+  if (model_.beams) {
+    const BeamLaw& law = *model_.beams;
+    const bool breaking = model_.breaking;
+    std::vector<BreakEvent> found;
+#pragma omp parallel
+    {
+      std::vector<BreakEvent> local;
+#pragma omp for schedule(static)
+      for (std::int64_t k = 0; k < n_beams; ++k) {
+        if (!b.intact[k]) continue;
+        const std::int32_t i = b.end_i[k], j = b.end_j[k];
+        const Quat frame_i = p.orientation[i] * b.rest_frame_i[k];
+        const Quat frame_j = p.orientation[j] * b.rest_frame_j[k];
+        const auto r = law.evaluate(p.position_m[i], p.position_m[j], frame_i, frame_j,
+                                    b.rest_length_m[k]);
+        if (breaking &&
+            breaking_measure(r.deformation, b.strain_threshold[k], b.rotation_threshold_rad[k]) >= 1.0) {
+          b.intact[k] = 0;  // (P5): irreversible, transmits nothing from now on
+          beam_loads_[k] = BeamLoad{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+          local.push_back(BreakEvent{
+              time_s, static_cast<std::int32_t>(k), 0.5 * (p.position_m[i] + p.position_m[j]),
+              r.deformation.strain, std::max(r.deformation.angle_i_rad, r.deformation.angle_j_rad),
+              dominant_break_mode(r.deformation, b.strain_threshold[k], b.rotation_threshold_rad[k]),
+              r.energy_J});
+          continue;
+        }
+        beam_loads_[k] = r.load;
+      }
+#pragma omp critical(fragsim_breaks)
+      found.insert(found.end(), local.begin(), local.end());
+    }
+    if (breaks && !found.empty()) {
+      std::sort(found.begin(), found.end(),
+                [](const BreakEvent& a, const BreakEvent& c) { return a.beam < c.beam; });
+      breaks->insert(breaks->end(), found.begin(), found.end());
+    }
+  }
+
+  if (model_.contacts) refresh_neighbors(p);
+
+  // Phase 2: per sphere, gather its beams in fixed order, then its contacts, plate and fields.
+  std::size_t contacts_seen = 0;
+#pragma omp parallel for schedule(static) reduction(+ : contacts_seen)
+  for (std::int64_t i = 0; i < n; ++i) {
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    double power = 0.0;
+    if (model_.beams) {
+      for (std::int32_t e : incident_beams(i)) {
+        const BeamLoad& load = beam_loads_[e >> 1];
+        if (e & 1) {
+          f += load.force_on_j_N;
+          t += load.torque_on_j_N_m;
+        } else {
+          f -= load.force_on_j_N;
+          t += load.torque_on_i_N_m;
+        }
+      }
+    }
+    const ContactBody body_i{p.position_m[i], p.velocity_m_s[i], p.angular_velocity_rad_s[i],
+                             p.radius_m[i], p.mass_kg[i]};
+    if (model_.contacts) {
+      for (std::int32_t j : neighbors_.neighbors(i)) {
+        const Vec3 r = p.position_m[j] - p.position_m[i];
+        const double dist2 = r.squaredNorm();
+        const double reach = p.radius_m[i] + p.radius_m[j];
+        if (dist2 >= reach * reach) continue;
+        if (!model_.contacts_between_bonded && model_.beams && bonded(i, j, b)) continue;
+        const double dist = std::sqrt(dist2);
+        const ContactBody body_j{p.position_m[j], p.velocity_m_s[j], p.angular_velocity_rad_s[j],
+                                 p.radius_m[j], p.mass_kg[j]};
+        const ContactLoad c = sphere_contact(*model_.contacts, body_i, body_j, r / dist, reach - dist);
+        f += c.force_on_i_N;
+        t += c.torque_on_i_N_m;
+        power += 0.5 * c.dissipated_power_W;  // each pair is visited from both sides
+        ++contacts_seen;
+      }
+    }
+    if (model_.plate) {
+      const ContactLoad c = plate_contact(*model_.plate, body_i, nullptr);
+      f += c.force_on_i_N;
+      power += c.dissipated_power_W;
+    }
+    if (model_.central_field) {
+      const Vec3 to_centre = model_.central_field->centre_m - p.position_m[i];
+      const double d = to_centre.norm();
+      if (d > 0.0) f += (p.mass_kg[i] * model_.central_field->acceleration_m_s2 / d) * to_centre;
+    }
+    if (model_.drag_rate_1_s > 0.0) {
+      f -= (model_.drag_rate_1_s * p.mass_kg[i]) * p.velocity_m_s[i];
+      t -= (model_.drag_rate_1_s * p.inertia_kg_m2[i]) * p.angular_velocity_rad_s[i];
+    }
+    p.force_N[i] = f;
+    p.torque_N_m[i] = t;
+    sphere_power_W_[i] = power;
+  }
+  contact_count_ = contacts_seen / 2;
+  double total = 0.0;
+  for (std::int64_t i = 0; i < n; ++i) total += sphere_power_W_[i];  // fixed order
+  dissipated_power_W_ = total;
+}
+
+ElasticEnergy ForceField::elastic_energy(const ParticleStore& p, const BeamStore& b) {
+  ElasticEnergy e;
+  if (model_.beams) {
+    for (std::size_t k = 0; k < b.size(); ++k) {
+      if (!b.intact[k]) continue;
+      const std::int32_t i = b.end_i[k], j = b.end_j[k];
+      e.beams_J += model_.beams
+                       ->evaluate(p.position_m[i], p.position_m[j], p.orientation[i] * b.rest_frame_i[k],
+                                  p.orientation[j] * b.rest_frame_j[k], b.rest_length_m[k])
+                       .energy_J;
+    }
+  }
+  if (model_.contacts) {
+    refresh_neighbors(p);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      for (std::int32_t j : neighbors_.neighbors(i)) {
+        if (static_cast<std::size_t>(j) <= i) continue;
+        const double reach = p.radius_m[i] + p.radius_m[j];
+        const double dist = (p.position_m[j] - p.position_m[i]).norm();
+        if (dist >= reach) continue;
+        if (!model_.contacts_between_bonded && model_.beams && bonded(i, j, b)) continue;
+        const double r_eff = 1.0 / (1.0 / p.radius_m[i] + 1.0 / p.radius_m[j]);
+        e.contacts_J += model_.contacts->elastic_energy(r_eff, reach - dist);
+      }
+    }
+  }
+  if (model_.plate) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double overlap = p.radius_m[i] - (p.position_m[i].z() - model_.plate->top_z_m);
+      if (overlap > 0.0) e.contacts_J += model_.plate->law.elastic_energy(p.radius_m[i], overlap);
+    }
+  }
+  return e;
+}
+
+}  // namespace fragsim

@@ -1,0 +1,89 @@
+// The force field: which interactions a scene runs, and the per-step force/torque assembly.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "fragsim/engine/beams.hpp"
+#include "fragsim/engine/contact.hpp"
+#include "fragsim/engine/neighbors.hpp"
+#include "fragsim/engine/particles.hpp"
+
+namespace fragsim {
+
+/// Constant-magnitude acceleration towards a centre (SPEC §2.2 compaction field).
+struct CentralField {
+  Vec3 centre_m = Vec3::Zero();
+  double acceleration_m_s2 = 0.0;
+};
+
+/// Which interactions run. A scene sets only those it needs ("each scene computes only the
+/// physics it needs"): the choice is made once here, never per element in the loops.
+struct ForceModel {
+  std::optional<BeamLaw> beams;
+  bool breaking = true;  ///< apply (P5) each step
+  std::optional<HertzContactLaw> contacts;
+  bool contacts_between_bonded = false;  ///< pairs joined by an intact beam interact by the beam only
+  std::optional<Plate> plate;
+  std::optional<CentralField> central_field;
+  /// Viscous drag on every sphere, F = -rate m v and tau = -rate I w (relaxation phases only).
+  double drag_rate_1_s = 0.0;
+};
+
+struct BreakEvent {
+  double time_s;
+  std::int32_t beam;
+  Vec3 midpoint_m;
+  double strain;
+  double angle_rad;  ///< max(theta_i, theta_j)
+  BreakMode mode;
+  double released_energy_J;  ///< elastic energy the beam held when it broke (lost with it)
+};
+
+/// Energy stored in the elastic elements (J).
+struct ElasticEnergy {
+  double beams_J = 0.0;
+  double contacts_J = 0.0;  ///< sphere–sphere and sphere–plate Hertz energy
+};
+
+class ForceField {
+ public:
+  ForceField(ForceModel model, const ParticleStore& p, const BeamStore& b, double skin_m);
+
+  /// Fills p.force_N and p.torque_N_m. With breaking on, beams that meet (P5) break now, transmit
+  /// nothing from this evaluation on, and are appended to `breaks` in ascending beam order.
+  void compute(ParticleStore& p, BeamStore& b, double time_s, std::vector<BreakEvent>* breaks);
+
+  /// Power dissipated by contact damping and friction at the last compute (W), summed in slot
+  /// order so that it does not depend on the thread count.
+  [[nodiscard]] double dissipated_power_W() const { return dissipated_power_W_; }
+  [[nodiscard]] std::size_t contact_count() const { return contact_count_; }
+
+  [[nodiscard]] ElasticEnergy elastic_energy(const ParticleStore& p, const BeamStore& b);
+
+  [[nodiscard]] const ForceModel& model() const { return model_; }
+  [[nodiscard]] const NeighborList& neighbor_list() const { return neighbors_; }
+
+  /// Beams incident to a sphere: entry = 2 * beam + (0 if the sphere is end i, 1 if end j).
+  [[nodiscard]] std::span<const std::int32_t> incident_beams(std::size_t sphere) const {
+    return {incidence_.data() + incidence_offsets_[sphere],
+            incidence_.data() + incidence_offsets_[sphere + 1]};
+  }
+
+ private:
+  void build_incidence(std::size_t n_particles, const BeamStore& b);
+  bool bonded(std::size_t i, std::int32_t j, const BeamStore& b) const;
+  void refresh_neighbors(const ParticleStore& p);
+
+  ForceModel model_;
+  NeighborList neighbors_;
+  std::vector<std::int64_t> incidence_offsets_;
+  std::vector<std::int32_t> incidence_;
+  std::vector<BeamLoad> beam_loads_;
+  std::vector<double> sphere_power_W_;
+  double dissipated_power_W_ = 0.0;
+  std::size_t contact_count_ = 0;
+};
+
+}  // namespace fragsim

@@ -1,0 +1,153 @@
+#include "fragsim/engine/integrators.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace fragsim {
+
+std::string_view to_string(IntegratorKind k) {
+  return k == IntegratorKind::velocity_verlet ? "verlet" : "gear_pc6";
+}
+
+IntegratorKind integrator_from_string(std::string_view name) {
+  if (name == "verlet") return IntegratorKind::velocity_verlet;
+  if (name == "gear_pc6") return IntegratorKind::gear_pc6;
+  throw std::invalid_argument("unknown integrator '" + std::string(name) +
+                              "' (expected \"verlet\" or \"gear_pc6\")");
+}
+
+double stability_limit_omega_dt(IntegratorKind k) {
+  return k == IntegratorKind::velocity_verlet ? 2.0 : 0.3130;
+}
+
+void VelocityVerlet::pre_force(ParticleStore& p, double dt) const {
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  const double half = 0.5 * dt;
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (p.mobility[i] == Mobility::free) {
+      p.velocity_m_s[i] += (half / p.mass_kg[i]) * p.force_N[i];
+      p.angular_velocity_rad_s[i] += (half / p.inertia_kg_m2[i]) * p.torque_N_m[i];
+      p.orientation[i] = (quat_from_rotation_vector(dt * p.angular_velocity_rad_s[i]) * p.orientation[i])
+                             .normalized();
+    }
+    p.position_m[i] += dt * p.velocity_m_s[i];
+  }
+}
+
+void VelocityVerlet::post_force(ParticleStore& p, double dt) const {
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  const double half = 0.5 * dt;
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (p.mobility[i] != Mobility::free) continue;
+    p.velocity_m_s[i] += (half / p.mass_kg[i]) * p.force_N[i];
+    p.angular_velocity_rad_s[i] += (half / p.inertia_kg_m2[i]) * p.torque_N_m[i];
+  }
+}
+
+namespace {
+Vec4 quat_coeffs(const Quat& q) { return q.coeffs(); }
+Quat as_quat(const Vec4& c) { return Quat(c[3], c[0], c[1], c[2]); }
+
+/// qdot = (1/2) (w_s, 0) q for a space-frame angular velocity.
+Vec4 quat_rate(const Quat& q, const Vec3& w_space) {
+  return 0.5 * (Quat(0.0, w_space.x(), w_space.y(), w_space.z()) * q).coeffs();
+}
+
+/// qddot = (1/2) q (wdot_b, 0) - |qdot|^2 q, wdot_b = R^T tau / I (isotropic sphere).
+Vec4 quat_acceleration(const Quat& q, const Vec4& qdot, const Vec3& torque, double inertia) {
+  const Vec3 wdot_body = q.conjugate() * (torque / inertia);
+  const Vec4 first = 0.5 * (q * Quat(0.0, wdot_body.x(), wdot_body.y(), wdot_body.z())).coeffs();
+  return first - qdot.squaredNorm() * q.coeffs();
+}
+
+/// Space-frame angular velocity from q and qdot: w_s = 2 vec(qdot q*).
+Vec3 angular_velocity_from(const Quat& q, const Vec4& qdot) {
+  return 2.0 * (as_quat(qdot) * q.conjugate()).vec();
+}
+}  // namespace
+
+void GearPC6::initialize(const ParticleStore& p, double dt) {
+  const std::size_t n = p.size();
+  for (auto& a : rx_) a.assign(n, Vec3::Zero());
+  for (auto& a : rq_) a.assign(n, Vec4::Zero());
+  for (std::size_t i = 0; i < n; ++i) {
+    rx_[0][i] = p.position_m[i];
+    rx_[1][i] = dt * p.velocity_m_s[i];
+    const Quat& q = p.orientation[i];
+    const Vec4 qdot = quat_rate(q, p.angular_velocity_rad_s[i]);
+    rq_[0][i] = quat_coeffs(q);
+    rq_[1][i] = dt * qdot;
+    if (p.mobility[i] == Mobility::free) {
+      rx_[2][i] = (0.5 * dt * dt / p.mass_kg[i]) * p.force_N[i];
+      rq_[2][i] = (0.5 * dt * dt) * quat_acceleration(q, qdot, p.torque_N_m[i], p.inertia_kg_m2[i]);
+    }
+  }
+}
+
+void GearPC6::pre_force(ParticleStore& p, double dt) {
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (p.mobility[i] != Mobility::free) {
+      p.position_m[i] += dt * p.velocity_m_s[i];
+      rx_[0][i] = p.position_m[i];
+      rx_[1][i] = dt * p.velocity_m_s[i];
+      continue;
+    }
+    // Predictor: r_k <- sum_{j>=k} C(j,k) r_j (Pascal triangle), applied in place top-down.
+    auto predict = [](auto& r0, auto& r1, auto& r2, auto& r3, auto& r4, const auto& r5) {
+      r0 += r1 + r2 + r3 + r4 + r5;
+      r1 += 2.0 * r2 + 3.0 * r3 + 4.0 * r4 + 5.0 * r5;
+      r2 += 3.0 * r3 + 6.0 * r4 + 10.0 * r5;
+      r3 += 4.0 * r4 + 10.0 * r5;
+      r4 += 5.0 * r5;
+    };
+    predict(rx_[0][i], rx_[1][i], rx_[2][i], rx_[3][i], rx_[4][i], rx_[5][i]);
+    predict(rq_[0][i], rq_[1][i], rq_[2][i], rq_[3][i], rq_[4][i], rq_[5][i]);
+    p.position_m[i] = rx_[0][i];
+    p.velocity_m_s[i] = rx_[1][i] / dt;
+    const Quat q = as_quat(rq_[0][i]).normalized();
+    p.orientation[i] = q;
+    p.angular_velocity_rad_s[i] = angular_velocity_from(q, rq_[1][i] / dt);
+  }
+}
+
+void GearPC6::post_force(ParticleStore& p, double dt) {
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  const double h2 = 0.5 * dt * dt;
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (p.mobility[i] != Mobility::free) continue;
+    const Vec3 dx = (h2 / p.mass_kg[i]) * p.force_N[i] - rx_[2][i];
+    const Quat q_pred = p.orientation[i];
+    const Vec4 qdot_pred = rq_[1][i] / dt;
+    const Vec4 dq = h2 * quat_acceleration(q_pred, qdot_pred, p.torque_N_m[i], p.inertia_kg_m2[i]) -
+                    rq_[2][i];
+    for (int k = 0; k < 6; ++k) {
+      rx_[k][i] += corrector[k] * dx;
+      rq_[k][i] += corrector[k] * dq;
+    }
+    rq_[0][i].normalize();
+    p.position_m[i] = rx_[0][i];
+    p.velocity_m_s[i] = rx_[1][i] / dt;
+    const Quat q = as_quat(rq_[0][i]);
+    p.orientation[i] = q;
+    p.angular_velocity_rad_s[i] = angular_velocity_from(q, rq_[1][i] / dt);
+  }
+}
+
+std::int64_t first_non_finite(const ParticleStore& p) {
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  std::int64_t first = n;
+#pragma omp parallel for schedule(static) reduction(min : first)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (!all_finite(p.position_m[i]) || !all_finite(p.velocity_m_s[i]) ||
+        !all_finite(p.angular_velocity_rad_s[i]))
+      first = std::min(first, i);
+  }
+  return first == n ? -1 : first;
+}
+
+}  // namespace fragsim

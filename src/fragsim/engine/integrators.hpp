@@ -1,0 +1,59 @@
+// Time integrators for translation and quaternion rotation (SPEC §1.4).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "fragsim/engine/particles.hpp"
+
+namespace fragsim {
+
+enum class IntegratorKind : std::uint8_t { velocity_verlet = 0, gear_pc6 = 1 };
+
+std::string_view to_string(IntegratorKind k);
+IntegratorKind integrator_from_string(std::string_view name);  ///< "verlet" | "gear_pc6"
+
+/// Largest stable omega*dt of the integrator on x'' = -omega^2 x (undamped).
+/// Verlet: 2 (exact). Gear PC6 with the corrector below: the spectral radius of its step matrix
+/// exceeds 1 above omega*dt = 0.3130 (computed from the amplification matrix; see
+/// tests/validation/test_integrators and README). Growth just above it is slow (~1e-5 per step at
+/// 0.4), which is why "about 0.48" is sometimes quoted as the practical limit.
+double stability_limit_omega_dt(IntegratorKind k);
+
+/// Kick–drift–kick velocity Verlet; rotation q <- exp(w dt/2) q with the space-frame w
+/// (for spheres wdot = tau/I, no gyroscopic term). Second order.
+class VelocityVerlet {
+ public:
+  void pre_force(ParticleStore& p, double dt) const;   ///< half kick, drift
+  void post_force(ParticleStore& p, double dt) const;  ///< half kick
+};
+
+/// Sixth-order (6-value) Gear predictor–corrector for x'' = a and for the quaternion's
+/// second-order equation qddot = (1/2) q (wdot_b, 0) - |qdot|^2 q (Rapaport 2004, §8;
+/// VALIDATION.md). History (scaled derivatives r_k = x^(k) dt^k / k!) is owned here.
+class GearPC6 {
+ public:
+  static constexpr std::array<double, 6> corrector{3.0 / 16.0, 251.0 / 360.0, 1.0,
+                                                   11.0 / 18.0, 1.0 / 6.0, 1.0 / 60.0};
+
+  [[nodiscard]] bool initialized() const { return !rx_[0].empty(); }
+  /// Starts the history from the store's state and its current forces.
+  void initialize(const ParticleStore& p, double dt);
+  void pre_force(ParticleStore& p, double dt);   ///< predict; writes predicted state to p
+  void post_force(ParticleStore& p, double dt);  ///< correct with the forces at the prediction
+
+  /// Raw history, for checkpoints: rx[k][i] and rq[k][i].
+  std::array<std::vector<Vec3>, 6>& translation_history() { return rx_; }
+  std::array<std::vector<Vec4>, 6>& rotation_history() { return rq_; }
+
+ private:
+  std::array<std::vector<Vec3>, 6> rx_;
+  std::array<std::vector<Vec4>, 6> rq_;
+};
+
+/// Index of the first sphere whose position, velocity or angular velocity is not finite; -1 if none.
+std::int64_t first_non_finite(const ParticleStore& p);
+
+}  // namespace fragsim

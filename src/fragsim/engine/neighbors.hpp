@@ -1,0 +1,37 @@
+// Verlet neighbour list built on a cell grid: O(N) for any density the scenes reach.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "fragsim/engine/particles.hpp"
+
+namespace fragsim {
+
+/// Full (both directions) neighbour list: j is a neighbour of i when |x_i - x_j| < R_i + R_j + skin.
+/// Each sphere's list is in ascending slot order, so per-sphere sums are deterministic.
+/// The list is rebuilt when any sphere has moved more than skin/2 since the last build.
+class NeighborList {
+ public:
+  explicit NeighborList(double skin_m) : skin_m_(skin_m) {}
+
+  [[nodiscard]] bool needs_rebuild(const ParticleStore& p) const;
+  void build(const ParticleStore& p);
+
+  [[nodiscard]] std::span<const std::int32_t> neighbors(std::size_t i) const {
+    return {list_.data() + offsets_[i], list_.data() + offsets_[i + 1]};
+  }
+  [[nodiscard]] double skin_m() const { return skin_m_; }
+  [[nodiscard]] std::size_t builds() const { return builds_; }
+  [[nodiscard]] std::size_t total_entries() const { return list_.size(); }
+
+ private:
+  double skin_m_;
+  std::vector<std::int64_t> offsets_;
+  std::vector<std::int32_t> list_;
+  std::vector<Vec3> position_at_build_;
+  std::size_t builds_ = 0;
+};
+
+}  // namespace fragsim

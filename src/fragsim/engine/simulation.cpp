@@ -1,0 +1,84 @@
+#include "fragsim/engine/simulation.hpp"
+
+#include <sstream>
+
+namespace fragsim {
+
+double default_skin(const ParticleStore& p) {
+  if (p.size() == 0) return 0.0;
+  double sum = 0.0;
+  for (double r : p.radius_m) sum += r;
+  return 0.2 * sum / static_cast<double>(p.size());
+}
+
+namespace {
+double resolve_skin(const SimulationConfig& c, const ParticleStore& p) {
+  return c.neighbor_skin_m > 0.0 ? c.neighbor_skin_m : default_skin(p);
+}
+}  // namespace
+
+Simulation::Simulation(ParticleStore particles, BeamStore beams, ForceModel model,
+                       SimulationConfig config)
+    : particles_(std::move(particles)),
+      beams_(std::move(beams)),
+      config_(config),
+      forces_(std::move(model), particles_, beams_, resolve_skin(config, particles_)),
+      time_step_(check_time_step(
+          config.dt_s, config.integrator,
+          estimate_max_frequency(particles_, beams_, forces_.model(), config.contact_overlap_ref_m,
+                                 config.contacts_per_sphere))) {
+  if (config.integrator == IntegratorKind::gear_pc6) integrator_ = GearPC6{};
+}
+
+void Simulation::evaluate_forces() {
+  forces_.compute(particles_, beams_, time_s_, &breaks_);
+  forces_current_ = true;
+}
+
+void Simulation::step() {
+  const double dt = config_.dt_s;
+  if (auto* gear = std::get_if<GearPC6>(&integrator_)) {
+    if (!gear->initialized()) {
+      if (!forces_current_) evaluate_forces();
+      gear->initialize(particles_, dt);
+    }
+    gear->pre_force(particles_, dt);
+    forces_.compute(particles_, beams_, time_s_ + dt, &breaks_);
+    gear->post_force(particles_, dt);
+  } else {
+    auto& verlet = std::get<VelocityVerlet>(integrator_);
+    if (!forces_current_) evaluate_forces();
+    verlet.pre_force(particles_, dt);
+    forces_.compute(particles_, beams_, time_s_ + dt, &breaks_);
+    verlet.post_force(particles_, dt);
+  }
+  forces_current_ = true;
+  dissipated_J_ += forces_.dissipated_power_W() * dt;
+  time_s_ += dt;
+  ++step_index_;
+  if (const std::int64_t bad = first_non_finite(particles_); bad >= 0) {
+    std::ostringstream msg;
+    msg << "non-finite state at step " << step_index_ << " (t = " << time_s_ << " s): sphere id "
+        << particles_.id[bad] << " (slot " << bad << ") has position (" << particles_.position_m[bad].transpose()
+        << "), velocity (" << particles_.velocity_m_s[bad].transpose()
+        << "); the time step " << dt << " s may be unstable (critical " << time_step_.dt_critical_s
+        << " s)";
+    throw NonFiniteState(msg.str());
+  }
+}
+
+void Simulation::run(std::int64_t steps) {
+  for (std::int64_t s = 0; s < steps; ++s) step();
+}
+
+KineticEnergy Simulation::kinetic_energy() const {
+  KineticEnergy k;
+  const auto& p = particles_;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    k.translation_J += 0.5 * p.mass_kg[i] * p.velocity_m_s[i].squaredNorm();
+    k.rotation_J += 0.5 * p.inertia_kg_m2[i] * p.angular_velocity_rad_s[i].squaredNorm();
+  }
+  return k;
+}
+
+}  // namespace fragsim

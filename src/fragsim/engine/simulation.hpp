@@ -1,0 +1,81 @@
+// A scene's state and its step: predict -> neighbours -> forces and breaking -> correct (STYLE.md).
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <variant>
+#include <vector>
+
+#include "fragsim/engine/beams.hpp"
+#include "fragsim/engine/forces.hpp"
+#include "fragsim/engine/integrators.hpp"
+#include "fragsim/engine/particles.hpp"
+#include "fragsim/engine/timestep.hpp"
+
+namespace fragsim {
+
+struct SimulationConfig {
+  IntegratorKind integrator = IntegratorKind::velocity_verlet;
+  double dt_s = 1e-8;
+  double neighbor_skin_m = 0.0;  ///< 0: 10 % of the mean sphere diameter
+  /// Contact overlap at which the contact stiffness enters the critical step (0: ignore contacts),
+  /// and how many such contacts a sphere may carry at once.
+  double contact_overlap_ref_m = 0.0;
+  int contacts_per_sphere = 1;
+};
+
+class NonFiniteState : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct KineticEnergy {
+  double translation_J = 0.0;
+  double rotation_J = 0.0;
+  [[nodiscard]] double total() const { return translation_J + rotation_J; }
+};
+
+class Simulation {
+ public:
+  /// Checks the time step against the critical one (throws UnstableTimeStep).
+  Simulation(ParticleStore particles, BeamStore beams, ForceModel model, SimulationConfig config);
+
+  void step();
+  void run(std::int64_t steps);
+
+  [[nodiscard]] const ParticleStore& particles() const { return particles_; }
+  [[nodiscard]] ParticleStore& particles() { return particles_; }
+  [[nodiscard]] const BeamStore& beams() const { return beams_; }
+  [[nodiscard]] BeamStore& beams() { return beams_; }
+  [[nodiscard]] ForceField& forces() { return forces_; }
+  [[nodiscard]] const SimulationConfig& config() const { return config_; }
+  [[nodiscard]] const TimeStepCheck& time_step() const { return time_step_; }
+  [[nodiscard]] double time_s() const { return time_s_; }
+  [[nodiscard]] std::int64_t step_index() const { return step_index_; }
+  [[nodiscard]] double dissipated_J() const { return dissipated_J_; }
+  [[nodiscard]] const std::vector<BreakEvent>& break_events() const { return breaks_; }
+
+  [[nodiscard]] KineticEnergy kinetic_energy() const;
+  [[nodiscard]] ElasticEnergy elastic_energy() { return forces_.elastic_energy(particles_, beams_); }
+
+  /// Forces at the current state without stepping (before the first step, for analysis).
+  void evaluate_forces();
+
+ private:
+  ParticleStore particles_;
+  BeamStore beams_;
+  SimulationConfig config_;
+  ForceField forces_;
+  TimeStepCheck time_step_;
+  std::variant<VelocityVerlet, GearPC6> integrator_;
+  bool forces_current_ = false;
+  double time_s_ = 0.0;
+  std::int64_t step_index_ = 0;
+  double dissipated_J_ = 0.0;
+  std::vector<BreakEvent> breaks_;
+};
+
+/// Default neighbour skin: 10 % of the mean diameter.
+double default_skin(const ParticleStore& p);
+
+}  // namespace fragsim

@@ -1,0 +1,2 @@
+add_executable(fragsim_demo demo_main.cpp)
+target_link_libraries(fragsim_demo PRIVATE fragsim_engine)

@@ -1,0 +1,28 @@
+include(GoogleTest)
+function(fragsim_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE fragsim_engine GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endfunction()
+
+fragsim_test(test_engine_unit
+  unit/test_beam.cpp
+  unit/test_contact.cpp
+  unit/test_neighbors.cpp
+  unit/test_timestep.cpp
+)
+fragsim_test(test_engine_validation
+  validation/test_hertz.cpp
+  validation/test_beam_statics.cpp
+  validation/test_energy.cpp
+  validation/test_integrators.cpp
+  validation/test_rotation.cpp
+  validation/test_breaking.cpp
+  validation/test_waves.cpp
+  validation/test_disorder.cpp
+  validation/test_determinism.cpp
+)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/io/CMakeLists.txt)
+  add_subdirectory(unit/io)
+endif()
