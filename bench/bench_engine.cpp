@@ -1,1 +1,118 @@
-int main(){}
+// Engine benchmarks (`make bench`): ns per beam evaluation, per contact, and per whole step for a
+// dense bonded FCC block of ~22 000 spheres with 6 beams per sphere (the study's specimen:
+// 22 000 spheres, 136 000 beams), both integrators, 1 and 2 OpenMP threads.
+#include <benchmark/benchmark.h>
+#include <omp.h>
+
+#include "fragsim/engine/lattice.hpp"
+#include "fragsim/engine/simulation.hpp"
+#include "fragsim/engine/weibull.hpp"
+
+using namespace fragsim;
+
+namespace {
+constexpr double kDiameter = 0.5e-3, kDensity = 3000.0;
+
+/// 18 x 18 x 17 FCC cells = 22 032 spheres, ~129 000 beams; positions and orientations jittered
+/// so that every beam carries load. `spacing_factor` < 1 makes unbonded neighbours overlap.
+BondedSpecimen study_sized_block(double jitter = 0.01) {
+  BondedSpecimen s = fcc_block(18, 18, 17, kDiameter, 0.5 * kDiameter, kDensity);
+  Rng rng(7);
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    s.particles.position_m[i] += jitter * kDiameter * Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+    s.particles.orientation[i] =
+        quat_from_rotation_vector(jitter * Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5));
+  }
+  return s;
+}
+
+BeamLaw study_beam() { return BeamLaw{6e9, 6e9, BeamSection{kDiameter}}; }
+HertzContactLaw study_contact() { return HertzContactLaw{3e9 / (1 - 0.04), 0.25, 0.05, 1.0}; }
+
+void BM_BeamEvaluation(benchmark::State& state) {
+  const BondedSpecimen s = study_sized_block();
+  const BeamLaw law = study_beam();
+  const auto& p = s.particles;
+  const auto& b = s.beams;
+  for (auto _ : state) {
+    double sink = 0.0;
+    for (std::size_t k = 0; k < b.size(); ++k) {
+      const auto r = law.evaluate(p.position_m[b.end_i[k]], p.position_m[b.end_j[k]],
+                                  p.orientation[b.end_i[k]] * b.rest_frame_i[k],
+                                  p.orientation[b.end_j[k]] * b.rest_frame_j[k], b.rest_length_m[k]);
+      sink += r.load.force_on_j_N.x();
+    }
+    benchmark::DoNotOptimize(sink);
+  }
+  state.counters["beams"] = static_cast<double>(b.size());
+  state.counters["ns_per_beam"] = benchmark::Counter(
+      static_cast<double>(b.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_BeamEvaluation)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// Beam phase of the force field alone (evaluate + breaking check + per-sphere gather).
+void BM_BeamForces(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(0)));
+  BondedSpecimen s = study_sized_block();
+  ForceModel model;
+  model.beams = study_beam();
+  ForceField field(model, s.particles, s.beams, 0.05e-3);
+  for (auto _ : state) field.compute(s.particles, s.beams, 0.0, nullptr);
+  state.counters["threads"] = static_cast<double>(state.range(0));
+  state.counters["ns_per_beam"] = benchmark::Counter(
+      static_cast<double>(s.beams.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_BeamForces)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// Hertz contacts alone on the same block compressed by 2 %: every nearest-neighbour pair of an
+/// unbonded packing overlaps (12 contacts per sphere).
+void BM_ContactForces(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(0)));
+  BondedSpecimen s = study_sized_block(0.0);
+  for (auto& x : s.particles.position_m) x *= 0.98;
+  ForceModel model;
+  model.contacts = study_contact();
+  ForceField field(model, s.particles, BeamStore{}, 0.05e-3);
+  field.compute(s.particles, s.beams, 0.0, nullptr);
+  const double contacts = static_cast<double>(field.contact_count());
+  for (auto _ : state) field.compute(s.particles, s.beams, 0.0, nullptr);
+  state.counters["threads"] = static_cast<double>(state.range(0));
+  state.counters["contacts"] = contacts;
+  state.counters["ns_per_contact"] = benchmark::Counter(
+      contacts, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_ContactForces)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// A whole impact step: beams with breaking, contacts (bonded pairs excluded), plate.
+void BM_ImpactStep(benchmark::State& state) {
+  const auto integrator = static_cast<IntegratorKind>(state.range(0));
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  BondedSpecimen s = study_sized_block();
+  draw_thresholds(s.beams, {0.02, 3.0}, {3.0 * 3.14159265358979 / 180.0, 3.0}, 1);
+  double z_min = 1e9;
+  for (const auto& x : s.particles.position_m) z_min = std::min(z_min, x.z());
+  for (auto& v : s.particles.velocity_m_s) v = Vec3(0, 0, -100.0);
+  ForceModel model;
+  model.beams = study_beam();
+  model.contacts = study_contact();
+  model.plate = Plate{z_min - 0.5 * kDiameter, HertzContactLaw{effective_modulus(3e9, 0.2, 70e9, 0.2), 0.25, 0, 0}};
+  SimulationConfig cfg;
+  cfg.integrator = integrator;
+  cfg.dt_s = 1e-8;
+  Simulation sim(std::move(s.particles), std::move(s.beams), model, cfg);
+  sim.step();
+  for (auto _ : state) sim.step();
+  state.SetLabel(std::string(to_string(integrator)));
+  state.counters["threads"] = static_cast<double>(state.range(1));
+  state.counters["spheres"] = static_cast<double>(sim.particles().size());
+  state.counters["beams"] = static_cast<double>(sim.beams().size());
+  state.counters["Mbeam_steps_per_s"] = benchmark::Counter(
+      static_cast<double>(sim.beams().size()) * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_ImpactStep)
+    ->ArgsProduct({{static_cast<int>(IntegratorKind::velocity_verlet), static_cast<int>(IntegratorKind::gear_pc6)}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()
+    ->MinTime(2.0);
+}  // namespace
+
+BENCHMARK_MAIN();

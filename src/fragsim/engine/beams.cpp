@@ -52,22 +52,34 @@ std::size_t BeamStore::count_intact() const {
   return n;
 }
 
-BeamLaw::Result BeamLaw::evaluate(const Vec3& x_i, const Vec3& x_j, const Quat& frame_i,
-                                  const Quat& frame_j, double rest_length) const {
+namespace {
+/// Loads and raw deformation measures shared by both evaluation paths.
+struct BeamState {
+  BeamLoad load;
+  double strain;
+  double sin_i, cos_i, sin_j, cos_j;  ///< |n x a_k| and n . a_k
+  double phi;
+  double bend_energy_form;  ///< c_s(|b_i|^2+|b_j|^2) + c_c b_i.b_j
+};
+
+inline BeamState beam_state(const BeamLaw& law, const Vec3& x_i, const Vec3& x_j,
+                            const Quat& frame_i, const Quat& frame_j, double rest_length) {
   const Vec3 r = x_j - x_i;
   const double length = r.norm();
-  const Vec3 n = r / length;
+  const double inv_length = 1.0 / length;
+  const Vec3 n = r * inv_length;
   const Vec3 a_i = rotated_x_axis(frame_i);
   const Vec3 a_j = rotated_x_axis(frame_j);
   const Vec3 b_i = n.cross(a_i);  // rotation of end i relative to the chord (small angle)
   const Vec3 b_j = n.cross(a_j);
 
-  const double k_axial = youngs_modulus_Pa * section.area_m2() / rest_length;         // EA/L (P2)
-  const double k_torsion = shear_modulus_Pa * section.polar_moment_m4() / rest_length;  // GJ/L (P4)
-  const double k_bend = youngs_modulus_Pa * section.second_moment_m4() / rest_length;   // EI/L (P3)
-  const double c_s = bending_c_self(), c_c = bending_c_cross();
+  const double inv_l0 = 1.0 / rest_length;
+  const double k_axial = law.youngs_modulus_Pa * law.section.area_m2() * inv_l0;          // EA/L (P2)
+  const double k_torsion = law.shear_modulus_Pa * law.section.polar_moment_m4() * inv_l0;  // GJ/L (P4)
+  const double k_bend = law.youngs_modulus_Pa * law.section.second_moment_m4() * inv_l0;   // EI/L (P3)
+  const double c_s = law.bending_c_self(), c_c = law.bending_c_cross();
 
-  // Bending: dU/db_i, dU/db_j.
+  // Bending: B_k = dU/db_k; dU/dn and dU/drot_k follow from db_k = dn x a_k + n x (drot_k x a_k).
   const Vec3 B_i = k_bend * (2.0 * c_s * b_i + c_c * b_j);
   const Vec3 B_j = k_bend * (2.0 * c_s * b_j + c_c * b_i);
   Vec3 dU_dn = a_i.cross(B_i) + a_j.cross(B_j);
@@ -87,19 +99,57 @@ BeamLaw::Result BeamLaw::evaluate(const Vec3& x_i, const Vec3& x_j, const Quat& 
 
   // Axial (P2) plus the transverse part of dU/dn: dn/dx_j = (I - n n^T)/L.
   const double stretch = length - rest_length;
-  const Vec3 dU_dxj = (k_axial * stretch) * n + (dU_dn - n.dot(dU_dn) * n) / length;
+  const Vec3 dU_dxj = (k_axial * stretch) * n + (dU_dn - n.dot(dU_dn) * n) * inv_length;
 
-  Result out;
+  BeamState out;
   out.load.force_on_j_N = -dU_dxj;
   out.load.torque_on_i_N_m = -dU_drot_i;
   out.load.torque_on_j_N_m = -dU_drot_j;
-  out.deformation.strain = stretch / rest_length;
-  out.deformation.angle_i_rad = std::atan2(b_i.norm(), n.dot(a_i));
-  out.deformation.angle_j_rad = std::atan2(b_j.norm(), n.dot(a_j));
-  out.deformation.twist_rad = phi;
-  out.energy_J = 0.5 * k_axial * stretch * stretch + 0.5 * k_torsion * phi * phi +
-                 k_bend * (c_s * (b_i.squaredNorm() + b_j.squaredNorm()) + c_c * b_i.dot(b_j));
+  out.strain = stretch * inv_l0;
+  out.sin_i = b_i.norm();
+  out.cos_i = n.dot(a_i);
+  out.sin_j = b_j.norm();
+  out.cos_j = n.dot(a_j);
+  out.phi = phi;
+  out.bend_energy_form = c_s * (b_i.squaredNorm() + b_j.squaredNorm()) + c_c * b_i.dot(b_j);
+  return out;
+}
+}  // namespace
+
+BeamLaw::Result BeamLaw::evaluate(const Vec3& x_i, const Vec3& x_j, const Quat& frame_i,
+                                  const Quat& frame_j, double rest_length) const {
+  const BeamState st = beam_state(*this, x_i, x_j, frame_i, frame_j, rest_length);
+  const double inv_l0 = 1.0 / rest_length;
+  const double stretch = st.strain * rest_length;
+  Result out;
+  out.load = st.load;
+  out.deformation.strain = st.strain;
+  out.deformation.angle_i_rad = std::atan2(st.sin_i, st.cos_i);
+  out.deformation.angle_j_rad = std::atan2(st.sin_j, st.cos_j);
+  out.deformation.twist_rad = st.phi;
+  out.energy_J = 0.5 * youngs_modulus_Pa * section.area_m2() * inv_l0 * stretch * stretch +
+                 0.5 * shear_modulus_Pa * section.polar_moment_m4() * inv_l0 * st.phi * st.phi +
+                 youngs_modulus_Pa * section.second_moment_m4() * inv_l0 * st.bend_energy_form;
   return out;
 }
 
+BeamLaw::StepResult BeamLaw::evaluate_step(const Vec3& x_i, const Vec3& x_j, const Quat& frame_i,
+                                           const Quat& frame_j, double rest_length, double eps_th,
+                                           double theta_th) const {
+  const BeamState st = beam_state(*this, x_i, x_j, frame_i, frame_j, rest_length);
+  const double stretch = st.strain > 0.0 ? st.strain / eps_th : 0.0;
+  const double room = 1.0 - stretch * stretch;  // (P5): breaks when max(theta) >= theta_th * room
+  bool breaks = room <= 0.0;
+  if (!breaks) {
+    const double limit = theta_th * room;
+    // theta <= tan(theta) = sin/cos for cos > 0: if both bounds stay below the limit, no atan2.
+    const bool surely_intact = st.cos_i > 0.0 && st.cos_j > 0.0 && st.sin_i < limit * st.cos_i &&
+                               st.sin_j < limit * st.cos_j;
+    if (!surely_intact) {
+      BeamDeformation d{st.strain, std::atan2(st.sin_i, st.cos_i), std::atan2(st.sin_j, st.cos_j), st.phi};
+      breaks = breaking_measure(d, eps_th, theta_th) >= 1.0;
+    }
+  }
+  return {st.load, breaks};
+}
 }  // namespace fragsim

@@ -41,10 +41,12 @@ struct BeamSection {
   double diameter_m;
   [[nodiscard]] double area_m2() const { return std::numbers::pi * diameter_m * diameter_m / 4.0; }
   [[nodiscard]] double second_moment_m4() const {
-    return std::numbers::pi * std::pow(diameter_m, 4) / 64.0;
+    const double d2 = diameter_m * diameter_m;
+    return std::numbers::pi * d2 * d2 / 64.0;
   }
   [[nodiscard]] double polar_moment_m4() const {
-    return std::numbers::pi * std::pow(diameter_m, 4) / 32.0;
+    const double d2 = diameter_m * diameter_m;
+    return std::numbers::pi * d2 * d2 / 32.0;
   }
 };
 
@@ -102,6 +104,16 @@ struct BeamLaw {
   /// Evaluates one beam from its end positions and current end frames (orientation * rest frame).
   [[nodiscard]] Result evaluate(const Vec3& x_i, const Vec3& x_j, const Quat& frame_i,
                                 const Quat& frame_j, double rest_length) const;
+
+  /// The hot-loop form: loads, and whether (P5) is met for the given thresholds. The end angles
+  /// (two atan2) are only computed when the bound theta <= tan(theta) cannot rule breaking out.
+  struct StepResult {
+    BeamLoad load;
+    bool breaks;
+  };
+  [[nodiscard]] StepResult evaluate_step(const Vec3& x_i, const Vec3& x_j, const Quat& frame_i,
+                                         const Quat& frame_j, double rest_length, double eps_th,
+                                         double theta_th) const;
 };
 
 /// (P5): (max(eps,0)/eps_th)^2 + max(theta_i, theta_j)/theta_th >= 1. Returns the left side.

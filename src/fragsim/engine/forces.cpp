@@ -1,6 +1,7 @@
 #include "fragsim/engine/forces.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace fragsim {
 
@@ -58,11 +59,20 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
         const std::int32_t i = b.end_i[k], j = b.end_j[k];
         const Quat frame_i = p.orientation[i] * b.rest_frame_i[k];
         const Quat frame_j = p.orientation[j] * b.rest_frame_j[k];
-        const auto r = law.evaluate(p.position_m[i], p.position_m[j], frame_i, frame_j,
-                                    b.rest_length_m[k]);
-        if (breaking &&
-            breaking_measure(r.deformation, b.strain_threshold[k], b.rotation_threshold_rad[k]) >= 1.0) {
-          b.intact[k] = 0;  // (P5): irreversible, transmits nothing from now on
+        if (!breaking) {
+          beam_loads_[k] = law.evaluate_step(p.position_m[i], p.position_m[j], frame_i, frame_j,
+                                             b.rest_length_m[k], 1.0, HUGE_VAL).load;
+          continue;
+        }
+        const auto step = law.evaluate_step(p.position_m[i], p.position_m[j], frame_i, frame_j,
+                                            b.rest_length_m[k], b.strain_threshold[k],
+                                            b.rotation_threshold_rad[k]);
+        if (step.breaks) {
+          // (P5) met: irreversible, transmits nothing from now on. The full evaluation records
+          // the state and the elastic energy lost with the beam.
+          const auto r = law.evaluate(p.position_m[i], p.position_m[j], frame_i, frame_j,
+                                      b.rest_length_m[k]);
+          b.intact[k] = 0;
           beam_loads_[k] = BeamLoad{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
           local.push_back(BreakEvent{
               time_s, static_cast<std::int32_t>(k), 0.5 * (p.position_m[i] + p.position_m[j]),
@@ -71,7 +81,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
               r.energy_J});
           continue;
         }
-        beam_loads_[k] = r.load;
+        beam_loads_[k] = step.load;
       }
 #pragma omp critical(fragsim_breaks)
       found.insert(found.end(), local.begin(), local.end());
