@@ -11,6 +11,7 @@ PACKAGES=(
   libhdf5-dev hdf5-tools libsundials-dev libgsl-dev
   libboost-dev libboost-graph-dev
   libtomlplusplus-dev libcli11-dev
+  libssl-dev  # SHA-256 (libcrypto) for parameter and artifact hashes
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # figures (run under /usr/bin/python3)

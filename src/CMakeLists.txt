@@ -16,3 +16,22 @@ target_link_libraries(fragsim_engine PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fragsim/io/CMakeLists.txt)
   add_subdirectory(fragsim/io)
 endif()
+
+# Progress reporting (terminal output only).
+add_library(fragsim_util fragsim/util/progress.cpp)
+target_include_directories(fragsim_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+# Specimen construction (SPEC §2): packing, Delaunay bonding (CGAL), carving, figures. No I/O.
+find_package(CGAL REQUIRED)
+add_library(fragsim_specimen fragsim/specimen/packing.cpp fragsim/specimen/bonding.cpp)
+target_link_libraries(fragsim_specimen PUBLIC fragsim_engine CGAL::CGAL)
+
+# Stage library: parameters -> engine laws, artifact schemas, the shared stage main.
+if(TARGET fragsim_io)
+  find_package(CLI11 REQUIRED)
+  add_library(fragsim_stagelib
+    fragsim/stagelib/material.cpp
+    fragsim/stagelib/specimen_artifacts.cpp
+    fragsim/stagelib/stage_main.cpp)
+  target_link_libraries(fragsim_stagelib PUBLIC fragsim_io fragsim_specimen fragsim_util CLI11::CLI11)
+endif()

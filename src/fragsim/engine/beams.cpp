@@ -57,7 +57,7 @@ namespace {
 struct BeamState {
   BeamLoad load;
   double strain;
-  double sin_i, cos_i, sin_j, cos_j;  ///< |n x a_k| and n . a_k
+  double sin2_i, cos_i, sin2_j, cos_j;  ///< |n x a_k|^2 and n . a_k
   double phi;
   double bend_energy_form;  ///< c_s(|b_i|^2+|b_j|^2) + c_c b_i.b_j
 };
@@ -106,9 +106,9 @@ inline BeamState beam_state(const BeamLaw& law, const Vec3& x_i, const Vec3& x_j
   out.load.torque_on_i_N_m = -dU_drot_i;
   out.load.torque_on_j_N_m = -dU_drot_j;
   out.strain = stretch * inv_l0;
-  out.sin_i = b_i.norm();
+  out.sin2_i = b_i.squaredNorm();
   out.cos_i = n.dot(a_i);
-  out.sin_j = b_j.norm();
+  out.sin2_j = b_j.squaredNorm();
   out.cos_j = n.dot(a_j);
   out.phi = phi;
   out.bend_energy_form = c_s * (b_i.squaredNorm() + b_j.squaredNorm()) + c_c * b_i.dot(b_j);
@@ -124,8 +124,8 @@ BeamLaw::Result BeamLaw::evaluate(const Vec3& x_i, const Vec3& x_j, const Quat& 
   Result out;
   out.load = st.load;
   out.deformation.strain = st.strain;
-  out.deformation.angle_i_rad = std::atan2(st.sin_i, st.cos_i);
-  out.deformation.angle_j_rad = std::atan2(st.sin_j, st.cos_j);
+  out.deformation.angle_i_rad = std::atan2(std::sqrt(st.sin2_i), st.cos_i);
+  out.deformation.angle_j_rad = std::atan2(std::sqrt(st.sin2_j), st.cos_j);
   out.deformation.twist_rad = st.phi;
   out.energy_J = 0.5 * youngs_modulus_Pa * section.area_m2() * inv_l0 * stretch * stretch +
                  0.5 * shear_modulus_Pa * section.polar_moment_m4() * inv_l0 * st.phi * st.phi +
@@ -143,10 +143,13 @@ BeamLaw::StepResult BeamLaw::evaluate_step(const Vec3& x_i, const Vec3& x_j, con
   if (!breaks) {
     const double limit = theta_th * room;
     // theta <= tan(theta) = sin/cos for cos > 0: if both bounds stay below the limit, no atan2.
-    const bool surely_intact = st.cos_i > 0.0 && st.cos_j > 0.0 && st.sin_i < limit * st.cos_i &&
-                               st.sin_j < limit * st.cos_j;
+    const double limit2 = limit * limit;
+    const bool surely_intact = st.cos_i > 0.0 && st.cos_j > 0.0 &&
+                               st.sin2_i < limit2 * st.cos_i * st.cos_i &&
+                               st.sin2_j < limit2 * st.cos_j * st.cos_j;
     if (!surely_intact) {
-      BeamDeformation d{st.strain, std::atan2(st.sin_i, st.cos_i), std::atan2(st.sin_j, st.cos_j), st.phi};
+      BeamDeformation d{st.strain, std::atan2(std::sqrt(st.sin2_i), st.cos_i),
+                        std::atan2(std::sqrt(st.sin2_j), st.cos_j), st.phi};
       breaks = breaking_measure(d, eps_th, theta_th) >= 1.0;
     }
   }

@@ -35,6 +35,12 @@ struct HertzContactLaw {
   }
 };
 
+/// Hertz maximum approach of an undamped impact, delta_max = (5 m* v0^2 / (4 k_H))^(2/5)
+/// (Johnson 1985; VALIDATION.md).
+inline double hertz_max_overlap(double k_hertz, double mass_eff, double speed) {
+  return std::pow(5.0 * mass_eff * speed * speed / (4.0 * k_hertz), 0.4);
+}
+
 /// Force and torque on sphere i from one contact, and the power the contact dissipates.
 struct ContactLoad {
   Vec3 force_on_i_N = Vec3::Zero();

@@ -6,7 +6,7 @@
 namespace fragsim {
 
 ForceField::ForceField(ForceModel model, const ParticleStore& p, const BeamStore& b, double skin_m)
-    : model_(std::move(model)), neighbors_(skin_m) {
+    : model_(std::move(model)), neighbors_(skin_m, model_.periodic_box) {
   build_incidence(p.size(), b);
   beam_loads_.assign(b.size(), BeamLoad{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()});
   sphere_power_W_.assign(p.size(), 0.0);
@@ -27,17 +27,28 @@ void ForceField::build_incidence(std::size_t n, const BeamStore& b) {
   }
 }
 
-bool ForceField::bonded(std::size_t i, std::int32_t j, const BeamStore& b) const {
+std::int32_t ForceField::beam_between(std::size_t i, std::int32_t j, const BeamStore& b) const {
   for (std::int32_t e : incident_beams(i)) {
     const std::int32_t beam = e >> 1;
     const std::int32_t other = (e & 1) ? b.end_i[beam] : b.end_j[beam];
-    if (other == j && b.intact[beam]) return true;
+    if (other == j) return beam;
   }
-  return false;
+  return -1;
 }
 
-void ForceField::refresh_neighbors(const ParticleStore& p) {
+void ForceField::refresh_neighbors(const ParticleStore& p, const BeamStore& b) {
   if (neighbors_.needs_rebuild(p)) neighbors_.build(p);
+  if (neighbor_builds_seen_ == neighbors_.builds()) return;
+  neighbor_builds_seen_ = neighbors_.builds();
+  neighbor_beam_.assign(neighbors_.total_entries(), -1);
+  if (!model_.beams || model_.contacts_between_bonded) return;
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+#pragma omp parallel for schedule(static) if (n >= kMinParallelLoop)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const auto list = neighbors_.neighbors(i);
+    const std::size_t first = static_cast<std::size_t>(list.data() - neighbors_.neighbors(0).data());
+    for (std::size_t k = 0; k < list.size(); ++k) neighbor_beam_[first + k] = beam_between(i, list[k], b);
+  }
 }
 
 void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
@@ -50,7 +61,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
     const BeamLaw& law = *model_.beams;
     const bool breaking = model_.breaking;
     std::vector<BreakEvent> found;
-#pragma omp parallel
+#pragma omp parallel if (n_beams >= kMinParallelLoop)
     {
       std::vector<BreakEvent> local;
 #pragma omp for schedule(static)
@@ -93,11 +104,11 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
     }
   }
 
-  if (model_.contacts) refresh_neighbors(p);
+  if (model_.contacts) refresh_neighbors(p, b);
 
   // Phase 2: per sphere, gather its beams in fixed order, then its contacts, plate and fields.
   std::size_t contacts_seen = 0;
-#pragma omp parallel for schedule(static) reduction(+ : contacts_seen)
+#pragma omp parallel for schedule(static) reduction(+ : contacts_seen) if (n >= kMinParallelLoop)
   for (std::int64_t i = 0; i < n; ++i) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     double power = 0.0;
@@ -116,12 +127,15 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
     const ContactBody body_i{p.position_m[i], p.velocity_m_s[i], p.angular_velocity_rad_s[i],
                              p.radius_m[i], p.mass_kg[i]};
     if (model_.contacts) {
-      for (std::int32_t j : neighbors_.neighbors(i)) {
-        const Vec3 r = p.position_m[j] - p.position_m[i];
+      const auto list = neighbors_.neighbors(i);
+      const std::int32_t* joining = neighbor_beam_.data() + (list.data() - neighbors_.neighbors(0).data());
+      for (std::size_t k = 0; k < list.size(); ++k) {
+        if (joining[k] >= 0 && b.intact[joining[k]]) continue;  // bonded pairs interact by the beam
+        const std::int32_t j = list[k];
+        const Vec3 r = neighbors_.displacement(p.position_m[i], p.position_m[j]);
         const double dist2 = r.squaredNorm();
         const double reach = p.radius_m[i] + p.radius_m[j];
         if (dist2 >= reach * reach) continue;
-        if (!model_.contacts_between_bonded && model_.beams && bonded(i, j, b)) continue;
         const double dist = std::sqrt(dist2);
         const ContactBody body_j{p.position_m[j], p.velocity_m_s[j], p.angular_velocity_rad_s[j],
                                  p.radius_m[j], p.mass_kg[j]};
@@ -169,14 +183,17 @@ ElasticEnergy ForceField::elastic_energy(const ParticleStore& p, const BeamStore
     }
   }
   if (model_.contacts) {
-    refresh_neighbors(p);
+    refresh_neighbors(p, b);
     for (std::size_t i = 0; i < p.size(); ++i) {
-      for (std::int32_t j : neighbors_.neighbors(i)) {
+      const auto list = neighbors_.neighbors(i);
+      const std::int32_t* joining = neighbor_beam_.data() + (list.data() - neighbors_.neighbors(0).data());
+      for (std::size_t k = 0; k < list.size(); ++k) {
+        const std::int32_t j = list[k];
         if (static_cast<std::size_t>(j) <= i) continue;
+        if (joining[k] >= 0 && b.intact[joining[k]]) continue;
         const double reach = p.radius_m[i] + p.radius_m[j];
-        const double dist = (p.position_m[j] - p.position_m[i]).norm();
+        const double dist = neighbors_.displacement(p.position_m[i], p.position_m[j]).norm();
         if (dist >= reach) continue;
-        if (!model_.contacts_between_bonded && model_.beams && bonded(i, j, b)) continue;
         const double r_eff = 1.0 / (1.0 / p.radius_m[i] + 1.0 / p.radius_m[j]);
         e.contacts_J += model_.contacts->elastic_energy(r_eff, reach - dist);
       }

@@ -27,6 +27,8 @@ struct ForceModel {
   bool contacts_between_bonded = false;  ///< pairs joined by an intact beam interact by the beam only
   std::optional<Plate> plate;
   std::optional<CentralField> central_field;
+  /// Periodic box for contacts (the gas phase of the packing); beams are never periodic.
+  std::optional<PeriodicBox> periodic_box;
   /// Viscous drag on every sphere, F = -rate m v and tau = -rate I w (relaxation phases only).
   double drag_rate_1_s = 0.0;
 };
@@ -63,6 +65,11 @@ class ForceField {
   [[nodiscard]] ElasticEnergy elastic_energy(const ParticleStore& p, const BeamStore& b);
 
   [[nodiscard]] const ForceModel& model() const { return model_; }
+  /// Changes the beam law between steps (e.g. the stiffening ramp of SPEC §2.3). The caller keeps
+  /// the time step valid for the stiffest law it will set.
+  void set_beam_law(const BeamLaw& law) { model_.beams = law; }
+  void set_central_field(const std::optional<CentralField>& field) { model_.central_field = field; }
+  void set_drag_rate(double rate_1_s) { model_.drag_rate_1_s = rate_1_s; }
   [[nodiscard]] const NeighborList& neighbor_list() const { return neighbors_; }
 
   /// Beams incident to a sphere: entry = 2 * beam + (0 if the sphere is end i, 1 if end j).
@@ -73,11 +80,15 @@ class ForceField {
 
  private:
   void build_incidence(std::size_t n_particles, const BeamStore& b);
-  bool bonded(std::size_t i, std::int32_t j, const BeamStore& b) const;
-  void refresh_neighbors(const ParticleStore& p);
+  /// Beam joining i and j (intact or not), -1 if none.
+  std::int32_t beam_between(std::size_t i, std::int32_t j, const BeamStore& b) const;
+  /// Rebuilds the neighbour list when needed, and with it the beam joining each listed pair.
+  void refresh_neighbors(const ParticleStore& p, const BeamStore& b);
 
   ForceModel model_;
   NeighborList neighbors_;
+  std::vector<std::int32_t> neighbor_beam_;  ///< parallel to the neighbour list entries
+  std::size_t neighbor_builds_seen_ = 0;
   std::vector<std::int64_t> incidence_offsets_;
   std::vector<std::int32_t> incidence_;
   std::vector<BeamLoad> beam_loads_;

@@ -23,7 +23,7 @@ double stability_limit_omega_dt(IntegratorKind k) {
 void VelocityVerlet::pre_force(ParticleStore& p, double dt) const {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   const double half = 0.5 * dt;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kMinParallelLoop)
   for (std::int64_t i = 0; i < n; ++i) {
     if (p.mobility[i] == Mobility::free) {
       p.velocity_m_s[i] += (half / p.mass_kg[i]) * p.force_N[i];
@@ -38,7 +38,7 @@ void VelocityVerlet::pre_force(ParticleStore& p, double dt) const {
 void VelocityVerlet::post_force(ParticleStore& p, double dt) const {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   const double half = 0.5 * dt;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kMinParallelLoop)
   for (std::int64_t i = 0; i < n; ++i) {
     if (p.mobility[i] != Mobility::free) continue;
     p.velocity_m_s[i] += (half / p.mass_kg[i]) * p.force_N[i];
@@ -88,7 +88,7 @@ void GearPC6::initialize(const ParticleStore& p, double dt) {
 
 void GearPC6::pre_force(ParticleStore& p, double dt) {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kMinParallelLoop)
   for (std::int64_t i = 0; i < n; ++i) {
     if (p.mobility[i] != Mobility::free) {
       p.position_m[i] += dt * p.velocity_m_s[i];
@@ -117,7 +117,7 @@ void GearPC6::pre_force(ParticleStore& p, double dt) {
 void GearPC6::post_force(ParticleStore& p, double dt) {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   const double h2 = 0.5 * dt * dt;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kMinParallelLoop)
   for (std::int64_t i = 0; i < n; ++i) {
     if (p.mobility[i] != Mobility::free) continue;
     const Vec3 dx = (h2 / p.mass_kg[i]) * p.force_N[i] - rx_[2][i];
@@ -141,7 +141,7 @@ void GearPC6::post_force(ParticleStore& p, double dt) {
 std::int64_t first_non_finite(const ParticleStore& p) {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   std::int64_t first = n;
-#pragma omp parallel for schedule(static) reduction(min : first)
+#pragma omp parallel for schedule(static) reduction(min : first) if (n >= kMinParallelLoop)
   for (std::int64_t i = 0; i < n; ++i) {
     if (!all_finite(p.position_m[i]) || !all_finite(p.velocity_m_s[i]) ||
         !all_finite(p.angular_velocity_rad_s[i]))

@@ -11,9 +11,9 @@ bool NeighborList::needs_rebuild(const ParticleStore& p) const {
   const double limit2 = 0.25 * skin_m_ * skin_m_;
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   int exceeded = 0;
-#pragma omp parallel for schedule(static) reduction(| : exceeded)
+#pragma omp parallel for schedule(static) reduction(| : exceeded) if (n >= kMinParallelLoop)
   for (std::int64_t i = 0; i < n; ++i) {
-    if ((p.position_m[i] - position_at_build_[i]).squaredNorm() > limit2) exceeded |= 1;
+    if (displacement(position_at_build_[i], p.position_m[i]).squaredNorm() > limit2) exceeded |= 1;
   }
   return exceeded != 0;
 }
@@ -36,22 +36,38 @@ void NeighborList::build(const ParticleStore& p) {
     hi = hi.cwiseMax(p.position_m[i]);
     r_max = std::max(r_max, p.radius_m[i]);
   }
-  // Cells no smaller than the largest cut-off; at most ~2 cells per sphere so that a sparse
-  // cloud (fragments flying apart) does not blow up the grid.
   double cell = 2.0 * r_max + skin_m_;
-  const Vec3 extent = hi - lo;
-  auto cells_for = [&](double c) {
-    double total = 1.0;
-    for (int d = 0; d < 3; ++d) total *= std::floor(extent[d] / c) + 1.0;
-    return total;
-  };
-  while (cells_for(cell) > 2.0 * static_cast<double>(n) + 27.0) cell *= 1.25;
   std::int64_t dim[3];
-  for (int d = 0; d < 3; ++d) dim[d] = static_cast<std::int64_t>(std::floor(extent[d] / cell)) + 1;
+  bool wraps[3] = {false, false, false};
+  if (box_) {
+    // Periodic: whole cells per box length; fewer than 3 along an axis would visit a cell twice
+    // through the wrap, so such an axis gets a single cell (minimum image still applies).
+    lo = box_->lo_m;
+    for (int d = 0; d < 3; ++d) {
+      dim[d] = static_cast<std::int64_t>(std::floor(box_->length_m[d] / cell));
+      if (dim[d] < 3) dim[d] = 1;
+      wraps[d] = dim[d] >= 3;
+    }
+  } else {
+    // Cells no smaller than the largest cut-off; at most ~2 cells per sphere so that a sparse
+    // cloud (fragments flying apart) does not blow up the grid.
+    const Vec3 extent = hi - lo;
+    auto cells_for = [&](double c) {
+      double total = 1.0;
+      for (int d = 0; d < 3; ++d) total *= std::floor(extent[d] / c) + 1.0;
+      return total;
+    };
+    while (cells_for(cell) > 2.0 * static_cast<double>(n) + 27.0) cell *= 1.25;
+    for (int d = 0; d < 3; ++d) dim[d] = static_cast<std::int64_t>(std::floor(extent[d] / cell)) + 1;
+  }
   const std::int64_t n_cells = dim[0] * dim[1] * dim[2];
+  Vec3 cell_size = Vec3::Constant(cell);
+  if (box_)
+    for (int d = 0; d < 3; ++d) cell_size[d] = box_->length_m[d] / static_cast<double>(dim[d]);
 
-  auto cell_coord = [&](const Vec3& x, int d) {
-    return std::min<std::int64_t>(static_cast<std::int64_t>((x[d] - lo[d]) / cell), dim[d] - 1);
+  auto cell_coord = [&](const Vec3& x_raw, int d) {
+    const double x = box_ ? box_->wrap(x_raw)[d] : x_raw[d];
+    return std::clamp<std::int64_t>(static_cast<std::int64_t>((x - lo[d]) / cell_size[d]), 0, dim[d] - 1);
   };
   std::vector<std::int64_t> cell_of(n);
   std::vector<std::int64_t> cell_start(n_cells + 1, 0);
@@ -66,25 +82,38 @@ void NeighborList::build(const ParticleStore& p) {
     std::vector<std::int64_t> fill(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t i = 0; i < n; ++i) cell_members[fill[cell_of[i]]++] = static_cast<std::int32_t>(i);
   }
+  // Stencil range along an axis: neighbouring cells, wrapped when periodic.
+  auto stencil = [&](std::int64_t c, int d, std::int64_t out[3]) {
+    int count = 0;
+    for (std::int64_t o = -1; o <= 1; ++o) {
+      std::int64_t k = c + o;
+      if (wraps[d]) k = (k + dim[d]) % dim[d];
+      else if (k < 0 || k >= dim[d]) continue;
+      out[count++] = k;
+    }
+    return count;
+  };
 
   // Two passes over spheres (count, then fill) so the list layout is independent of threads.
   auto visit = [&](std::size_t i, auto&& emit) {
     const Vec3& xi = p.position_m[i];
-    const std::int64_t cx = cell_coord(xi, 0), cy = cell_coord(xi, 1), cz = cell_coord(xi, 2);
-    for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, dim[2] - 1); ++z)
-      for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, dim[1] - 1); ++y)
-        for (std::int64_t x = std::max<std::int64_t>(cx - 1, 0); x <= std::min(cx + 1, dim[0] - 1); ++x) {
-          const std::int64_t c = (z * dim[1] + y) * dim[0] + x;
-          for (std::int64_t k = cell_start[c]; k < cell_start[c + 1]; ++k) {
+    std::int64_t zs[3], ys[3], xs[3];
+    const int nz = stencil(cell_coord(xi, 2), 2, zs), ny = stencil(cell_coord(xi, 1), 1, ys),
+              nx = stencil(cell_coord(xi, 0), 0, xs);
+    for (int a = 0; a < nz; ++a)
+      for (int bb = 0; bb < ny; ++bb)
+        for (int c = 0; c < nx; ++c) {
+          const std::int64_t cell_index = (zs[a] * dim[1] + ys[bb]) * dim[0] + xs[c];
+          for (std::int64_t k = cell_start[cell_index]; k < cell_start[cell_index + 1]; ++k) {
             const std::int32_t j = cell_members[k];
             if (static_cast<std::size_t>(j) == i) continue;
             const double cut = p.radius_m[i] + p.radius_m[j] + skin_m_;
-            if ((p.position_m[j] - xi).squaredNorm() < cut * cut) emit(j);
+            if (displacement(xi, p.position_m[j]).squaredNorm() < cut * cut) emit(j);
           }
         }
   };
   const std::int64_t ni = static_cast<std::int64_t>(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (ni >= kMinParallelLoop)
   for (std::int64_t i = 0; i < ni; ++i) {
     std::int64_t count = 0;
     visit(static_cast<std::size_t>(i), [&](std::int32_t) { ++count; });
@@ -92,7 +121,7 @@ void NeighborList::build(const ParticleStore& p) {
   }
   for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
   list_.resize(static_cast<std::size_t>(offsets_[n]));
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (ni >= kMinParallelLoop)
   for (std::int64_t i = 0; i < ni; ++i) {
     std::int64_t k = offsets_[i];
     visit(static_cast<std::size_t>(i), [&](std::int32_t j) { list_[k++] = j; });

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -14,7 +15,8 @@ namespace fragsim {
 /// The list is rebuilt when any sphere has moved more than skin/2 since the last build.
 class NeighborList {
  public:
-  explicit NeighborList(double skin_m) : skin_m_(skin_m) {}
+  explicit NeighborList(double skin_m, std::optional<PeriodicBox> box = std::nullopt)
+      : skin_m_(skin_m), box_(box) {}
 
   [[nodiscard]] bool needs_rebuild(const ParticleStore& p) const;
   void build(const ParticleStore& p);
@@ -23,11 +25,17 @@ class NeighborList {
     return {list_.data() + offsets_[i], list_.data() + offsets_[i + 1]};
   }
   [[nodiscard]] double skin_m() const { return skin_m_; }
+  [[nodiscard]] const std::optional<PeriodicBox>& box() const { return box_; }
+  /// x_j - x_i, through the minimum image when the box is periodic.
+  [[nodiscard]] Vec3 displacement(const Vec3& x_i, const Vec3& x_j) const {
+    return box_ ? box_->minimum_image(x_j - x_i) : Vec3(x_j - x_i);
+  }
   [[nodiscard]] std::size_t builds() const { return builds_; }
   [[nodiscard]] std::size_t total_entries() const { return list_.size(); }
 
  private:
   double skin_m_;
+  std::optional<PeriodicBox> box_;
   std::vector<std::int64_t> offsets_;
   std::vector<std::int32_t> list_;
   std::vector<Vec3> position_at_build_;

@@ -5,8 +5,13 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdint>
 
 namespace fragsim {
+
+/// Loops shorter than this run on one thread: below it, OpenMP's fork/join costs more than the
+/// loop (and an oversubscribed machine makes spinning threads worse). Results do not depend on it.
+inline constexpr std::int64_t kMinParallelLoop = 2048;
 
 using Vec3 = Eigen::Vector3d;
 using Vec4 = Eigen::Vector4d;  // quaternion coefficients in Eigen order (x, y, z, w)
@@ -30,5 +35,24 @@ inline Vec3 rotated_x_axis(const Quat& q) {
 inline bool all_finite(const Vec3& v) {
   return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
 }
+
+/// A box periodic in all three directions, [lo, lo + length). Positions are stored unwrapped;
+/// every pair displacement goes through the minimum image.
+struct PeriodicBox {
+  Vec3 lo_m = Vec3::Zero();
+  Vec3 length_m = Vec3::Ones();
+  [[nodiscard]] Vec3 minimum_image(Vec3 r) const {
+    for (int d = 0; d < 3; ++d) r[d] -= length_m[d] * std::nearbyint(r[d] / length_m[d]);
+    return r;
+  }
+  /// The position mapped into [lo, lo + length).
+  [[nodiscard]] Vec3 wrap(Vec3 x) const {
+    for (int d = 0; d < 3; ++d) {
+      x[d] -= length_m[d] * std::floor((x[d] - lo_m[d]) / length_m[d]);
+      if (x[d] >= lo_m[d] + length_m[d]) x[d] = lo_m[d];  // rounding at the upper face
+    }
+    return x;
+  }
+};
 
 }  // namespace fragsim

@@ -1,0 +1,132 @@
+#include "fragsim/specimen/packing.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "fragsim/engine/simulation.hpp"
+#include "fragsim/engine/weibull.hpp"
+
+namespace fragsim::specimen {
+
+namespace {
+double max_speed(const ParticleStore& p) {
+  double v2 = 0.0;
+  for (const Vec3& v : p.velocity_m_s) v2 = std::max(v2, v.squaredNorm());
+  return std::sqrt(v2);
+}
+
+/// Hertz overlap of the hardest expected collision (smallest spheres are lightest, largest are
+/// stiffest: a bound) at relative speed `speed`.
+double collision_overlap(const ParticleStore& p, double modulus, double speed) {
+  double r_max = 0.0, m_min = HUGE_VAL;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    r_max = std::max(r_max, p.radius_m[i]);
+    m_min = std::min(m_min, p.mass_kg[i]);
+  }
+  const HertzContactLaw law{modulus};
+  return hertz_max_overlap(law.hertz_stiffness(0.5 * r_max), 0.5 * m_min, speed);
+}
+
+double chosen_dt(const ParticleStore& p, const ForceModel& model, double overlap, double fraction) {
+  const FrequencyBound bound = estimate_max_frequency(p, BeamStore{}, model, overlap, 1);
+  return fraction * stability_limit_omega_dt(IntegratorKind::velocity_verlet) / bound.omega_max_rad_s;
+}
+}  // namespace
+
+PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPhase& gas,
+                   const CompactionPhase& compaction, std::uint64_t seed, const ProgressFn& progress) {
+  Rng rng(seed);
+  ParticleStore p;
+  // Sizes first (so the box follows from the drawn volume), then a cubic lattice.
+  std::vector<double> radius(mix.count);
+  double volume = 0.0;
+  for (int k = 0; k < mix.count; ++k) {
+    const double d = rng.uniform() < 0.5 ? mix.diameter_large_m : mix.diameter_ratio * mix.diameter_large_m;
+    radius[k] = 0.5 * d;
+    volume += std::numbers::pi * d * d * d / 6.0;
+  }
+  const double box = std::cbrt(gas.box_volume_factor * volume);
+  const int side = static_cast<int>(std::ceil(std::cbrt(static_cast<double>(mix.count))));
+  const double spacing = box / side;
+  for (int k = 0; k < mix.count; ++k) {
+    const int x = k % side, y = (k / side) % side, z = k / (side * side);
+    p.add_sphere(spacing * Vec3(x + 0.5, y + 0.5, z + 0.5), radius[k], mix.density_kg_m3);
+    // Uniform direction: z = 2u - 1, azimuth 2 pi v.
+    const double cz = 2.0 * rng.uniform() - 1.0, az = 2.0 * std::numbers::pi * rng.uniform();
+    const double s = std::sqrt(std::max(0.0, 1.0 - cz * cz));
+    p.velocity_m_s.back() = gas.speed_m_s * Vec3(s * std::cos(az), s * std::sin(az), cz);
+  }
+  // No net momentum.
+  Vec3 momentum = Vec3::Zero();
+  double mass = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    momentum += p.mass_kg[i] * p.velocity_m_s[i];
+    mass += p.mass_kg[i];
+  }
+  for (auto& v : p.velocity_m_s) v -= momentum / mass;
+
+  PackingResult out;
+  out.box_length_m = box;
+  out.centre_m = Vec3::Constant(0.5 * box);
+  out.compaction_field_m_s2 = compaction.acceleration_m_s2;
+
+  // Gas: elastic, frictionless contacts in a periodic box.
+  {
+    ForceModel model;
+    model.contacts = HertzContactLaw{contact_modulus_Pa};
+    model.periodic_box = PeriodicBox{Vec3::Zero(), Vec3::Constant(box)};
+    const double overlap = collision_overlap(p, contact_modulus_Pa, 4.0 * gas.speed_m_s);
+    SimulationConfig cfg;
+    cfg.dt_s = chosen_dt(p, model, overlap, gas.dt_fraction);
+    cfg.contact_overlap_ref_m = overlap;
+    Simulation sim(std::move(p), BeamStore{}, model, cfg);
+    for (std::int64_t s = 0; s < gas.steps; ++s) {
+      sim.step();
+      if (progress && s % 100 == 0) progress("gas", s, gas.steps);
+    }
+    out.dt_gas_s = cfg.dt_s;
+    out.gas_steps = gas.steps;
+    p = std::move(sim.particles());
+    for (auto& x : p.position_m) x = model.periodic_box->wrap(x);
+  }
+
+  // Compaction: constant centripetal field, damped contacts and drag, open space.
+  {
+    ForceModel model;
+    model.contacts = HertzContactLaw{contact_modulus_Pa, compaction.damping_normal, 0.0,
+                                     compaction.friction_coefficient};
+    if (compaction.friction_coefficient > 0.0) model.contacts->damping_tangential = compaction.damping_normal;
+    model.central_field = CentralField{out.centre_m, compaction.acceleration_m_s2};
+    model.drag_rate_1_s = compaction.drag_rate_1_s;
+    // Fastest infall: free fall over half the box; plus the static overlap under the field.
+    const double infall = std::sqrt(compaction.acceleration_m_s2 * box);
+    const double overlap = collision_overlap(p, contact_modulus_Pa, 2.0 * infall);
+    SimulationConfig cfg;
+    cfg.dt_s = chosen_dt(p, model, overlap, compaction.dt_fraction);
+    cfg.contact_overlap_ref_m = overlap;
+    cfg.contacts_per_sphere = 1;
+    for (auto& v : p.velocity_m_s) v.setZero();
+    Simulation sim(std::move(p), BeamStore{}, model, cfg);
+    std::int64_t s = 0;
+    double speed = HUGE_VAL;
+    for (; s < compaction.max_steps; ++s) {
+      sim.step();
+      if (s % 100 == 0) {
+        speed = max_speed(sim.particles());
+        if (progress) progress("compaction", s, compaction.max_steps);
+        if (s >= compaction.min_steps && speed < compaction.stop_speed_m_s) break;
+      }
+    }
+    out.dt_compaction_s = cfg.dt_s;
+    out.compaction_steps = s;
+    out.final_max_speed_m_s = max_speed(sim.particles());
+    out.settled = out.final_max_speed_m_s < compaction.stop_speed_m_s;
+    p = std::move(sim.particles());
+  }
+  for (auto& v : p.velocity_m_s) v.setZero();
+  for (auto& w : p.angular_velocity_rad_s) w.setZero();
+  out.particles = std::move(p);
+  return out;
+}
+
+}  // namespace fragsim::specimen

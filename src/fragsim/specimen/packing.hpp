@@ -1,0 +1,58 @@
+// Making a specimen, step 1–2 of SPEC §2: a gas of spheres in a periodic box, then centripetal
+// compaction into a nearly spherical agglomerate. Physics only; the pack stage does the I/O.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string_view>
+
+#include "fragsim/engine/contact.hpp"
+#include "fragsim/engine/particles.hpp"
+
+namespace fragsim::specimen {
+
+/// Called every few steps: phase name, steps done, steps planned.
+using ProgressFn = std::function<void(std::string_view phase, std::int64_t done, std::int64_t total)>;
+
+struct SphereMix {
+  int count;                 ///< N0
+  double diameter_large_m;   ///< D1
+  double diameter_ratio;     ///< D2 / D1 (0.95); each sphere draws D1 or D2 with probability 1/2
+  double density_kg_m3;
+};
+
+struct GasPhase {
+  double box_volume_factor = 8.0;  ///< box volume / total sphere volume
+  double speed_m_s = 10.0;         ///< initial speed of every sphere, random direction
+  std::int64_t steps = 50000;
+  double dt_fraction = 0.5;  ///< of the critical Verlet step for collisions at 4x the speed
+};
+
+struct CompactionPhase {
+  double acceleration_m_s2 = 2e4;  ///< centripetal field
+  double damping_normal = 0.5;     ///< gamma_n during compaction
+  double friction_coefficient = 0.0;  ///< frictionless compaction packs densest
+  double drag_rate_1_s = 2e3;      ///< background dissipation
+  double stop_speed_m_s = 0.01;    ///< settled when the fastest sphere is slower than this ...
+  std::int64_t min_steps = 10000;  ///< ... but not before
+  std::int64_t max_steps = 400000;
+  double dt_fraction = 0.5;
+};
+
+struct PackingResult {
+  ParticleStore particles;   ///< at rest (velocities zeroed), not bonded
+  Vec3 centre_m;             ///< the field's centre (box centre)
+  double compaction_field_m_s2;  ///< the field the agglomerate settled under (bond lowers it)
+  double box_length_m;
+  double dt_gas_s, dt_compaction_s;
+  std::int64_t gas_steps, compaction_steps;
+  double final_max_speed_m_s;  ///< before zeroing
+  bool settled;               ///< final_max_speed below stop_speed
+};
+
+/// Runs the gas and compaction phases with velocity Verlet (each phase with its own time step
+/// and only the contact physics it needs). `contact.effective_modulus_Pa` is the spheres' E*.
+PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPhase& gas,
+                   const CompactionPhase& compaction, std::uint64_t seed, const ProgressFn& progress);
+
+}  // namespace fragsim::specimen

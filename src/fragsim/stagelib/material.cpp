@@ -1,0 +1,53 @@
+#include "fragsim/stagelib/material.hpp"
+
+#include <numbers>
+
+namespace fragsim::stagelib {
+
+using io::Range;
+
+HertzContactLaw Material::sphere_contact() const {
+  return HertzContactLaw{particle_hertz_modulus_Pa / (1.0 - particle_poisson_ratio * particle_poisson_ratio),
+                         damping_normal, damping_tangential, friction_coefficient};
+}
+
+HertzContactLaw Material::plate_contact() const {
+  return HertzContactLaw{effective_modulus(particle_hertz_modulus_Pa, particle_poisson_ratio,
+                                           plate_modulus_Pa, plate_poisson_ratio),
+                         damping_normal, 0.0, 0.0};
+}
+
+void read_beams(io::ParamReader& r, Material& m) {
+  m.beam.youngs_modulus_Pa = r.require<double>("beams.elastic.youngs_modulus_Pa", Range::greater_than(0));
+  m.beam.shear_modulus_Pa = r.require<double>("beams.elastic.shear_modulus_Pa", Range::greater_than(0));
+  m.beam.section.diameter_m = r.require<double>("beams.elastic.diameter_m", Range::greater_than(0));
+  m.beam.variant = r.choice<BendingVariant>(
+      "beams.elastic.bending_variant",
+      {{"euler_bernoulli", BendingVariant::euler_bernoulli}, {"study_literal", BendingVariant::study_literal}});
+  const double k = r.require<double>("beams.thresholds.weibull_shape", Range::greater_than(0));
+  m.strain_threshold = {r.require<double>("beams.thresholds.strain_scale", Range::greater_than(0)), k};
+  m.rotation_threshold_rad = {
+      r.require<double>("beams.thresholds.rotation_scale_deg", Range::open(0, 180)) * std::numbers::pi / 180.0, k};
+}
+
+void read_particles(io::ParamReader& r, Material& m) {
+  m.particle_diameter_large_m = r.require<double>("particles.spheres.diameter_large_m", Range::greater_than(0));
+  m.particle_diameter_ratio = r.require<double>("particles.spheres.diameter_ratio", Range::closed(0.5, 1.0));
+  m.particle_density_kg_m3 = r.require<double>("particles.spheres.density_kg_m3", Range::greater_than(0));
+  m.particle_hertz_modulus_Pa = r.require<double>("particles.spheres.hertz_modulus_Pa", Range::greater_than(0));
+  m.particle_poisson_ratio = r.require<double>("particles.spheres.poisson_ratio", Range::half_open(0, 0.5));
+  m.plate_modulus_Pa = r.require<double>("particles.plate.youngs_modulus_Pa", Range::greater_than(0));
+  m.plate_poisson_ratio = r.require<double>("particles.plate.poisson_ratio", Range::half_open(0, 0.5));
+  m.damping_normal = r.require<double>("particles.contacts.damping_normal", Range::at_least(0));
+  m.damping_tangential = r.require<double>("particles.contacts.damping_tangential", Range::at_least(0));
+  m.friction_coefficient = r.require<double>("particles.contacts.friction_coefficient", Range::at_least(0));
+}
+
+Material read_material(io::ParamReader& r) {
+  Material m{};
+  read_particles(r, m);
+  read_beams(r, m);
+  return m;
+}
+
+}  // namespace fragsim::stagelib

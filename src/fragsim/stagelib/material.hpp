@@ -1,0 +1,38 @@
+// The study's material (SPEC §3: params/particles.toml, params/beams.toml) mapped onto the
+// engine's laws.
+#pragma once
+
+#include "fragsim/engine/beams.hpp"
+#include "fragsim/engine/contact.hpp"
+#include "fragsim/engine/weibull.hpp"
+#include "fragsim/io/params.hpp"
+
+namespace fragsim::stagelib {
+
+struct Material {
+  BeamLaw beam;
+  WeibullDistribution strain_threshold;      ///< (P6) scale eps0, shape k
+  WeibullDistribution rotation_threshold_rad;  ///< (P6) scale theta0, shape k
+  double particle_diameter_large_m;
+  double particle_diameter_ratio;
+  double particle_density_kg_m3;
+  double particle_hertz_modulus_Pa;  ///< E_p
+  double particle_poisson_ratio;     ///< nu_p
+  double plate_modulus_Pa;           ///< E_w
+  double plate_poisson_ratio;
+  double damping_normal, damping_tangential, friction_coefficient;
+
+  /// (P1) between two spheres: E* = E_p / (1 - nu_p^2), with the study's damping and friction.
+  [[nodiscard]] HertzContactLaw sphere_contact() const;
+  /// Sphere on the frictionless plate: 1/E* = (1-nu_p^2)/E_p + (1-nu_w^2)/E_w.
+  [[nodiscard]] HertzContactLaw plate_contact() const;
+};
+
+/// Reads every key of the "particles" section (params/particles.toml) into `m`.
+void read_particles(io::ParamReader& r, Material& m);
+/// Reads every key of the "beams" section (params/beams.toml) into `m`.
+void read_beams(io::ParamReader& r, Material& m);
+/// Both.
+Material read_material(io::ParamReader& r);
+
+}  // namespace fragsim::stagelib

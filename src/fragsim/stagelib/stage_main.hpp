@@ -1,0 +1,43 @@
+// What every stage main shares: the command line (params, scale, inputs, output), loading and
+// checking the parameters, provenance, and turning any failure into one clear message and a
+// non-zero exit (the artifact writer guarantees no half-written target).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fragsim/io/artifact.hpp"
+#include "fragsim/io/params.hpp"
+
+namespace fragsim::stagelib {
+
+struct StageArgs {
+  std::vector<std::filesystem::path> params;  ///< base files, each its own section
+  std::optional<std::filesystem::path> scale;  ///< counts and sizes override
+  std::vector<std::filesystem::path> inputs;   ///< input artifacts
+  std::filesystem::path output;
+  int threads = 0;  ///< OpenMP threads (0: OMP_NUM_THREADS or all cores)
+};
+
+/// Parses the common options plus the stage's own (added by `extra`), then runs `body`.
+/// Exit codes: 0 done, 1 a failure (message on stderr naming file/key), 2 bad command line.
+int run_stage(const std::string& stage, int argc, char** argv,
+              const std::function<void(CLI::App&, StageArgs&)>& extra,
+              const std::function<void(const StageArgs&)>& body);
+
+/// Loads args.params (+ scale) for a stage that depends on exactly those files.
+io::ParamSet load_stage_params(const StageArgs& args);
+
+/// Provenance of the artifact a stage writes (schema is filled by the schema's writer).
+io::Provenance make_provenance(const std::string& stage, const io::ParamReader& params,
+                               const std::vector<io::InputArtifact>& inputs,
+                               std::map<std::string, std::uint64_t> seeds);
+
+/// Prints a progress line for long phases (percent, rate, ETA) under the stage's name.
+std::function<void(std::string_view, std::int64_t, std::int64_t)> progress_printer(const std::string& stage);
+
+}  // namespace fragsim::stagelib

@@ -1,0 +1,95 @@
+// bond: Delaunay beams, stiffening while the field is lowered, relaxation, rest-state reset,
+// carving to the sphere or the bar, thresholds (SPEC §2.3–2.5). Writes the specimen artifact.
+#include <cstdio>
+#include <numbers>
+
+#include "fragsim/engine/weibull.hpp"
+#include "fragsim/specimen/bonding.hpp"
+#include "fragsim/stagelib/material.hpp"
+#include "fragsim/stagelib/specimen_artifacts.hpp"
+#include "fragsim/stagelib/stage_main.hpp"
+
+using namespace fragsim;
+using io::Range;
+
+int main(int argc, char** argv) {
+  std::string shape;
+  return stagelib::run_stage(
+      "bond", argc, argv,
+      [&](CLI::App& app, stagelib::StageArgs& args) {
+        app.add_option("--specimen", shape, "specimen to carve: sphere or bar")
+            ->required()->check(CLI::IsMember({"sphere", "bar"}));
+        app.add_option("--in", args.inputs, "agglomerate artifact from pack")->required()->expected(1);
+      },
+      [&](const stagelib::StageArgs& args) {
+        const io::ParamSet set = stagelib::load_stage_params(args);
+        io::ParamReader r(set, {"particles", "beams", "bonding.delaunay", "bonding.stiffening", "bonding.rest_check",
+                                "bonding." + shape});
+        const stagelib::Material m = stagelib::read_material(r);
+        const double max_length_factor = r.require<double>("bonding.delaunay.max_length_factor", Range::greater_than(0));
+        specimen::StiffeningPhase stiff;
+        stiff.final_law = m.beam;
+        stiff.initial_modulus_fraction = r.require<double>("bonding.stiffening.initial_modulus_fraction", Range::open(0, 1));
+        stiff.ramp_steps = r.require<std::int64_t>("bonding.stiffening.ramp_steps", Range::at_least(0));
+        stiff.relax_steps = r.require<std::int64_t>("bonding.stiffening.relax_steps", Range::at_least(0));
+        stiff.drag_rate_1_s = r.require<double>("bonding.stiffening.drag_rate_1_s", Range::at_least(0));
+        stiff.dt_fraction = r.require<double>("bonding.stiffening.dt_fraction", Range::open(0, 1));
+        const auto rest_steps = r.require<std::int64_t>("bonding.rest_check.steps", Range::at_least(0));
+        const double rest_dt_fraction = r.require<double>("bonding.rest_check.dt_fraction", Range::open(0, 1));
+        const std::string key = "bonding." + shape;
+        Vec3 size;
+        if (shape == "sphere") {
+          size = Vec3::Constant(r.require<double>(key + ".diameter_m", Range::greater_than(0)));
+        } else {
+          const auto edges = r.require<std::vector<double>>(key + ".size_m", Range::greater_than(0));
+          if (edges.size() != 3)
+            throw io::ParamError(key + ".size_m: expected 3 edge lengths [x, y, z] in m, got " +
+                                 std::to_string(edges.size()));
+          size = Vec3(edges[0], edges[1], edges[2]);
+        }
+        const auto threshold_seed = static_cast<std::uint64_t>(r.require<std::int64_t>(key + ".threshold_seed", Range::at_least(0)));
+        r.finish();
+
+        const io::ArtifactReader in(args.inputs.at(0), stagelib::kAgglomerateSchema, stagelib::kAgglomerateVersion);
+        stagelib::Agglomerate agg = stagelib::read_agglomerate(in);
+        const auto progress = stagelib::progress_printer("bond");
+        const auto compaction_field = in.double_attribute("/", "compaction_acceleration_m_s2");
+        stiff.initial_field_m_s2 = compaction_field;
+
+        stagelib::SpecimenRecord rec;
+        rec.shape = shape;
+        rec.shape_size_m = size;
+        BeamStore beams = specimen::delaunay_beams(agg.particles, max_length_factor, &rec.delaunay);
+        std::fprintf(stderr, "bond: %zu Delaunay edges, %zu dropped by the length rule, %zu beams\n",
+                     rec.delaunay.finite_edges, rec.delaunay.dropped_long, beams.size());
+        rec.stiffening = specimen::stiffen_and_relax(agg.particles, beams, m.sphere_contact(), agg.centre_m, stiff, progress);
+
+        const Vec3 centre = specimen::centre_of_mass(agg.particles);
+        BondedSpecimen s = specimen::carve(agg.particles, beams, [&](const Vec3& x) {
+          const Vec3 d = x - centre;
+          if (shape == "sphere") return d.norm() <= 0.5 * size.x();
+          return std::abs(d.x()) <= 0.5 * size.x() && std::abs(d.y()) <= 0.5 * size.y() &&
+                 std::abs(d.z()) <= 0.5 * size.z();
+        });
+        // The specimen's own frame: centre of mass at the origin.
+        const Vec3 com = specimen::centre_of_mass(s.particles);
+        for (auto& x : s.particles.position_m) x -= com;
+        draw_thresholds(s.beams, m.strain_threshold, m.rotation_threshold_rad, threshold_seed);
+
+        const double volume = shape == "sphere" ? std::numbers::pi * std::pow(size.x(), 3) / 6.0
+                                                : size.x() * size.y() * size.z();
+        rec.figures = specimen::measure(s.particles, s.beams, m.beam, m.sphere_contact(), volume);
+        rec.rest = specimen::rest_check(s.particles, s.beams, m.beam, m.sphere_contact(), rest_steps,
+                                        rest_dt_fraction, progress);
+        const auto& f = rec.figures;
+        std::fprintf(stderr,
+                     "bond: %s: %zu particles, %zu beams (%.3f per particle), solid fraction %.4f, "
+                     "fabric eigenvalues %.4f %.4f %.4f, residual max force %.3g N, "
+                     "rest check: max speed %.3g m/s after %lld steps (max displacement %.3g m)\n",
+                     shape.c_str(), f.particles, f.beams, f.beams_per_particle, f.solid_fraction,
+                     f.fabric_eigenvalues[0], f.fabric_eigenvalues[1], f.fabric_eigenvalues[2], f.max_force_N,
+                     rec.rest.max_speed_end_m_s, static_cast<long long>(rec.rest.steps), rec.rest.max_displacement_m);
+        stagelib::write_specimen(args.output, s, rec,
+                                 stagelib::make_provenance("bond", r, {in.as_input()}, {{"thresholds", threshold_seed}}));
+      });
+}

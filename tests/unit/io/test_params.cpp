@@ -1,0 +1,344 @@
+// Parameter files: every failure kind names file and key; canonical text is order-independent.
+#include <gtest/gtest.h>
+
+#include "fragsim/io/hash.hpp"
+#include "fragsim/io/params.hpp"
+#include "test_support.hpp"
+
+namespace fragsim::io {
+namespace {
+
+using test_support::Contains;
+using test_support::error_message;
+using test_support::TempDir;
+
+constexpr std::string_view material_toml = R"(
+[beams]
+youngs_modulus_Pa = 6e9
+diameter_m = 0.5e-3
+
+[particles]
+density_kg_m3 = 3000
+count = 100
+)";
+
+/// Reads the whole material section the way a stage would.
+void read_material(ParamReader& reader) {
+  reader.require<double>("material.beams.youngs_modulus_Pa", Range::greater_than(0));
+  reader.require<double>("material.beams.diameter_m", Range::greater_than(0));
+  reader.require<double>("material.particles.density_kg_m3", Range::greater_than(0));
+  reader.require<std::int64_t>("material.particles.count", Range::at_least(1));
+}
+
+TEST(Params, ReadsTypedValues) {
+  TempDir dir;
+  const auto file = dir.write("material.toml", material_toml);
+  const ParamSet params = load_params({file});
+  ParamReader reader(params);
+  EXPECT_EQ(reader.require<double>("material.beams.youngs_modulus_Pa"), 6e9);
+  EXPECT_EQ(reader.require<double>("material.particles.density_kg_m3"),
+            3000.0);  // integer as number
+  EXPECT_EQ(reader.require<std::int64_t>("material.particles.count"), 100);
+  EXPECT_EQ(reader.require<double>("material.beams.diameter_m"), 0.5e-3);
+  EXPECT_NO_THROW(reader.finish());
+}
+
+TEST(Params, OutOfRangeNamesFileKeyAndExpectation) {
+  TempDir dir;
+  const auto file = dir.write("material.toml", "[beams]\nyoungs_modulus_Pa = -3\n");
+  const ParamSet params = load_params({file});
+  ParamReader reader(params);
+  const std::string message = error_message<ParamError>(
+      [&] { reader.require<double>("material.beams.youngs_modulus_Pa", Range::greater_than(0)); });
+  EXPECT_EQ(message,
+            file.string() + ": key 'beams.youngs_modulus_Pa': expected a number > 0, got -3");
+}
+
+TEST(Params, IntegerRangeAndIntervalsAreChecked) {
+  TempDir dir;
+  const auto file = dir.write("packing.toml", "n_particles = 0\npoisson = 0.5\nsteps = 2.5\n");
+  const ParamSet params = load_params({file});
+  ParamReader reader(params);
+  std::string message = error_message<ParamError>(
+      [&] { reader.require<std::int64_t>("packing.n_particles", Range::at_least(1)); });
+  EXPECT_EQ(message, file.string() + ": key 'n_particles': expected an integer >= 1, got 0");
+  message = error_message<ParamError>(
+      [&] { reader.require<double>("packing.poisson", Range::half_open(0, 0.5)); });
+  EXPECT_EQ(message, file.string() + ": key 'poisson': expected a number in [0, 0.5), got 0.5");
+  message = error_message<ParamError>([&] { reader.require<std::int64_t>("packing.steps"); });
+  EXPECT_EQ(message, file.string() + ": key 'steps': expected an integer, got 2.5");
+}
+
+TEST(Params, WrongTypeNamesFileAndKey) {
+  TempDir dir;
+  const auto file = dir.write("material.toml", "[beams]\nyoungs_modulus_Pa = \"6 GPa\"\n");
+  const ParamSet params = load_params({file});
+  ParamReader reader(params);
+  const std::string message = error_message<ParamError>(
+      [&] { reader.require<double>("material.beams.youngs_modulus_Pa", Range::greater_than(0)); });
+  EXPECT_EQ(message, file.string() +
+                         ": key 'beams.youngs_modulus_Pa': expected a number > 0, got \"6 GPa\" "
+                         "(a string)");
+}
+
+TEST(Params, MissingKeyNamesFileAndKey) {
+  TempDir dir;
+  const auto file = dir.write("material.toml", "[beams]\nyoungs_modulus_Pa = 6e9\n");
+  const ParamSet params = load_params({file});
+  ParamReader reader(params);
+  const std::string message = error_message<ParamError>(
+      [&] { reader.require<double>("material.beams.diameter_m", Range::greater_than(0)); });
+  EXPECT_EQ(message, file.string() + ": missing key 'beams.diameter_m': expected a number > 0");
+}
+
+TEST(Params, UnknownKeyIsRejectedByFinish) {
+  TempDir dir;
+  const auto file =
+      dir.write("material.toml", "[beams]\nyoungs_modulus_Pa = 6e9\nyoungs_modulus_pa = 7e9\n");
+  const ParamSet params = load_params({file});
+  ParamReader reader(params);
+  reader.require<double>("material.beams.youngs_modulus_Pa");
+  const std::string message = error_message<ParamError>([&] { reader.finish(); });
+  EXPECT_TRUE(Contains(message, file.string() + ": unknown key 'beams.youngs_modulus_pa'"));
+  EXPECT_TRUE(Contains(message, "did you mean 'beams.youngs_modulus_Pa'?"));
+}
+
+TEST(Params, NonFiniteNumbersAreRejected) {
+  TempDir dir;
+  const auto file = dir.write("material.toml", "[beams]\nstrain = nan\nmodulus = inf\n");
+  const ParamSet params = load_params({file});
+  ParamReader reader(params);
+  std::string message =
+      error_message<ParamError>([&] { reader.require<double>("material.beams.strain"); });
+  EXPECT_EQ(message, file.string() + ": key 'beams.strain': expected a finite number, got nan");
+  message = error_message<ParamError>(
+      [&] { reader.require<double>("material.beams.modulus", Range::greater_than(0)); });
+  EXPECT_EQ(message,
+            file.string() + ": key 'beams.modulus': expected a finite number > 0, got inf");
+}
+
+TEST(Params, MalformedTomlNamesFileLineAndText) {
+  TempDir dir;
+  const auto file = dir.write("material.toml", "[beams]\nyoungs_modulus_Pa = 6e9e\n");
+  const std::string message = error_message<ParamError>([&] { (void)load_params({file}); });
+  EXPECT_TRUE(Contains(message, file.string() + ":2:"));
+  EXPECT_TRUE(Contains(message, "TOML syntax error"));
+  EXPECT_TRUE(Contains(message, "youngs_modulus_Pa = 6e9e"));  // the offending line, with its key
+}
+
+TEST(Params, MissingFileIsNamed) {
+  TempDir dir;
+  const std::string message =
+      error_message<ParamError>([&] { (void)load_params({dir / "nowhere.toml"}); });
+  EXPECT_EQ(message,
+            (dir / "nowhere.toml").string() + ": cannot open parameter file (no such file)");
+}
+
+TEST(Params, ScaleFileOverridesExistingKeys) {
+  TempDir dir;
+  const auto material = dir.write("material.toml", material_toml);
+  const auto scale = dir.write("smoke.toml", "[material.particles]\ncount = 7\n");
+  const ParamSet params = load_params({material}, scale);
+  ParamReader reader(params);
+  EXPECT_EQ(reader.require<std::int64_t>("material.particles.count"), 7);
+  EXPECT_EQ(reader.require<double>("material.beams.youngs_modulus_Pa"), 6e9);  // untouched
+}
+
+TEST(Params, ScaleFileMayNotAddKeys) {
+  TempDir dir;
+  const auto material = dir.write("material.toml", material_toml);
+  const auto scale = dir.write("smoke.toml", "[material.particles]\ncuont = 7\n");
+  const std::string message =
+      error_message<ParamError>([&] { (void)load_params({material}, scale); });
+  EXPECT_EQ(message, scale.string() + ": key 'material.particles.cuont': overrides nothing, " +
+                         material.string() + " has no key 'particles.cuont'");
+}
+
+TEST(Params, ScaleFileMayNotReplaceATableByAValue) {
+  TempDir dir;
+  const auto material = dir.write("material.toml", material_toml);
+  const auto scale = dir.write("smoke.toml", "[material]\nparticles = 3\n");
+  const std::string message =
+      error_message<ParamError>([&] { (void)load_params({material}, scale); });
+  EXPECT_TRUE(Contains(message, scale.string() + ": key 'material.particles': expected a table"));
+}
+
+TEST(Params, ScaleSectionsThatAreNotLoaded) {
+  TempDir dir;
+  const auto material = dir.write("material.toml", material_toml);
+  const auto scale = dir.write("smoke.toml", "[impact]\nrealizations = 2\n");
+  const std::string message =
+      error_message<ParamError>([&] { (void)load_params({material}, scale); });
+  EXPECT_EQ(message,
+            scale.string() +
+                ": key 'impact': no parameter section 'impact' is loaded (loaded: material)");
+  // A stage that loads only its own base files skips sections it did not load.
+  EXPECT_NO_THROW((void)load_params({material}, scale, OverrideScope::loaded_sections));
+}
+
+TEST(Params, ValueFromTheScaleFileIsBlamedOnIt) {
+  TempDir dir;
+  const auto material = dir.write("material.toml", material_toml);
+  const auto scale = dir.write("smoke.toml", "[material.particles]\ncount = -1\n");
+  const ParamSet params = load_params({material}, scale);
+  ParamReader reader(params);
+  const std::string message = error_message<ParamError>(
+      [&] { reader.require<std::int64_t>("material.particles.count", Range::at_least(1)); });
+  EXPECT_EQ(message,
+            scale.string() + ": key 'material.particles.count': expected an integer >= 1, got -1");
+}
+
+TEST(Params, SectionLoadedTwiceIsAnError) {
+  TempDir dir;
+  const auto a = dir.write("a/material.toml", material_toml);
+  const auto b = dir.write("b/material.toml", material_toml);
+  const std::string message = error_message<ParamError>([&] { (void)load_params({a, b}); });
+  EXPECT_EQ(message, b.string() + ": section 'material' is already loaded from " + a.string());
+}
+
+TEST(Params, CanonicalTextIsStableUnderReordering) {
+  TempDir dir;
+  const auto first = dir.write("one/material.toml", material_toml);
+  // Same values: other order, dotted keys instead of tables, integer written as a float.
+  const auto second = dir.write("two/material.toml", R"(
+particles.count = 100
+particles.density_kg_m3 = 3000.0
+beams.diameter_m = 0.0005
+beams.youngs_modulus_Pa = 6000000000
+)");
+  const ParamSet params_one = load_params({first});
+  const ParamSet params_two = load_params({second});
+  ParamReader one(params_one);
+  ParamReader two(params_two);
+  read_material(one);
+  read_material(two);
+  one.finish();
+  two.finish();
+  EXPECT_EQ(one.canonical_text(),
+            "material.beams.diameter_m = 5e-04\n"  // shortest round-trip form
+            "material.beams.youngs_modulus_Pa = 6e+09\n"
+            "material.particles.count = 100\n"
+            "material.particles.density_kg_m3 = 3000.0\n");
+  EXPECT_EQ(one.canonical_text(), two.canonical_text());
+  EXPECT_EQ(one.hash(), two.hash());
+  EXPECT_EQ(one.hash(), sha256_hex(one.canonical_text()));
+  EXPECT_TRUE(is_sha256_hex(one.hash()));
+
+  // A changed value changes the hash.
+  const auto third = dir.write("three/material.toml", R"(
+particles.count = 101
+particles.density_kg_m3 = 3000.0
+beams.diameter_m = 0.0005
+beams.youngs_modulus_Pa = 6000000000
+)");
+  const ParamSet params_three = load_params({third});
+  ParamReader three(params_three);
+  read_material(three);
+  three.finish();
+  EXPECT_NE(three.hash(), one.hash());
+}
+
+TEST(Params, CanonicalTextRoundTripsThroughToml) {
+  TempDir dir;
+  const auto file = dir.write("scene.toml", R"(
+name = "impact \"A\""
+velocities_m_s = [80, 100.5, 1e-7]
+seeds = [1, 2]
+enabled = true
+)");
+  const ParamSet params = load_params({file});
+  ParamReader reader(params);
+  reader.require<std::string>("scene.name");
+  reader.require<std::vector<double>>("scene.velocities_m_s", Range::greater_than(0));
+  reader.require<std::vector<std::int64_t>>("scene.seeds");
+  reader.require<bool>("scene.enabled");
+  reader.finish();
+  // The canonical text is itself TOML: read it back as a section and it canonicalises to itself.
+  const auto again = dir.write("again.toml", reader.canonical_text());
+  const ParamSet params_again = load_params({again});
+  EXPECT_EQ(params_again.canonical_text(),
+            "again.scene.enabled = true\n"
+            "again.scene.name = \"impact \\\"A\\\"\"\n"
+            "again.scene.seeds = [1, 2]\n"
+            "again.scene.velocities_m_s = [80.0, 100.5, 1e-07]\n");
+}
+
+TEST(Params, ArrayElementsAreChecked) {
+  TempDir dir;
+  const auto file = dir.write("scene.toml", "velocities_m_s = [80, -1]\n");
+  const ParamSet params = load_params({file});
+  ParamReader reader(params);
+  const std::string message = error_message<ParamError>(
+      [&] { reader.require<std::vector<double>>("scene.velocities_m_s", Range::greater_than(0)); });
+  EXPECT_EQ(message, file.string() + ": key 'velocities_m_s[1]': expected a number > 0, got -1");
+}
+
+TEST(Params, OptionalDefaultsAreRecorded) {
+  TempDir dir;
+  const auto file = dir.write("scene.toml", "dt_s = 1e-8\n");
+  const ParamSet params = load_params({file});
+  ParamReader reader(params);
+  EXPECT_EQ(reader.optional<double>("scene.dt_s", 2e-8, Range::greater_than(0)), 1e-8);
+  EXPECT_EQ(reader.optional<std::int64_t>("scene.realizations", 36, Range::at_least(1)), 36);
+  reader.finish();
+  EXPECT_EQ(reader.canonical_text(), "scene.dt_s = 1e-08\nscene.realizations = 36\n");
+}
+
+enum class Integrator { gear6, verlet };
+
+TEST(Params, ChoicesMapToEnums) {
+  TempDir dir;
+  const auto file = dir.write("scene.toml", "integrator = \"verlet\"\nother = \"rk4\"\n");
+  const ParamSet params = load_params({file});
+  ParamReader reader(params);
+  EXPECT_EQ(reader.choice<Integrator>(
+                "scene.integrator", {{"gear6", Integrator::gear6}, {"verlet", Integrator::verlet}}),
+            Integrator::verlet);
+  const std::string message = error_message<ParamError>([&] {
+    reader.choice("scene.other", {"gear6", "verlet"});
+  });
+  EXPECT_EQ(message,
+            file.string() +
+                ": key 'other': expected one of \"gear6\", \"verlet\", got \"rk4\" (a string)");
+}
+
+TEST(Params, ScopeLimitsFinishAndRecordedText) {
+  TempDir dir;
+  const auto material = dir.write("material.toml", material_toml);
+  const auto scene = dir.write("scene.toml", "dt_s = 1e-8\n");
+  const ParamSet params = load_params({material, scene});
+  ParamReader reader(params, {"material.particles"});
+  reader.require<double>("material.particles.density_kg_m3");
+  EXPECT_THROW(reader.require<double>("scene.dt_s"), std::logic_error);  // outside its scope
+  // particles.count is in scope and unread; beams and scene are not this reader's business.
+  const std::string message = error_message<ParamError>([&] { reader.finish(); });
+  EXPECT_EQ(message,
+            material.string() + ": unknown key 'particles.count' (not a parameter of this stage)");
+  reader.require<std::int64_t>("material.particles.count");
+  reader.finish();
+  EXPECT_EQ(reader.canonical_text(),
+            "material.particles.count = 100\nmaterial.particles.density_kg_m3 = 3000.0\n");
+}
+
+TEST(Params, ScopeNamingAnUnloadedSectionFails) {
+  TempDir dir;
+  const auto material = dir.write("material.toml", material_toml);
+  const ParamSet params = load_params({material});
+  const std::string message =
+      error_message<ParamError>([&] { ParamReader reader(params, {"packing"}); });
+  EXPECT_EQ(message,
+            "missing parameter section 'packing': no file was loaded for it (loaded: material)");
+}
+
+TEST(Params, RangeDescriptions) {
+  EXPECT_EQ(Range::greater_than(0).describe(), "> 0");
+  EXPECT_EQ(Range::at_least(1).describe(), ">= 1");
+  EXPECT_EQ(Range::closed(0, 1).describe(), "in [0, 1]");
+  EXPECT_EQ(Range::open(0, 0.25).describe(), "in (0, 0.25)");
+  EXPECT_TRUE(Range::half_open(0, 0.5).contains(0));
+  EXPECT_FALSE(Range::half_open(0, 0.5).contains(0.5));
+  EXPECT_FALSE(Range::greater_than(0).contains(0));
+}
+
+}  // namespace
+}  // namespace fragsim::io
