@@ -1,27 +1,57 @@
-# fragsim — top-level entry points.
-#   make          install missing packages, build, run the default (smoke) reproduction
-#   make test     build and run every test (unit, validation, pipeline)
-#   make bench    engine benchmarks (figures, not tests)
-# Variables: BUILD (build folder), JOBS (parallel build jobs), CMAKE_FLAGS.
+# fragsim — the reproduction as a DAG: params/ -> artifacts under data/$(SCALE)/ -> figures, report.
+#   make                 install missing packages, build, run the smoke reproduction
+#   make SCALE=paper     the study's sizes (params/scale/paper.toml)
+#   make test            build and run every test
+#   make bench           engine benchmarks (figures, not tests)
+#   make specimens       pack + bond the sphere and the bar at $(SCALE)
+# Variables:
+#   SCALE   smoke | paper | any params/scale/<name>.toml            (default smoke)
+#   RUN     launcher prefixed to every stage command, e.g. RUN="srun -n1 -c2"
+#   THREADS OpenMP threads per stage (0: the runtime's default)
+#   BUILD, JOBS, CMAKE_FLAGS  build folder, parallel build jobs, CMake options
 BUILD ?= build
 JOBS ?= 2
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
+SCALE ?= smoke
+RUN ?=
+THREADS ?= 0
 
-.PHONY: all deps configure build test bench demo clean
+DATA := data/$(SCALE)
+SCALE_FILE := params/scale/$(SCALE).toml
+BIN := $(BUILD)/stages
+STAGE_FLAGS = --scale $(SCALE_FILE) --threads $(THREADS)
+
+.PHONY: all deps configure build test bench demo specimens clean clean-data
 .DEFAULT_GOAL := all
+# A stage killed mid-run never leaves its target (the artifact layer writes a temporary and
+# renames it); this removes a target whose recipe failed after it was written, too.
+.DELETE_ON_ERROR:
+.SECONDARY:
 
-all: demo
+all: specimens
 
 deps:
 	@pipeline/install-deps.sh
 
-configure: deps
+$(BUILD)/CMakeCache.txt: | deps
 	@cmake -S . -B $(BUILD) $(CMAKE_FLAGS) > $(BUILD).configure.log 2>&1 || { cat $(BUILD).configure.log; exit 1; }
 
-build: configure
-	@cmake --build $(BUILD) -j$(JOBS)
+# The build is a node of the DAG: stage executables are prerequisites of the artifacts they make,
+# so changed code rebuilds exactly the artifacts downstream of it (an unchanged executable keeps
+# its timestamp and rebuilds nothing).
+build: deps $(BUILD)/CMakeCache.txt
+	@cmake --build $(BUILD) -j$(JOBS) | grep -v -E '^\[ *[0-9]+%\] (Built target|Linking)|^-- ' || true
+	@test -x $(BIN)/fragsim-pack
 
-# Until the stages exist, the default reproduction is the engine demo scene.
+$(BIN)/fragsim-%: build
+	@:
+
+ifeq ($(wildcard $(SCALE_FILE)),)
+$(error no scale file $(SCALE_FILE): SCALE must name a file in params/scale/)
+endif
+
+include pipeline/specimen.mk
+
 demo: build
 	@$(BUILD)/stages/fragsim_demo
 
@@ -30,6 +60,9 @@ test: build
 
 bench: build
 	@$(BUILD)/bench/bench_engine --benchmark_counters_tabular=true
+
+clean-data:
+	rm -rf $(DATA)
 
 clean:
 	rm -rf $(BUILD) $(BUILD).configure.log

@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <cstring>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -82,14 +83,18 @@ Scene make_scene(std::uint64_t seed) {
   return scene;
 }
 
+/// Both integrators run at half the Gear critical step (~5 ns, the study's 1e-8 s scale), so that
+/// the 1000 steps cover the same 5 us of impact (0.5 mm of travel: the first layers crush, beams
+/// break, broken neighbours collide) and the neighbour list is rebuilt a few tens of times.
 SimulationConfig config_for(const Scene& s, IntegratorKind kind) {
   SimulationConfig cfg;
-  cfg.integrator = kind;
+  cfg.integrator = IntegratorKind::gear_pc6;
   cfg.contact_overlap_ref_m = 0.05 * kD1;  // contacts up to 5 % of D1 enter the critical step
   cfg.contacts_per_sphere = 2;
   cfg.dt_s = 1e-15;
   const Simulation probe(s.particles, s.beams, s.model, cfg);
   cfg.dt_s = 0.5 * probe.time_step().dt_critical_s;
+  cfg.integrator = kind;
   return cfg;
 }
 
@@ -179,34 +184,56 @@ void expect_same_breaks(const Outcome& a, const Outcome& b, const char* what) {
 // missed, double-counted or mis-signed load) shows up at the scale of the loads themselves.
 constexpr double kRoundingTol = 1e-9;
 
+/// The reference run of each integrator (seed 1234, 2 threads), computed once for all tests below.
+const Outcome& baseline(IntegratorKind kind) {
+  static std::optional<Outcome> cache[2];
+  auto& slot = cache[static_cast<int>(kind)];
+  if (!slot) {
+    const Scene scene = make_scene(1234);
+    slot = run(scene, kind, 2);
+    std::printf("[Determinism %s] %zu spheres, %zu beams, dt = %.3e s, %ld steps: %zu beams broken, "
+                "%zu sphere-sphere contacts at the end; %.2f s on 2 threads\n",
+                to_string(kind).data(), scene.particles.size(), scene.beams.size(), slot->dt, kSteps,
+                slot->breaks.size(), slot->contacts, slot->seconds);
+  }
+  return *slot;
+}
+
+constexpr IntegratorKind kKinds[] = {IntegratorKind::velocity_verlet, IntegratorKind::gear_pc6};
+
 }  // namespace
 
-TEST(DeterminismImpact, BitIdenticalAcrossThreadsAndRuns) {
-  for (IntegratorKind kind : {IntegratorKind::velocity_verlet, IntegratorKind::gear_pc6}) {
-    const Scene scene = make_scene(1234);
-    const Outcome two = run(scene, kind, 2);
-    const Outcome one = run(scene, kind, 1);
+TEST(DeterminismImpact, SceneBreaksBeamsAndMakesContacts) {
+  for (IntegratorKind kind : kKinds) {
+    const Outcome& base = baseline(kind);
+    // The scene must exercise what it claims to: breaking, and contacts between unbonded spheres
+    // (contact_count counts sphere-sphere contacts; intact bonded pairs are skipped).
+    EXPECT_GT(base.breaks.size(), 10u) << to_string(kind);
+    EXPECT_GT(base.contacts, 0u) << to_string(kind);
+  }
+  // A different seed gives different thresholds (the comparisons below are not vacuous).
+  EXPECT_FALSE(same_bits(make_scene(4321).beams.strain_threshold, make_scene(1234).beams.strain_threshold));
+}
+
+TEST(DeterminismImpact, BitIdenticalForOneAndTwoThreads) {
+  for (IntegratorKind kind : kKinds) {
+    const Outcome one = run(make_scene(1234), kind, 1);
+    std::printf("[Determinism %s] 1 thread: %.2f s\n", to_string(kind).data(), one.seconds);
+    expect_bit_identical(baseline(kind), one, to_string(kind) == "verlet" ? "verlet: 1 vs 2 threads" : "gear: 1 vs 2 threads");
+  }
+}
+
+TEST(DeterminismImpact, BitIdenticalForTwoRunsWithSameSeed) {
+  for (IntegratorKind kind : kKinds) {
     const Outcome again = run(make_scene(1234), kind, 2);  // rebuilt from the seed
-    std::printf("[Determinism %s] %zu spheres, %zu beams, dt = %.3e s, %ld steps: %zu beams broken, "
-                "%zu contacts at the end; %.2f s (2 threads), %.2f s (1 thread)\n",
-                to_string(kind).data(), scene.particles.size(), scene.beams.size(), two.dt, kSteps,
-                two.breaks.size(), two.contacts, two.seconds, one.seconds);
-    // The scene must exercise what it claims to: breaking and contacts between unbonded spheres.
-    EXPECT_GT(two.breaks.size(), 10u) << to_string(kind);
-    EXPECT_GT(two.contacts, 0u) << to_string(kind);
-    expect_bit_identical(two, one, "1 vs 2 threads");
-    expect_bit_identical(two, again, "two runs, same seed");
-    // A different seed gives different thresholds, hence different breaks (the comparison above is
-    // not vacuous).
-    const Scene other = make_scene(4321);
-    EXPECT_FALSE(same_bits(other.beams.strain_threshold, scene.beams.strain_threshold));
+    expect_bit_identical(baseline(kind), again, to_string(kind) == "verlet" ? "verlet: same seed" : "gear: same seed");
   }
 }
 
 TEST(DeterminismImpact, InvariantUnderReorderAndEndSwap) {
-  for (IntegratorKind kind : {IntegratorKind::velocity_verlet, IntegratorKind::gear_pc6}) {
+  for (IntegratorKind kind : kKinds) {
     const Scene scene = make_scene(1234);
-    const Outcome base = run(scene, kind, 2);
+    const Outcome& base = baseline(kind);
 
     // Storage permuted at random; stable ids travel with the spheres, beams keep their order.
     Scene reordered = scene;

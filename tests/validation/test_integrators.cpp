@@ -207,8 +207,8 @@ TEST(IntegratorOrder, VelocityVerletIsSecondOrder) {
     }
     return t;
   };
-  // Reference 64x finer: its own error is 64^2 = 4096x below the dt0 run, 256x below dt0/4,
-  // which biases the last order by at most log2(1 + 2/256) = 0.011.
+  // Reference 64x finer: its own error is 64^2 = 4096x below the dt0 run and 256x below the dt0/4
+  // run, which moves a measured order by at most log2(1 + 1/256) + log2(1 + 1/64) < 0.03.
   const Trajectory ref = run(64);
   std::vector<double> dts;
   std::vector<StateError> err;
@@ -248,8 +248,8 @@ TEST(IntegratorOrder, GearPC6FromInitializeIsFifthOrder) {
     }
     return t;
   };
-  // Reference 256x finer with the same start: its error is below 1/4096 of the dt0/4 error for
-  // any order >= 2 (16^-2 * 16^-1... (4/256)^2 = 1/4096).
+  // Reference 256x finer with the same start: for any order p >= 2 its error is at most
+  // (4/256)^p <= 1/4096 of the dt0/4 run's, negligible in the measured orders.
   const Trajectory ref = run(256);
   std::vector<double> dts;
   std::vector<StateError> err;

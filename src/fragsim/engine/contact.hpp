@@ -107,6 +107,7 @@ struct Plate {
 inline ContactLoad plate_contact(const Plate& plate, const ContactBody& i, double* elastic_energy) {
   const double overlap = i.radius - (i.position.z() - plate.top_z_m);
   ContactLoad out;
+  if (elastic_energy) *elastic_energy = 0.0;
   if (overlap <= 0.0) return out;
   const double k_hertz = plate.law.hertz_stiffness(i.radius);
   const double sqrt_xi = std::sqrt(overlap);

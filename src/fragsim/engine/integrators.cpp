@@ -17,7 +17,7 @@ IntegratorKind integrator_from_string(std::string_view name) {
 }
 
 double stability_limit_omega_dt(IntegratorKind k) {
-  return k == IntegratorKind::velocity_verlet ? 2.0 : 0.3130;
+  return k == IntegratorKind::velocity_verlet ? 2.0 : 0.3129;  // boundary 0.31297, rounded down
 }
 
 void VelocityVerlet::pre_force(ParticleStore& p, double dt) const {
@@ -47,7 +47,6 @@ void VelocityVerlet::post_force(ParticleStore& p, double dt) const {
 }
 
 namespace {
-Vec4 quat_coeffs(const Quat& q) { return q.coeffs(); }
 Quat as_quat(const Vec4& c) { return Quat(c[3], c[0], c[1], c[2]); }
 
 /// qdot = (1/2) (w_s, 0) q for a space-frame angular velocity.
@@ -72,18 +71,37 @@ void GearPC6::initialize(const ParticleStore& p, double dt) {
   const std::size_t n = p.size();
   for (auto& a : rx_) a.assign(n, Vec3::Zero());
   for (auto& a : rq_) a.assign(n, Vec4::Zero());
-  for (std::size_t i = 0; i < n; ++i) {
-    rx_[0][i] = p.position_m[i];
-    rx_[1][i] = dt * p.velocity_m_s[i];
-    const Quat& q = p.orientation[i];
-    const Vec4 qdot = quat_rate(q, p.angular_velocity_rad_s[i]);
-    rq_[0][i] = quat_coeffs(q);
-    rq_[1][i] = dt * qdot;
-    if (p.mobility[i] == Mobility::free) {
-      rx_[2][i] = (0.5 * dt * dt / p.mass_kg[i]) * p.force_N[i];
-      rq_[2][i] = (0.5 * dt * dt) * quat_acceleration(q, qdot, p.torque_N_m[i], p.inertia_kg_m2[i]);
-    }
+  for (std::size_t i = 0; i < n; ++i) seed(p, i, dt);
+}
+
+void GearPC6::seed(const ParticleStore& p, std::size_t i, double dt) {
+  rx_[0][i] = p.position_m[i];
+  rx_[1][i] = dt * p.velocity_m_s[i];
+  for (int k = 2; k < 6; ++k) rx_[k][i].setZero();
+  const Quat& q = p.orientation[i];
+  const Vec3& w = p.angular_velocity_rad_s[i];
+  // Torque-free rotation at constant w_s: q^(k) = W^k q with W = (1/2)(w_s, 0) from the left, so
+  // the scaled derivatives are r_k = (dt^k / k!) W^k q (exact for a free spin; the torque enters
+  // r_2 below). Leaving r_3..r_5 at zero would make the start second-order accurate.
+  const Quat W(0.0, 0.5 * w.x(), 0.5 * w.y(), 0.5 * w.z());
+  Quat power = q;
+  double scale = 1.0;
+  for (int k = 0; k < 6; ++k) {
+    rq_[k][i] = scale * power.coeffs();
+    power = W * power;
+    scale *= dt / (k + 1);
   }
+  if (p.mobility[i] == Mobility::free) {
+    rx_[2][i] = (0.5 * dt * dt / p.mass_kg[i]) * p.force_N[i];
+    const Vec4 qdot = quat_rate(q, w);
+    rq_[2][i] = (0.5 * dt * dt) * quat_acceleration(q, qdot, p.torque_N_m[i], p.inertia_kg_m2[i]);
+  }
+}
+
+bool GearPC6::store_matches_history(const ParticleStore& p, std::size_t i, double dt) const {
+  if (p.position_m[i] != rx_[0][i] || p.velocity_m_s[i] != rx_[1][i] / dt) return false;
+  if (p.orientation[i].coeffs() != rq_[0][i]) return false;
+  return p.angular_velocity_rad_s[i] == angular_velocity_from(p.orientation[i], rq_[1][i] / dt);
 }
 
 void GearPC6::pre_force(ParticleStore& p, double dt) {
@@ -96,6 +114,9 @@ void GearPC6::pre_force(ParticleStore& p, double dt) {
       rx_[1][i] = dt * p.velocity_m_s[i];
       continue;
     }
+    // The store was changed since the last correction (a scene set a velocity, say): restart
+    // this sphere's history from the store, as at initialisation.
+    if (!store_matches_history(p, static_cast<std::size_t>(i), dt)) seed(p, static_cast<std::size_t>(i), dt);
     // Predictor: r_k <- sum_{j>=k} C(j,k) r_j (Pascal triangle), applied in place top-down.
     auto predict = [](auto& r0, auto& r1, auto& r2, auto& r3, auto& r4, const auto& r5) {
       r0 += r1 + r2 + r3 + r4 + r5;

@@ -17,7 +17,8 @@ IntegratorKind integrator_from_string(std::string_view name);  ///< "verlet" | "
 
 /// Largest stable omega*dt of the integrator on x'' = -omega^2 x (undamped).
 /// Verlet: 2 (exact). Gear PC6 with the corrector below: the spectral radius of its step matrix
-/// exceeds 1 above omega*dt = 0.3130 (computed from the amplification matrix; see
+/// exceeds 1 above omega*dt = 0.31297 (computed from the amplification matrix; the limit used is
+/// 0.3129; see
 /// tests/validation/test_integrators and README). Growth just above it is slow (~1e-5 per step at
 /// 0.4), which is why "about 0.48" is sometimes quoted as the practical limit.
 double stability_limit_omega_dt(IntegratorKind k);
@@ -41,6 +42,8 @@ class GearPC6 {
   [[nodiscard]] bool initialized() const { return !rx_[0].empty(); }
   /// Starts the history from the store's state and its current forces.
   void initialize(const ParticleStore& p, double dt);
+  /// Whether sphere i's stored state is the one the last correction wrote (bitwise).
+  [[nodiscard]] bool store_matches_history(const ParticleStore& p, std::size_t i, double dt) const;
   void pre_force(ParticleStore& p, double dt);   ///< predict; writes predicted state to p
   void post_force(ParticleStore& p, double dt);  ///< correct with the forces at the prediction
 
@@ -49,6 +52,7 @@ class GearPC6 {
   std::array<std::vector<Vec4>, 6>& rotation_history() { return rq_; }
 
  private:
+  void seed(const ParticleStore& p, std::size_t i, double dt);
   std::array<std::vector<Vec3>, 6> rx_;
   std::array<std::vector<Vec4>, 6> rq_;
 };

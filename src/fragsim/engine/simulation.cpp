@@ -35,8 +35,23 @@ void Simulation::evaluate_forces() {
   forces_current_ = true;
 }
 
+namespace {
+[[noreturn]] void report_non_finite(const ParticleStore& p, std::int64_t bad, std::int64_t step,
+                                    double time_s, double dt, double dt_critical, const char* when) {
+  std::ostringstream msg;
+  msg << "non-finite state " << when << " step " << step << " (t = " << time_s << " s): sphere id "
+      << p.id[bad] << " (slot " << bad << ") has position (" << p.position_m[bad].transpose()
+      << "), velocity (" << p.velocity_m_s[bad].transpose() << "); the time step " << dt
+      << " s may be unstable (critical " << dt_critical << " s)";
+  throw NonFiniteState(msg.str());
+}
+}  // namespace
+
 void Simulation::step() {
   const double dt = config_.dt_s;
+  // A state set from outside between steps is checked before it spreads through the beams.
+  if (const std::int64_t bad = first_non_finite(particles_); bad >= 0)
+    report_non_finite(particles_, bad, step_index_ + 1, time_s_, dt, time_step_.dt_critical_s, "before");
   if (auto* gear = std::get_if<GearPC6>(&integrator_)) {
     if (!gear->initialized()) {
       if (!forces_current_) evaluate_forces();
@@ -56,15 +71,8 @@ void Simulation::step() {
   dissipated_J_ += forces_.dissipated_power_W() * dt;
   time_s_ += dt;
   ++step_index_;
-  if (const std::int64_t bad = first_non_finite(particles_); bad >= 0) {
-    std::ostringstream msg;
-    msg << "non-finite state at step " << step_index_ << " (t = " << time_s_ << " s): sphere id "
-        << particles_.id[bad] << " (slot " << bad << ") has position (" << particles_.position_m[bad].transpose()
-        << "), velocity (" << particles_.velocity_m_s[bad].transpose()
-        << "); the time step " << dt << " s may be unstable (critical " << time_step_.dt_critical_s
-        << " s)";
-    throw NonFiniteState(msg.str());
-  }
+  if (const std::int64_t bad = first_non_finite(particles_); bad >= 0)
+    report_non_finite(particles_, bad, step_index_, time_s_, dt, time_step_.dt_critical_s, "after");
 }
 
 void Simulation::run(std::int64_t steps) {
