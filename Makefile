@@ -8,6 +8,7 @@
 #   SCALE   smoke | paper | any params/scale/<name>.toml            (default smoke)
 #   RUN     launcher prefixed to every stage command, e.g. RUN="srun -n1 -c2"
 #   THREADS OpenMP threads per stage (0: the runtime's default)
+#   DATA_ROOT  where artifacts go (default data; artifacts under $(DATA_ROOT)/$(SCALE))
 #   BUILD, JOBS, CMAKE_FLAGS  build folder, parallel build jobs, CMake options
 BUILD ?= build
 JOBS ?= 2
@@ -16,7 +17,8 @@ SCALE ?= smoke
 RUN ?=
 THREADS ?= 0
 
-DATA := data/$(SCALE)
+DATA_ROOT ?= data
+DATA := $(DATA_ROOT)/$(SCALE)
 SCALE_FILE := params/scale/$(SCALE).toml
 BIN := $(BUILD)/stages
 STAGE_FLAGS = --scale $(SCALE_FILE) --threads $(THREADS)

@@ -46,10 +46,10 @@ int main(int argc, char** argv) {
             specimen::pack(mix, m.sphere_contact().effective_modulus_Pa, gas, c, seed, stagelib::progress_printer("pack"));
         std::fprintf(stderr,
                      "pack: %zu spheres; gas %lld steps at dt %.3g s; compaction %lld steps at dt %.3g s; "
-                     "final max speed %.3g m/s (%s)\n",
+                     "final rms speed %.3g m/s, max %.3g m/s (%s)\n",
                      result.particles.size(), static_cast<long long>(result.gas_steps), result.dt_gas_s,
                      static_cast<long long>(result.compaction_steps), result.dt_compaction_s,
-                     result.final_max_speed_m_s, result.settled ? "settled" : "NOT settled: max_steps reached");
+                     result.final_rms_speed_m_s, result.final_max_speed_m_s, result.settled ? "settled" : "NOT settled: max_steps reached");
         stagelib::write_agglomerate(args.output, result,
                                     stagelib::make_provenance("pack", r, {}, {{"packing", seed}}));
       });

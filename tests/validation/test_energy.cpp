@@ -9,8 +9,9 @@
 //    of order z^2/8 about its mean, no drift).
 //  * Gear PC6 multiplies a mode's amplitude by the principal root |lambda(z)| <= 1 per step
 //    (dissipative below 0.313; VALIDATION.md: -1e-4 per 100 periods at z = 0.1): E(N)/E(0) >=
-//    min_z |lambda(z)|^(2N). The engine's start (r3 = r4 = r5 = 0) adds a one-off offset of O(z^2)
-//    per mode, bounded here by running the scalar Gear recursion from the same start.
+//    min_z |lambda(z)|^(2N). The engine's start (r3..r5 of the translation history at zero) adds a
+//    one-off offset of O(z^2) per mode, bounded here by running the scalar Gear recursion from the
+//    same start (tests/validation/test_integrators: this start makes the method 2nd order).
 // Both bounds use z_max = omega_max * dt with omega_max the highest frequency of the linearised
 // cluster (eigenvalues of its stiffness, computed below; the engine's bound in
 // Simulation::time_step() is an upper bound on it, checked too), so they hold for every mode.
@@ -79,7 +80,8 @@ Vec3 angular_momentum(const ParticleStore& p) {
     l += p.mass_kg[i] * p.position_m[i].cross(p.velocity_m_s[i]) + p.inertia_kg_m2[i] * p.angular_velocity_rad_s[i];
   return l;
 }
-/// Scales against which the momenta are compared: sum of |m v| and of |x - x_c| |m v| + |I w|.
+/// Scales against which the momenta are compared: sum of |m v|, and of (|x - x_c| + |x_c|) |m v| +
+/// |I w| (x_c the centroid: L about the origin carries x_c × P).
 double momentum_scale(const ParticleStore& p) {
   double s = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) s += p.mass_kg[i] * p.velocity_m_s[i].norm();
@@ -110,38 +112,48 @@ Mat6 gear_step_matrix(double z) {
   g(2) = -1.0;
   return (Mat6::Identity() + c * g.transpose()) * P;
 }
-double principal_modulus(double z) {
+std::complex<double> principal_root(double z) {
   const Eigen::EigenSolver<Mat6> es(gear_step_matrix(z), false);
-  double best = 1e300, mod = 0.0;
-  for (int k = 0; k < 6; ++k) {
-    const double d = std::abs(es.eigenvalues()(k) - std::polar(1.0, z));
-    if (d < best) {
-      best = d;
-      mod = std::abs(es.eigenvalues()(k));
-    }
-  }
-  return mod;
+  std::complex<double> best = es.eigenvalues()(0);
+  for (int k = 1; k < 6; ++k)
+    if (std::abs(es.eigenvalues()(k) - std::polar(1.0, z)) < std::abs(best - std::polar(1.0, z)))
+      best = es.eigenvalues()(k);
+  return best;
 }
-/// Largest |E_n/E_0 - |lambda|^(2n)| of one mode started as GearPC6::initialize starts it
-/// (r3 = r4 = r5 = 0), over 32 initial phases and 2000 steps (start-up transient and offset).
-double gear_startup_deviation(double z) {
+double principal_modulus(double z) { return std::abs(principal_root(z)); }
+
+/// One mode (w = 1, unit amplitude) started as GearPC6::initialize starts it (r3 = r4 = r5 = 0),
+/// over 32 initial phases and the first 2000 steps (start-up transient and offset):
+///  energy: the largest |E_n/E_0 - |lambda|^(2n)|;
+///  state: the largest |(x_n, v_n) - exact(n z)|, then extended to N steps by the per-step amplitude
+///         and phase errors of the principal root, (N - 2000)(|1 - |lambda|| + |arg lambda - z|).
+struct StartupBound {
+  double energy = 0.0, state = 0.0;
+};
+StartupBound gear_startup_bound(double z, long total_steps) {
   const Mat6 A = gear_step_matrix(z);
-  const double lam2 = principal_modulus(z) * principal_modulus(z);
-  double worst = 0.0;
+  const std::complex<double> lam = principal_root(z);
+  const double lam2 = std::norm(lam);
+  constexpr int kStart = 2000;
+  StartupBound b;
   for (int k = 0; k < 32; ++k) {
     const double phase = std::numbers::pi * k / 32.0;
     const double x0 = std::cos(phase), v0 = std::sin(phase);
     Eigen::Matrix<double, 6, 1> r;
     r << x0, z * v0, -0.5 * z * z * x0, 0.0, 0.0, 0.0;
     double decay = 1.0;
-    for (int n = 1; n <= 2000; ++n) {
+    for (int n = 1; n <= kStart; ++n) {
       r = A * r;
       decay *= lam2;
-      const double e = r(0) * r(0) + (r(1) / z) * (r(1) / z);  // E_n / E_0 (E_0 = 1)
-      worst = std::max(worst, std::abs(e - decay));
+      const double x = r(0), v = r(1) / z, t = n * z;
+      b.energy = std::max(b.energy, std::abs(x * x + v * v - decay));  // E_0 = 1
+      const double xe = x0 * std::cos(t) + v0 * std::sin(t), ve = -x0 * std::sin(t) + v0 * std::cos(t);
+      b.state = std::max(b.state, std::hypot(x - xe, v - ve));
     }
   }
-  return worst;
+  b.state += static_cast<double>(total_steps - kStart) *
+             (std::abs(1.0 - std::abs(lam)) + std::abs(std::arg(lam) - z));
+  return b;
 }
 
 /// Highest natural frequency of the bonded cluster at rest: the largest eigenvalue of the
@@ -267,27 +279,30 @@ TEST(EnergyConservation, GearPC6BondedCluster) {
   // dt = 0.3 dt_crit: engine bound z = 0.3 * 0.313 = 0.094.
   const Conservation c = run_cluster(IntegratorKind::gear_pc6, 0.3);
   EXPECT_LE(c.z_max, c.z_bound);
-  double min_decay = 1.0, startup = 0.0;
+  double min_decay = 1.0;
+  StartupBound worst;
   for (int k = 1; k <= 40; ++k) {  // every mode has z in (0, z_max]
     const double z = c.z_max * k / 40.0;
     min_decay = std::min(min_decay, std::pow(principal_modulus(z), 2.0 * kSteps));
-    startup = std::max(startup, gear_startup_deviation(z));
+    const StartupBound b = gear_startup_bound(z, kSteps);
+    worst.energy = std::max(worst.energy, b.energy);
+    worst.state = std::max(worst.state, b.state);
   }
   const double loss_bound = 1.0 - min_decay;
-  std::printf("[Energy gear_pc6] dissipation bound 1 - min|lambda|^(2N) = %.3e, start-up offset "
-              "bound %.3e\n",
-              loss_bound, startup);
+  std::printf("[Energy gear_pc6] dissipation bound 1 - min|lambda|^(2N) = %.3e, start-up energy offset "
+              "bound %.3e, state error bound %.3e\n",
+              loss_bound, worst.energy, worst.state);
   // Dissipative scheme: energy may only fall, by at most the highest mode's decay, apart from the
   // one-off start-up offset; 1e-6 of slack for the geometric nonlinearity at 1e-3 amplitudes.
-  EXPECT_LT(c.energy_dev_max, startup + 1e-6);
-  EXPECT_GT(c.energy_dev_min, -(loss_bound + startup + 1e-6));
-  EXPECT_LT(c.energy_drift_final, startup + 1e-6);
+  EXPECT_LT(c.energy_dev_max, worst.energy + 1e-6);
+  EXPECT_GT(c.energy_dev_min, -(loss_bound + worst.energy + 1e-6));
+  EXPECT_LT(c.energy_drift_final, worst.energy + 1e-6);
   // Linear momentum is a linear invariant, which the Gear recursion (linear in the forces) keeps
   // exactly: sum_i m_i r_k,i stays zero for k >= 2 when the forces sum to zero. Rounding only.
   EXPECT_LT(c.momentum_dev, kSteps * kRoundingPerStep);
-  // Angular momentum is quadratic in the state: a multistep method keeps it only to its truncation
-  // error, which acts like the energy error (amplitude decay |lambda|^N of each mode), so the
-  // orbital part sum (x - x_c) × m v changes by at most (1 - min|lambda|^N) of its scale, plus
-  // the start-up offset (square root of the energy one: amplitudes, not energies).
-  EXPECT_LT(c.angular_dev, (1.0 - std::sqrt(min_decay)) + std::sqrt(startup) + kSteps * kRoundingPerStep);
+  // Angular momentum: its part linear in the displacements (sum x0 × m v + I w about the rest
+  // configuration) is again a linear invariant, kept exactly; the rest, sum u × m v, is bilinear in
+  // the state, so it changes by at most twice the relative state error of a mode (start-up offset
+  // plus amplitude and phase errors over N steps, from the scalar recursion), times its scale.
+  EXPECT_LT(c.angular_dev, 2.0 * worst.state + kSteps * kRoundingPerStep);
 }

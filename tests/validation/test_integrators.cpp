@@ -299,6 +299,18 @@ TEST(IntegratorOrder, GearPC6ConsistentStartIsFifthOrder) {
         g.rotation_history()[k][i] = scale * warm.rotation_history()[k][i];
       }
     }
+    // Write the store exactly as GearPC6::post_force derives it from the history (x = r0,
+    // v = r1/h, q = r0, w_s = 2 vec(qdot q*)), so that the integrator sees an untouched store and
+    // keeps the seeded history.
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const Vec4& q0 = g.rotation_history()[0][i];
+      const Vec4 qdot = g.rotation_history()[1][i] / h;
+      const Quat q(q0[3], q0[0], q0[1], q0[2]);
+      p.position_m[i] = g.translation_history()[0][i];
+      p.velocity_m_s[i] = g.translation_history()[1][i] / h;
+      p.orientation[i] = q;
+      p.angular_velocity_rad_s[i] = 2.0 * (Quat(qdot[3], qdot[0], qdot[1], qdot[2]) * q.conjugate()).vec();
+    }
     Trajectory t;
     run_gear(p, b, ff, g, h, kSteps0 * refine, [&](long n) {
       if (sampled(n, refine)) t.push_back(p);
@@ -418,9 +430,13 @@ TEST(IntegratorStability, GearLimitFromAmplificationMatrix) {
               "growth per step at 0.40: %.3e, at 0.48: %.3e\n",
               lo, stability_limit_omega_dt(IntegratorKind::gear_pc6), gear_spectral_radius(0.40) - 1.0,
               gear_spectral_radius(0.48) - 1.0);
-  // The constant is quoted to 4 decimals: it must be the crossing rounded, and not above it
-  // (dt_critical = limit / omega_max must be stable).
-  EXPECT_NEAR(lo, stability_limit_omega_dt(IntegratorKind::gear_pc6), 0.5e-4);
+  // The constant is quoted to 4 decimals. dt_critical = limit / omega_max must be stable, so the
+  // constant must not exceed the crossing (0.3130 would: rho(0.3130) - 1 = +1.5e-9), and it should
+  // be the crossing to its 4 decimals, i.e. within 1e-4 below it.
+  const double limit = stability_limit_omega_dt(IntegratorKind::gear_pc6);
+  EXPECT_LE(limit, lo);
+  EXPECT_GT(limit, lo - 1e-4);
+  EXPECT_LE(gear_spectral_radius(limit), 1.0);
   EXPECT_DOUBLE_EQ(stability_limit_omega_dt(IntegratorKind::velocity_verlet), 2.0);
   // Below the crossing the largest root is the principal one (the instability is the physical mode
   // growing, not a parasitic one) and the scheme is dissipative, as VALIDATION.md says.

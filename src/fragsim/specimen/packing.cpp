@@ -15,6 +15,12 @@ double max_speed(const ParticleStore& p) {
   return std::sqrt(v2);
 }
 
+double rms_speed(const ParticleStore& p) {
+  double v2 = 0.0;
+  for (const Vec3& v : p.velocity_m_s) v2 += v.squaredNorm();
+  return p.size() ? std::sqrt(v2 / static_cast<double>(p.size())) : 0.0;
+}
+
 /// Hertz overlap of the hardest expected collision (smallest spheres are lightest, largest are
 /// stiffest: a bound) at relative speed `speed`.
 double collision_overlap(const ParticleStore& p, double modulus, double speed) {
@@ -112,7 +118,7 @@ PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPha
     for (; s < compaction.max_steps; ++s) {
       sim.step();
       if (s % 100 == 0) {
-        speed = max_speed(sim.particles());
+        speed = rms_speed(sim.particles());
         if (progress) progress("compaction", s, compaction.max_steps);
         if (s >= compaction.min_steps && speed < compaction.stop_speed_m_s) break;
       }
@@ -120,7 +126,8 @@ PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPha
     out.dt_compaction_s = cfg.dt_s;
     out.compaction_steps = s;
     out.final_max_speed_m_s = max_speed(sim.particles());
-    out.settled = out.final_max_speed_m_s < compaction.stop_speed_m_s;
+    out.final_rms_speed_m_s = rms_speed(sim.particles());
+    out.settled = out.final_rms_speed_m_s < compaction.stop_speed_m_s;
     p = std::move(sim.particles());
   }
   for (auto& v : p.velocity_m_s) v.setZero();

@@ -33,7 +33,7 @@ struct CompactionPhase {
   double damping_normal = 0.5;     ///< gamma_n during compaction
   double friction_coefficient = 0.0;  ///< frictionless compaction packs densest
   double drag_rate_1_s = 2e3;      ///< background dissipation
-  double stop_speed_m_s = 0.01;    ///< settled when the fastest sphere is slower than this ...
+  double stop_speed_m_s = 0.01;    ///< settled when the rms speed is below this ...
   std::int64_t min_steps = 10000;  ///< ... but not before
   std::int64_t max_steps = 400000;
   double dt_fraction = 0.5;
@@ -47,7 +47,8 @@ struct PackingResult {
   double dt_gas_s, dt_compaction_s;
   std::int64_t gas_steps, compaction_steps;
   double final_max_speed_m_s;  ///< before zeroing
-  bool settled;               ///< final_max_speed below stop_speed
+  double final_rms_speed_m_s;
+  bool settled;               ///< final rms speed below stop_speed
 };
 
 /// Runs the gas and compaction phases with velocity Verlet (each phase with its own time step

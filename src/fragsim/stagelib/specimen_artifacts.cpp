@@ -51,6 +51,7 @@ void write_agglomerate(const std::filesystem::path& target, const specimen::Pack
   w.set_attribute("/", "gas_steps", packing.gas_steps);
   w.set_attribute("/", "compaction_steps", packing.compaction_steps);
   w.set_attribute("/", "final_max_speed_m_s", packing.final_max_speed_m_s);
+  w.set_attribute("/", "final_rms_speed_m_s", packing.final_rms_speed_m_s);
   w.set_attribute("/", "settled", static_cast<std::int64_t>(packing.settled));
   w.commit();
   io::write_xdmf_sidecar(target, {{"particles", "particles/position_m", {"particles/radius_m", "particles/id"}, {}}});
