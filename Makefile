@@ -53,6 +53,8 @@ $(error no scale file $(SCALE_FILE): SCALE must name a file in params/scale/)
 endif
 
 include pipeline/specimen.mk
+-include pipeline/calibrate.mk
+-include pipeline/impact.mk
 
 demo: build
 	@$(BUILD)/stages/fragsim_demo

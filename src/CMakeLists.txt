@@ -35,3 +35,11 @@ if(TARGET fragsim_io)
     fragsim/stagelib/stage_main.cpp)
   target_link_libraries(fragsim_stagelib PUBLIC fragsim_io fragsim_specimen fragsim_util CLI11::CLI11)
 endif()
+
+# Scenes (tensile test, impact): engine set-ups and their measurements, no I/O. Each folder owns
+# its CMakeLists.txt.
+foreach(scene tensile impact)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fragsim/scenes/${scene}/CMakeLists.txt)
+    add_subdirectory(fragsim/scenes/${scene})
+  endif()
+endforeach()
