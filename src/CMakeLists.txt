@@ -32,8 +32,10 @@ if(TARGET fragsim_io)
   add_library(fragsim_stagelib
     fragsim/stagelib/material.cpp
     fragsim/stagelib/specimen_artifacts.cpp
-    fragsim/stagelib/stage_main.cpp)
-  target_link_libraries(fragsim_stagelib PUBLIC fragsim_io fragsim_specimen fragsim_util CLI11::CLI11)
+    fragsim/stagelib/calibration_artifact.cpp
+    fragsim/stagelib/stage_main.cpp
+    fragsim/stagelib/impact_artifacts.cpp)
+  target_link_libraries(fragsim_stagelib PUBLIC fragsim_io fragsim_specimen fragsim_util fragsim_scene_impact CLI11::CLI11)
 endif()
 
 # Scenes (tensile test, impact): engine set-ups and their measurements, no I/O. Each folder owns

@@ -26,3 +26,9 @@ fragsim_test(test_engine_validation
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/io/CMakeLists.txt)
   add_subdirectory(unit/io)
 endif()
+
+if(TARGET fragsim_scene_impact)
+  add_executable(test_impact_scene unit/test_impact_scene.cpp)
+  target_link_libraries(test_impact_scene PRIVATE fragsim_scene_impact fragsim_specimen GTest::gtest_main)
+  gtest_discover_tests(test_impact_scene DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endif()

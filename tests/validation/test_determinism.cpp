@@ -104,19 +104,27 @@ struct Outcome {
   std::vector<BreakEvent> breaks;
   double dt = 0.0, seconds = 0.0;
   std::size_t contacts = 0;
+  int threads_used = 0;  ///< team size of a parallel region under the run's setting
 };
 
 Outcome run(const Scene& s, IntegratorKind kind, int threads) {
   const int saved = omp_get_max_threads();
   omp_set_dynamic(0);
   omp_set_num_threads(threads);
+  int team = 0;
+#pragma omp parallel
+  {
+#pragma omp single
+    team = omp_get_num_threads();
+  }
   const SimulationConfig cfg = config_for(s, kind);
   Simulation sim(s.particles, s.beams, s.model, cfg);
   const auto t0 = std::chrono::steady_clock::now();
   sim.run(kSteps);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   omp_set_num_threads(saved);
-  return Outcome{sim.particles(), sim.beams(), sim.break_events(), cfg.dt_s, seconds, sim.forces().contact_count()};
+  return Outcome{sim.particles(), sim.beams(), sim.break_events(), cfg.dt_s, seconds,
+                 sim.forces().contact_count(), team};
 }
 
 template <class T>
@@ -184,17 +192,20 @@ void expect_same_breaks(const Outcome& a, const Outcome& b, const char* what) {
 // missed, double-counted or mis-signed load) shows up at the scale of the loads themselves.
 constexpr double kRoundingTol = 1e-9;
 
-/// The reference run of each integrator (seed 1234, 2 threads), computed once for all tests below.
-const Outcome& baseline(IntegratorKind kind) {
-  static std::optional<Outcome> cache[2];
-  auto& slot = cache[static_cast<int>(kind)];
+/// The reference runs of each integrator (seed 1234) on 2 threads and on 1 thread, computed once
+/// for all tests below. The other runs use 1 thread: their comparisons are about the seed and the
+/// storage order, not threads, and a single thread keeps the file fast on a loaded 2-core machine
+/// (two OpenMP threads wait at every barrier for whichever one the OS has descheduled).
+const Outcome& baseline(IntegratorKind kind, int threads) {
+  static std::optional<Outcome> cache[2][2];
+  auto& slot = cache[static_cast<int>(kind)][threads == 1 ? 0 : 1];
   if (!slot) {
     const Scene scene = make_scene(1234);
-    slot = run(scene, kind, 2);
+    slot = run(scene, kind, threads);
     std::printf("[Determinism %s] %zu spheres, %zu beams, dt = %.3e s, %ld steps: %zu beams broken, "
-                "%zu sphere-sphere contacts at the end; %.2f s on 2 threads\n",
+                "%zu sphere-sphere contacts at the end; %.2f s on %d thread(s)\n",
                 to_string(kind).data(), scene.particles.size(), scene.beams.size(), slot->dt, kSteps,
-                slot->breaks.size(), slot->contacts, slot->seconds);
+                slot->breaks.size(), slot->contacts, slot->seconds, threads);
   }
   return *slot;
 }
@@ -205,7 +216,7 @@ constexpr IntegratorKind kKinds[] = {IntegratorKind::velocity_verlet, Integrator
 
 TEST(DeterminismImpact, SceneBreaksBeamsAndMakesContacts) {
   for (IntegratorKind kind : kKinds) {
-    const Outcome& base = baseline(kind);
+    const Outcome& base = baseline(kind, 1);
     // The scene must exercise what it claims to: breaking, and contacts between unbonded spheres
     // (contact_count counts sphere-sphere contacts; intact bonded pairs are skipped).
     EXPECT_GT(base.breaks.size(), 10u) << to_string(kind);
@@ -217,23 +228,25 @@ TEST(DeterminismImpact, SceneBreaksBeamsAndMakesContacts) {
 
 TEST(DeterminismImpact, BitIdenticalForOneAndTwoThreads) {
   for (IntegratorKind kind : kKinds) {
-    const Outcome one = run(make_scene(1234), kind, 1);
-    std::printf("[Determinism %s] 1 thread: %.2f s\n", to_string(kind).data(), one.seconds);
-    expect_bit_identical(baseline(kind), one, to_string(kind) == "verlet" ? "verlet: 1 vs 2 threads" : "gear: 1 vs 2 threads");
+    ASSERT_EQ(baseline(kind, 2).threads_used, 2) << "the 2-thread run must really use two threads";
+    ASSERT_EQ(baseline(kind, 1).threads_used, 1);
+    expect_bit_identical(baseline(kind, 1), baseline(kind, 2),
+                         kind == IntegratorKind::velocity_verlet ? "verlet: 1 vs 2 threads" : "gear: 1 vs 2 threads");
   }
 }
 
 TEST(DeterminismImpact, BitIdenticalForTwoRunsWithSameSeed) {
   for (IntegratorKind kind : kKinds) {
-    const Outcome again = run(make_scene(1234), kind, 2);  // rebuilt from the seed
-    expect_bit_identical(baseline(kind), again, to_string(kind) == "verlet" ? "verlet: same seed" : "gear: same seed");
+    const Outcome again = run(make_scene(1234), kind, 1);  // scene rebuilt from the seed
+    expect_bit_identical(baseline(kind, 1), again,
+                         kind == IntegratorKind::velocity_verlet ? "verlet: same seed" : "gear: same seed");
   }
 }
 
 TEST(DeterminismImpact, InvariantUnderReorderAndEndSwap) {
   for (IntegratorKind kind : kKinds) {
     const Scene scene = make_scene(1234);
-    const Outcome& base = baseline(kind);
+    const Outcome& base = baseline(kind, 1);
 
     // Storage permuted at random; stable ids travel with the spheres, beams keep their order.
     Scene reordered = scene;
@@ -242,7 +255,7 @@ TEST(DeterminismImpact, InvariantUnderReorderAndEndSwap) {
     std::shuffle(perm.begin(), perm.end(), std::mt19937_64(99));
     reordered.particles.reorder(perm);
     reordered.beams.renumber_ends(perm);
-    const Outcome r = run(reordered, kind, 2);
+    const Outcome r = run(reordered, kind, 1);
 
     // Every beam rebuilt with its ends swapped, at rest in the same configuration, same thresholds.
     Scene swapped = scene;
@@ -250,7 +263,7 @@ TEST(DeterminismImpact, InvariantUnderReorderAndEndSwap) {
     for (std::size_t b = 0; b < scene.beams.size(); ++b)
       swapped.beams.add_beam_at_rest(scene.particles, scene.beams.end_j[b], scene.beams.end_i[b],
                                      scene.beams.strain_threshold[b], scene.beams.rotation_threshold_rad[b]);
-    const Outcome s = run(swapped, kind, 2);
+    const Outcome s = run(swapped, kind, 1);
 
     const Deviation dr = compare_by_id(base, r), ds = compare_by_id(base, s);
     std::printf("[Determinism %s] reordered: max |dx| %.3e m, |dv| %.3e m/s, |dq| %.3e rad, |dw| %.3e rad/s; "
@@ -263,6 +276,8 @@ TEST(DeterminismImpact, InvariantUnderReorderAndEndSwap) {
       EXPECT_LT(d.q, kRoundingTol);
       EXPECT_LT(d.w, kRoundingTol * kImpactSpeed / kD1);
     }
+    // Permuting storage must actually change the arithmetic somewhere (else "to rounding" is untested).
+    EXPECT_GT(dr.v + ds.v, 0.0);
     expect_same_breaks(base, r, "reordered");
     expect_same_breaks(base, s, "ends swapped");
   }

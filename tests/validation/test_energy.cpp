@@ -16,6 +16,7 @@
 // cluster (eigenvalues of its stiffness, computed below; the engine's bound in
 // Simulation::time_step() is an upper bound on it, checked too), so they hold for every mode.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
@@ -213,6 +214,9 @@ struct Conservation {
 };
 
 Conservation run_cluster(IntegratorKind kind, double fraction_of_critical) {
+  // 108 spheres: OpenMP fork/join would cost more than the work; one thread, restored after.
+  const int saved_threads = omp_get_max_threads();
+  omp_set_num_threads(1);
   // Probe the engine's critical step with a tiny dt, then run at a fraction of it.
   const BondedSpecimen unit = perturbed_cluster(0.0);
   SimulationConfig probe;
@@ -243,6 +247,7 @@ Conservation run_cluster(IntegratorKind kind, double fraction_of_critical) {
     c.momentum_dev = std::max(c.momentum_dev, (momentum(sim.particles()) - p0).norm() / p_scale);
     c.angular_dev = std::max(c.angular_dev, (angular_momentum(sim.particles()) - l0).norm() / l_scale);
   }
+  omp_set_num_threads(saved_threads);
   std::printf("[Energy %s] 108 spheres, %zu beams, %ld steps at dt = %.3e s = %.2f dt_crit "
               "(omega_max dt = %.4f; engine bound %.4f): E(N)/E(0)-1 = %.3e, E/E0-1 in [%.3e, %.3e]; "
               "|dP|/sum|mv| <= %.3e, |dL|/scale <= %.3e\n",

@@ -227,10 +227,12 @@ TEST(IntegratorOrder, VelocityVerletIsSecondOrder) {
   }
 }
 
-// The engine's own path (Simulation -> GearPC6::initialize): history r_3..r_5 start at zero.
-// Expected by the theory of the method: global order 5 (within 0.3). The start-up analysis in the
-// header predicts 2 for this start. This test asserts 5: if it fails with orders near 2, that is
-// the start-up defect of GearPC6::initialize (see GearPC6ConsistentStartIsFifthOrder, which passes).
+// The engine's own path (Simulation -> GearPC6::initialize). The method's global order is 5 and
+// this test asserts it (within 0.3). GearPC6::initialize starts the translation history with
+// r_3 = r_4 = r_5 = 0 (and the rotation history with the torque-free spin series only), which by the
+// start-up analysis in the header makes the run second order whenever the initial jerk is non-zero,
+// as here. A failure with orders near 2 is that start-up defect, not the corrector: the same
+// problem from a consistent history (GearPC6ConsistentStartIsFifthOrder) measures 5.
 TEST(IntegratorOrder, GearPC6FromInitializeIsFifthOrder) {
   ThreadCount one(1);
   const double w = omega_bound(vibrating_chain(1.0));

@@ -10,6 +10,7 @@ ForceField::ForceField(ForceModel model, const ParticleStore& p, const BeamStore
   build_incidence(p.size(), b);
   beam_loads_.assign(b.size(), BeamLoad{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()});
   sphere_power_W_.assign(p.size(), 0.0);
+  if (model_.plate) sphere_plate_force_N_.assign(p.size(), 0.0);
 }
 
 void ForceField::build_incidence(std::size_t n, const BeamStore& b) {
@@ -85,11 +86,19 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
                                       b.rest_length_m[k]);
           b.intact[k] = 0;
           beam_loads_[k] = BeamLoad{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+          double contact_energy = 0.0;
+          if (model_.contacts && !model_.contacts_between_bonded) {
+            const double reach = p.radius_m[i] + p.radius_m[j];
+            const double dist = neighbors_.displacement(p.position_m[i], p.position_m[j]).norm();
+            if (dist < reach)
+              contact_energy = model_.contacts->elastic_energy(
+                  1.0 / (1.0 / p.radius_m[i] + 1.0 / p.radius_m[j]), reach - dist);
+          }
           local.push_back(BreakEvent{
               time_s, static_cast<std::int32_t>(k), 0.5 * (p.position_m[i] + p.position_m[j]),
               r.deformation.strain, std::max(r.deformation.angle_i_rad, r.deformation.angle_j_rad),
               dominant_break_mode(r.deformation, b.strain_threshold[k], b.rotation_threshold_rad[k]),
-              r.energy_J});
+              r.energy_J, contact_energy});
           continue;
         }
         beam_loads_[k] = step.load;
@@ -150,6 +159,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
       const ContactLoad c = plate_contact(*model_.plate, body_i, nullptr);
       f += c.force_on_i_N;
       power += c.dissipated_power_W;
+      sphere_plate_force_N_[i] = c.force_on_i_N.z();
     }
     if (model_.central_field) {
       const Vec3 to_centre = model_.central_field->centre_m - p.position_m[i];
@@ -168,6 +178,11 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
   double total = 0.0;
   for (std::int64_t i = 0; i < n; ++i) total += sphere_power_W_[i];  // fixed order
   dissipated_power_W_ = total;
+  if (model_.plate) {
+    double plate = 0.0;
+    for (std::int64_t i = 0; i < n; ++i) plate += sphere_plate_force_N_[i];
+    plate_force_N_ = plate;
+  }
 }
 
 ElasticEnergy ForceField::elastic_energy(const ParticleStore& p, const BeamStore& b) {

@@ -41,6 +41,9 @@ struct BreakEvent {
   double angle_rad;  ///< max(theta_i, theta_j)
   BreakMode mode;
   double released_energy_J;  ///< elastic energy the beam held when it broke (lost with it)
+  /// Hertz energy the now unbonded pair holds at once if its spheres overlap (bonded pairs
+  /// interact by the beam only): energy the break puts into the contacts.
+  double contact_energy_J;
 };
 
 /// Energy stored in the elastic elements (J).
@@ -61,6 +64,8 @@ class ForceField {
   /// order so that it does not depend on the thread count.
   [[nodiscard]] double dissipated_power_W() const { return dissipated_power_W_; }
   [[nodiscard]] std::size_t contact_count() const { return contact_count_; }
+  /// Total force of the plate on the spheres at the last compute (N, along +z), summed in slot order.
+  [[nodiscard]] double plate_force_N() const { return plate_force_N_; }
 
   [[nodiscard]] ElasticEnergy elastic_energy(const ParticleStore& p, const BeamStore& b);
 
@@ -93,6 +98,8 @@ class ForceField {
   std::vector<std::int32_t> incidence_;
   std::vector<BeamLoad> beam_loads_;
   std::vector<double> sphere_power_W_;
+  std::vector<double> sphere_plate_force_N_;
+  double plate_force_N_ = 0.0;
   double dissipated_power_W_ = 0.0;
   std::size_t contact_count_ = 0;
 };

@@ -50,6 +50,8 @@ class GearPC6 {
   /// Raw history, for checkpoints: rx[k][i] and rq[k][i].
   std::array<std::vector<Vec3>, 6>& translation_history() { return rx_; }
   std::array<std::vector<Vec4>, 6>& rotation_history() { return rq_; }
+  const std::array<std::vector<Vec3>, 6>& translation_history() const { return rx_; }
+  const std::array<std::vector<Vec4>, 6>& rotation_history() const { return rq_; }
 
  private:
   void seed(const ParticleStore& p, std::size_t i, double dt);

@@ -52,9 +52,10 @@ void Simulation::step() {
   // A state set from outside between steps is checked before it spreads through the beams.
   if (const std::int64_t bad = first_non_finite(particles_); bad >= 0)
     report_non_finite(particles_, bad, step_index_ + 1, time_s_, dt, time_step_.dt_critical_s, "before");
+  if (!forces_current_) evaluate_forces();
+  const double power_before = forces_.dissipated_power_W();
   if (auto* gear = std::get_if<GearPC6>(&integrator_)) {
     if (!gear->initialized()) {
-      if (!forces_current_) evaluate_forces();
       gear->initialize(particles_, dt);
     }
     gear->pre_force(particles_, dt);
@@ -62,13 +63,13 @@ void Simulation::step() {
     gear->post_force(particles_, dt);
   } else {
     auto& verlet = std::get<VelocityVerlet>(integrator_);
-    if (!forces_current_) evaluate_forces();
     verlet.pre_force(particles_, dt);
     forces_.compute(particles_, beams_, time_s_ + dt, &breaks_);
     verlet.post_force(particles_, dt);
   }
   forces_current_ = true;
-  dissipated_J_ += forces_.dissipated_power_W() * dt;
+  // Trapezoidal rule over the step (the power is known at both ends).
+  dissipated_J_ += 0.5 * (power_before + forces_.dissipated_power_W()) * dt;
   time_s_ += dt;
   ++step_index_;
   if (const std::int64_t bad = first_non_finite(particles_); bad >= 0)
@@ -77,6 +78,45 @@ void Simulation::step() {
 
 void Simulation::run(std::int64_t steps) {
   for (std::int64_t s = 0; s < steps; ++s) step();
+}
+
+SimulationState Simulation::capture() const {
+  SimulationState s;
+  s.particles = particles_;
+  s.intact = beams_.intact;
+  if (const auto* gear = std::get_if<GearPC6>(&integrator_); gear && gear->initialized()) {
+    s.gear_initialized = true;
+    s.gear_translation = gear->translation_history();
+    s.gear_rotation = gear->rotation_history();
+  }
+  s.time_s = time_s_;
+  s.step_index = step_index_;
+  s.dissipated_J = dissipated_J_;
+  s.forces_current = forces_current_;
+  s.breaks = breaks_;
+  return s;
+}
+
+void Simulation::restore(const SimulationState& s) {
+  if (s.particles.size() != particles_.size() || s.intact.size() != beams_.size())
+    throw std::invalid_argument("restore: the state has " + std::to_string(s.particles.size()) +
+                                " spheres and " + std::to_string(s.intact.size()) +
+                                " beams; this simulation has " + std::to_string(particles_.size()) +
+                                " and " + std::to_string(beams_.size()));
+  particles_ = s.particles;
+  beams_.intact = s.intact;
+  if (auto* gear = std::get_if<GearPC6>(&integrator_)) {
+    *gear = GearPC6{};
+    if (s.gear_initialized) {
+      gear->translation_history() = s.gear_translation;
+      gear->rotation_history() = s.gear_rotation;
+    }
+  }
+  time_s_ = s.time_s;
+  step_index_ = s.step_index;
+  dissipated_J_ = s.dissipated_J;
+  forces_current_ = s.forces_current;
+  breaks_ = s.breaks;
 }
 
 KineticEnergy Simulation::kinetic_energy() const {

@@ -35,6 +35,21 @@ struct KineticEnergy {
   [[nodiscard]] double total() const { return translation_J + rotation_J; }
 };
 
+/// Everything that determines a run's future, for checkpoints (restore -> identical steps).
+/// Neighbour lists are not part of it: forces do not depend on when a list was built.
+struct SimulationState {
+  ParticleStore particles;  ///< includes the last forces (Verlet's first half-kick uses them)
+  std::vector<std::uint8_t> intact;
+  bool gear_initialized = false;
+  std::array<std::vector<Vec3>, 6> gear_translation;
+  std::array<std::vector<Vec4>, 6> gear_rotation;
+  double time_s = 0.0;
+  std::int64_t step_index = 0;
+  double dissipated_J = 0.0;
+  bool forces_current = false;
+  std::vector<BreakEvent> breaks;
+};
+
 class Simulation {
  public:
   /// Checks the time step against the critical one (throws UnstableTimeStep).
@@ -60,6 +75,10 @@ class Simulation {
 
   /// Forces at the current state without stepping (before the first step, for analysis).
   void evaluate_forces();
+
+  [[nodiscard]] SimulationState capture() const;
+  /// Restores a captured state of a simulation built from the same specimen and model.
+  void restore(const SimulationState& state);
 
  private:
   ParticleStore particles_;

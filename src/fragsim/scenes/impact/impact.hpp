@@ -1,0 +1,135 @@
+// The impact scene (SPEC §4 "Impact", §5.2): a bonded sphere hits a fixed frictionless plate.
+// Sets up a realization (random orientation, redrawn thresholds), steps the engine, and records
+// what the study measures. No I/O: the impact stage saves results and checkpoints.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "fragsim/engine/lattice.hpp"
+#include "fragsim/engine/simulation.hpp"
+#include "fragsim/engine/weibull.hpp"
+
+namespace fragsim::scenes {
+
+struct ImpactMaterial {
+  BeamLaw beam;
+  WeibullDistribution strain_threshold;
+  WeibullDistribution rotation_threshold_rad;
+  HertzContactLaw sphere_contact;
+  HertzContactLaw plate_contact;
+  double macro_youngs_modulus_Pa;  ///< calibrated E of the solid, for the Hertz reference
+  double macro_poisson_ratio;
+  double plate_modulus_Pa, plate_poisson_ratio;
+};
+
+struct ImpactConfig {
+  double speed_m_s = 100.0;
+  std::uint64_t realization_seed = 0;  ///< orientation and thresholds of this realization
+  bool random_orientation = true;
+  IntegratorKind integrator = IntegratorKind::velocity_verlet;
+  double dt_s = 1e-8;
+  double quiet_time_s = 50e-6;  ///< end when no beam broke for this long after first contact
+  double max_time_s = 1e-3;     ///< ... or at this time at the latest
+  double initial_gap_m = 0.0;   ///< lowest sphere surface above the plate at t = 0
+  std::int64_t series_interval_steps = 100;
+  std::int64_t snapshot_interval_steps = 0;  ///< 0: no snapshots
+  double wave_axis_radius_m = 1e-3;  ///< spheres this close to the load axis time the wave front
+  double wave_threshold_fraction = 0.01;  ///< front: |a| > fraction * v_i c0 / D, c0 = sqrt(E/rho)
+};
+
+/// Sampled every series_interval_steps (SPEC §5.2); energies in J.
+struct ImpactSeries {
+  std::vector<double> time_s, kinetic_J, beam_elastic_J, contact_elastic_J, dissipated_J,
+      broken_released_J, break_contact_J, plate_force_N;
+  std::vector<std::int64_t> broken_count;
+};
+
+struct ImpactSnapshot {
+  double time_s;
+  std::vector<Vec3> position_m, velocity_m_s;
+  std::vector<double> acceleration_m_s2;  ///< |F| / m
+};
+
+/// Everything an interrupted run needs to continue exactly as if never stopped.
+struct ImpactRunState {
+  SimulationState simulation;
+  ImpactSeries series;
+  std::vector<ImpactSnapshot> snapshots;
+  std::vector<double> arrival_time_s;  ///< wave-front arrival per sphere, -1 if none yet
+  double first_contact_time_s = -1.0;
+  double released_J = 0.0;       ///< sum of the broken beams' elastic energy
+  double break_contact_J = 0.0;  ///< sum of the Hertz energy that breaking switched on
+  std::size_t breaks_counted = 0;
+};
+
+struct ImpactSummary {
+  std::string end_reason;  ///< "quiet" (no break for quiet_time) or "max_time"
+  double end_time_s, first_contact_time_s;
+  std::int64_t steps;
+  std::size_t broken, beams;
+  double peak_plate_force_N;
+  double contact_time_s;  ///< first contact until the plate force falls below 1 % of its peak
+  double wave_speed_m_s, wave_speed_stderr_m_s;
+  std::size_t wave_points;
+  /// max |E(t) - E(0)| / E(0) over the series, E = kinetic + beam + contact elastic + dissipated
+  /// + released by broken beams - Hertz energy switched on by breaks.
+  double energy_balance_max_rel_error;
+  double initial_kinetic_J;
+};
+
+class ImpactRun {
+ public:
+  ImpactRun(BondedSpecimen specimen, const ImpactMaterial& material, const ImpactConfig& config);
+
+  void step();
+  [[nodiscard]] bool finished() const;
+  [[nodiscard]] std::int64_t max_steps() const;
+
+  [[nodiscard]] Simulation& simulation() { return sim_; }
+  [[nodiscard]] const Simulation& simulation() const { return sim_; }
+  /// Positions after the realization's rotation and placement, before the impact.
+  [[nodiscard]] const std::vector<Vec3>& initial_positions_m() const { return initial_positions_m_; }
+  [[nodiscard]] const ImpactSeries& series() const { return state_.series; }
+  [[nodiscard]] const std::vector<ImpactSnapshot>& snapshots() const { return state_.snapshots; }
+  [[nodiscard]] const std::vector<double>& arrival_time_s() const { return state_.arrival_time_s; }
+  [[nodiscard]] double plate_z_m() const { return plate_z_m_; }
+  [[nodiscard]] double wave_threshold_m_s2() const { return wave_threshold_m_s2_; }
+  [[nodiscard]] const ImpactConfig& config() const { return config_; }
+
+  [[nodiscard]] ImpactSummary summarize() const;
+
+  [[nodiscard]] ImpactRunState capture() const;
+  void restore(const ImpactRunState& state);
+
+ private:
+  void record();
+  void track_wave_front();
+
+  ImpactConfig config_;
+  Simulation sim_;
+  std::vector<Vec3> initial_positions_m_;
+  double plate_z_m_ = 0.0;
+  double diameter_m_ = 0.0;
+  double bar_wave_speed_m_s_ = 0.0;
+  double wave_threshold_m_s2_ = 0.0;
+  ImpactRunState state_;
+};
+
+/// Builds the scene's simulation inputs: the specimen rotated at random about its centre of mass
+/// (Shoemake's uniform rotation), thresholds redrawn (P6), all spheres at -v_i along z, and the
+/// plate just below. Exposed for tests.
+struct PreparedImpact {
+  BondedSpecimen specimen;
+  ForceModel model;
+  SimulationConfig config;
+  double plate_z_m;
+};
+PreparedImpact prepare_impact(BondedSpecimen specimen, const ImpactMaterial& material,
+                              const ImpactConfig& config);
+
+/// Independent seeds for the streams of one realization (splitmix64 of seed and stream).
+std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream);
+
+}  // namespace fragsim::scenes

@@ -1,0 +1,144 @@
+// impact: one realization of the sphere hitting the plate at v_i (SPEC §4, §5.2). Checkpoints
+// every few steps; rerunning resumes from the newest valid checkpoint; SIGINT/SIGTERM write one
+// and exit non-zero.
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+
+#include "fragsim/scenes/impact/hertz_reference.hpp"
+#include "fragsim/scenes/impact/impact.hpp"
+#include "fragsim/stagelib/calibration_artifact.hpp"
+#include "fragsim/stagelib/impact_artifacts.hpp"
+#include "fragsim/stagelib/material.hpp"
+#include "fragsim/stagelib/specimen_artifacts.hpp"
+#include "fragsim/stagelib/stage_main.hpp"
+#include "fragsim/util/progress.hpp"
+
+using namespace fragsim;
+using io::Range;
+
+namespace {
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+/// Provenance fields a checkpoint must share with the run that wants to resume from it.
+std::string resume_key(const io::Provenance& p) {
+  std::string key = p.params_toml + "\ncode " + p.code_version;
+  for (const auto& in : p.inputs) key += "\ninput " + in.content_hash;
+  return key;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  double speed = 0.0;
+  std::int64_t realization = 0;
+  std::filesystem::path specimen_path, calibration_path;
+  return stagelib::run_stage(
+      "impact", argc, argv,
+      [&](CLI::App& app, stagelib::StageArgs&) {
+        app.add_option("--specimen", specimen_path, "sphere specimen artifact (bond)")->required();
+        app.add_option("--calibration", calibration_path, "calibrated material artifact (calibrate)")->required();
+        app.add_option("--speed", speed, "impact speed v_i in m/s (> 0)")->required();
+        app.add_option("--realization", realization, "realization index (orientation and thresholds)")
+            ->required()->check(CLI::NonNegativeNumber);
+      },
+      [&](const stagelib::StageArgs& args) {
+        if (!std::isfinite(speed) || !(speed > 0.0))
+          throw io::ParamError("--speed: expected an impact speed v_i > 0 m/s, got " + std::to_string(speed));
+        const io::ParamSet set = stagelib::load_stage_params(args);
+        io::ParamReader r(set, {"particles", "impact"});
+        stagelib::Material m{};
+        stagelib::read_particles(r, m);
+        scenes::ImpactConfig c;
+        c.speed_m_s = speed;
+        const auto base_seed = static_cast<std::uint64_t>(r.require<std::int64_t>("impact.scene.seed", Range::at_least(0)));
+        c.realization_seed = scenes::stream_seed(base_seed, static_cast<std::uint64_t>(realization));
+        c.random_orientation = r.require<bool>("impact.scene.random_orientation");
+        c.integrator = r.choice<IntegratorKind>("impact.scene.integrator",
+                                                {{"verlet", IntegratorKind::velocity_verlet}, {"gear_pc6", IntegratorKind::gear_pc6}});
+        c.dt_s = r.require<double>("impact.scene.dt_s", Range::greater_than(0));
+        c.quiet_time_s = r.require<double>("impact.scene.quiet_time_s", Range::greater_than(0));
+        c.max_time_s = r.require<double>("impact.scene.max_time_s", Range::greater_than(0));
+        c.initial_gap_m = r.require<double>("impact.scene.initial_gap_m", Range::at_least(0));
+        c.series_interval_steps = r.require<std::int64_t>("impact.recording.series_interval_steps", Range::at_least(1));
+        c.snapshot_interval_steps = r.require<std::int64_t>("impact.recording.snapshot_interval_steps", Range::at_least(0));
+        const auto snapshot_realizations = r.require<std::int64_t>("impact.recording.snapshot_realizations", Range::at_least(0));
+        if (realization >= snapshot_realizations) c.snapshot_interval_steps = 0;
+        const auto checkpoint_every = r.require<std::int64_t>("impact.recording.checkpoint_interval_steps", Range::at_least(1));
+        c.wave_axis_radius_m = r.require<double>("impact.wave.axis_radius_m", Range::greater_than(0));
+        c.wave_threshold_fraction = r.require<double>("impact.wave.threshold_fraction", Range::open(0, 1));
+        r.finish();
+
+        const io::ArtifactReader spec_in(specimen_path, stagelib::kSpecimenSchema, stagelib::kSpecimenVersion);
+        const io::ArtifactReader cal_in(calibration_path, stagelib::kCalibrationSchema, stagelib::kCalibrationVersion);
+        const stagelib::CalibratedMaterial cal = stagelib::read_calibrated_material(cal_in);
+        scenes::ImpactMaterial mat{cal.beam, cal.strain_threshold, cal.rotation_threshold_rad,
+                                   m.sphere_contact(), m.plate_contact(), cal.macro_youngs_modulus_Pa,
+                                   cal.macro_poisson_ratio, m.plate_modulus_Pa, m.plate_poisson_ratio};
+        scenes::ImpactRun run(stagelib::read_specimen(spec_in), mat, c);
+
+        const io::Provenance prov = stagelib::make_provenance(
+            "impact", r, {spec_in.as_input(), cal_in.as_input()},
+            {{"realization", c.realization_seed}, {"base", base_seed}});
+        const std::filesystem::path ckpt = args.output.string() + ".ckpt";
+        if (std::filesystem::exists(ckpt)) {
+          const io::ArtifactReader ck(ckpt, stagelib::kImpactCheckpointSchema, stagelib::kImpactCheckpointVersion);
+          if (resume_key(ck.provenance()) != resume_key(prov))
+            throw std::runtime_error("checkpoint " + ckpt.string() +
+                                     " was written with other parameters, inputs or code (" +
+                                     ck.provenance().code_version + "); delete it to start this run afresh");
+          run.restore(stagelib::read_impact_checkpoint(ck, run.simulation().particles(), run.simulation().beams().size()));
+          std::fprintf(stderr, "impact: resumed from %s at step %lld (t = %.4g s)\n", ckpt.string().c_str(),
+                       static_cast<long long>(run.simulation().step_index()), run.simulation().time_s());
+        }
+        std::signal(SIGINT, on_stop_signal);
+        std::signal(SIGTERM, on_stop_signal);
+        std::fprintf(stderr, "impact: v = %g m/s, realization %lld, %zu spheres, %zu beams, %s, dt = %g s (critical %g s)\n",
+                     speed, static_cast<long long>(realization), run.simulation().particles().size(),
+                     run.simulation().beams().size(), std::string(to_string(c.integrator)).c_str(), c.dt_s,
+                     run.simulation().time_step().dt_critical_s);
+        Progress progress("impact v" + std::to_string(static_cast<int>(speed)) + " r" + std::to_string(realization),
+                          run.max_steps());
+        while (!run.finished()) {
+          run.step();
+          const std::int64_t k = run.simulation().step_index();
+          if (k % checkpoint_every == 0) write_impact_checkpoint(ckpt, run.capture(), prov);
+          if (g_stop_signal) {
+            write_impact_checkpoint(ckpt, run.capture(), prov);
+            std::fprintf(stderr, "impact: signal %d: wrote checkpoint %s at step %lld; rerun to resume\n",
+                         static_cast<int>(g_stop_signal), ckpt.string().c_str(), static_cast<long long>(k));
+            std::exit(128 + g_stop_signal);
+          }
+          if (k % 200 == 0) {
+            char extra[96];
+            std::snprintf(extra, sizeof extra, "t = %.1f us, broken %zu", run.simulation().time_s() * 1e6,
+                          run.simulation().break_events().size());
+            progress.update(k, extra);
+          }
+        }
+        const scenes::ImpactSummary sum = run.summarize();
+        std::vector<double> since_contact;
+        for (double t : run.series().time_s) since_contact.push_back(t - sum.first_contact_time_s);
+        const auto& pp = run.simulation().particles();
+        double mass = 0.0;
+        for (double mi : pp.mass_kg) mass += mi;
+        double z_lo = HUGE_VAL, z_hi = -HUGE_VAL;
+        for (std::size_t i = 0; i < pp.size(); ++i) {
+          z_lo = std::min(z_lo, run.initial_positions_m()[i].z() - pp.radius_m[i]);
+          z_hi = std::max(z_hi, run.initial_positions_m()[i].z() + pp.radius_m[i]);
+        }
+        const scenes::HertzReference hertz = scenes::integrate_hertz_reference(
+            {mass, 0.5 * (z_hi - z_lo),
+             effective_modulus(cal.macro_youngs_modulus_Pa, cal.macro_poisson_ratio, m.plate_modulus_Pa, m.plate_poisson_ratio),
+             speed},
+            since_contact);
+        std::fprintf(stderr,
+                     "impact: %s after %lld steps (t = %.1f us): %zu of %zu beams broken; contact time %.3g us "
+                     "(Hertz %.3g us); wave speed %.0f +- %.0f m/s (%zu spheres); energy balance %.2e\n",
+                     sum.end_reason.c_str(), static_cast<long long>(sum.steps), sum.end_time_s * 1e6, sum.broken,
+                     sum.beams, sum.contact_time_s * 1e6, hertz.contact_time_s * 1e6, sum.wave_speed_m_s,
+                     sum.wave_speed_stderr_m_s, sum.wave_points, sum.energy_balance_max_rel_error);
+        stagelib::write_impact(args.output, run, sum, hertz, prov);
+        std::filesystem::remove(ckpt);
+      });
+}
