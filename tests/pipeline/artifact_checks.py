@@ -351,7 +351,7 @@ def cmd_agglomerate(a):
         check(f.attrs['gas_steps'] == exp['packing.gas.steps'],
               f'{name}: @gas_steps {f.attrs["gas_steps"]} == packing.gas.steps')
         cs = f.attrs['compaction_steps']
-        check(cs <= exp['packing.compaction.max_steps'] and (cs >= exp['packing.compaction.min_steps'] or cs == 0),
+        check(exp['packing.compaction.min_steps'] <= cs <= exp['packing.compaction.max_steps'],
               f'{name}: @compaction_steps {cs} within [min_steps, max_steps]')
         # informational, not asserted: whether compaction met its stop criterion
         print(f'  info: {name}: settled={f.attrs["settled"]}, final rms speed '
@@ -441,13 +441,14 @@ def cmd_specimen(a):
         deg = np.bincount(np.r_[ei, ej], minlength=n)
         check(deg.min() >= 1, f'{name}: every particle has a beam (min {deg.min()}, max {deg.max()} beams per particle)')
 
-        # Beams per particle. A sphere has at most phi (2.8)^3 - 1 = 14.8 neighbours within the
-        # Delaunay cut 1.4 (R_i + R_j) = 2.8 R at phi <= 0.72, so beams/particle = Z/2 <= 7.4
-        # even in the bulk. At tiny scale the specimen is 3 to 6 diameters across: most spheres
-        # lie within one cut length of the surface and lose the beams to spheres carved away (a
-        # face keeps about half the neighbour shell, an edge a quarter), so the mean falls well
-        # below the bulk value but stays above a quarter of the bulk (~ 1.5 to 2) and the bar,
-        # whose every sphere is at a face, still above 2.5.
+        # Beams per particle (= Z/2, Z the mean number of beams at a sphere). Upper bound, hard:
+        # at phi <= 0.72 a sphere has at most phi (2.8)^3 - 1 = 14.8 neighbours within the Delaunay
+        # cut 1.4 (R_i + R_j) = 2.8 R, so Z/2 <= 7.4 even in the bulk. In the bulk of a dense random
+        # packing the Delaunay graph has Z ~ 13-14, of which the length rule drops ~1/6, so Z/2 >= 5
+        # (asserted below on the sphere's interior). At tiny scale the specimen is 3 to 6 diameters
+        # across: most spheres lie within one cut length of the surface and lose the beams to
+        # spheres carved away; a sphere at a face keeps at least the inward half of its shell, so
+        # even a specimen all at faces (the 3 x 3 x 6 diameter bar) keeps >= half the bulk: 2.5.
         bpp = nb / n
         check(f.attrs['beams_per_particle'] == bpp,
               f'{name}: @beams_per_particle {f.attrs["beams_per_particle"]:.4f} == n_beams / n_particles')
@@ -457,9 +458,10 @@ def cmd_specimen(a):
             inner = np.linalg.norm(x, axis=1) <= size[0] / 2 - cut
             if inner.sum() >= 10:
                 b_in = deg[inner].mean() / 2
-                check(bpp < b_in <= 7.4,
+                check(bpp < b_in and 5 <= b_in <= 7.4,
                       f'{name}: interior spheres (>= one cut length {cut * 1e3:.2f} mm inside, {inner.sum()} '
-                      f'of them) have {b_in:.3f} beams each: more than the mean {bpp:.3f}, at most 7.4 '
+                      f'of them) have {b_in:.3f} beams each: in the bulk range [5, 7.4] and more than '
+                      f'the mean {bpp:.3f} '
                       f'(surface-dominated)')
             else:
                 print(f'  info: {name}: only {inner.sum()} interior spheres, interior check skipped')
