@@ -102,9 +102,9 @@ int main(int argc, char** argv) {
         while (!run.finished()) {
           run.step();
           const std::int64_t k = run.simulation().step_index();
-          if (k % checkpoint_every == 0) write_impact_checkpoint(ckpt, run.capture(), prov);
+          if (k % checkpoint_every == 0) stagelib::write_impact_checkpoint(ckpt, run.capture(), prov);
           if (g_stop_signal) {
-            write_impact_checkpoint(ckpt, run.capture(), prov);
+            stagelib::write_impact_checkpoint(ckpt, run.capture(), prov);
             std::fprintf(stderr, "impact: signal %d: wrote checkpoint %s at step %lld; rerun to resume\n",
                          static_cast<int>(g_stop_signal), ckpt.string().c_str(), static_cast<long long>(k));
             std::exit(128 + g_stop_signal);

@@ -67,17 +67,18 @@ Vec3 angular_velocity_from(const Quat& q, const Vec4& qdot) {
 }
 }  // namespace
 
-void GearPC6::initialize(const ParticleStore& p, double dt) {
+void GearPC6::initialize(ParticleStore& p, double dt) {
   const std::size_t n = p.size();
   for (auto& a : rx_) a.assign(n, Vec3::Zero());
   for (auto& a : rq_) a.assign(n, Vec4::Zero());
-  for (std::size_t i = 0; i < n; ++i) seed(p, i, dt);
+  for (std::size_t i = 0; i < n; ++i) seed(p, i, dt, false);
 }
 
-void GearPC6::seed(const ParticleStore& p, std::size_t i, double dt) {
+void GearPC6::seed(ParticleStore& p, std::size_t i, double dt, bool keep_higher) {
   rx_[0][i] = p.position_m[i];
   rx_[1][i] = dt * p.velocity_m_s[i];
-  for (int k = 2; k < 6; ++k) rx_[k][i].setZero();
+  if (!keep_higher)
+    for (int k = 2; k < 6; ++k) rx_[k][i].setZero();
   const Quat& q = p.orientation[i];
   const Vec3& w = p.angular_velocity_rad_s[i];
   // Torque-free rotation at constant w_s: q^(k) = W^k q with W = (1/2)(w_s, 0) from the left, so
@@ -86,7 +87,7 @@ void GearPC6::seed(const ParticleStore& p, std::size_t i, double dt) {
   const Quat W(0.0, 0.5 * w.x(), 0.5 * w.y(), 0.5 * w.z());
   Quat power = q;
   double scale = 1.0;
-  for (int k = 0; k < 6; ++k) {
+  for (int k = 0; k < (keep_higher ? 2 : 6); ++k) {
     rq_[k][i] = scale * power.coeffs();
     power = W * power;
     scale *= dt / (k + 1);
@@ -95,6 +96,26 @@ void GearPC6::seed(const ParticleStore& p, std::size_t i, double dt) {
     rx_[2][i] = (0.5 * dt * dt / p.mass_kg[i]) * p.force_N[i];
     const Vec4 qdot = quat_rate(q, w);
     rq_[2][i] = (0.5 * dt * dt) * quat_acceleration(q, qdot, p.torque_N_m[i], p.inertia_kg_m2[i]);
+  }
+  // The store holds what the history implies (v and w may move by an ulp), so that
+  // store_matches_history() tells a change from outside from this one.
+  p.velocity_m_s[i] = rx_[1][i] / dt;
+  p.angular_velocity_rad_s[i] = angular_velocity_from(q, rq_[1][i] / dt);
+}
+
+void GearPC6::reseed_low_orders(ParticleStore& p, double dt) {
+  for (std::size_t i = 0; i < p.size(); ++i) seed(p, i, dt, true);
+}
+
+void GearPC6::reverse_time(ParticleStore& p, double dt) {
+  for (int k = 1; k < 6; k += 2) {  // t -> -t flips the odd derivatives
+    for (auto& r : rx_[k]) r = -r;
+    for (auto& r : rq_[k]) r = -r;
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) {  // the store follows (see store_matches_history)
+    if (p.mobility[i] != Mobility::free) continue;
+    p.velocity_m_s[i] = rx_[1][i] / dt;
+    p.angular_velocity_rad_s[i] = angular_velocity_from(p.orientation[i], rq_[1][i] / dt);
   }
 }
 
@@ -116,7 +137,7 @@ void GearPC6::pre_force(ParticleStore& p, double dt) {
     }
     // The store was changed since the last correction (a scene set a velocity, say): restart
     // this sphere's history from the store, as at initialisation.
-    if (!store_matches_history(p, static_cast<std::size_t>(i), dt)) seed(p, static_cast<std::size_t>(i), dt);
+    if (!store_matches_history(p, static_cast<std::size_t>(i), dt)) seed(p, static_cast<std::size_t>(i), dt, false);
     // Predictor: r_k <- sum_{j>=k} C(j,k) r_j (Pascal triangle), applied in place top-down.
     auto predict = [](auto& r0, auto& r1, auto& r2, auto& r3, auto& r4, const auto& r5) {
       r0 += r1 + r2 + r3 + r4 + r5;

@@ -40,8 +40,14 @@ class GearPC6 {
                                                    11.0 / 18.0, 1.0 / 6.0, 1.0 / 60.0};
 
   [[nodiscard]] bool initialized() const { return !rx_[0].empty(); }
-  /// Starts the history from the store's state and its current forces.
-  void initialize(const ParticleStore& p, double dt);
+  /// Starts the history from the store's state and its current forces: r_0..r_2 exact,
+  /// r_3..r_5 zero (exact for a torque-free spin). Simulation refines r_3..r_5 (start-up).
+  void initialize(ParticleStore& p, double dt);
+  /// Resets r_0..r_2 from the store and its forces, keeping r_3..r_5.
+  void reseed_low_orders(ParticleStore& p, double dt);
+  /// Reverses the direction of time (negates the odd scaled derivatives; the store's velocities
+  /// follow).
+  void reverse_time(ParticleStore& p, double dt);
   /// Whether sphere i's stored state is the one the last correction wrote (bitwise).
   [[nodiscard]] bool store_matches_history(const ParticleStore& p, std::size_t i, double dt) const;
   void pre_force(ParticleStore& p, double dt);   ///< predict; writes predicted state to p
@@ -54,7 +60,7 @@ class GearPC6 {
   const std::array<std::vector<Vec4>, 6>& rotation_history() const { return rq_; }
 
  private:
-  void seed(const ParticleStore& p, std::size_t i, double dt);
+  void seed(ParticleStore& p, std::size_t i, double dt, bool keep_higher);
   std::array<std::vector<Vec3>, 6> rx_;
   std::array<std::vector<Vec4>, 6> rq_;
 };

@@ -55,9 +55,7 @@ void Simulation::step() {
   if (!forces_current_) evaluate_forces();
   const double power_before = forces_.dissipated_power_W();
   if (auto* gear = std::get_if<GearPC6>(&integrator_)) {
-    if (!gear->initialized()) {
-      gear->initialize(particles_, dt);
-    }
+    if (!gear->initialized()) start_gear();
     gear->pre_force(particles_, dt);
     forces_.compute(particles_, beams_, time_s_ + dt, &breaks_);
     gear->post_force(particles_, dt);
@@ -78,6 +76,31 @@ void Simulation::step() {
 
 void Simulation::run(std::int64_t steps) {
   for (std::int64_t s = 0; s < steps; ++s) step();
+}
+
+void Simulation::start_gear() {
+  auto& gear = std::get<GearPC6>(integrator_);
+  const double dt = config_.dt_s;
+  if (!forces_current_) evaluate_forces();
+  gear.initialize(particles_, dt);
+  const ParticleStore original = particles_;
+  const bool breaking = forces_.model().breaking;
+  forces_.set_breaking(false);
+  constexpr int kPasses = 2, kSteps = 3;
+  for (int pass = 0; pass < kPasses; ++pass) {
+    for (int direction = 0; direction < 2; ++direction) {
+      for (int s = 0; s < kSteps; ++s) {
+        gear.pre_force(particles_, dt);
+        forces_.compute(particles_, beams_, time_s_, nullptr);
+        gear.post_force(particles_, dt);
+      }
+      gear.reverse_time(particles_, dt);
+    }
+    particles_ = original;
+    gear.reseed_low_orders(particles_, dt);
+  }
+  forces_.set_breaking(breaking);
+  forces_.compute(particles_, beams_, time_s_, nullptr);  // forces of the restored state
 }
 
 SimulationState Simulation::capture() const {

@@ -77,6 +77,11 @@ class Simulation {
   void evaluate_forces();
 
   [[nodiscard]] SimulationState capture() const;
+  /// Gear's start-up: r_0..r_2 follow from the state and forces, r_3..r_5 do not. Two passes of
+  /// three steps forward and three back in time (breaking off, state restored after each pass)
+  /// make them consistent, so that the global order is 5 from any start (without it: 2 whenever
+  /// the initial jerk is non-zero). Called by the first step.
+  void start_gear();
   /// Restores a captured state of a simulation built from the same specimen and model.
   void restore(const SimulationState& state);
 

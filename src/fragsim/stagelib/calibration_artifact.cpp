@@ -160,32 +160,35 @@ void write_calibration(const std::filesystem::path& target, const scenes::Calibr
   w.commit();
 }
 
-CalibratedMaterial read_calibration(const io::ArtifactReader& r) {
+CalibratedMaterial read_calibrated_material(const io::ArtifactReader& r) {
   CalibratedMaterial c{};
   const std::string b = "beams";
-  c.micro.beam.youngs_modulus_Pa = r.double_attribute(b, "youngs_modulus_Pa");
-  c.micro.beam.shear_modulus_Pa = r.double_attribute(b, "shear_modulus_Pa");
-  c.micro.beam.section.diameter_m = r.double_attribute(b, "diameter_m");
+  c.beam.youngs_modulus_Pa = r.double_attribute(b, "youngs_modulus_Pa");
+  c.beam.shear_modulus_Pa = r.double_attribute(b, "shear_modulus_Pa");
+  c.beam.section.diameter_m = r.double_attribute(b, "diameter_m");
   const std::string variant = r.string_attribute(b, "bending_variant");
   if (variant == "euler_bernoulli") {
-    c.micro.beam.variant = BendingVariant::euler_bernoulli;
+    c.beam.variant = BendingVariant::euler_bernoulli;
   } else if (variant == "study_literal") {
-    c.micro.beam.variant = BendingVariant::study_literal;
+    c.beam.variant = BendingVariant::study_literal;
   } else {
     throw io::ArtifactError(r.path().string() + ": beams@bending_variant '" + variant + "' is not known");
   }
-  c.micro.strain_threshold_scale = r.double_attribute(b, "strain_threshold_scale");
-  c.micro.rotation_threshold_scale_rad = r.double_attribute(b, "rotation_threshold_scale_rad");
-  c.micro.weibull_shape = r.double_attribute(b, "weibull_shape");
+  const double k = r.double_attribute(b, "weibull_shape");
+  c.strain_threshold = {r.double_attribute(b, "strain_threshold_scale"), k};
+  c.rotation_threshold_rad = {r.double_attribute(b, "rotation_threshold_scale_rad"), k};
+  for (double v : {c.beam.youngs_modulus_Pa, c.beam.shear_modulus_Pa, c.beam.section.diameter_m, k,
+                   c.strain_threshold.scale, c.rotation_threshold_rad.scale})
+    if (!(v > 0.0)) throw io::ArtifactError(r.path().string() + ": /beams holds a parameter that is not > 0");
   const std::string m = "macroscopic";
-  c.youngs_modulus_Pa = r.double_attribute(m, "youngs_modulus_Pa");
-  c.youngs_modulus_se_Pa = r.double_attribute(m, "youngs_modulus_se_Pa");
-  c.poisson_ratio = r.double_attribute(m, "poisson_ratio");
-  c.poisson_ratio_se = r.double_attribute(m, "poisson_ratio_se");
-  c.strength_Pa = r.double_attribute(m, "strength_Pa");
-  c.strength_se_Pa = r.double_attribute(m, "strength_se_Pa");
-  c.failure_strain = r.double_attribute(m, "failure_strain");
-  c.failure_strain_se = r.double_attribute(m, "failure_strain_se");
+  c.macro_youngs_modulus_Pa = r.double_attribute(m, "youngs_modulus_Pa");
+  c.macro_youngs_modulus_se_Pa = r.double_attribute(m, "youngs_modulus_se_Pa");
+  c.macro_poisson_ratio = r.double_attribute(m, "poisson_ratio");
+  c.macro_poisson_ratio_se = r.double_attribute(m, "poisson_ratio_se");
+  c.macro_strength_Pa = r.double_attribute(m, "strength_Pa");
+  c.macro_strength_se_Pa = r.double_attribute(m, "strength_se_Pa");
+  c.macro_failure_strain = r.double_attribute(m, "failure_strain");
+  c.macro_failure_strain_se = r.double_attribute(m, "failure_strain_se");
   c.quasi_static = r.int_attribute("rate_check", "quasi_static") != 0;
   return c;
 }

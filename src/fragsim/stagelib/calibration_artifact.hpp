@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <string>
 
+#include "fragsim/engine/weibull.hpp"
 #include "fragsim/io/artifact.hpp"
 #include "fragsim/scenes/tensile/tensile.hpp"
 
@@ -26,14 +27,16 @@ void write_calibration(const std::filesystem::path& target, const scenes::Calibr
 
 /// What downstream stages need: the calibrated micro parameters and the macroscopic figures.
 struct CalibratedMaterial {
-  scenes::MicroParams micro;
-  double youngs_modulus_Pa, youngs_modulus_se_Pa;
-  double poisson_ratio, poisson_ratio_se;
-  double strength_Pa, strength_se_Pa;
-  double failure_strain, failure_strain_se;
-  bool quasi_static;
+  BeamLaw beam;                               ///< calibrated E_b, G_b; d and variant as given
+  WeibullDistribution strain_threshold;       ///< (P6) calibrated eps0, shape k
+  WeibullDistribution rotation_threshold_rad;  ///< (P6) calibrated theta0, shape k
+  double macro_youngs_modulus_Pa, macro_youngs_modulus_se_Pa;
+  double macro_poisson_ratio, macro_poisson_ratio_se;
+  double macro_strength_Pa, macro_strength_se_Pa;
+  double macro_failure_strain, macro_failure_strain_se;
+  bool quasi_static;  ///< the rate check stayed within its tolerance
 };
 
-CalibratedMaterial read_calibration(const io::ArtifactReader& reader);
+CalibratedMaterial read_calibrated_material(const io::ArtifactReader& reader);
 
 }  // namespace fragsim::stagelib

@@ -1,0 +1,128 @@
+# Shared by the pipeline tests (sourced, not run). Usage in a test:
+#   source "$(dirname "$0")/lib.sh" NAME "$@"      # $1: stage binary dir, $2: source dir
+# Gives: STAGES, SRC, BUILD, TMP (fresh, removed on exit unless KEEP_TMP=1), PY, CHECKS,
+# check DESC CMD..., expect DESC COND..., run_pack, run_bond, finish.
+set -eEuo pipefail
+
+TEST_NAME=$1
+if [ $# -lt 3 ]; then
+  echo "usage: $0 STAGE_BIN_DIR SOURCE_DIR" >&2
+  exit 2
+fi
+STAGES=$(cd "$2" && pwd)
+SRC=$(cd "$3" && pwd)
+BUILD=$(dirname "$STAGES")  # the Makefile's BIN is $(BUILD)/stages
+PY=/usr/bin/python3         # Debian's, with h5py and numpy
+CHECKS="$SRC/tests/pipeline/artifact_checks.py"
+TINY="$SRC/params/scale/tiny.toml"
+PACK_PARAMS=(--params "$SRC/params/particles.toml" --params "$SRC/params/packing.toml")
+BOND_PARAMS=(--params "$SRC/params/particles.toml" --params "$SRC/params/beams.toml"
+             --params "$SRC/params/bonding.toml")
+FAILS=0
+T0=$(date +%s%N)
+
+for exe in fragsim-pack fragsim-bond; do
+  if [ ! -x "$STAGES/$exe" ]; then
+    echo "FAIL: $TEST_NAME: no executable $STAGES/$exe"
+    exit 1
+  fi
+done
+
+TMP=$(mktemp -d "${TMPDIR:-/tmp}/fragsim-$TEST_NAME.XXXXXX")
+cleanup() {
+  local rc=$?
+  # Stop background processes this test started (by their pids, recorded in BG_PIDS).
+  for pid in ${BG_PIDS:-}; do kill -KILL "$pid" 2>/dev/null || true; done
+  if [ "${KEEP_TMP:-0}" = 1 ]; then echo "(kept $TMP)"; else rm -rf "$TMP"; fi
+  exit $rc
+}
+trap cleanup EXIT
+trap 'echo "FAIL: $TEST_NAME: unexpected error (exit $?) at line $LINENO: $BASH_COMMAND"' ERR
+
+echo "== $TEST_NAME (stages $STAGES, source $SRC, scratch $TMP)"
+
+# check DESC CMD...: runs CMD, records a failure when it fails (does not stop the test).
+check() {
+  local desc=$1
+  shift
+  if "$@"; then
+    echo "  ok: $desc"
+  else
+    echo "  FAIL: $desc"
+    FAILS=$((FAILS + 1))
+  fi
+}
+# expect DESC: like check, for a test expression: expect "x is 3" [ "$x" = 3 ]
+expect() { check "$@"; }
+
+# py ARGS...: runs artifact_checks.py; its ok/FAIL lines are printed; counts as one check.
+py_check() {
+  if "$PY" "$CHECKS" "$@"; then :; else
+    echo "  FAIL: artifact_checks.py $1 ${2:-} (see above)"
+    FAILS=$((FAILS + 1))
+  fi
+}
+
+# py_quiet DESC ARGS...: runs artifact_checks.py ARGS quietly; one "ok: DESC (n checks)" line,
+# or its whole output and a FAIL line.
+PYQ_N=0
+py_quiet() {
+  local desc=$1
+  shift
+  PYQ_N=$((PYQ_N + 1))
+  if "$PY" "$CHECKS" "$@" > "$TMP/pyq.$PYQ_N.log" 2>&1; then
+    echo "  ok: $desc ($(grep -c 'ok:' "$TMP/pyq.$PYQ_N.log") checks)"
+  else
+    sed 's/^/  /' "$TMP/pyq.$PYQ_N.log" | grep -v '  ok:'
+    echo "  FAIL: $desc"
+    FAILS=$((FAILS + 1))
+  fi
+}
+
+# run_pack SHAPE OUT [extra args]: the Makefile's pack command; scale $STAGE_SCALE (default
+# tiny), $STAGE_THREADS threads (default 1): STAGE_THREADS=2 run_pack sphere out.h5
+run_pack() {
+  local shape=$1 out=$2
+  shift 2
+  timeout 300 "$STAGES/fragsim-pack" "${PACK_PARAMS[@]}" --scale "${STAGE_SCALE:-$TINY}" \
+    --threads "${STAGE_THREADS:-1}" --specimen "$shape" -o "$out" "$@"
+}
+# run_bond SHAPE IN OUT [extra args]
+run_bond() {
+  local shape=$1 in=$2 out=$3
+  shift 3
+  timeout 300 "$STAGES/fragsim-bond" "${BOND_PARAMS[@]}" --scale "${STAGE_SCALE:-$TINY}" \
+    --threads "${STAGE_THREADS:-1}" --specimen "$shape" --in "$in" -o "$out" "$@"
+}
+
+# quiet CMD...: runs CMD with its stderr in a log; prints the log's last lines if CMD fails.
+QUIET_N=0
+quiet() {
+  QUIET_N=$((QUIET_N + 1))
+  local log="$TMP/quiet.$QUIET_N.log" rc=0
+  "$@" 2> "$log" || rc=$?
+  if [ $rc -ne 0 ]; then
+    echo "     (exit $rc; stderr:)"
+    grep -v '%' "$log" | tail -5 | sed 's/^/       /'
+  fi
+  return $rc
+}
+
+# elapsed: seconds since the test started.
+elapsed() {
+  local ms=$((($(date +%s%N) - T0) / 1000000))
+  printf '%d.%01d' $((ms / 1000)) $((ms % 1000 / 100))
+}
+
+# listing DIR: the names under DIR, one line.
+listing() { (cd "$1" && find . -mindepth 1 -printf '%P\n' | sort | tr '\n' ' '); }
+
+finish() {
+  trap - ERR
+  if [ "$FAILS" -eq 0 ]; then
+    echo "PASS: $TEST_NAME ($(elapsed) s)"
+    exit 0
+  fi
+  echo "FAIL: $TEST_NAME: $FAILS check(s) failed ($(elapsed) s)"
+  exit 1
+}

@@ -1,0 +1,207 @@
+#!/usr/bin/env bash
+# Pipeline test 4 (issue 3): bad input. Every bad parameter file, scale file, input artifact or
+# command line makes the stage exit non-zero (1: bad input, 2: bad command line) with a message
+# on stderr naming the file and the key (or dataset), and leaves no output file.
+# Usage: test_bad_input.sh STAGE_BIN_DIR SOURCE_DIR [GROUP]
+#   GROUP: params | scale | artifacts | cli (default: all of them)
+GROUP=${3:-all}
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" "bad_input${3:+_$3}" "${1:-}" "${2:-}"
+case $GROUP in params | scale | artifacts | cli | all) ;; *) echo "unknown group $GROUP" >&2; exit 2 ;; esac
+want() { [ "$GROUP" = all ] || [ "$GROUP" = "$1" ]; }
+
+N=0
+# bad DESC RC NEEDLES STAGE ARGS...: runs $STAGES/fragsim-STAGE ARGS... -o $TMP/out<N>/x.h5 and
+# checks: exit status RC; stderr contains every '|'-separated needle (fixed strings); the
+# output folder holds no file afterwards (no target, sidecar or temporary).
+bad() {
+  local desc=$1 want=$2 needles=$3 stage=$4
+  shift 4
+  N=$((N + 1))
+  local out="$TMP/out$N" rc=0
+  timeout 120 "$STAGES/fragsim-$stage" "$@" -o "$out/x.h5" > "$TMP/stdout$N" 2> "$TMP/stderr$N" || rc=$?
+  echo "-- $N. $desc"
+  grep -v '%' "$TMP/stderr$N" | head -3 | sed 's/^/     stderr: /'
+  expect "exit status $rc (want $want)" [ "$rc" = "$want" ]
+  local needle missing=""
+  IFS='|' read -r -a list <<< "$needles"
+  for needle in "${list[@]}"; do
+    grep -qF -- "$needle" "$TMP/stderr$N" || missing="$missing '$needle'"
+  done
+  expect "stderr names${missing:+ (MISSING:$missing)} ${needles//|/ and }" [ -z "$missing" ]
+  expect "no output file ($(if [ -d "$out" ]; then listing "$out"; else echo 'no output folder'; fi))" \
+    bash -c '[ ! -d "$1" ] || [ -z "$(ls -A "$1")" ]' _ "$out"
+}
+
+# A private copy of the parameter files, edited per case and restored from the source after.
+P=$TMP/params
+fresh_params() { rm -rf "$P" && cp -r "$SRC/params" "$P"; }
+pack_args() { echo --params "$P/particles.toml" --params "$P/packing.toml" --scale "$P/scale/tiny.toml" \
+  --threads 1 --specimen "$1"; }
+bond_args() { echo --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/bonding.toml" \
+  --scale "$P/scale/tiny.toml" --threads 1 --specimen "$1" --in "$2"; }
+# (the paths under $TMP have no spaces, so the unquoted word splitting of these is safe)
+
+# A good agglomerate to spoil (bar: its bond reads bonding.bar.size_m).
+fresh_params
+check "a good tiny bar agglomerate to spoil" quiet "$STAGES/fragsim-pack" $(pack_args bar) -o "$TMP/good.h5"
+rm -f "$TMP/good.xmf"
+
+if want params; then
+fresh_params
+line=$(grep -n '^steps = ' "$P/packing.toml" | head -1 | cut -d: -f1)
+sed -i 's/^steps = \(.*\)/steps = = \1/' "$P/packing.toml"
+bad "malformed TOML (packing.toml line $line: 'steps = = ...')" 1 "$P/packing.toml:$line" pack $(pack_args sphere)
+
+fresh_params
+sed -i '/^\[gas\]/a stepz = 3' "$P/packing.toml"
+bad "unknown key gas.stepz in packing.toml" 1 "$P/packing.toml|gas.stepz" pack $(pack_args sphere)
+
+fresh_params
+sed -i 's/^speed_m_s = .*/speed_m_s = "fast"/' "$P/packing.toml"
+bad "wrong type: gas.speed_m_s = \"fast\"" 1 "$P/packing.toml|gas.speed_m_s" pack $(pack_args sphere)
+
+fresh_params
+sed -i '/^\[sphere\]/,/^\[/{/^seed = /d}' "$P/packing.toml"
+bad "missing key sphere.seed in packing.toml" 1 "$P/packing.toml|sphere.seed" pack $(pack_args sphere)
+
+fresh_params
+sed -i 's/^density_kg_m3 = .*/density_kg_m3 = -3000.0/' "$P/particles.toml"
+bad "out of range: spheres.density_kg_m3 = -3000" 1 "$P/particles.toml|spheres.density_kg_m3" pack $(pack_args sphere)
+
+fresh_params
+sed -i 's/^density_kg_m3 = .*/density_kg_m3 = nan/' "$P/particles.toml"
+bad "NaN: spheres.density_kg_m3 = nan" 1 "$P/particles.toml|spheres.density_kg_m3" pack $(pack_args sphere)
+
+fresh_params
+sed -i 's/^box_volume_factor = .*/box_volume_factor = inf/' "$P/packing.toml"
+bad "infinity: gas.box_volume_factor = inf" 1 "$P/packing.toml|gas.box_volume_factor" pack $(pack_args sphere)
+
+fresh_params
+sed -i 's/^diameter_m = .*/diameter_m = 0.0/' "$P/beams.toml"
+bad "out of range (bond): elastic.diameter_m = 0 in beams.toml" 1 "$P/beams.toml|elastic.diameter_m" bond \
+  $(bond_args bar "$TMP/good.h5")
+
+fi
+
+if want scale; then
+fresh_params
+sed -i '/^\[packing\]/a gas.stepz = 5' "$P/scale/tiny.toml"
+bad "unknown key packing.gas.stepz in the scale file" 1 "$P/scale/tiny.toml|gas.stepz" pack $(pack_args sphere)
+
+fresh_params
+sed -i 's/^sphere.count = .*/sphere.count = "many"/' "$P/scale/tiny.toml"
+bad "wrong type in the scale file: packing.sphere.count = \"many\"" 1 "$P/scale/tiny.toml|sphere.count" pack \
+  $(pack_args sphere)
+
+# A scale-file section that names no parameter file (a typo of [packing]) overrides nothing:
+# "a scale file may only replace keys that exist" -- some stage must say so.
+fresh_params
+printf '\n[packnig]\nsphere.count = 10\n' >> "$P/scale/tiny.toml"
+bad "unknown section [packnig] in the scale file (pack)" 1 "$P/scale/tiny.toml|packnig" pack $(pack_args sphere)
+bad "unknown section [packnig] in the scale file (bond)" 1 "$P/scale/tiny.toml|packnig" bond \
+  $(bond_args bar "$TMP/good.h5")
+
+# An array element out of range, from the scale file: the message must name the scale file.
+fresh_params
+sed -i 's/^bar.size_m = .*/bar.size_m = [1.5e-3, -3.0e-3, 1.5e-3]/' "$P/scale/tiny.toml"
+bad "array element out of range in the scale file: bonding.bar.size_m[1] < 0" 1 \
+  "$P/scale/tiny.toml|bar.size_m" bond $(bond_args bar "$TMP/good.h5")
+
+fresh_params
+sed -i 's/^bar.size_m = .*/bar.size_m = [1.5e-3, 3.0e-3]/' "$P/scale/tiny.toml"
+bad "wrong length in the scale file: bonding.bar.size_m with 2 edges" 1 "$P/scale/tiny.toml|bar.size_m" bond \
+  $(bond_args bar "$TMP/good.h5")
+
+fi
+
+if want artifacts; then
+fresh_params
+bad "missing input artifact" 1 "$TMP/missing.h5" bond $(bond_args bar "$TMP/missing.h5")
+
+size=$(stat -c %s "$TMP/good.h5")
+cp "$TMP/good.h5" "$TMP/truncated.h5"
+truncate -s $((size / 2)) "$TMP/truncated.h5"
+bad "truncated input artifact (truncate -s $((size / 2)) of $size bytes)" 1 "$TMP/truncated.h5|truncated" bond \
+  $(bond_args bar "$TMP/truncated.h5")
+
+: > "$TMP/empty.h5"
+bad "empty input file" 1 "$TMP/empty.h5" bond $(bond_args bar "$TMP/empty.h5")
+
+echo "not an artifact" > "$TMP/text.h5"
+bad "a text file as input" 1 "$TMP/text.h5" bond $(bond_args bar "$TMP/text.h5")
+
+"$PY" -c 'import sys, h5py, numpy as np
+with h5py.File(sys.argv[1], "w") as f:
+    f["particles/position_m"] = np.zeros((4, 3)); f["particles/position_m"].attrs["units"] = "m"' "$TMP/foreign.h5"
+bad "a foreign HDF5 file (h5py, no fragsim_schema) as input to bond" 1 "$TMP/foreign.h5|fragsim_schema" bond \
+  $(bond_args bar "$TMP/foreign.h5")
+
+# Another schema: a specimen where an agglomerate is expected.
+check "a tiny bar specimen (another schema)" quiet "$STAGES/fragsim-bond" $(bond_args bar "$TMP/good.h5") \
+  -o "$TMP/specimen.h5"
+rm -f "$TMP/specimen.xmf"
+bad "another schema (a specimen) as input to bond" 1 "$TMP/specimen.h5|fragsim.specimen" bond \
+  $(bond_args bar "$TMP/specimen.h5")
+
+# Spoiled datasets (edited in place with h5py: the reader's own checks must catch them).
+spoil() {  # spoil OUT PYTHON-STATEMENTS (f: the file opened r+)
+  cp "$TMP/good.h5" "$1"
+  "$PY" -c "import sys, h5py, numpy as np
+f = h5py.File(sys.argv[1], 'r+')
+$2
+f.close()" "$1"
+}
+spoil "$TMP/nan.h5" 'd = f["particles/radius_m"]; a = d[()]; a[7] = np.nan; d[...] = a'
+bad "NaN in an input dataset (particles/radius_m row 7)" 1 "$TMP/nan.h5|particles/radius_m|7" bond \
+  $(bond_args bar "$TMP/nan.h5")
+spoil "$TMP/units.h5" 'f["particles/radius_m"].attrs["units"] = "mm"'
+bad "wrong units on an input dataset (radius_m in 'mm')" 1 "$TMP/units.h5|particles/radius_m|mm" bond \
+  $(bond_args bar "$TMP/units.h5")
+spoil "$TMP/nomass.h5" 'del f["particles/mass_kg"]'
+bad "a dataset missing from the input (particles/mass_kg)" 1 "$TMP/nomass.h5|particles/mass_kg" bond \
+  $(bond_args bar "$TMP/nomass.h5")
+spoil "$TMP/rows.h5" 'x = f["particles/radius_m"][()]; del f["particles/radius_m"]; f["particles/radius_m"] = x[:-1]; f["particles/radius_m"].attrs["units"] = "m"'
+bad "a dataset with a wrong row count (particles/radius_m one short)" 1 "$TMP/rows.h5|particles/radius_m" bond \
+  $(bond_args bar "$TMP/rows.h5")
+
+# A value changed after commit (the stored content hash no longer matches). Either the stage
+# rejects the file, or it must record the hash of what it actually read -- not the stale one.
+spoil "$TMP/tampered.h5" 'd = f["particles/position_m"]; a = d[()]; a[0, 0] += 1e-9; d[...] = a'
+rc=0
+timeout 120 "$STAGES/fragsim-bond" $(bond_args bar "$TMP/tampered.h5") -o "$TMP/from_tampered.h5" \
+  2> "$TMP/tampered.log" || rc=$?
+echo "-- tampered input (position changed after commit): exit $rc"
+if [ $rc = 0 ]; then
+  stale=$("$PY" "$CHECKS" attr "$TMP/tampered.h5" provenance content_hash)
+  actual=$("$PY" "$CHECKS" hash "$TMP/tampered.h5")
+  recorded=$("$PY" "$CHECKS" attr "$TMP/from_tampered.h5" provenance inputs | cut -c1-64)
+  echo "     info: accepted; stored hash ${stale:0:12}..., actual ${actual:0:12}..., recorded ${recorded:0:12}..."
+  expect "the specimen records the actual content hash of the tampered input, not the stale one" \
+    [ "$recorded" = "$actual" -a "$recorded" != "$stale" ]
+else
+  expect "rejected with exit 1 (got $rc)" [ $rc = 1 ]
+  expect "naming the file" grep -qF "$TMP/tampered.h5" "$TMP/tampered.log"
+  expect "and leaving no output" [ ! -e "$TMP/from_tampered.h5" ]
+fi
+
+fi
+
+# Bad command lines: exit 2.
+if want cli; then
+fresh_params
+bad "unknown option --bogus" 2 "--bogus" pack $(pack_args sphere) --bogus
+bad "missing --specimen" 2 "--specimen" pack --params "$P/particles.toml" --params "$P/packing.toml"
+bad "--specimen cube" 2 "cube" pack $(pack_args cube)
+bad "a --params file that does not exist" 2 "$P/nothere.toml" pack --params "$P/nothere.toml" --specimen sphere
+bad "--threads -1" 2 "--threads" pack $(pack_args sphere) --threads -1
+bad "bond without --in" 2 "--in" bond --params "$P/particles.toml" --params "$P/beams.toml" \
+  --params "$P/bonding.toml" --specimen bar
+N=$((N + 1))
+rc=0
+"$STAGES/fragsim-pack" $(pack_args sphere) > /dev/null 2> "$TMP/stderr$N" || rc=$?
+echo "-- $N. missing -o"
+expect "exit status $rc (want 2)" [ $rc = 2 ]
+expect "stderr names --out" grep -q -- '--out' "$TMP/stderr$N"
+fi
+
+finish

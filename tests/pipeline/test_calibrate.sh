@@ -1,0 +1,164 @@
+#!/usr/bin/env bash
+# Pipeline test of the calibrate stage (issue 4): pack -> bond the tiny bar, calibrate it, then
+# assert from the artifact that the loop reached the SPEC §3 targets, that the update rule was the
+# documented one, that the two-rate quasi-static check ran and its figures are recorded; draw the
+# figure; and check that a loop that cannot converge fails without leaving an artifact.
+# Usage: test_calibrate.sh STAGE_BIN_DIR SOURCE_DIR
+set -euo pipefail
+
+if [ $# -ne 2 ]; then
+  echo "usage: $0 STAGE_BIN_DIR SOURCE_DIR" >&2
+  exit 2
+fi
+STAGES=$(cd "$1" && pwd)
+SRC=$(cd "$2" && pwd)
+PY=/usr/bin/python3
+for exe in fragsim-pack fragsim-bond fragsim-calibrate; do
+  [ -x "$STAGES/$exe" ] || { echo "FAIL: no executable $STAGES/$exe"; exit 1; }
+done
+TMP=$(mktemp -d "${TMPDIR:-/tmp}/fragsim-calibrate.XXXXXX")
+trap 'rc=$?; [ "${KEEP_TMP:-0}" = 1 ] && echo "(kept $TMP)" || rm -rf "$TMP"; exit $rc' EXIT
+
+D=$TMP/data/tiny
+mkdir -p "$D"
+TINY=$SRC/params/scale/tiny.toml
+P=$SRC/params
+CAL_PARAMS=(--params "$P/particles.toml" --params "$P/beams.toml" --params "$P/calibrate.toml")
+
+echo "-- pack, bond the tiny bar"
+"$STAGES/fragsim-pack" --params "$P/particles.toml" --params "$P/packing.toml" --scale "$TINY" \
+  --threads 1 --specimen bar -o "$D/agglomerate_bar.h5" 2> "$TMP/pack.log"
+"$STAGES/fragsim-bond" --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/bonding.toml" \
+  --scale "$TINY" --threads 1 --specimen bar --in "$D/agglomerate_bar.h5" -o "$D/specimen_bar.h5" 2> "$TMP/bond.log"
+
+echo "-- calibrate"
+t0=$(date +%s)
+"$STAGES/fragsim-calibrate" "${CAL_PARAMS[@]}" --scale "$TINY" --threads 1 --in "$D/specimen_bar.h5" \
+  -o "$D/calibration.h5" 2> "$TMP/calibrate.log" || { cat "$TMP/calibrate.log"; echo "FAIL: calibrate exited non-zero"; exit 1; }
+grep -v '%  ' "$TMP/calibrate.log" | sed 's/^/   /'
+echo "   (calibrate: $(($(date +%s) - t0)) s)"
+
+echo "-- assertions on calibration.h5"
+"$PY" - "$D/calibration.h5" "$D/specimen_bar.h5" <<'EOF'
+import math, sys
+import h5py, numpy as np
+
+cal_path, spec_path = sys.argv[1:3]
+fails = 0
+def check(desc, ok):
+    global fails
+    print(("   ok: " if ok else "   FAIL: ") + desc)
+    fails += not ok
+
+f = h5py.File(cal_path, "r")
+spec = h5py.File(spec_path, "r")
+check("schema fragsim.calibration v1", f.attrs["fragsim_schema"] == "fragsim.calibration"
+      and int(f.attrs["fragsim_schema_version"]) == 1)
+prov = f["provenance"].attrs
+params = dict(line.split(" = ", 1) for line in prov["params_toml"].splitlines())
+stop_fraction = float(params["calibrate.test.stop_fraction"])
+check("provenance: stage calibrate, input = the bar specimen by its content hash",
+      prov["stage"] == "calibrate" and prov["inputs"].split()[0] == spec["provenance"].attrs["content_hash"])
+check("converged flag set", int(f.attrs["converged"]) == 1)
+
+# Targets of SPEC §3, independent of params/calibrate.toml.
+E_T, E_TOL, S_T, S_TOL = 7.4e9, 0.5e9, 110e6, 10e6
+t = f["targets"].attrs
+check("recorded targets are SPEC §3's", (t["youngs_modulus_Pa"], t["youngs_modulus_tol_Pa"], t["strength_Pa"],
+      t["strength_tol_Pa"]) == (E_T, E_TOL, S_T, S_TOL))
+m = f["macroscopic"].attrs
+print(f"   E = {m['youngs_modulus_Pa']/1e9:.4f} +- {m['youngs_modulus_se_Pa']/1e9:.4f} GPa, nu = {m['poisson_ratio']:.4f}"
+      f" +- {m['poisson_ratio_se']:.4f}, strength = {m['strength_Pa']/1e6:.2f} MPa, eps_f = {m['failure_strain']:.5f}")
+check("E within 7.4 +- 0.5 GPa", abs(m["youngs_modulus_Pa"] - E_T) <= E_TOL)
+check("strength within 110 +- 10 MPa", abs(m["strength_Pa"] - S_T) <= S_TOL)
+check("the bar failed (curve fell below the stop fraction after its peak)", int(m["failed"]) == 1)
+check("uncertainties positive and finite", all(0 < m[k] < math.inf for k in
+      ("youngs_modulus_se_Pa", "poisson_ratio_se", "strength_se_Pa", "failure_strain_se")))
+
+it = f["iterations"]
+n = int(f.attrs["n_iterations"])
+E, S = it["youngs_modulus_Pa"][()], it["strength_Pa"][()]
+Eb, Gb = it["beam_youngs_modulus_Pa"][()], it["beam_shear_modulus_Pa"][()]
+e0, th0 = it["strain_threshold_scale"][()], it["rotation_threshold_scale_rad"][()]
+within = it["within_targets"][()]
+check(f"iterations table: {n} rows in every column", n >= 1 and all(it[k].shape == (n,) for k in it))
+check("only the last iteration is within the targets", within[-1] == 1 and not within[:-1].any())
+check("iteration 1 ran the study's micro parameters (E_b = G_b = 6 GPa, eps0 = 0.02, theta0 = 3 deg)",
+      Eb[0] == 6e9 and Gb[0] == 6e9 and e0[0] == 0.02 and abs(th0[0] - math.radians(3.0)) < 1e-15)
+print(f"   iteration 1 vs targets: E {100*(E[0]/E_T-1):+.1f} %, strength {100*(S[0]/S_T-1):+.1f} %")
+ia = it.attrs
+check("initial deviations recorded", abs(ia["initial_youngs_modulus_rel_deviation"] - (E[0]/E_T - 1)) < 1e-12
+      and abs(ia["initial_strength_rel_deviation"] - (S[0]/S_T - 1)) < 1e-12)
+ok_rule = True
+for k in range(n - 1):
+    fe = E_T / E[k]
+    fs = S_T / (S[k] * fe)
+    ok_rule &= math.isclose(Eb[k+1], Eb[k]*fe, rel_tol=1e-12) and math.isclose(Gb[k+1], Gb[k]*fe, rel_tol=1e-12)
+    ok_rule &= math.isclose(e0[k+1], e0[k]*fs, rel_tol=1e-12) and math.isclose(th0[k+1], th0[k]*fs, rel_tol=1e-12)
+check("update rule: E_b, G_b *= E_t/E; eps0, theta0 *= sigma_t/(sigma E_t/E)", ok_rule)
+check("last row = macroscopic figures", E[-1] == m["youngs_modulus_Pa"] and S[-1] == m["strength_Pa"])
+b = f["beams"].attrs
+check("calibrated /beams = last iteration's micro parameters",
+      (b["youngs_modulus_Pa"], b["shear_modulus_Pa"], b["strain_threshold_scale"], b["rotation_threshold_scale_rad"])
+      == (Eb[-1], Gb[-1], e0[-1], th0[-1]) and b["weibull_shape"] == 3.0 and b["diameter_m"] == 5e-4
+      and b["bending_variant"] == "euler_bernoulli")
+
+# Curves and the quasi-static check.
+nr = int(f["curves"].attrs["n_rates"])
+rates = f["rate_check/strain_rate_1_s"][()]
+check(f"{nr} rates recorded (>= 2), the check rates slower than the calibration rate",
+      nr >= 2 and len(rates) == nr and all(r < rates[0] for r in rates[1:]))
+curves = [f[f"curves/rate_{k}"] for k in range(nr)]
+units_ok = all(g[d].attrs["units"] == u for g in curves for d, u in
+               (("time_s", "s"), ("strain", "1"), ("stress_Pa", "Pa"), ("strain_lateral", "1"), ("broken_beams", "1")))
+check("curve datasets carry their units", units_ok)
+for k, g in enumerate(curves):
+    a = g.attrs
+    s, e, w = g["stress_Pa"][()], g["strain"][()], g["in_window"][()].astype(bool)
+    tm = g["time_s"][()]
+    p = int(np.argmax(s))
+    check(f"rate {a['strain_rate_1_s']:g}: >= 50 records, time increasing, strain ~ rate t",
+          len(s) >= 50 and np.all(np.diff(tm) > 0) and np.allclose(e[1:], a["strain_rate_1_s"] * tm[1:], rtol=1e-6))
+    check(f"rate {a['strain_rate_1_s']:g}: stopped after the peak below the stop fraction, beams broken",
+          int(a["failed"]) == 1 and s[-1] < stop_fraction * s[p] and g["broken_beams"][-1] > 0)
+    slope = np.polyfit(e[w], s[w], 1)[0]
+    check(f"rate {a['strain_rate_1_s']:g}: E = least squares over the window, peak = argmax",
+          w.sum() >= 5 and math.isclose(slope, a["youngs_modulus_Pa"], rel_tol=1e-9) and p == int(a["peak_index"])
+          and s[p] == a["strength_Pa"] and np.all(s[w] >= a["window_lower_fraction"] * s[p]) and np.all(s[w] <= a["window_upper_fraction"] * s[p]))
+    check(f"rate {a['strain_rate_1_s']:g}: rate_check columns = curve analysis",
+          f["rate_check/youngs_modulus_Pa"][k] == a["youngs_modulus_Pa"] and f["rate_check/strength_Pa"][k] == a["strength_Pa"])
+rc = f["rate_check"].attrs
+dE = [curves[k].attrs["youngs_modulus_Pa"] / curves[0].attrs["youngs_modulus_Pa"] - 1 for k in range(1, nr)]
+dS = [curves[k].attrs["strength_Pa"] / curves[0].attrs["strength_Pa"] - 1 for k in range(1, nr)]
+check("rate-sensitivity figures = relative changes between the curves",
+      math.isclose(rc["youngs_modulus_rel_change"], max(dE, key=abs), rel_tol=1e-9, abs_tol=1e-15)
+      and math.isclose(rc["strength_rel_change"], max(dS, key=abs), rel_tol=1e-9, abs_tol=1e-15))
+check("quasi_static flag consistent with the tolerance", int(rc["quasi_static"]) ==
+      int(abs(rc["youngs_modulus_rel_change"]) <= rc["tolerance"] and abs(rc["strength_rel_change"]) <= rc["tolerance"]))
+print(f"   rate check: E {100*rc['youngs_modulus_rel_change']:+.2f} %, strength {100*rc['strength_rel_change']:+.2f} %"
+      f" (tolerance {100*rc['tolerance']:.0f} %, quasi_static = {int(rc['quasi_static'])})")
+sys.exit(1 if fails else 0)
+EOF
+
+echo "-- figure"
+"$PY" "$SRC/pipeline/figures/fig_stress_strain.py" "$D/calibration.h5" "$D/fig_stress_strain"
+for ext in pdf png; do
+  [ -s "$D/fig_stress_strain.$ext" ] || { echo "FAIL: no fig_stress_strain.$ext"; exit 1; }
+done
+head -c 8 "$D/fig_stress_strain.png" | od -An -tx1 | grep -q "89 50 4e 47" || { echo "FAIL: not a PNG"; exit 1; }
+echo "   ok: fig_stress_strain.pdf and .png"
+
+echo "-- a loop that cannot converge fails and writes nothing"
+printf '[calibrate]\nloop.max_iterations = 1\ntargets.youngs_modulus_tol_Pa = 1.0\n' > "$TMP/no_converge.toml"
+set +e
+"$STAGES/fragsim-calibrate" "${CAL_PARAMS[@]}" --scale "$TMP/no_converge.toml" --threads 1 --in "$D/specimen_bar.h5" \
+  -o "$D/never.h5" 2> "$TMP/never.log"
+rc=$?
+set -e
+if [ $rc -ne 1 ] || ! grep -q "did not converge in 1 iterations" "$TMP/never.log" || ls "$D" | grep -q never; then
+  cat "$TMP/never.log"
+  echo "FAIL: non-converging calibration: exit $rc, or no message, or an artifact left"
+  exit 1
+fi
+echo "   ok: exit 1, '$(grep -o 'calibration did not converge[^:]*' "$TMP/never.log")', no artifact"
+echo "PASS"

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Pipeline test 1 (issue 3): pack -> bond at the tiny scale for the sphere and the bar, then the
+# artifacts' contents, figures, units, provenance and XDMF sidecars (artifact_checks.py).
+# Usage: test_smoke.sh STAGE_BIN_DIR SOURCE_DIR
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" smoke "$@"
+
+D=$TMP/tiny
+mkdir -p "$D"
+for shape in sphere bar; do
+  echo "-- $shape: pack"
+  t=$(date +%s%N)
+  check "pack $shape exits 0" run_pack "$shape" "$D/agglomerate_$shape.h5" 2> "$TMP/pack_$shape.log"
+  grep -v '%' "$TMP/pack_$shape.log" | sed 's/^/     /'
+  echo "     (pack $shape: $((($(date +%s%N) - t) / 1000000)) ms)"
+  echo "-- $shape: bond"
+  t=$(date +%s%N)
+  check "bond $shape exits 0" run_bond "$shape" "$D/agglomerate_$shape.h5" "$D/specimen_$shape.h5" \
+    2> "$TMP/bond_$shape.log"
+  grep -v '%' "$TMP/bond_$shape.log" | sed 's/^/     /'
+  echo "     (bond $shape: $((($(date +%s%N) - t) / 1000000)) ms)"
+done
+
+echo "-- artifacts: $(listing "$D")"
+expect "exactly the four artifacts, their four sidecars and nothing else (no *.tmp.*)" \
+  [ "$(listing "$D")" = "agglomerate_bar.h5 agglomerate_bar.xmf agglomerate_sphere.h5 agglomerate_sphere.xmf specimen_bar.h5 specimen_bar.xmf specimen_sphere.h5 specimen_sphere.xmf " ]
+
+for shape in sphere bar; do
+  echo "-- checks: agglomerate_$shape.h5"
+  py_check agglomerate "$D/agglomerate_$shape.h5" --shape "$shape" --src "$SRC" --scale "$TINY"
+  echo "-- checks: specimen_$shape.h5"
+  py_check specimen "$D/specimen_$shape.h5" --agglomerate "$D/agglomerate_$shape.h5" --shape "$shape" \
+    --src "$SRC" --scale "$TINY"
+done
+
+finish
