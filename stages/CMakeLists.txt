@@ -5,9 +5,6 @@ target_link_libraries(fragsim_demo PRIVATE fragsim_engine)
 # (fragsim_scene_<scene>) is linked when it exists.
 if(TARGET fragsim_stagelib)
   foreach(stage pack bond calibrate impact)
-    if(stage STREQUAL "impact" AND NOT EXISTS ${PROJECT_SOURCE_DIR}/src/fragsim/stagelib/calibration_artifact.hpp)
-      continue()  # the impact stage reads the calibrated material
-    endif()
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}_main.cpp)
       add_executable(fragsim-${stage} ${stage}_main.cpp)
       target_link_libraries(fragsim-${stage} PRIVATE fragsim_stagelib)

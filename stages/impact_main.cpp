@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
         if (!std::isfinite(speed) || !(speed > 0.0))
           throw io::ParamError("--speed: expected an impact speed v_i > 0 m/s, got " + std::to_string(speed));
         const io::ParamSet set = stagelib::load_stage_params(args);
-        io::ParamReader r(set, {"particles", "impact"});
+        io::ParamReader r(set, {"particles", "impact.scene", "impact.recording", "impact.wave"});
         stagelib::Material m{};
         stagelib::read_particles(r, m);
         scenes::ImpactConfig c;

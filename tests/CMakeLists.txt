@@ -32,3 +32,10 @@ if(TARGET fragsim_scene_impact)
   target_link_libraries(test_impact_scene PRIVATE fragsim_scene_impact fragsim_specimen GTest::gtest_main)
   gtest_discover_tests(test_impact_scene DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endif()
+
+# Pipeline tests (stages, DAG, resume, bad input): shell scripts on the tiny scale.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/CMakeLists.txt)
+  add_subdirectory(pipeline)
+endif()
+include(${CMAKE_CURRENT_SOURCE_DIR}/pipeline/calibrate.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/pipeline/impact.cmake)

@@ -42,7 +42,8 @@ def main(path, stem):
         ax.plot(eps, sig, color=col, lw=1.3, ls="-" if k == 0 else "--",
                 label=f"{a['strain_rate_1_s']:g} /s: E = {a['youngs_modulus_Pa'] * 1e-9:.3f} ± "
                       f"{a['youngs_modulus_se_Pa'] * 1e-9:.3f} GPa, "
-                      f"$\\sigma_c$ = {a['strength_Pa'] * 1e-6:.1f} MPa")
+                      f"$\\sigma_c$ = {a['strength_Pa'] * 1e-6:.1f} MPa at "
+                      f"$\\varepsilon_f$ = {100 * a['failure_strain']:.3f} %")
         w = c["in_window"].astype(bool)
         e_line = np.array([0.0, 1.15 * a["failure_strain"]])
         ax.plot(100.0 * e_line, 1e-6 * (a["stress_intercept_Pa"] + a["youngs_modulus_Pa"] * e_line),
@@ -52,14 +53,13 @@ def main(path, stem):
             window = (eps[w], sig[w], f"E fit window ({100 * lo:.0f}–{100 * hi:.0f} % of peak), {a['strain_rate_1_s']:g} /s")
         p = int(a["peak_index"])
         ax.plot(eps[p], sig[p], "v", ms=7, color=col, mec="k")
-        ax.annotate(f"{sig[p]:.1f} MPa at {eps[p]:.3f} %", (eps[p], sig[p]), textcoords="offset points",
-                    xytext=(-8, 8 + 12 * k), ha="right", fontsize=8, color=col)
         ez, el = 100.0 * c["strain_zz"], 100.0 * c["strain_lateral"]
         bx.plot(ez[w], el[w], ".", ms=3, color=col, label=f"{a['strain_rate_1_s']:g} /s")
         zl = np.array([0.0, ez[w].max()])
         bx.plot(zl, a["lateral_intercept"] * 100.0 - a["poisson_ratio"] * zl, color=col, lw=0.9,
                 label=f"$\\nu$ = {a['poisson_ratio']:.4f} ± {a['poisson_ratio_se']:.4f}")
     ax.plot(window[0], window[1], ".", ms=2.5, color="k", label=window[2])
+    ax.plot([], [], "v", color="0.5", mec="k", label="strength (peak stress)")
     ax.set_xlabel("gauge strain $\\varepsilon$ (%)")
     ax.set_ylabel("stress $\\sigma$ (MPa)")
     ax.set_xlim(left=0.0)

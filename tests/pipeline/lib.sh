@@ -11,6 +11,7 @@ if [ $# -lt 3 ]; then
 fi
 STAGES=$(cd "$2" && pwd)
 SRC=$(cd "$3" && pwd)
+# shellcheck disable=SC2034  # BUILD, PY, CHECKS, ...: for the tests that source this
 BUILD=$(dirname "$STAGES")  # the Makefile's BIN is $(BUILD)/stages
 PY=/usr/bin/python3         # Debian's, with h5py and numpy
 CHECKS="$SRC/tests/pipeline/artifact_checks.py"
@@ -115,7 +116,9 @@ elapsed() {
 }
 
 # listing DIR: the names under DIR, one line.
-listing() { (cd "$1" && find . -mindepth 1 -printf '%P\n' | sort | tr '\n' ' '); }
+listing() {
+  if [ -d "$1" ]; then (cd "$1" && find . -mindepth 1 -printf '%P\n' | sort | tr '\n' ' '); else echo "(no folder $1)"; fi
+}
 
 finish() {
   trap - ERR

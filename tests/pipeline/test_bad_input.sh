@@ -4,6 +4,7 @@
 # on stderr naming the file and the key (or dataset), and leaves no output file.
 # Usage: test_bad_input.sh STAGE_BIN_DIR SOURCE_DIR [GROUP]
 #   GROUP: params | scale | artifacts | cli (default: all of them)
+# shellcheck disable=SC2046  # $(pack_args ...) splits into words on purpose (see pack_args)
 GROUP=${3:-all}
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" "bad_input${3:+_$3}" "${1:-}" "${2:-}"
 case $GROUP in params | scale | artifacts | cli | all) ;; *) echo "unknown group $GROUP" >&2; exit 2 ;; esac
@@ -14,14 +15,14 @@ N=0
 # checks: exit status RC; stderr contains every '|'-separated needle (fixed strings); the
 # output folder holds no file afterwards (no target, sidecar or temporary).
 bad() {
-  local desc=$1 want=$2 needles=$3 stage=$4
+  local desc=$1 want_rc=$2 needles=$3 stage=$4
   shift 4
   N=$((N + 1))
   local out="$TMP/out$N" rc=0
   timeout 120 "$STAGES/fragsim-$stage" "$@" -o "$out/x.h5" > "$TMP/stdout$N" 2> "$TMP/stderr$N" || rc=$?
   echo "-- $N. $desc"
   grep -v '%' "$TMP/stderr$N" | head -3 | sed 's/^/     stderr: /'
-  expect "exit status $rc (want $want)" [ "$rc" = "$want" ]
+  expect "exit status $rc (want $want_rc)" [ "$rc" = "$want_rc" ]
   local needle missing=""
   IFS='|' read -r -a list <<< "$needles"
   for needle in "${list[@]}"; do
@@ -41,11 +42,14 @@ bond_args() { echo --params "$P/particles.toml" --params "$P/beams.toml" --param
   --scale "$P/scale/tiny.toml" --threads 1 --specimen "$1" --in "$2"; }
 # (the paths under $TMP have no spaces, so the unquoted word splitting of these is safe)
 
-# A good agglomerate to spoil (bar: its bond reads bonding.bar.size_m).
+# A good agglomerate, for bond's parameter cases and to spoil (bar: bond reads bonding.bar.size_m).
 fresh_params
-check "a good tiny bar agglomerate to spoil" quiet "$STAGES/fragsim-pack" $(pack_args bar) -o "$TMP/good.h5"
-rm -f "$TMP/good.xmf"
+if want params || want scale || want artifacts; then
+  check "a good tiny bar agglomerate" quiet "$STAGES/fragsim-pack" $(pack_args bar) -o "$TMP/good.h5"
+  rm -f "$TMP/good.xmf"
+fi
 
+# ---- parameter files ------------------------------------------------------------------------
 if want params; then
 fresh_params
 line=$(grep -n '^steps = ' "$P/packing.toml" | head -1 | cut -d: -f1)
@@ -83,6 +87,7 @@ bad "out of range (bond): elastic.diameter_m = 0 in beams.toml" 1 "$P/beams.toml
 
 fi
 
+# ---- scale files ------------------------------------------------------------------------------
 if want scale; then
 fresh_params
 sed -i '/^\[packing\]/a gas.stepz = 5' "$P/scale/tiny.toml"
@@ -114,6 +119,7 @@ bad "wrong length in the scale file: bonding.bar.size_m with 2 edges" 1 "$P/scal
 
 fi
 
+# ---- input artifacts --------------------------------------------------------------------------
 if want artifacts; then
 fresh_params
 bad "missing input artifact" 1 "$TMP/missing.h5" bond $(bond_args bar "$TMP/missing.h5")
@@ -186,7 +192,7 @@ fi
 
 fi
 
-# Bad command lines: exit 2.
+# ---- command lines: exit 2 --------------------------------------------------------------------
 if want cli; then
 fresh_params
 bad "unknown option --bogus" 2 "--bogus" pack $(pack_args sphere) --bogus

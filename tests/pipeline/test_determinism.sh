@@ -34,9 +34,9 @@ echo "-- 2500 spheres (above the OpenMP threshold): --threads 1 vs --threads 2"
 cat > "$TMP/parallel.toml" << 'EOF'
 [packing]
 gas.steps = 100
-gas.box_volume_factor = 3.0
-compaction.min_steps = 1500
-compaction.max_steps = 1500
+gas.box_volume_factor = 2.5
+compaction.min_steps = 600
+compaction.max_steps = 600
 sphere.count = 2500
 
 [bonding]

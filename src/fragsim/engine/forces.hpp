@@ -76,6 +76,8 @@ class ForceField {
   void set_central_field(const std::optional<CentralField>& field) { model_.central_field = field; }
   void set_drag_rate(double rate_1_s) { model_.drag_rate_1_s = rate_1_s; }
   void set_breaking(bool on) { model_.breaking = on; }
+  /// For a restored checkpoint: the power of the evaluation the state was saved after.
+  void restore_dissipated_power(double power_W) { dissipated_power_W_ = power_W; }
   [[nodiscard]] const NeighborList& neighbor_list() const { return neighbors_; }
 
   /// Beams incident to a sphere: entry = 2 * beam + (0 if the sphere is end i, 1 if end j).

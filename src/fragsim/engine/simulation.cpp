@@ -115,6 +115,7 @@ SimulationState Simulation::capture() const {
   s.time_s = time_s_;
   s.step_index = step_index_;
   s.dissipated_J = dissipated_J_;
+  s.dissipated_power_W = forces_.dissipated_power_W();
   s.forces_current = forces_current_;
   s.breaks = breaks_;
   return s;
@@ -138,6 +139,7 @@ void Simulation::restore(const SimulationState& s) {
   time_s_ = s.time_s;
   step_index_ = s.step_index;
   dissipated_J_ = s.dissipated_J;
+  forces_.restore_dissipated_power(s.dissipated_power_W);
   forces_current_ = s.forces_current;
   breaks_ = s.breaks;
 }

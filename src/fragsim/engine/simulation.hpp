@@ -46,6 +46,7 @@ struct SimulationState {
   double time_s = 0.0;
   std::int64_t step_index = 0;
   double dissipated_J = 0.0;
+  double dissipated_power_W = 0.0;  ///< at the last force evaluation (trapezoidal rule)
   bool forces_current = false;
   std::vector<BreakEvent> breaks;
 };

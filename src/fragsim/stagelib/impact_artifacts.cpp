@@ -177,7 +177,7 @@ void write_impact_checkpoint(const std::filesystem::path& target, const scenes::
   w.write("state/orientation", std::span<const Quat>(p.orientation), "1");
   w.write("state/angular_velocity_rad_s", Vec3s(p.angular_velocity_rad_s), "rad/s");
   w.write("state/force_N", Vec3s(p.force_N), "N");
-  w.write("state/torque_N_m", Vec3s(p.torque_N_m), "N m");
+  w.write("state/torque_N_m", Vec3s(p.torque_N_m), "N*m");
   w.write("state/intact", std::span<const std::uint8_t>(st.intact), "1");
   w.write("state/arrival_time_s", Doubles(s.arrival_time_s), "s");
   if (st.gear_initialized) {
@@ -192,6 +192,7 @@ void write_impact_checkpoint(const std::filesystem::path& target, const scenes::
   w.set_attribute("state", "time_s", st.time_s);
   w.set_attribute("state", "step_index", st.step_index);
   w.set_attribute("state", "dissipated_J", st.dissipated_J);
+  w.set_attribute("state", "dissipated_power_W", st.dissipated_power_W);
   w.set_attribute("state", "forces_current", static_cast<std::int64_t>(st.forces_current));
   w.set_attribute("state", "first_contact_time_s", s.first_contact_time_s);
   w.set_attribute("state", "released_J", s.released_J);
@@ -215,7 +216,7 @@ scenes::ImpactRunState read_impact_checkpoint(const io::ArtifactReader& r, const
   p.orientation = r.read_quat("state/orientation", "1", n);
   p.angular_velocity_rad_s = r.read_vec3("state/angular_velocity_rad_s", "rad/s", n);
   p.force_N = r.read_vec3("state/force_N", "N", n);
-  p.torque_N_m = r.read_vec3("state/torque_N_m", "N m", n);
+  p.torque_N_m = r.read_vec3("state/torque_N_m", "N*m", n);
   st.intact = r.read<std::uint8_t>("state/intact", "1", m);
   s.arrival_time_s = r.read<double>("state/arrival_time_s", "s", n);
   st.gear_initialized = r.int_attribute("state", "gear_initialized") != 0;
@@ -230,6 +231,7 @@ scenes::ImpactRunState read_impact_checkpoint(const io::ArtifactReader& r, const
   st.time_s = r.double_attribute("state", "time_s");
   st.step_index = r.int_attribute("state", "step_index");
   st.dissipated_J = r.double_attribute("state", "dissipated_J");
+  st.dissipated_power_W = r.double_attribute("state", "dissipated_power_W");
   st.forces_current = r.int_attribute("state", "forces_current") != 0;
   s.first_contact_time_s = r.double_attribute("state", "first_contact_time_s");
   s.released_J = r.double_attribute("state", "released_J");

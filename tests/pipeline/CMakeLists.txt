@@ -1,0 +1,39 @@
+# Pipeline tests (issue 3): bash scripts driving the stage executables and the Makefile at the
+# tiny scale (params/scale/tiny.toml), each in a fresh temporary folder, with artifact checks in
+# artifact_checks.py (run under /usr/bin/python3: Debian's h5py and numpy). Each test takes the
+# stage executables' folder and the source folder; `ctest -L pipeline` runs them all.
+# Added from tests/CMakeLists.txt with add_subdirectory(pipeline).
+if(NOT (TARGET fragsim-pack AND TARGET fragsim-bond))
+  message(STATUS "pipeline tests: no fragsim-pack/fragsim-bond targets, skipped")
+  return()
+endif()
+
+get_filename_component(FRAGSIM_PIPELINE_SOURCE_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
+
+# fragsim_pipeline_test(NAME SCRIPT TIMEOUT_S [SCRIPT ARGS...])
+function(fragsim_pipeline_test name script timeout)
+  add_test(NAME pipeline_${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script} $<TARGET_FILE_DIR:fragsim-pack>
+                   ${FRAGSIM_PIPELINE_SOURCE_ROOT} ${ARGN})
+  set_tests_properties(pipeline_${name} PROPERTIES TIMEOUT ${timeout} LABELS pipeline)
+endfunction()
+
+# 1. pack -> bond for the sphere and the bar; contents, figures, units, provenance, sidecars (~5 s)
+fragsim_pipeline_test(smoke test_smoke.sh 120)
+# 2. same seed -> bit-identical, 1 or 2 threads (also above the OpenMP threshold); other seeds (~12 s)
+fragsim_pipeline_test(determinism test_determinism.sh 240)
+# 3. SIGKILL/SIGTERM while computing and while writing; failed stages leave no target (~8 s)
+fragsim_pipeline_test(atomicity test_atomicity.sh 120)
+# 4. bad input: parameter files, scale files, input artifacts, command lines (~2-5 s each)
+fragsim_pipeline_test(bad_params test_bad_input.sh 120 params)
+fragsim_pipeline_test(bad_scale test_bad_input.sh 120 scale)
+fragsim_pipeline_test(bad_artifacts test_bad_input.sh 120 artifacts)
+fragsim_pipeline_test(bad_cli test_bad_input.sh 120 cli)
+# 5. the DAG through the Makefile (~50 s), its dry run (~15 s), a failing build (~5 s).
+# The first two run `make` with BUILD = this build folder, whose `build` node runs
+# `cmake --build` here: nothing else may run meanwhile (it could relink what another test runs).
+fragsim_pipeline_test(dag test_dag.sh 600)
+fragsim_pipeline_test(make_dryrun test_make_dryrun.sh 300)
+set_tests_properties(pipeline_dag pipeline_make_dryrun PROPERTIES RUN_SERIAL TRUE RESOURCE_LOCK fragsim_build_tree)
+# (its BUILD is a scratch folder with links to the stage executables: no lock needed)
+fragsim_pipeline_test(make_build_error test_make_build_error.sh 120)

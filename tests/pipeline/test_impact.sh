@@ -1,0 +1,141 @@
+#!/usr/bin/env bash
+# The impact stage at the tiny scale (issue 4): determinism; resume after SIGKILL ends
+# bit-identical to an uninterrupted run; SIGTERM leaves a checkpoint and exits non-zero; a
+# checkpoint from other parameters is refused; bad v_i and an unstable dt are refused.
+# Usage: test_impact.sh STAGE_BIN_DIR SOURCE_DIR
+set -euo pipefail
+STAGES=$(cd "$1" && pwd)
+SRC=$(cd "$2" && pwd)
+PY=/usr/bin/python3
+TMP=$(mktemp -d "${TMPDIR:-/tmp}/fragsim-impact.XXXXXX")
+trap 'rm -rf "$TMP"' EXIT
+FAILS=0
+ok() { echo "  ok: $1"; }
+fail() { echo "  FAIL: $1"; FAILS=$((FAILS + 1)); }
+check() { local d=$1; shift; if "$@"; then ok "$d"; else fail "$d"; fi; }
+
+P="$SRC/params"
+TINY="$P/scale/tiny.toml"
+cd "$TMP"
+echo "== building the tiny sphere, bar and calibration in $TMP"
+"$STAGES/fragsim-pack" --params "$P/particles.toml" --params "$P/packing.toml" --scale "$TINY" --specimen sphere -o agg_sphere.h5 2>/dev/null
+"$STAGES/fragsim-bond" --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/bonding.toml" --scale "$TINY" --specimen sphere --in agg_sphere.h5 -o sphere.h5 2>/dev/null
+"$STAGES/fragsim-pack" --params "$P/particles.toml" --params "$P/packing.toml" --scale "$TINY" --specimen bar -o agg_bar.h5 2>/dev/null
+"$STAGES/fragsim-bond" --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/bonding.toml" --scale "$TINY" --specimen bar --in agg_bar.h5 -o bar.h5 2>/dev/null
+"$STAGES/fragsim-calibrate" --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/calibrate.toml" --scale "$TINY" --in bar.h5 -o calibration.h5 2>/dev/null
+
+# A scale for this test: long enough to be interrupted, checkpoints every 200 steps.
+cat > scale.toml <<'TOML'
+[impact]
+scene.max_time_s = 60.0e-6
+scene.quiet_time_s = 20.0e-6
+recording.checkpoint_interval_steps = 200
+recording.snapshot_interval_steps = 500
+TOML
+IMPACT=("$STAGES/fragsim-impact" --params "$P/particles.toml" --params "$P/impact.toml" --scale scale.toml
+        --specimen sphere.h5 --calibration calibration.h5 --speed 120 --realization 0 --threads 1)
+impact() { "${IMPACT[@]}" -o "$@"; }  # impact OUT [extra args...]
+# Compares every dataset and attribute of two artifacts except the creation time.
+same_artifacts() {
+  "$PY" - "$1" "$2" <<'PYEOF'
+import sys, h5py, numpy as np
+a, b = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
+bad = []
+def attrs(o):
+    return {k: v for k, v in o.attrs.items() if k != "created_utc"}
+def walk(name, obj):
+    other = b.get(name)
+    if other is None:
+        bad.append(f"{name} missing"); return
+    if isinstance(obj, h5py.Dataset):
+        x, y = obj[()], other[()]
+        if x.dtype != y.dtype or x.shape != y.shape or x.tobytes() != y.tobytes():
+            bad.append(f"{name} differs")
+    ax, ay = attrs(obj), attrs(other)
+    if set(ax) != set(ay) or any(np.asarray(ax[k]).tobytes() != np.asarray(ay[k]).tobytes() for k in ax):
+        bad.append(f"attributes of {name} differ")
+a.visititems(walk)
+if attrs(a) != attrs(b): bad.append("root attributes differ")
+n = [0]
+a.visit(lambda _: n.__setitem__(0, n[0] + 1))
+print(f"    compared {n[0]} objects: {'identical' if not bad else bad[:5]}")
+sys.exit(1 if bad else 0)
+PYEOF
+}
+
+echo "== uninterrupted runs"
+impact straight.h5 2>straight.log
+impact again.h5 2>/dev/null
+check "the run ends and breaks beams" grep -q "beams broken" straight.log
+check "two runs with the same seed are bit-identical" same_artifacts straight.h5 again.h5
+check "no checkpoint is left after a finished run" test ! -e straight.h5.ckpt
+
+echo "== SIGKILL at a random moment, then resume"
+for attempt in 1 2 3; do
+  rm -f killed.h5 killed.h5.ckpt
+  "${IMPACT[@]}" -o killed.h5 2>/dev/null &
+  pid=$!  # the stage's own pid (not a subshell's)
+  # wait for the first checkpoint, then a random further delay
+  for _ in $(seq 1 200); do [ -e killed.h5.ckpt ] && break; sleep 0.02; done
+  sleep "0.$((RANDOM % 40 + 5))"
+  kill -KILL "$pid" 2>/dev/null || true
+  wait "$pid" 2>/dev/null || true
+  [ -e killed.h5 ] && { echo "    (attempt $attempt finished before the kill; retrying)"; continue; }
+  break
+done
+check "a killed impact leaves no target" test ! -e killed.h5
+check "a killed impact leaves a checkpoint" test -e killed.h5.ckpt
+impact killed.h5 2>resume.log
+check "the rerun resumes from the checkpoint" grep -q "resumed from" resume.log
+check "resumed artifact is bit-identical to the uninterrupted one" same_artifacts straight.h5 killed.h5
+
+echo "== SIGTERM writes a checkpoint and exits non-zero"
+rm -f term.h5 term.h5.ckpt
+"${IMPACT[@]}" -o term.h5 2>term.log &
+pid=$!
+for _ in $(seq 1 200); do [ -e term.h5.ckpt ] && break; sleep 0.02; done
+rm -f term.h5.ckpt  # the checkpoint must come from the signal, not the periodic writer
+kill -TERM "$pid"
+rc=0; wait "$pid" || rc=$?
+check "exit status is non-zero after SIGTERM (got $rc)" test "$rc" -ne 0
+check "SIGTERM wrote a checkpoint" test -e term.h5.ckpt
+check "SIGTERM left no target" test ! -e term.h5
+check "the message names the checkpoint" grep -q "wrote checkpoint" term.log
+impact term.h5 2>/dev/null
+check "resumed after SIGTERM: bit-identical" same_artifacts straight.h5 term.h5
+
+echo "== a checkpoint from other parameters is refused"
+"${IMPACT[@]}" -o other.h5 2>/dev/null & pid=$!
+for _ in $(seq 1 200); do [ -e other.h5.ckpt ] && break; sleep 0.02; done
+kill -KILL "$pid" 2>/dev/null || true; wait "$pid" 2>/dev/null || true
+rc=0
+"$STAGES/fragsim-impact" --params "$P/particles.toml" --params "$P/impact.toml" --scale scale.toml \
+  --specimen sphere.h5 --calibration calibration.h5 --speed 130 --realization 0 -o other.h5 2>other.log || rc=$?
+if [ -e other.h5.ckpt ]; then
+  check "refused (exit 1, got $rc)" test "$rc" -eq 1
+  check "the message says why" grep -q "other parameters, inputs or code" other.log
+  check "no target" test ! -e other.h5
+else
+  echo "    (the run finished before it could be killed; skipped)"
+fi
+
+echo "== bad input"
+for v in -10 0 nan; do
+  rc=0; impact bad.h5 --speed "$v" 2>bad.log || rc=$?
+  # the last --speed given wins (CLI11); the message must name the key
+  check "v_i = $v refused (exit $rc)" test "$rc" -ne 0
+  check "v_i = $v: message names --speed" grep -q -- "--speed" bad.log
+  check "v_i = $v: no target" test ! -e bad.h5
+done
+cat > unstable.toml <<'TOML'
+[impact]
+scene.dt_s = 1.0e-6
+TOML
+rc=0
+"$STAGES/fragsim-impact" --params "$P/particles.toml" --params "$P/impact.toml" --scale unstable.toml \
+  --specimen sphere.h5 --calibration calibration.h5 --speed 120 --realization 0 -o bad.h5 2>bad.log || rc=$?
+check "an unstable dt is refused (exit $rc)" test "$rc" -eq 1
+check "the message names dt and the critical step" grep -q "exceeds the critical step" bad.log
+check "no target" test ! -e bad.h5
+
+if [ "$FAILS" -eq 0 ]; then echo "PASS: impact"; else echo "FAIL: impact ($FAILS checks)"; exit 1; fi

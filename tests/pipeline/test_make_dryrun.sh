@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Pipeline test 5b (issue 3): `make -n` tells what a make would run. With everything up to date it
+# lists no stage command; after a touched parameter file it lists exactly the stages that read it
+# and everything downstream (the phony `build` node's own lines are left out by the filter);
+# and a dry run rewrites no artifact.
+# Usage: test_make_dryrun.sh STAGE_BIN_DIR SOURCE_DIR
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" make_dryrun "$@"
+source "$(dirname "${BASH_SOURCE[0]}")/make_lib.sh"
+
+echo "-- make specimens (from clean)"
+rc=0
+mk specimens > "$TMP/make.log" 2>&1 || rc=$?
+expect "make specimens exits 0 (got $rc), four stage commands ($(stage_cmds "$TMP/make.log"))" \
+  [ $rc = 0 -a "$(stage_cmds "$TMP/make.log")" = "bond bar,bond sphere,pack bar,pack sphere" ]
+
+# dry CASE EXPECTED: make -n specimens; the stage commands it lists must be EXPECTED.
+dry() {
+  local want=$2 rc=0 before after
+  before=$(snapshot)
+  mk -n specimens > "$TMP/dry.log" 2>&1 || rc=$?
+  after=$(snapshot)
+  local cmds
+  cmds=$(stage_cmds "$TMP/dry.log")
+  echo "-- $1: make -n specimens"
+  expect "exits 0 (got $rc)" [ $rc = 0 ]
+  expect "lists exactly '$want' (lists: '$cmds')" [ "$cmds" = "$want" ]
+  expect "rewrites no artifact (rewrote: '$(rebuilt "$before" "$after")')" [ "$before" = "$after" ]
+}
+dry "everything up to date" ""
+bump "$W/params/bonding.toml"
+dry "after touching params/bonding.toml" "bond bar,bond sphere"
+mk specimens > /dev/null 2>&1 || true
+bump "$W/params/beams.toml"
+dry "after touching params/beams.toml (pack does not read it)" "bond bar,bond sphere"
+mk specimens > /dev/null 2>&1 || true
+bump "$W/params/packing.toml"
+dry "after touching params/packing.toml" "bond bar,bond sphere,pack bar,pack sphere"
+
+if [ "$FAILS" -gt 0 ]; then
+  cat << 'EOF'
+  note: GNU make -n/-q takes a target whose recipe "would run" as updated (NEW_MTIME) without
+        running it. Every $(BIN)/fragsim-% depends on the phony `build`, so its `@:` recipe
+        "would run" under -n and every artifact below it looks out of date. A `+` on that recipe
+        (`+@:`, and on the `build` recipe, so that -n brings the executables up to date first)
+        makes make run it under -n/-q too and re-stat the executable.
+EOF
+fi
+finish
