@@ -77,9 +77,14 @@ int main(int argc, char** argv) {
                                    cal.macro_poisson_ratio, m.plate_modulus_Pa, m.plate_poisson_ratio};
         scenes::ImpactRun run(stagelib::read_specimen(spec_in), mat, c);
 
-        const io::Provenance prov = stagelib::make_provenance(
+        io::Provenance prov = stagelib::make_provenance(
             "impact", r, {spec_in.as_input(), cal_in.as_input()},
             {{"realization", c.realization_seed}, {"base", base_seed}});
+        // The command line's inputs are parameters too: recorded (and hashed) with the rest.
+        char cli[160];
+        std::snprintf(cli, sizeof cli, "cli.realization = %lld\ncli.speed_m_s = %.17g\n",
+                      static_cast<long long>(realization), speed);
+        prov.params_toml += cli;
         const std::filesystem::path ckpt = args.output.string() + ".ckpt";
         if (std::filesystem::exists(ckpt)) {
           const io::ArtifactReader ck(ckpt, stagelib::kImpactCheckpointSchema, stagelib::kImpactCheckpointVersion);

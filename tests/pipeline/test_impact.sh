@@ -105,19 +105,17 @@ impact term.h5 2>/dev/null
 check "resumed after SIGTERM: bit-identical" same_artifacts straight.h5 term.h5
 
 echo "== a checkpoint from other parameters is refused"
+rm -f other.h5 other.h5.ckpt
 "${IMPACT[@]}" -o other.h5 2>/dev/null & pid=$!
 for _ in $(seq 1 200); do [ -e other.h5.ckpt ] && break; sleep 0.02; done
 kill -KILL "$pid" 2>/dev/null || true; wait "$pid" 2>/dev/null || true
+check "the interrupted run left a checkpoint" test -e other.h5.ckpt
 rc=0
 "$STAGES/fragsim-impact" --params "$P/particles.toml" --params "$P/impact.toml" --scale scale.toml \
   --specimen sphere.h5 --calibration calibration.h5 --speed 130 --realization 0 -o other.h5 2>other.log || rc=$?
-if [ -e other.h5.ckpt ]; then
-  check "refused (exit 1, got $rc)" test "$rc" -eq 1
-  check "the message says why" grep -q "other parameters, inputs or code" other.log
-  check "no target" test ! -e other.h5
-else
-  echo "    (the run finished before it could be killed; skipped)"
-fi
+check "a checkpoint of v = 120 is refused for v = 130 (exit 1, got $rc)" test "$rc" -eq 1
+check "the message says why" grep -q "other parameters, inputs or code" other.log
+check "no target" test ! -e other.h5
 
 echo "== bad input"
 for v in -10 0 nan; do
