@@ -55,6 +55,7 @@ endif
 include pipeline/specimen.mk
 -include pipeline/calibrate.mk
 -include pipeline/impact.mk
+-include pipeline/analysis.mk
 
 demo: build
 	@$(BUILD)/stages/fragsim_demo

@@ -45,3 +45,8 @@ foreach(scene tensile impact)
     add_subdirectory(fragsim/scenes/${scene})
   endif()
 endforeach()
+
+# Analysis (fragments, statistics, fits with GSL): post-processing of impacts, no file I/O.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fragsim/analysis/CMakeLists.txt)
+  add_subdirectory(fragsim/analysis)
+endif()
