@@ -20,3 +20,16 @@ $(foreach v,$(SPEEDS),$(foreach r,$(REALIZATION_INDICES),$(eval $(call IMPACT_RU
 
 .PHONY: impacts
 impacts: $(IMPACTS)
+
+# Elastic wave and energy figure (SPEC §5.2) for the first realization of the middle speed.
+FIGURE_PYTHON ?= /usr/bin/python3
+# ($(SPEEDS) is empty until $(DATA)/design.mk exists; make rereads this file once it is made.)
+FIG_IMPACT_SPEED := $(if $(SPEEDS),$(word $(shell echo $$(( ($(words $(SPEEDS)) + 1) / 2 ))),$(SPEEDS)))
+FIG_IMPACT := $(DATA)/figures/fig_impact_wave_energy
+
+$(FIG_IMPACT).pdf $(FIG_IMPACT).png &: $(DATA)/impact/v$(FIG_IMPACT_SPEED)/r0.h5 pipeline/figures/fig_impact_wave_energy.py
+	@mkdir -p $(@D)
+	$(FIGURE_PYTHON) pipeline/figures/fig_impact_wave_energy.py $< $(FIG_IMPACT)
+
+.PHONY: impact-figures
+impact-figures: $(FIG_IMPACT).pdf $(FIG_IMPACT).png

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
         gas.speed_m_s = r.require<double>("packing.gas.speed_m_s", Range::greater_than(0));
         gas.steps = r.require<std::int64_t>("packing.gas.steps", Range::at_least(0));
         gas.dt_fraction = r.require<double>("packing.gas.dt_fraction", Range::open(0, 1));
+        gas.skin_diameters = r.require<double>("packing.gas.skin_diameters", Range::greater_than(0));
         specimen::CompactionPhase c;
         c.acceleration_m_s2 = r.require<double>("packing.compaction.acceleration_m_s2", Range::greater_than(0));
         c.damping_normal = r.require<double>("packing.compaction.damping_normal", Range::at_least(0));
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
         c.min_steps = r.require<std::int64_t>("packing.compaction.min_steps", Range::at_least(0));
         c.max_steps = r.require<std::int64_t>("packing.compaction.max_steps", Range::at_least(1));
         c.dt_fraction = r.require<double>("packing.compaction.dt_fraction", Range::open(0, 1));
+        c.skin_diameters = r.require<double>("packing.compaction.skin_diameters", Range::greater_than(0));
         r.finish();
 
         const specimen::PackingResult result =

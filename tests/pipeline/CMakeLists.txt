@@ -15,7 +15,8 @@ function(fragsim_pipeline_test name script timeout)
   add_test(NAME pipeline_${name}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script} $<TARGET_FILE_DIR:fragsim-pack>
                    ${FRAGSIM_PIPELINE_SOURCE_ROOT} ${ARGN})
-  set_tests_properties(pipeline_${name} PROPERTIES TIMEOUT ${timeout} LABELS pipeline)
+  # 77: inconclusive, the executables under test were rebuilt while it ran (lib.sh finish)
+  set_tests_properties(pipeline_${name} PROPERTIES TIMEOUT ${timeout} LABELS pipeline SKIP_RETURN_CODE 77)
 endfunction()
 
 # 1. pack -> bond for the sphere and the bar; contents, figures, units, provenance, sidecars (~5 s)

@@ -29,6 +29,12 @@ for exe in fragsim-pack fragsim-bond; do
   fi
 done
 
+# The executables under test, as found now: if they change while a test runs (a concurrent build
+# in the same build folder), its failures prove nothing -- finish() then reports it inconclusive.
+exe_stamp() { stat -L -c '%n %i %.9Y' "$STAGES/fragsim-pack" "$STAGES/fragsim-bond" 2> /dev/null || true; }
+EXE_STAMP=$(exe_stamp)
+SKIP_RC=77  # ctest SKIP_RETURN_CODE (tests/pipeline/CMakeLists.txt)
+
 TMP=$(mktemp -d "${TMPDIR:-/tmp}/fragsim-$TEST_NAME.XXXXXX")
 cleanup() {
   local rc=$?
@@ -125,6 +131,11 @@ finish() {
   if [ "$FAILS" -eq 0 ]; then
     echo "PASS: $TEST_NAME ($(elapsed) s)"
     exit 0
+  fi
+  if [ "$(exe_stamp)" != "$EXE_STAMP" ]; then
+    echo "SKIP: $TEST_NAME: $FAILS check(s) failed, but the stage executables in $STAGES were" \
+      "rebuilt while the test ran (a concurrent build): inconclusive, run it again ($(elapsed) s)"
+    exit $SKIP_RC
   fi
   echo "FAIL: $TEST_NAME: $FAILS check(s) failed ($(elapsed) s)"
   exit 1

@@ -19,6 +19,10 @@ if [ "$(basename "$STAGES")" != stages ]; then
   exit 1
 fi
 
+# rebase_exe_stamp: after the first make, whose `build` node may legitimately rebuild the
+# executables, take them as the ones under test.
+rebase_exe_stamp() { EXE_STAMP=$(exe_stamp); }
+
 # mk [make args...]: make in the work tree at the tiny scale, 1 build job, 1 thread per stage.
 mk() {
   timeout 600 make -C "$W" --no-print-directory BUILD="$BUILD" SCALE=tiny DATA_ROOT="$W/data" JOBS=1 THREADS=1 "$@"

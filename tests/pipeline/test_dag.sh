@@ -14,6 +14,7 @@ BONDS="bond bar,bond sphere"
 echo "-- make specimens (from clean)"
 rc=0
 mk specimens > "$TMP/make1.log" 2>&1 || rc=$?
+rebase_exe_stamp
 expect "make specimens exits 0 (got $rc)" [ $rc = 0 ]
 [ $rc = 0 ] || tail -20 "$TMP/make1.log" | sed 's/^/     /'
 cmds=$(stage_cmds "$TMP/make1.log")

@@ -13,6 +13,7 @@ ln -s "$STAGES/fragsim-bond" "$FAKE/stages/fragsim-bond"
 echo "this is not a CMake cache" > "$FAKE/CMakeCache.txt"
 # shellcheck disable=SC2034  # BUILD is read by make_lib.sh
 STAGES=$FAKE/stages BUILD=$FAKE
+EXE_STAMP=$(exe_stamp)
 source "$(dirname "${BASH_SOURCE[0]}")/make_lib.sh"
 
 rc=0

@@ -10,6 +10,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/make_lib.sh"
 echo "-- make specimens (from clean)"
 rc=0
 mk specimens > "$TMP/make.log" 2>&1 || rc=$?
+rebase_exe_stamp
 expect "make specimens exits 0 (got $rc), four stage commands ($(stage_cmds "$TMP/make.log"))" \
   [ $rc = 0 -a "$(stage_cmds "$TMP/make.log")" = "bond bar,bond sphere,pack bar,pack sphere" ]
 

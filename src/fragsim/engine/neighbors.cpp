@@ -1,6 +1,7 @@
 #include "fragsim/engine/neighbors.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -70,10 +71,12 @@ void NeighborList::build(const ParticleStore& p) {
     return std::clamp<std::int64_t>(static_cast<std::int64_t>((x - lo[d]) / cell_size[d]), 0, dim[d] - 1);
   };
   std::vector<std::int64_t> cell_of(n);
+  std::vector<std::array<std::int64_t, 3>> coord_of(n);  // computed once: wrapping is not free
   std::vector<std::int64_t> cell_start(n_cells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& x = p.position_m[i];
-    cell_of[i] = (cell_coord(x, 2) * dim[1] + cell_coord(x, 1)) * dim[0] + cell_coord(x, 0);
+    coord_of[i] = {cell_coord(x, 0), cell_coord(x, 1), cell_coord(x, 2)};
+    cell_of[i] = (coord_of[i][2] * dim[1] + coord_of[i][1]) * dim[0] + coord_of[i][0];
     ++cell_start[cell_of[i] + 1];
   }
   for (std::int64_t c = 0; c < n_cells; ++c) cell_start[c + 1] += cell_start[c];
@@ -82,33 +85,53 @@ void NeighborList::build(const ParticleStore& p) {
     std::vector<std::int64_t> fill(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t i = 0; i < n; ++i) cell_members[fill[cell_of[i]]++] = static_cast<std::int32_t>(i);
   }
-  // Stencil range along an axis: neighbouring cells, wrapped when periodic.
-  auto stencil = [&](std::int64_t c, int d, std::int64_t out[3]) {
+  // Stencil along an axis: neighbouring cells and, when periodic, the image shift (in box
+  // lengths) that brings each across the boundary, so no candidate needs a minimum image.
+  auto stencil = [&](std::int64_t c, int d, std::int64_t out[3], double shift[3]) {
     int count = 0;
     for (std::int64_t o = -1; o <= 1; ++o) {
       std::int64_t k = c + o;
-      if (wraps[d]) k = (k + dim[d]) % dim[d];
-      else if (k < 0 || k >= dim[d]) continue;
-      out[count++] = k;
+      double s = 0.0;
+      if (wraps[d]) {
+        if (k < 0) k += dim[d], s = -1.0;
+        else if (k >= dim[d]) k -= dim[d], s = 1.0;
+      } else if (k < 0 || k >= dim[d]) {
+        continue;
+      }
+      out[count] = k;
+      shift[count++] = s;
     }
     return count;
   };
+  // Positions inside the box when periodic (computed once per build).
+  std::vector<Vec3> wrapped;
+  if (box_) {
+    wrapped.resize(n);
+    for (std::size_t i = 0; i < n; ++i) wrapped[i] = box_->wrap(p.position_m[i]);
+  }
+  const std::vector<Vec3>& x_cell = box_ ? wrapped : p.position_m;
+  // Axes with a single periodic cell still need the minimum image per candidate.
+  const bool single_cell_axis = box_ && (!wraps[0] || !wraps[1] || !wraps[2]);
 
-  // Two passes over spheres (count, then fill) so the list layout is independent of threads.
   auto visit = [&](std::size_t i, auto&& emit) {
-    const Vec3& xi = p.position_m[i];
+    const Vec3& xi = x_cell[i];
     std::int64_t zs[3], ys[3], xs[3];
-    const int nz = stencil(cell_coord(xi, 2), 2, zs), ny = stencil(cell_coord(xi, 1), 1, ys),
-              nx = stencil(cell_coord(xi, 0), 0, xs);
+    double sz[3], sy[3], sx[3];
+    const int nz = stencil(coord_of[i][2], 2, zs, sz), ny = stencil(coord_of[i][1], 1, ys, sy),
+              nx = stencil(coord_of[i][0], 0, xs, sx);
     for (int a = 0; a < nz; ++a)
       for (int bb = 0; bb < ny; ++bb)
         for (int c = 0; c < nx; ++c) {
           const std::int64_t cell_index = (zs[a] * dim[1] + ys[bb]) * dim[0] + xs[c];
+          Vec3 shift = Vec3::Zero();
+          if (box_) shift = Vec3(sx[c], sy[bb], sz[a]).cwiseProduct(box_->length_m);
           for (std::int64_t k = cell_start[cell_index]; k < cell_start[cell_index + 1]; ++k) {
             const std::int32_t j = cell_members[k];
             if (static_cast<std::size_t>(j) == i) continue;
             const double cut = p.radius_m[i] + p.radius_m[j] + skin_m_;
-            if (displacement(xi, p.position_m[j]).squaredNorm() < cut * cut) emit(j);
+            Vec3 r = x_cell[j] + shift - xi;
+            if (single_cell_axis) r = box_->minimum_image(r);
+            if (r.squaredNorm() < cut * cut) emit(j);
           }
         }
   };

@@ -42,16 +42,25 @@ struct PeriodicBox {
   Vec3 lo_m = Vec3::Zero();
   Vec3 length_m = Vec3::Ones();
   [[nodiscard]] Vec3 minimum_image(Vec3 r) const {
-    for (int d = 0; d < 3; ++d) r[d] -= length_m[d] * std::nearbyint(r[d] / length_m[d]);
+    for (int d = 0; d < 3; ++d) r[d] -= length_m[d] * round_to_integer(r[d] / length_m[d]);
     return r;
   }
   /// The position mapped into [lo, lo + length).
   [[nodiscard]] Vec3 wrap(Vec3 x) const {
     for (int d = 0; d < 3; ++d) {
-      x[d] -= length_m[d] * std::floor((x[d] - lo_m[d]) / length_m[d]);
+      const double u = (x[d] - lo_m[d]) / length_m[d];
+      double k = static_cast<double>(static_cast<long long>(u));
+      if (k > u) k -= 1.0;  // floor by truncation (libm's floor is a call without SSE4.1)
+      x[d] -= length_m[d] * k;
       if (x[d] >= lo_m[d] + length_m[d]) x[d] = lo_m[d];  // rounding at the upper face
     }
     return x;
+  }
+
+ private:
+  /// Nearest integer, halves away from zero, by truncation (hot loops: no libm call).
+  static double round_to_integer(double u) {
+    return static_cast<double>(static_cast<long long>(u >= 0.0 ? u + 0.5 : u - 0.5));
   }
 };
 

@@ -85,6 +85,7 @@ PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPha
     SimulationConfig cfg;
     cfg.dt_s = chosen_dt(p, model, overlap, gas.dt_fraction);
     cfg.contact_overlap_ref_m = overlap;
+    cfg.neighbor_skin_m = gas.skin_diameters * mix.diameter_large_m;
     Simulation sim(std::move(p), BeamStore{}, model, cfg);
     for (std::int64_t s = 0; s < gas.steps; ++s) {
       sim.step();
@@ -111,6 +112,7 @@ PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPha
     cfg.dt_s = chosen_dt(p, model, overlap, compaction.dt_fraction);
     cfg.contact_overlap_ref_m = overlap;
     cfg.contacts_per_sphere = 1;
+    cfg.neighbor_skin_m = compaction.skin_diameters * mix.diameter_large_m;
     for (auto& v : p.velocity_m_s) v.setZero();
     Simulation sim(std::move(p), BeamStore{}, model, cfg);
     std::int64_t s = 0;

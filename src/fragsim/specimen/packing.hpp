@@ -26,6 +26,7 @@ struct GasPhase {
   double speed_m_s = 10.0;         ///< initial speed of every sphere, random direction
   std::int64_t steps = 50000;
   double dt_fraction = 0.5;  ///< of the critical Verlet step for collisions at 4x the speed
+  double skin_diameters = 1.0;  ///< neighbour-list skin / D1: a fast sparse gas needs a wide one
 };
 
 struct CompactionPhase {
@@ -37,6 +38,7 @@ struct CompactionPhase {
   std::int64_t min_steps = 10000;  ///< ... but not before
   std::int64_t max_steps = 400000;
   double dt_fraction = 0.5;
+  double skin_diameters = 0.2;  ///< neighbour-list skin / D1
 };
 
 struct PackingResult {
