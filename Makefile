@@ -22,6 +22,9 @@ DATA := $(DATA_ROOT)/$(SCALE)
 SCALE_FILE := params/scale/$(SCALE).toml
 BIN := $(BUILD)/stages
 STAGE_FLAGS = --scale $(SCALE_FILE) --threads $(THREADS)
+# Idle OpenMP threads sleep: stages sharing cores under make -jN do not starve each other.
+OMP_WAIT_POLICY ?= passive
+export OMP_WAIT_POLICY
 
 .PHONY: all deps configure build test bench demo specimens clean clean-data
 .DEFAULT_GOAL := all

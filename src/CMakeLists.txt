@@ -34,7 +34,9 @@ if(TARGET fragsim_io)
     fragsim/stagelib/specimen_artifacts.cpp
     fragsim/stagelib/calibration_artifact.cpp
     fragsim/stagelib/stage_main.cpp
-    fragsim/stagelib/impact_artifacts.cpp)
+    fragsim/stagelib/impact_artifacts.cpp
+    fragsim/stagelib/fragments_artifact.cpp
+    fragsim/stagelib/fit_artifact.cpp)
   target_link_libraries(fragsim_stagelib PUBLIC fragsim_io fragsim_specimen fragsim_util fragsim_scene_impact CLI11::CLI11)
 endif()
 

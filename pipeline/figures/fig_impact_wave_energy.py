@@ -138,7 +138,9 @@ def main(path, stem):
     ax.plot(s[np.argmax(u)] * xmax / v * US, e0 * MJ, "v", color="C3", mec="k", ms=7,
             label=f"Hertz peak {e0 * MJ:.3g} mJ (= $E_{{kin}}(0)$) at {s[np.argmax(u)] * xmax / v * US:.2f} µs")
     if ct_dem > 0:
-        ax.axvline(ct_dem * US, color="C0", ls=":", lw=1.2, label=f"DEM contact time {ct_dem * US:.2f} µs")
+        ax.axvline(ct_dem * US, color="C0", ls=":", lw=1.2, label=f"DEM contact time {ct_dem * US:.2f} µs (plate force < 1 % of peak)")
+    else:
+        ax.plot([], [], " ", label="DEM contact time: not measured")
     if ct_h > 0:
         ax.axvline(ct_h * US, color="C3", ls=":", lw=1.2, label=f"Hertz contact time {ct_h * US:.2f} µs")
     ax.set_xlim(min(t[0], 0.0), tmax_a)
@@ -147,9 +149,6 @@ def main(path, stem):
     ax.set_ylabel("elastic potential energy (mJ)")
     ax.set_title("(a) elastic energy stored in the specimen vs Hertz theory", fontsize=10)
     ax.legend(fontsize=7, loc="upper right")
-    ax.text(0.02, 0.97, f"DEM contact time: plate force < 1 % of its peak\n"
-                        f"{'(not measured)' if ct_dem <= 0 else ''}",
-            transform=ax.transAxes, fontsize=7, va="top", color="0.3")
 
     # (b) elastic wave ---------------------------------------------------------------------------
     centre = x0.mean(axis=0)

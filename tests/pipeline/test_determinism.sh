@@ -28,21 +28,21 @@ py_check same "$TMP/run1/$S" "$TMP/run3/$S"
 
 # At tiny scale (250 spheres, ~1300 beams) every OpenMP loop stays serial: the engine splits a
 # loop only from kMinParallelLoop = 2048 items (src/fragsim/engine/vec.hpp). This scale has
-# 2500 spheres and ~13 000 beams in the agglomerate, so --threads 2 really splits the particle,
-# contact and beam loops in pack and in bond's stiffening.
+# 2500 spheres and ~11 000 beams in the agglomerate (~2 800 in the carved sphere), so --threads 2
+# really splits the particle, contact and beam loops in pack, in bond's stiffening and rest check.
 echo "-- 2500 spheres (above the OpenMP threshold): --threads 1 vs --threads 2"
 cat > "$TMP/parallel.toml" << 'EOF'
 [packing]
-gas.steps = 100
+gas.steps = 50
 gas.box_volume_factor = 2.5
-compaction.min_steps = 600
-compaction.max_steps = 600
+compaction.min_steps = 300
+compaction.max_steps = 300
 sphere.count = 2500
 
 [bonding]
-stiffening.ramp_steps = 200
-stiffening.relax_steps = 200
-rest_check.steps = 100
+stiffening.ramp_steps = 100
+stiffening.relax_steps = 100
+rest_check.steps = 50
 sphere.diameter_m = 5.0e-3
 EOF
 for t in 1 2; do

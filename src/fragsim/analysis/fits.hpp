@@ -16,6 +16,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -103,6 +104,15 @@ double combined_density(const FitResult& fit, double m);
 /// Started at s_c = the size where Q3 crosses 1 - 1/e, k_s = `shape_start`. Parameters: "s_c", "k_s".
 FitResult fit_q3_weibull(const Q3Curve& curve, double shape_start, int max_iterations);
 
+/// Bootstrap over `n_units` independent units (the realizations of a speed): `refit(pick)`
+/// returns the fits of one resample `pick` (n_units indices drawn with replacement), one per
+/// target. Each target's parameters get the percentile interval (`confidence`) and standard
+/// deviation of the replicates whose status is ok; boot_valid / boot_resamples count them.
+/// Targets without values, or with fewer than 2 ok replicates, get no interval.
+void bootstrap_fits(std::span<FitResult* const> targets, std::size_t n_units, std::int64_t resamples, Rng& rng,
+                    double confidence,
+                    const std::function<std::vector<FitResult>(std::span<const std::size_t>)>& refit);
+
 // ---------------------------------------------------------------------------------------------
 // A whole scan.
 
@@ -119,8 +129,8 @@ struct AnalysisConfig {
   int bins_per_decade = 5;
   /// tau range rule (SPEC §5.9): from `range_min_particles` mean sphere masses (m = n/N; below it
   /// the fragments' discreteness shapes F) up to `range_max_mass` (below the large fragments).
-  double range_min_particles = 10.0;
-  double range_max_mass = 0.02;
+  double range_min_particles = 5.0;
+  double range_max_mass = 0.05;
   std::int64_t min_fragments = 20;
   double combined_min_particles = 3.0;  ///< lower end of the combined fit, in mean sphere masses
   CombinedStart combined_start;

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <unistd.h>
 #include <memory>
 
 #include "fragsim/io/code_version.hpp"
@@ -16,8 +17,12 @@ int run_stage(const std::string& stage, int argc, char** argv,
               const std::function<void(const StageArgs&)>& body) {
   // Idle OpenMP threads sleep instead of spinning unless the user says otherwise: with
   // `make -jN` several stages share the cores, and spinning threads then starve the working ones
-  // (measured: 6x slower on 2 busy cores). Must precede the first OpenMP call.
-  setenv("OMP_WAIT_POLICY", "passive", 0);
+  // (measured: 6x slower on 2 busy cores). libgomp reads the variable when it is loaded, before
+  // main, so the stage re-executes itself once with it set.
+  if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
+    setenv("OMP_WAIT_POLICY", "passive", 1);
+    execv("/proc/self/exe", argv);  // returns only on failure: then run as we are
+  }
   CLI::App app{"fragsim " + stage + " stage"};
   StageArgs args;
   app.add_option("--params", args.params, "base parameter file (repeatable)")->required()->check(CLI::ExistingFile);

@@ -1,0 +1,84 @@
+// Schema "fragsim.fit" v1: the statistics and fits of a velocity scan (SPEC §5.8–5.10), written
+// by `fit` together with the LaTeX macro file the report quotes. Layout and macro names in
+// docs/artifacts.md. Plain structs: the artifact code does not depend on the analysis library.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "fragsim/io/artifact.hpp"
+
+namespace fragsim::stagelib {
+
+inline constexpr const char* kFitSchema = "fragsim.fit";
+inline constexpr std::int64_t kFitVersion = 1;
+
+struct FitParameterRecord {
+  std::string name;
+  double value = 0.0, se = 0.0;  ///< se from the covariance
+  bool bootstrapped = false;
+  double boot_se = 0.0, boot_lo = 0.0, boot_hi = 0.0;
+};
+
+struct FitEntryRecord {
+  std::string status;  ///< ok, not_fragmented, insufficient_data, failed, out_of_limits
+  std::string note;
+  std::vector<FitParameterRecord> params;  ///< empty unless status is ok or out_of_limits
+  double range_lo = 0.0, range_hi = 0.0, objective = 0.0;
+  std::int64_t n_points = 0, n_fragments = 0, dof = 0, boot_valid = 0, boot_resamples = 0;
+  [[nodiscard]] const FitParameterRecord* param(const std::string& name) const;
+};
+
+/// The four fits of a velocity, in this order.
+inline const std::vector<std::string> kFitNames{"power_law", "power_law_mle", "q3_weibull", "combined"};
+
+struct DistributionRecord {
+  double speed_m_s = 0.0;
+  std::int64_t n_realizations = 0, n_fragments = 0;
+  std::vector<std::int64_t> counts;  ///< per bin of FitRecord::bin_edges
+  std::vector<double> density, density_se;
+  std::vector<double> q3_size, q3, q3_mid;
+  std::map<std::string, FitEntryRecord> fits;  ///< keys: kFitNames
+};
+
+struct ThresholdRecord {
+  std::string rule;    ///< m2m1_peak or largest_level
+  std::string status;  ///< ok, at_lower_edge, at_upper_edge, undefined
+  double speed_m_s = 0.0;
+  bool bootstrapped = false;
+  double boot_lo = 0.0, boot_hi = 0.0, boot_se = 0.0;
+  std::int64_t boot_valid = 0, boot_resamples = 0;
+};
+
+struct FitRecord {
+  // settings, as used
+  std::int64_t n_particles = 0, n_impacts = 0, bins_per_decade = 0, bootstrap_resamples = 0;
+  double confidence = 0.0, largest_level = 0.0, range_min_particles = 0.0, range_max_mass = 0.0,
+         combined_min_particles = 0.0;
+  // per impact
+  std::vector<double> realization_speed_m_s, realization_largest, realization_second, realization_m2_over_m1;
+  std::vector<std::int64_t> realization_seed, realization_n_fragments, realization_n_singletons;
+  // per speed, ascending
+  std::vector<double> speed_m_s;
+  std::vector<std::int64_t> n_realizations, n_not_fragmented, n_below_level;
+  std::vector<double> largest_mean, largest_se, second_mean, second_se, m2_over_m1_mean, m2_over_m1_se,
+      n_fragments_mean, n_fragments_se;
+  ThresholdRecord threshold, threshold_other;
+  std::vector<double> bin_edges, bin_centre;
+  std::vector<DistributionRecord> distributions;  ///< one per speed, same order
+};
+
+/// "120", "92.5": the speed as in the pipeline's file names (v<speed>).
+std::string speed_key(double speed_m_s);
+
+void write_fit(const std::filesystem::path& target, const FitRecord& record, io::Provenance provenance);
+FitRecord read_fit(const io::ArtifactReader& reader);
+
+/// The LaTeX macro file (docs/artifacts.md, "results.tex"), written atomically (temporary file in
+/// the same folder, fsync, rename). `scale`: the scale's name as the report should print it.
+void write_results_macros(const std::filesystem::path& target, const FitRecord& record, const std::string& scale);
+
+}  // namespace fragsim::stagelib

@@ -1,0 +1,194 @@
+// fit: statistics and fits over the realizations of each speed and across speeds (SPEC §5.8–5.10):
+// regimes (largest, second-largest, M2/M1) with standard errors, v_th with a bootstrap interval,
+// F(m) on logarithmic bins with the power-law fit and MLE, Q3(s) with its Weibull fit, the
+// combined fit of §5.10. Reads fragments artifacts, writes the fit artifact and the LaTeX macros.
+#include <algorithm>
+#include <cstdio>
+#include <tuple>
+
+#include "fragsim/analysis/fits.hpp"
+#include "fragsim/stagelib/fit_artifact.hpp"
+#include "fragsim/stagelib/fragments_artifact.hpp"
+#include "fragsim/stagelib/stage_main.hpp"
+
+using namespace fragsim;
+using io::Range;
+
+namespace {
+
+/// [lo, hi] with 0 < lo < hi from a two-element array, `start` inside it.
+std::pair<double, double> limits(io::ParamReader& r, const std::string& key, double start) {
+  const auto v = r.require<std::vector<double>>(key, Range::greater_than(0.0) );
+  if (v.size() != 2 || !(v[0] < v[1]))
+    throw io::ParamError(key + ": expected [lower, upper] with lower < upper");
+  if (!(start >= v[0] && start <= v[1]))
+    throw io::ParamError(key + ": the start value " + std::to_string(start) + " lies outside the limits");
+  return {v[0], v[1]};
+}
+
+analysis::AnalysisConfig read_config(io::ParamReader& r) {
+  analysis::AnalysisConfig c;
+  c.rule = r.choice<analysis::ThresholdRule>("analysis.regimes.vth_rule", {{"m2m1_peak", analysis::ThresholdRule::m2m1_peak},
+                                                                           {"largest_level", analysis::ThresholdRule::largest_level}});
+  c.largest_level = r.require<double>("analysis.regimes.largest_level", Range::open(0.0, 1.0));
+  c.bins_per_decade = static_cast<int>(r.require<std::int64_t>("analysis.bins.per_decade", Range::closed(1, 100)));
+  c.range_min_particles = r.require<double>("analysis.power_law.min_particles", Range::greater_than(0.0));
+  c.range_max_mass = r.require<double>("analysis.power_law.max_mass", Range{0.0, 1.0, false, true});
+  c.min_fragments = r.require<std::int64_t>("analysis.power_law.min_fragments", Range::at_least(2));
+  c.combined_min_particles = r.require<double>("analysis.combined.min_particles", Range::greater_than(0.0));
+  auto& s = c.combined_start;
+  s.tau = r.require<double>("analysis.combined.tau_start", Range::any());
+  s.m_o = r.require<double>("analysis.combined.m_o_start", Range::greater_than(0.0));
+  s.m_l = r.require<double>("analysis.combined.m_l_start", Range::greater_than(0.0));
+  s.k_l = r.require<double>("analysis.combined.k_l_start", Range::greater_than(0.0));
+  auto& l = c.combined_limits;
+  {
+    const auto v = r.require<std::vector<double>>("analysis.combined.tau_limits", Range::any());
+    if (v.size() != 2 || !(v[0] < v[1]) || !(s.tau >= v[0] && s.tau <= v[1]))
+      throw io::ParamError("analysis.combined.tau_limits: expected [lower, upper], lower < upper, around tau_start");
+    l.tau_min = v[0];
+    l.tau_max = v[1];
+  }
+  std::tie(l.m_o_min, l.m_o_max) = limits(r, "analysis.combined.m_o_limits", s.m_o);
+  std::tie(l.m_l_min, l.m_l_max) = limits(r, "analysis.combined.m_l_limits", s.m_l);
+  std::tie(l.k_l_min, l.k_l_max) = limits(r, "analysis.combined.k_l_limits", s.k_l);
+  c.q3_shape_start = r.require<double>("analysis.q3.shape_start", Range::greater_than(0.0));
+  c.max_iterations = static_cast<int>(r.require<std::int64_t>("analysis.solver.max_iterations", Range::closed(1, 100000)));
+  c.bootstrap_resamples = r.require<std::int64_t>("analysis.bootstrap.resamples", Range::closed(0, 1000000));
+  c.bootstrap_seed = static_cast<std::uint64_t>(r.require<std::int64_t>("analysis.bootstrap.seed", Range::at_least(0)));
+  c.confidence = r.require<double>("analysis.bootstrap.confidence", Range::open(0.0, 1.0));
+  return c;
+}
+
+stagelib::FitEntryRecord entry(const analysis::FitResult& f) {
+  stagelib::FitEntryRecord e;
+  e.status = std::string(analysis::to_string(f.status));
+  e.note = f.note;
+  for (const analysis::Estimate& p : f.params)
+    e.params.push_back({p.name, p.value, p.se, p.bootstrapped, p.boot_se, p.boot_lo, p.boot_hi});
+  e.range_lo = f.range_lo;
+  e.range_hi = f.range_hi;
+  e.objective = f.objective;
+  e.n_points = f.n_points;
+  e.n_fragments = f.n_fragments;
+  e.dof = f.dof;
+  e.boot_valid = f.boot_valid;
+  e.boot_resamples = f.boot_resamples;
+  return e;
+}
+
+stagelib::ThresholdRecord threshold(const analysis::ThresholdResult& t) {
+  return {std::string(analysis::to_string(t.rule)), std::string(analysis::to_string(t.estimate.status)),
+          t.estimate.speed_m_s, t.bootstrapped, t.boot.lo, t.boot.hi, t.boot.se, t.boot_valid, t.boot_resamples};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::filesystem::path macros;
+  return stagelib::run_stage(
+      "fit", argc, argv,
+      [&](CLI::App& app, stagelib::StageArgs& args) {
+        app.add_option("--in", args.inputs, "fragments artifacts (repeatable)")->required();
+        app.add_option("--macros", macros, "LaTeX macro file to write (results.tex)");
+      },
+      [&](const stagelib::StageArgs& args) {
+        const io::ParamSet set = stagelib::load_stage_params(args);
+        io::ParamReader r(set, {"analysis"});
+        const analysis::AnalysisConfig c = read_config(r);
+        r.finish();
+
+        std::vector<analysis::ImpactFragments> impacts;
+        std::vector<io::InputArtifact> inputs;
+        for (const auto& path : args.inputs) {
+          const io::ArtifactReader in(path, stagelib::kFragmentsSchema, stagelib::kFragmentsVersion);
+          const stagelib::FragmentsRecord f = stagelib::read_fragments(in);
+          std::int64_t spheres = 0;
+          for (std::int64_t p : f.particles) spheres += p;
+          if (spheres != static_cast<std::int64_t>(f.particle_id.size()))
+            throw io::ArtifactError(path.string() + ": fragments hold " + std::to_string(spheres) + " spheres, not " +
+                                    std::to_string(f.particle_id.size()));
+          impacts.push_back({f.speed_m_s, static_cast<std::uint64_t>(f.realization_seed),
+                             static_cast<std::int64_t>(f.particle_id.size()), f.mass_fraction, f.particles});
+          inputs.push_back(in.as_input());
+        }
+        const analysis::StudyAnalysis a = analysis::analyze_study(impacts, c);
+
+        stagelib::FitRecord rec;
+        rec.n_particles = impacts.front().n_particles;
+        rec.n_impacts = a.n_impacts;
+        rec.bins_per_decade = c.bins_per_decade;
+        rec.bootstrap_resamples = c.bootstrap_resamples;
+        rec.confidence = c.confidence;
+        rec.largest_level = c.largest_level;
+        rec.range_min_particles = c.range_min_particles;
+        rec.range_max_mass = c.range_max_mass;
+        rec.combined_min_particles = c.combined_min_particles;
+        std::sort(impacts.begin(), impacts.end(), [](const auto& x, const auto& y) {
+          return x.speed_m_s != y.speed_m_s ? x.speed_m_s < y.speed_m_s : x.realization_seed < y.realization_seed;
+        });
+        for (const auto& i : impacts) {
+          const analysis::FragmentSummary s = analysis::summarize(i.mass_fraction, i.particles);
+          rec.realization_speed_m_s.push_back(i.speed_m_s);
+          rec.realization_seed.push_back(static_cast<std::int64_t>(i.realization_seed));
+          rec.realization_n_fragments.push_back(s.n_fragments);
+          rec.realization_n_singletons.push_back(s.n_singletons);
+          rec.realization_largest.push_back(s.largest);
+          rec.realization_second.push_back(s.second);
+          rec.realization_m2_over_m1.push_back(s.m2_over_m1);
+        }
+        rec.bin_edges = a.edges;
+        for (const analysis::VelocityAnalysis& v : a.velocities) {
+          const analysis::Regimes& g = v.regimes;
+          rec.speed_m_s.push_back(v.speed_m_s);
+          rec.n_realizations.push_back(g.n_realizations);
+          rec.n_not_fragmented.push_back(g.n_not_fragmented);
+          rec.n_below_level.push_back(g.n_below_level);
+          rec.largest_mean.push_back(g.largest.mean);
+          rec.largest_se.push_back(g.largest.se);
+          rec.second_mean.push_back(g.second.mean);
+          rec.second_se.push_back(g.second.se);
+          rec.m2_over_m1_mean.push_back(g.m2_over_m1.mean);
+          rec.m2_over_m1_se.push_back(g.m2_over_m1.se);
+          rec.n_fragments_mean.push_back(g.n_fragments.mean);
+          rec.n_fragments_se.push_back(g.n_fragments.se);
+          stagelib::DistributionRecord d;
+          d.speed_m_s = v.speed_m_s;
+          d.n_realizations = g.n_realizations;
+          d.n_fragments = v.histogram.n_fragments;
+          d.counts = v.histogram.counts;
+          d.density = v.histogram.density;
+          d.density_se = v.histogram.density_se;
+          d.q3_size = v.q3.size;
+          d.q3 = v.q3.q3;
+          d.q3_mid = v.q3.mid;
+          d.fits = {{"power_law", entry(v.power_law)}, {"power_law_mle", entry(v.power_law_mle)},
+                    {"q3_weibull", entry(v.q3_weibull)}, {"combined", entry(v.combined)}};
+          rec.distributions.push_back(std::move(d));
+          if (rec.bin_centre.empty()) rec.bin_centre = v.histogram.centre;
+          std::fprintf(stderr,
+                       "fit: v = %g m/s: %lld realizations (%lld in one piece), largest %.4f +- %.4f, second %.4f, "
+                       "M2/M1 %.4g; fits: power law %s, MLE %s, Q3 %s, combined %s\n",
+                       v.speed_m_s, static_cast<long long>(g.n_realizations), static_cast<long long>(g.n_not_fragmented),
+                       g.largest.mean, g.largest.se, g.second.mean, g.m2_over_m1.mean,
+                       std::string(analysis::to_string(v.power_law.status)).c_str(),
+                       std::string(analysis::to_string(v.power_law_mle.status)).c_str(),
+                       std::string(analysis::to_string(v.q3_weibull.status)).c_str(),
+                       std::string(analysis::to_string(v.combined.status)).c_str());
+        }
+        rec.threshold = threshold(a.threshold);
+        rec.threshold_other = threshold(a.threshold_other);
+        std::fprintf(stderr, "fit: v_th (%s) = %g m/s (%s), bootstrap [%g, %g] from %lld of %lld replicates\n",
+                     rec.threshold.rule.c_str(), rec.threshold.speed_m_s, rec.threshold.status.c_str(),
+                     rec.threshold.boot_lo, rec.threshold.boot_hi, static_cast<long long>(rec.threshold.boot_valid),
+                     static_cast<long long>(rec.threshold.boot_resamples));
+        stagelib::write_fit(args.output, rec,
+                            stagelib::make_provenance("fit", r, inputs, {{"bootstrap", c.bootstrap_seed}}));
+        if (!macros.empty()) {
+          if (!macros.parent_path().empty()) std::filesystem::create_directories(macros.parent_path());
+          const std::string scale = args.scale ? args.scale->stem().string() : "base";
+          stagelib::write_results_macros(macros, rec, scale);
+          std::fprintf(stderr, "fit: wrote %s\n", macros.string().c_str());
+        }
+      });
+}

@@ -1,0 +1,20 @@
+# Tests of the analysis library and the label/fit stages (issue 5). Included from tests/CMakeLists.txt.
+include(GoogleTest)
+if(TARGET fragsim_analysis)
+  find_package(Boost REQUIRED)  # Boost.Graph (headers): an independent check of the labelling
+  add_executable(test_fragments ${CMAKE_CURRENT_LIST_DIR}/../unit/test_fragments.cpp)
+  target_link_libraries(test_fragments PRIVATE fragsim_analysis Boost::headers GTest::gtest_main)
+  gtest_discover_tests(test_fragments DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+  add_executable(test_fits ${CMAKE_CURRENT_LIST_DIR}/../unit/test_fits.cpp)
+  target_link_libraries(test_fits PRIVATE fragsim_analysis GTest::gtest_main)
+  gtest_discover_tests(test_fits DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endif()
+if(TARGET fragsim-label AND TARGET fragsim-fit AND TARGET fragsim-impact AND TARGET fragsim-calibrate)
+  # make SCALE=tiny fit in a scratch DATA_ROOT (pack, bond, calibrate, impact, label, fit): the
+  # fragments artifact's sums, the fit artifact, the macro file. Its `make` runs the `build` node
+  # on this build folder, like the DAG tests: serialised with them.
+  add_test(NAME pipeline_label_fit
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/test_label_fit.sh $<TARGET_FILE_DIR:fragsim-label> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(pipeline_label_fit PROPERTIES TIMEOUT 600 LABELS pipeline SKIP_RETURN_CODE 77
+                       RUN_SERIAL TRUE RESOURCE_LOCK fragsim_build_tree)
+endif()
