@@ -46,6 +46,27 @@ void BeamStore::renumber_ends(const std::vector<std::size_t>& perm) {
   }
 }
 
+namespace {
+template <class T>
+void keep(std::vector<T>& a, const std::vector<std::size_t>& kept) {
+  std::vector<T> out;
+  out.reserve(kept.size());
+  for (std::size_t k : kept) out.push_back(a[k]);
+  a.swap(out);
+}
+}  // namespace
+
+void BeamStore::select(const std::vector<std::size_t>& kept) {
+  keep(end_i, kept);
+  keep(end_j, kept);
+  keep(rest_length_m, kept);
+  keep(rest_frame_i, kept);
+  keep(rest_frame_j, kept);
+  keep(strain_threshold, kept);
+  keep(rotation_threshold_rad, kept);
+  keep(intact, kept);
+}
+
 std::size_t BeamStore::count_intact() const {
   std::size_t n = 0;
   for (auto f : intact) n += f;

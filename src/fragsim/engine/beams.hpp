@@ -33,6 +33,9 @@ struct BeamStore {
   /// Renumbers ends after a particle reorder (`perm`: new slot k holds old slot perm[k]).
   void renumber_ends(const std::vector<std::size_t>& perm);
 
+  /// Keeps the beams listed in `kept` (in that order), dropping the others.
+  void select(const std::vector<std::size_t>& kept);
+
   [[nodiscard]] std::size_t count_intact() const;
 };
 

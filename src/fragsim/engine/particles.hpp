@@ -35,7 +35,8 @@ struct ParticleStore {
   std::size_t add_sphere(const Vec3& position, double radius, double density_kg_m3,
                          std::int64_t stable_id = -1);
 
-  /// Applies `perm` (new slot k holds old slot perm[k]) to every array.
+  /// Applies `perm` (new slot k holds old slot perm[k]) to every array. `perm` may list a
+  /// subset of the slots: the others are dropped.
   void reorder(const std::vector<std::size_t>& perm);
 };
 

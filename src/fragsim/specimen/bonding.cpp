@@ -97,37 +97,25 @@ StiffeningResult stiffen_and_relax(ParticleStore& p, BeamStore& b, const HertzCo
 
 BondedSpecimen carve(const ParticleStore& p, const BeamStore& b,
                      const std::function<bool(const Vec3&)>& inside) {
-  BondedSpecimen out;
+  BondedSpecimen out{p, b};
+  std::vector<std::size_t> kept_spheres;
   std::vector<std::int32_t> new_slot(p.size(), -1);
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (!inside(p.position_m[i])) continue;
-    new_slot[i] = static_cast<std::int32_t>(out.particles.size());
-    auto& q = out.particles;
-    q.id.push_back(p.id[i]);
-    q.position_m.push_back(p.position_m[i]);
-    q.velocity_m_s.push_back(p.velocity_m_s[i]);
-    q.orientation.push_back(p.orientation[i]);
-    q.angular_velocity_rad_s.push_back(p.angular_velocity_rad_s[i]);
-    q.radius_m.push_back(p.radius_m[i]);
-    q.mass_kg.push_back(p.mass_kg[i]);
-    q.inertia_kg_m2.push_back(p.inertia_kg_m2[i]);
-    q.mobility.push_back(p.mobility[i]);
-    q.force_N.push_back(Vec3::Zero());
-    q.torque_N_m.push_back(Vec3::Zero());
+    new_slot[i] = static_cast<std::int32_t>(kept_spheres.size());
+    kept_spheres.push_back(i);
   }
-  for (std::size_t k = 0; k < b.size(); ++k) {
-    const std::int32_t i = new_slot[b.end_i[k]], j = new_slot[b.end_j[k]];
-    if (i < 0 || j < 0) continue;
-    auto& c = out.beams;
-    c.end_i.push_back(i);
-    c.end_j.push_back(j);
-    c.rest_length_m.push_back(b.rest_length_m[k]);
-    c.rest_frame_i.push_back(b.rest_frame_i[k]);
-    c.rest_frame_j.push_back(b.rest_frame_j[k]);
-    c.strain_threshold.push_back(b.strain_threshold[k]);
-    c.rotation_threshold_rad.push_back(b.rotation_threshold_rad[k]);
-    c.intact.push_back(b.intact[k]);
+  std::vector<std::size_t> kept_beams;
+  for (std::size_t k = 0; k < b.size(); ++k)
+    if (new_slot[b.end_i[k]] >= 0 && new_slot[b.end_j[k]] >= 0) kept_beams.push_back(k);
+  out.particles.reorder(kept_spheres);
+  out.beams.select(kept_beams);
+  for (std::size_t k = 0; k < out.beams.size(); ++k) {
+    out.beams.end_i[k] = new_slot[out.beams.end_i[k]];
+    out.beams.end_j[k] = new_slot[out.beams.end_j[k]];
   }
+  for (auto& f : out.particles.force_N) f.setZero();
+  for (auto& t : out.particles.torque_N_m) t.setZero();
   return out;
 }
 
