@@ -4,6 +4,8 @@
 #   make test            build and run every test
 #   make bench           engine benchmarks (figures, not tests)
 #   make specimens       pack + bond the sphere and the bar at $(SCALE)
+#   make calibration     tensile test + calibration loop + stress-strain figure
+#   make impacts         every (speed, realization) of the design in params/impact.toml
 # Variables:
 #   SCALE   smoke | paper | any params/scale/<name>.toml            (default smoke)
 #   RUN     launcher prefixed to every stage command, e.g. RUN="srun -n1 -c2"
@@ -33,7 +35,9 @@ export OMP_WAIT_POLICY
 .DELETE_ON_ERROR:
 .SECONDARY:
 
-all: specimens
+# The smoke reproduction (and any SCALE): specimens, calibration, impacts, their figures; the
+# analysis targets (fragments, fit, figures, report) join as they land.
+all: specimens calibration impacts impact-figures
 
 deps:
 	@pipeline/install-deps.sh
@@ -45,7 +49,7 @@ $(BUILD)/CMakeCache.txt: | deps
 # so changed code rebuilds exactly the artifacts downstream of it (an unchanged executable keeps
 # its timestamp and rebuilds nothing).
 build: deps $(BUILD)/CMakeCache.txt
-	@cmake --build $(BUILD) -j$(JOBS) | grep -v -E '^\[ *[0-9]+%\] (Built target|Linking)|^-- ' || true
+	@cmake --build $(BUILD) -j$(JOBS) > $(BUILD).build.log 2>&1 || { tail -n 60 $(BUILD).build.log; echo "build failed (full log: $(BUILD).build.log)"; exit 1; }
 	@test -x $(BIN)/fragsim-pack
 
 $(BIN)/fragsim-%: build

@@ -28,8 +28,10 @@ py_check inputs "$DATA/specimen_bar.h5" "$DATA/agglomerate_bar.h5"
 mkdir -p "$TMP/serial"
 cp -p "$DATA"/*.h5 "$TMP/serial/"
 
-echo "-- make specimens again: nothing to do for the stages"
+echo "-- make specimens again (after touching params/scale/smoke.toml, no prerequisite at SCALE=tiny):"
+echo "   nothing to do for the stages"
 before=$(snapshot)
+bump "$W/params/scale/smoke.toml"
 rc=0
 mk specimens > "$TMP/make2.log" 2>&1 || rc=$?
 cmds=$(stage_cmds "$TMP/make2.log")
@@ -56,7 +58,6 @@ touch_case params/beams.toml "$BONDS" specimen_sphere,specimen_bar  # pack does 
 touch_case params/packing.toml "$ALL" agglomerate_sphere,specimen_sphere,agglomerate_bar,specimen_bar
 touch_case params/particles.toml "$ALL" agglomerate_sphere,specimen_sphere,agglomerate_bar,specimen_bar
 touch_case params/scale/tiny.toml "$ALL" agglomerate_sphere,specimen_sphere,agglomerate_bar,specimen_bar
-touch_case params/scale/smoke.toml "" ""  # another scale's file is no prerequisite
 
 echo "-- make -j2 specimens from clean"
 rm -rf "$W/data"

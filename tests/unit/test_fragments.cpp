@@ -4,6 +4,7 @@
 
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/connected_components.hpp>
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -218,7 +219,9 @@ TEST(Fragments, MatchesBoostGraphOnRandomGraphs) {
     std::int64_t total = 0;
     for (std::size_t f = 0; f < l.fragments.size(); ++f) {
       total += l.fragments[f].particles;
-      if (f > 0) EXPECT_GE(l.fragments[f - 1].mass_kg, l.fragments[f].mass_kg);
+      if (f > 0) {
+        EXPECT_GE(l.fragments[f - 1].mass_kg, l.fragments[f].mass_kg);
+      }
     }
     EXPECT_EQ(total, static_cast<std::int64_t>(n));
   }
