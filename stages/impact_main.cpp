@@ -75,6 +75,7 @@ int main(int argc, char** argv) {
         scenes::ImpactMaterial mat{cal.beam, cal.strain_threshold, cal.rotation_threshold_rad,
                                    m.sphere_contact(), m.plate_contact(), cal.macro_youngs_modulus_Pa,
                                    cal.macro_poisson_ratio, m.plate_modulus_Pa, m.plate_poisson_ratio};
+        c.specimen_diameter_m = spec_in.double_attribute("/", "shape_x_m");  // the carving diameter D
         scenes::ImpactRun run(stagelib::read_specimen(spec_in), mat, c);
 
         io::Provenance prov = stagelib::make_provenance(
@@ -127,13 +128,8 @@ int main(int argc, char** argv) {
         const auto& pp = run.simulation().particles();
         double mass = 0.0;
         for (double mi : pp.mass_kg) mass += mi;
-        double z_lo = HUGE_VAL, z_hi = -HUGE_VAL;
-        for (std::size_t i = 0; i < pp.size(); ++i) {
-          z_lo = std::min(z_lo, run.initial_positions_m()[i].z() - pp.radius_m[i]);
-          z_hi = std::max(z_hi, run.initial_positions_m()[i].z() + pp.radius_m[i]);
-        }
         const scenes::HertzReference hertz = scenes::integrate_hertz_reference(
-            {mass, 0.5 * (z_hi - z_lo),
+            {mass, 0.5 * run.diameter_m(),
              effective_modulus(cal.macro_youngs_modulus_Pa, cal.macro_poisson_ratio, m.plate_modulus_Pa, m.plate_poisson_ratio),
              speed},
             since_contact);

@@ -87,7 +87,7 @@ ImpactRun::ImpactRun(BondedSpecimen specimen, const ImpactMaterial& material, co
     z_hi = std::max(z_hi, p.position_m[i].z() + p.radius_m[i]);
     mass += p.mass_kg[i];
   }
-  diameter_m_ = z_hi - z_lo;
+  diameter_m_ = config.specimen_diameter_m > 0.0 ? config.specimen_diameter_m : z_hi - z_lo;
   const double density = mass / (std::numbers::pi * std::pow(diameter_m_, 3) / 6.0);
   bar_wave_speed_m_s_ = std::sqrt(material.macro_youngs_modulus_Pa / density);
   wave_threshold_m_s2_ = config.wave_threshold_fraction * config.speed_m_s * bar_wave_speed_m_s_ / diameter_m_;

@@ -33,6 +33,9 @@ struct ImpactConfig {
   double quiet_time_s = 50e-6;  ///< end when no beam broke for this long after first contact
   double max_time_s = 1e-3;     ///< ... or at this time at the latest
   double initial_gap_m = 0.0;   ///< lowest sphere surface above the plate at t = 0
+  /// The specimen's diameter D (carving diameter: sphere centres lie within D/2). 0: from the
+  /// extent of the spheres' surfaces (which overshoots D by about one sphere diameter).
+  double specimen_diameter_m = 0.0;
   std::int64_t series_interval_steps = 100;
   std::int64_t snapshot_interval_steps = 0;  ///< 0: no snapshots
   double wave_axis_radius_m = 1e-3;  ///< spheres this close to the load axis time the wave front
@@ -96,6 +99,7 @@ class ImpactRun {
   [[nodiscard]] const std::vector<double>& arrival_time_s() const { return state_.arrival_time_s; }
   [[nodiscard]] double plate_z_m() const { return plate_z_m_; }
   [[nodiscard]] double wave_threshold_m_s2() const { return wave_threshold_m_s2_; }
+  [[nodiscard]] double diameter_m() const { return diameter_m_; }
   [[nodiscard]] const ImpactConfig& config() const { return config_; }
 
   [[nodiscard]] ImpactSummary summarize() const;
