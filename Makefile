@@ -49,11 +49,12 @@ $(BUILD)/CMakeCache.txt: | deps
 # so changed code rebuilds exactly the artifacts downstream of it (an unchanged executable keeps
 # its timestamp and rebuilds nothing).
 build: deps $(BUILD)/CMakeCache.txt
-	@cmake --build $(BUILD) -j$(JOBS) > $(BUILD).build.log 2>&1 || { tail -n 60 $(BUILD).build.log; echo "build failed (full log: $(BUILD).build.log)"; exit 1; }
-	@test -x $(BIN)/fragsim-pack
+	+@cmake --build $(BUILD) -j$(JOBS) > $(BUILD).build.log 2>&1 || { tail -n 60 $(BUILD).build.log; echo "build failed (full log: $(BUILD).build.log)"; exit 1; }
+	+@test -x $(BIN)/fragsim-pack
 
+# `+`: also under `make -n`/`-q`, so that a dry run sees the executables' real timestamps.
 $(BIN)/fragsim-%: build
-	@:
+	+@:
 
 ifeq ($(wildcard $(SCALE_FILE)),)
 $(error no scale file $(SCALE_FILE): SCALE must name a file in params/scale/)

@@ -4,6 +4,7 @@
 // combined fit of §5.10. Reads fragments artifacts, writes the fit artifact and the LaTeX macros.
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <tuple>
 
 #include "fragsim/analysis/fits.hpp"
@@ -16,13 +17,28 @@ using io::Range;
 
 namespace {
 
-/// [lo, hi] with 0 < lo < hi from a two-element array, `start` inside it.
-std::pair<double, double> limits(io::ParamReader& r, const std::string& key, double start) {
-  const auto v = r.require<std::vector<double>>(key, Range::greater_than(0.0) );
-  if (v.size() != 2 || !(v[0] < v[1]))
-    throw io::ParamError(key + ": expected [lower, upper] with lower < upper");
-  if (!(start >= v[0] && start <= v[1]))
-    throw io::ParamError(key + ": the start value " + std::to_string(start) + " lies outside the limits");
+/// The file of section "analysis" (for messages in ParamReader's style: file, key as written there).
+std::string analysis_file = "params/analysis.toml";
+
+std::string num(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+
+[[noreturn]] void bad_key(const std::string& key, const std::string& expected) {
+  const std::string local = key.substr(key.find('.') + 1);  // "analysis.combined.x" -> "combined.x"
+  throw io::ParamError(analysis_file + ": key '" + local + "': " + expected);
+}
+
+/// [lower, upper] from a two-element array, lower < upper, `start` (if any) inside it.
+std::pair<double, double> limits(io::ParamReader& r, const std::string& key, std::optional<double> start,
+                                 Range range) {
+  const auto v = r.require<std::vector<double>>(key, range);
+  if (v.size() != 2 || !(v[0] < v[1])) bad_key(key, "expected [lower, upper] with lower < upper");
+  if (start && !(*start >= v[0] && *start <= v[1]))
+    bad_key(key, "expected limits around the start value " + num(*start) + ", got [" +
+                     num(v[0]) + ", " + num(v[1]) + "]");
   return {v[0], v[1]};
 }
 
@@ -42,21 +58,20 @@ analysis::AnalysisConfig read_config(io::ParamReader& r) {
   s.m_l = r.require<double>("analysis.combined.m_l_start", Range::greater_than(0.0));
   s.k_l = r.require<double>("analysis.combined.k_l_start", Range::greater_than(0.0));
   auto& l = c.combined_limits;
-  {
-    const auto v = r.require<std::vector<double>>("analysis.combined.tau_limits", Range::any());
-    if (v.size() != 2 || !(v[0] < v[1]) || !(s.tau >= v[0] && s.tau <= v[1]))
-      throw io::ParamError("analysis.combined.tau_limits: expected [lower, upper], lower < upper, around tau_start");
-    l.tau_min = v[0];
-    l.tau_max = v[1];
-  }
-  std::tie(l.m_o_min, l.m_o_max) = limits(r, "analysis.combined.m_o_limits", s.m_o);
-  std::tie(l.m_l_min, l.m_l_max) = limits(r, "analysis.combined.m_l_limits", s.m_l);
-  std::tie(l.k_l_min, l.k_l_max) = limits(r, "analysis.combined.k_l_limits", s.k_l);
+  std::tie(l.tau_min, l.tau_max) = limits(r, "analysis.combined.tau_limits", s.tau, Range::any());
+  std::tie(l.m_o_min, l.m_o_max) = limits(r, "analysis.combined.m_o_limits", s.m_o, Range::greater_than(0.0));
+  std::tie(l.m_l_min, l.m_l_max) = limits(r, "analysis.combined.m_l_limits", s.m_l, Range::greater_than(0.0));
+  std::tie(l.k_l_min, l.k_l_max) = limits(r, "analysis.combined.k_l_limits", s.k_l, Range::greater_than(0.0));
   c.q3_shape_start = r.require<double>("analysis.q3.shape_start", Range::greater_than(0.0));
+  std::tie(c.q3_limits.s_c_min, c.q3_limits.s_c_max) =
+      limits(r, "analysis.q3.s_c_limits", std::nullopt, Range::greater_than(0.0));  // s_c starts from the data
+  std::tie(c.q3_limits.k_s_min, c.q3_limits.k_s_max) =
+      limits(r, "analysis.q3.k_s_limits", c.q3_shape_start, Range::greater_than(0.0));
   c.max_iterations = static_cast<int>(r.require<std::int64_t>("analysis.solver.max_iterations", Range::closed(1, 100000)));
   c.bootstrap_resamples = r.require<std::int64_t>("analysis.bootstrap.resamples", Range::closed(0, 1000000));
   c.bootstrap_seed = static_cast<std::uint64_t>(r.require<std::int64_t>("analysis.bootstrap.seed", Range::at_least(0)));
   c.confidence = r.require<double>("analysis.bootstrap.confidence", Range::open(0.0, 1.0));
+  c.bootstrap_min_realizations = r.require<std::int64_t>("analysis.bootstrap.min_realizations", Range::at_least(2));
   return c;
 }
 
@@ -93,6 +108,8 @@ int main(int argc, char** argv) {
         app.add_option("--macros", macros, "LaTeX macro file to write (results.tex)");
       },
       [&](const stagelib::StageArgs& args) {
+        for (const auto& p : args.params)
+          if (p.stem() == "analysis") analysis_file = p.string();
         const io::ParamSet set = stagelib::load_stage_params(args);
         io::ParamReader r(set, {"analysis"});
         const analysis::AnalysisConfig c = read_config(r);
@@ -119,6 +136,7 @@ int main(int argc, char** argv) {
         rec.n_impacts = a.n_impacts;
         rec.bins_per_decade = c.bins_per_decade;
         rec.bootstrap_resamples = c.bootstrap_resamples;
+        rec.bootstrap_min_realizations = c.bootstrap_min_realizations;
         rec.confidence = c.confidence;
         rec.largest_level = c.largest_level;
         rec.range_min_particles = c.range_min_particles;

@@ -8,11 +8,13 @@ usage: fig_impact_wave_energy.py IMPACT.h5 OUT_STEM   (writes OUT_STEM.pdf and O
     solution drawn densely from its universal scaled form); both contact times marked;
 (b) arrival time of the acceleration front against height above the plate for the spheres of the
     wave-speed fit (selection recomputed as in ImpactRun::summarize), the least-squares line with
-    its speed ± standard error, and the bar speed sqrt(E/rho) when the calibration artifact named
-    in the provenance is readable;
-(c) energy balance: kinetic, elastic, dissipated, net released by breaking and their sum, in mJ
-    and as a fraction of the initial kinetic energy;
-(d) plate force and number of broken beams.
+    its speed ± standard error, and, when the calibration artifact named in the provenance is
+    readable, the bar speed sqrt(E/rho) and the P-wave speed with its E, nu and bulk density;
+(c) energy balance: kinetic, elastic, dissipated, released by breaking and their sum, in mJ and as
+    a fraction of the initial kinetic energy, with the sum's relative deviation below. "Released by
+    breaking" is net: the broken beams' elastic energy less the Hertz energy of the sphere pairs
+    whose contact the break switched on (the stage's balance, ImpactRun::summarize);
+(d) plate force with the Hertz force k x^{3/2}, and the number of broken beams.
 """
 import os
 import re
@@ -54,7 +56,7 @@ def hertz_scaled(n=4000):
 
 
 def calibration_modulus(prov_inputs, impact_path):
-    """Macroscopic E and nu of the calibration artifact listed in the provenance's inputs, or None.
+    """Macroscopic E, nu and bulk density of the calibration artifact listed in the provenance's inputs, or None.
 
     The path is tried as written and relative to the impact artifact's directory; a file whose
     content hash differs from the recorded one is still used, with a note."""
@@ -72,7 +74,8 @@ def calibration_modulus(prov_inputs, impact_path):
                         continue
                     mac = c["macroscopic"].attrs
                     stale = c["provenance"].attrs.get("content_hash") != digest
-                    return float(mac["youngs_modulus_Pa"]), float(mac["poisson_ratio"]), stale
+                    return (float(mac["youngs_modulus_Pa"]), float(mac["poisson_ratio"]),
+                            float(mac["bulk_density_kg_m3"]), stale)
             except (OSError, KeyError):
                 continue
     return None
@@ -111,13 +114,18 @@ def main(path, stem):
     D = z_hi - z_lo
     rho = mass.sum() / (np.pi * D**3 / 6.0)
 
-    fig, axs = plt.subplots(2, 2, figsize=(12.0, 8.6))
-    (ax, bx), (cx, dx) = axs
-    scale_name = os.path.basename(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(path)))))
+    fig = plt.figure(figsize=(12.0, 9.0))
+    gs = fig.add_gridspec(2, 2)
+    ax, bx, dx = fig.add_subplot(gs[0, 0]), fig.add_subplot(gs[0, 1]), fig.add_subplot(gs[1, 1])
+    gc = gs[1, 0].subgridspec(2, 1, height_ratios=[3.0, 1.0], hspace=0.08)
+    cx = fig.add_subplot(gc[0])
+    rx = fig.add_subplot(gc[1], sharex=cx)
+    parts = os.path.abspath(path).split(os.sep)  # .../<scale>/impact/v<speed>/r<k>.h5
+    scale_name = f"{parts[-4]} scale: " if len(parts) >= 4 and parts[-3] == "impact" else ""
     realization = param(params, "cli.realization")
     fig.suptitle(f"Impact at $v_i$ = {v:g} m/s, realization "
-                 f"{'?' if realization is None else f'{realization:.0f}'} ({scale_name} scale: "
-                 f"{len(radius)} spheres, D = {D * MM:.2f} mm, {int(A['n_broken'])} of {int(A['n_beams'])} "
+                 f"{'?' if realization is None else f'{realization:.0f}'} ({scale_name}"
+                 f"{len(radius)} spheres, extent D = {D * MM:.2f} mm, {int(A['n_broken'])} of {int(A['n_beams'])} "
                  f"beams broken, {A['integrator']}, dt = {A['dt_s']:.2g} s)", fontsize=11)
 
     # (a) elastic energy, DEM vs Hertz -----------------------------------------------------------
@@ -134,11 +142,12 @@ def main(path, stem):
             label="Hertz, CVODE samples in the artifact")
     k_pk = int(np.argmax(elastic))
     ax.plot(t[k_pk], elastic[k_pk] * MJ, "v", color="C0", mec="k", ms=7,
-            label=f"DEM peak {elastic[k_pk] * MJ:.3g} mJ at {t[k_pk]:.2f} µs")
+            label=f"DEM peak {elastic[k_pk] * MJ:.4g} mJ at {t[k_pk]:.2f} µs")
     ax.plot(s[np.argmax(u)] * xmax / v * US, e0 * MJ, "v", color="C3", mec="k", ms=7,
-            label=f"Hertz peak {e0 * MJ:.3g} mJ (= $E_{{kin}}(0)$) at {s[np.argmax(u)] * xmax / v * US:.2f} µs")
+            label=f"Hertz peak {e0 * MJ:.4g} mJ (= $E_{{kin}}(0)$) at {s[np.argmax(u)] * xmax / v * US:.2f} µs")
     if ct_dem > 0:
-        ax.axvline(ct_dem * US, color="C0", ls=":", lw=1.2, label=f"DEM contact time {ct_dem * US:.2f} µs (plate force < 1 % of peak)")
+        ax.axvline(ct_dem * US, color="C0", ls=":", lw=1.2,
+                   label=f"DEM contact time {ct_dem * US:.2f} µs (force < 1 % of peak)")
     else:
         ax.plot([], [], " ", label="DEM contact time: not measured")
     if ct_h > 0:
@@ -185,17 +194,23 @@ def main(path, stem):
             print(f"{path}: recomputed {n} wave points, stored {int(A['wave_points'])}", file=sys.stderr)
     cal = calibration_modulus(str(prov.get("inputs", "")), path)
     if cal is not None:
-        E, nu, stale = cal
-        c0 = np.sqrt(E / rho)
-        cL = np.sqrt(E * (1 - nu) / ((1 + nu) * (1 - 2 * nu) * rho))
+        # The material's density is the bar's bulk density (calibration); the stage's own c0 (its
+        # front threshold) divides the mass by the volume of the sphere's full extent D instead.
+        E, nu, rho_bulk, stale = cal
+        c0 = np.sqrt(E / rho_bulk)
+        cL = np.sqrt(E * (1 - nu) / ((1 + nu) * (1 - 2 * nu) * rho_bulk))
         note = " (calibration file changed since)" if stale else ""
         bx.plot(hh * MM, hh / c0 * US, "--", color="k", lw=1.0,
                 label=f"bar speed $\\sqrt{{E/\\rho}}$ = {c0:.0f} m/s{note}")
         bx.plot(hh * MM, hh / cL * US, ":", color="k", lw=1.0,
                 label=f"P wave $\\sqrt{{E(1-\\nu)/((1+\\nu)(1-2\\nu)\\rho)}}$ = {cL:.0f} m/s")
-        bx.text(0.98, 0.03, f"E = {E * 1e-9:.2f} GPa, ν = {nu:.3f}, ρ = {rho:.0f} kg/m³ (sphere)",
-                transform=bx.transAxes, ha="right", fontsize=7, color="0.3")
+        bx.text(0.98, 0.03, f"calibration: E = {E * 1e-9:.2f} GPa, ν = {nu:.3f}, ρ = {rho_bulk:.0f} kg/m³ (bar)\n"
+                            f"stage's threshold: ρ = m/(πD³/6) = {rho:.0f} kg/m³, "
+                            f"$\\sqrt{{E/\\rho}}$ = {np.sqrt(E / rho):.0f} m/s",
+                transform=bx.transAxes, ha="right", va="bottom", fontsize=7, color="0.3")
     bx.axvline(0.8 * D * MM, color="0.7", lw=0.8)
+    bx.text(0.8 * D * MM, 0.5, " 0.8 D", transform=bx.get_xaxis_transform(), fontsize=7, color="0.5",
+            rotation=90, va="center", ha="right")
     bx.set_xlim(0.0, D * MM)
     ymax = np.nanmax(np.r_[ta[sel | above], 0.0])
     bx.set_ylim(min(0.0, np.nanmin(np.r_[ta[sel | above], 0.0])), 1.15 * ymax if ymax > 0 else 1.0)
@@ -209,23 +224,30 @@ def main(path, stem):
     cx.plot(t, S["kinetic_J"] * MJ, color="C1", label="kinetic")
     cx.plot(t, elastic * MJ, color="C0", label="elastic (beams + contacts)")
     cx.plot(t, S["dissipated_J"] * MJ, color="C2", label="dissipated (damping, friction)")
-    cx.plot(t, released * MJ, color="C4", label="released by breaking (net of contact energy it switched on)")
+    cx.plot(t, released * MJ, color="C4", label="released by breaking (net)")
     cx.plot(t, total * MJ, color="k", lw=1.6, label="sum")
     cx.axhline(e0 * MJ, color="k", ls=":", lw=0.8)
     cx.set_ylim(bottom=min(0.0, 1.05 * min((S["kinetic_J"].min(), elastic.min(), released.min())) * MJ),
-                top=1.12 * max(e0, total.max()) * MJ)
+                top=1.32 * max(e0, total.max()) * MJ)  # room above the sum line for the legend
     sec = cx.secondary_yaxis("right", functions=(lambda e: e / (e0 * MJ), lambda r: r * e0 * MJ))
     sec.set_ylabel("fraction of $E_{kin}(0)$")
     rel = np.abs(total - total[0]).max() / total[0]
-    cx.set_xlabel("time since first contact (µs)")
+    rx.plot(t, (total / e0 - 1.0) * 1e3, color="k", lw=1.0)
+    rx.axhline(0.0, color="k", ls=":", lw=0.8)
+    rx.set_ylabel("sum/$E_{kin}(0)$ − 1\n(10$^{-3}$)", fontsize=8)
+    rx.set_xlabel("time since first contact (µs)")
+    plt.setp(cx.get_xticklabels(), visible=False)
     cx.set_ylabel("energy (mJ)")
     cx.set_title(f"(c) energy balance: $E_{{kin}}(0)$ = {e0 * MJ:.4g} mJ, "
                  f"max |sum − $E(0)$| / $E(0)$ = {rel:.2e}", fontsize=10)
-    cx.legend(fontsize=7, loc="center right")
+    cx.legend(fontsize=7, loc="upper center", ncol=3, columnspacing=1.0, handlelength=1.5)
     cx.set_xlim(t[0], t[-1])
 
     # (d) plate force, broken beams --------------------------------------------------------------
-    dx.plot(t, S["plate_force_N"] * KN, color="C3", label="plate force")
+    dx.plot(t, S["plate_force_N"] * KN, color="C3", label="plate force (DEM)")
+    # Hertz force k x^{3/2} = (5/2) E_kin(0)/x_max u^{3/2} on the same scaled solution as in (a).
+    dx.plot(s * xmax / v * US, 2.5 * e0 / xmax * u**1.5 * KN, "-", color="C3", lw=0.9, alpha=0.5,
+            label=f"Hertz force (peak {2.5 * e0 / xmax * KN:.3g} kN)")
     if ct_dem > 0:
         dx.axvline(ct_dem * US, color="C0", ls=":", lw=1.2, label=f"DEM contact time {ct_dem * US:.2f} µs")
     if ct_h > 0:
@@ -244,7 +266,7 @@ def main(path, stem):
     dx.set_title(f"(d) plate force (peak {float(A['peak_plate_force_N']) * KN:.3g} kN) and broken beams "
                  f"({A['end_reason']} end at {(float(A['end_time_s']) - t_fc) * US:.1f} µs)", fontsize=10)
 
-    for a in (ax, bx, cx, dx):
+    for a in (ax, bx, cx, rx, dx):
         a.grid(alpha=0.3, lw=0.5)
     fig.tight_layout(rect=(0, 0, 1, 0.96))
     fig.savefig(stem + ".pdf")

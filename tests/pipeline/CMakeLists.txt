@@ -30,11 +30,12 @@ fragsim_pipeline_test(bad_params test_bad_input.sh 120 params)
 fragsim_pipeline_test(bad_scale test_bad_input.sh 120 scale)
 fragsim_pipeline_test(bad_artifacts test_bad_input.sh 120 artifacts)
 fragsim_pipeline_test(bad_cli test_bad_input.sh 120 cli)
-# 5. the DAG through the Makefile (~50 s), its dry run (~15 s), a failing build (~5 s).
+# 5. the DAG through the Makefile (~60-90 s), its dry run (~30 s), a failing build (~5 s).
 # The first two run `make` with BUILD = this build folder, whose `build` node runs
 # `cmake --build` here: nothing else may run meanwhile (it could relink what another test runs).
-fragsim_pipeline_test(dag test_dag.sh 600)
-fragsim_pipeline_test(make_dryrun test_make_dryrun.sh 300)
+# Their timeouts leave room for a warm-up build when this folder is behind its sources.
+fragsim_pipeline_test(dag test_dag.sh 1800)
+fragsim_pipeline_test(make_dryrun test_make_dryrun.sh 1800)
 set_tests_properties(pipeline_dag pipeline_make_dryrun PROPERTIES RUN_SERIAL TRUE RESOURCE_LOCK fragsim_build_tree)
 # (its BUILD is a scratch folder with links to the stage executables: no lock needed)
 fragsim_pipeline_test(make_build_error test_make_build_error.sh 120)

@@ -38,8 +38,11 @@ SKIP_RC=77  # ctest SKIP_RETURN_CODE (tests/pipeline/CMakeLists.txt)
 TMP=$(mktemp -d "${TMPDIR:-/tmp}/fragsim-$TEST_NAME.XXXXXX")
 cleanup() {
   local rc=$?
-  # Stop background processes this test started (by their pids, recorded in BG_PIDS).
-  for pid in ${BG_PIDS:-}; do kill -KILL "$pid" 2>/dev/null || true; done
+  # Stop what this test started and has not reaped: its own background jobs (jobs -p lists only
+  # this shell's children, never a reused pid) and a make it started as a process group leader.
+  local pid
+  for pid in $(jobs -p); do kill -KILL "$pid" 2> /dev/null || true; done
+  if [ -n "${MAKE_PGID:-}" ]; then kill -KILL -- "-$MAKE_PGID" 2> /dev/null || true; fi
   if [ "${KEEP_TMP:-0}" = 1 ]; then echo "(kept $TMP)"; else rm -rf "$TMP"; fi
   exit $rc
 }

@@ -19,9 +19,20 @@ if [ "$(basename "$STAGES")" != stages ]; then
   exit 1
 fi
 
-# rebase_exe_stamp: after the first make, whose `build` node may legitimately rebuild the
-# executables, take them as the ones under test.
+# rebase_exe_stamp: after a make whose `build` node may legitimately rebuild the executables,
+# take them as the ones under test.
 rebase_exe_stamp() { EXE_STAMP=$(exe_stamp); }
+
+# warm_up_build: `make build` once, untimed and unchecked, so that a build folder that is behind
+# its sources (the `build` node runs cmake --build on every target: tests and benchmarks too) is
+# brought up to date before the checks, whose makes then find it up to date.
+warm_up_build() {
+  local t0=$SECONDS rc=0
+  timeout 1500 make -C "$W" --no-print-directory BUILD="$BUILD" SCALE=tiny DATA_ROOT="$W/data" JOBS=1 build \
+    > "$TMP/warm_up.log" 2>&1 || rc=$?
+  echo "-- make build (warm-up of $BUILD, not a check): exit $rc, $((SECONDS - t0)) s"
+  rebase_exe_stamp
+}
 
 # mk [make args...]: make in the work tree at the tiny scale, 1 build job, 1 thread per stage.
 mk() {

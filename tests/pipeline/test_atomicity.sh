@@ -20,7 +20,6 @@ EOF
 check "tiny pack for the reference target" quiet run_pack sphere "$TMP/old.h5"
 rm -f "$TMP/old.xmf"
 
-BG_PIDS=""
 # start_pack SCALE DIR: starts the pack stage itself (no timeout wrapper, so that the signal
 # reaches the stage) in the background, writing DIR/agglomerate_sphere.h5; sets PID.
 start_pack() {
@@ -28,7 +27,6 @@ start_pack() {
   "$STAGES/fragsim-pack" "${PACK_PARAMS[@]}" --scale "$1" --threads 1 --specimen sphere \
     -o "$2/agglomerate_sphere.h5" 2> "$2.log" &
   PID=$!
-  BG_PIDS="$BG_PIDS $PID"
 }
 # wait_status PID: sets RC to its exit status, without tripping set -e.
 wait_status() { RC=0; wait "$1" 2> /dev/null || RC=$?; }

@@ -7,6 +7,7 @@
 # Usage: test_dag.sh STAGE_BIN_DIR SOURCE_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" dag "$@"
 source "$(dirname "${BASH_SOURCE[0]}")/make_lib.sh"
+warm_up_build
 
 ALL="bond bar,bond sphere,pack bar,pack sphere"
 BONDS="bond bar,bond sphere"
@@ -83,7 +84,7 @@ rm -rf "$W/data"
 setsid make -C "$W" --no-print-directory BUILD="$BUILD" SCALE=tiny DATA_ROOT="$W/data" JOBS=1 THREADS=1 \
   specimens > "$TMP/make_killed.log" 2>&1 &
 MPID=$!
-BG_PIDS="${BG_PIDS:-} $MPID"
+MAKE_PGID=$MPID  # for lib.sh's cleanup, until it is reaped
 seen=0
 for _ in $(seq 3000); do  # up to ~60 s
   if pgrep -g "$MPID" -f 'fragsim-bond --params' > /dev/null; then seen=1; break; fi
@@ -94,6 +95,7 @@ expect "caught a bond running under make" [ $seen = 1 ]
 kill -TERM -- "-$MPID" 2> /dev/null || true
 rc=0
 wait "$MPID" 2> /dev/null || rc=$?
+MAKE_PGID=""
 running=$(stage_cmds "$TMP/make_killed.log")
 echo "     make exited $rc after starting: '$running'; left: $(listing "$DATA")"
 expect "make did not finish (exit $rc != 0)" [ $rc != 0 ]

@@ -6,6 +6,7 @@
 # Usage: test_make_dryrun.sh STAGE_BIN_DIR SOURCE_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" make_dryrun "$@"
 source "$(dirname "${BASH_SOURCE[0]}")/make_lib.sh"
+warm_up_build
 
 echo "-- make specimens (from clean)"
 rc=0

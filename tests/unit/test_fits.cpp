@@ -204,6 +204,27 @@ TEST(Q3Weibull, BootstrapOverRealizationsCoversTheTruth) {
   EXPECT_LT(cov_sc.fraction(), kCoverLo);
 }
 
+TEST(Q3Weibull, LimitsFlagASphereLeftWhole) {
+  // One realization: a fragment of 95 % of the mass plus 50 fragments of about 0.1 %. Q3 rises to
+  // 0.05 near s = 0.1 and jumps to 1 at s = 0.983 (mid-step 0.525). A Weibull through the step
+  // needs (0.983/s_c)^k = -ln(1 - 0.525) = 0.74, so s_c > 0.983, and through Q3(0.1) ~ 0.025
+  // k ln(0.1/s_c) = ln 0.025: about s_c = 1.1, k = 1.5. s_c > 1: out_of_limits.
+  std::vector<std::vector<double>> s(1), w(1);
+  s[0].push_back(std::cbrt(0.95));
+  w[0].push_back(0.95);
+  for (int k = 0; k < 50; ++k) {
+    s[0].push_back(std::cbrt(0.001 * (1.0 + 0.01 * k)));  // distinct sizes
+    w[0].push_back(0.001 * (1.0 + 0.01 * k));
+  }
+  const FitResult f = fit_q3_weibull(q3_curve(s, w), 1.0, 500);
+  EXPECT_EQ(f.status, FitStatus::out_of_limits) << f.note;
+  ASSERT_TRUE(f.has_values());
+  EXPECT_GT(f.param("s_c").value, 1.0);
+  Q3Limits wide;
+  wide.s_c_max = 1e3;
+  EXPECT_EQ(fit_q3_weibull(q3_curve(s, w), 1.0, 500, wide).status, FitStatus::ok);
+}
+
 TEST(Q3Weibull, WeightsAreMassWeights) {
   // Sizes drawn uniformly on (0, 1) with weights proportional to the Weibull density: the
   // weighted Q3 is that Weibull's CDF (importance sampling), so the fit recovers it.
@@ -272,19 +293,19 @@ TEST(Combined, RecoversParametersWithCalibratedErrors) {
 TEST(Combined, LimitsAndInsufficientData) {
   const std::vector<double> edges = log_bin_edges(1e-3, 1.0, 5);
   EXPECT_EQ(fit_combined(bin({0.01, 0.2, 0.3}, edges), 1e-3, 20, {}, {}, 500).status, FitStatus::insufficient_data);
-  // A pure power law (no large fragments) fitted with limits that exclude every k_l: out_of_limits,
-  // values kept. (Whatever the Weibull part converges to, k_l lies outside [100, 200].)
+  // The mixture of the test above, once: ok with the default limits (k_l near 3), out_of_limits
+  // with k_l limited to [10, 30], the values kept.
   Rng rng(7);
   std::vector<double> m;
-  for (int k = 0; k < 3000; ++k) m.push_back(power_law_cutoff(rng, 1.8, 0.05, 1e-3));
+  for (int k = 0; k < 4000; ++k) m.push_back(rng.uniform() < 0.3 ? weibull(rng, 0.3, 3.0) : power_law_cutoff(rng, 1.6, 0.02, 1e-3));
+  const FitResult f = fit_combined(bin(m, edges), 1e-3, 20, {}, {}, 500);
+  ASSERT_EQ(f.status, FitStatus::ok) << f.note;
   CombinedLimits lim;
-  lim.k_l_min = 100.0;
-  lim.k_l_max = 200.0;
-  const FitResult f = fit_combined(bin(m, edges), 1e-3, 20, {}, lim, 500);
-  if (f.status != FitStatus::failed) {
-    EXPECT_EQ(f.status, FitStatus::out_of_limits);
-    EXPECT_TRUE(f.has_values());
-  }
+  lim.k_l_min = 10.0;
+  const FitResult g = fit_combined(bin(m, edges), 1e-3, 20, {}, lim, 500);
+  EXPECT_EQ(g.status, FitStatus::out_of_limits);
+  ASSERT_TRUE(g.has_values());
+  EXPECT_EQ(g.param("k_l").value, f.param("k_l").value);  // the same fit, only judged differently
 }
 
 TEST(Statistics, BinsHistogramAndQ3) {
@@ -357,6 +378,7 @@ ImpactFragments impact(double speed, std::uint64_t seed, std::vector<double> mas
 TEST(Study, NotFragmentedIsAResultNotACrash) {
   AnalysisConfig c;
   c.bootstrap_resamples = 50;
+  c.bootstrap_min_realizations = 3;
   std::vector<ImpactFragments> in;
   for (std::uint64_t r = 0; r < 3; ++r) in.push_back(impact(100, r, {1.0}));
   // Only whole spheres: every fit "not_fragmented", v_th by the M2/M1 peak undefined (flat 0),
@@ -391,6 +413,13 @@ TEST(Study, NotFragmentedIsAResultNotACrash) {
   EXPECT_TRUE(b.threshold_other.bootstrapped);
   EXPECT_DOUBLE_EQ(b.threshold_other.boot.lo, b.threshold_other.estimate.speed_m_s);
   EXPECT_DOUBLE_EQ(b.threshold_other.boot.hi, b.threshold_other.estimate.speed_m_s);
+  // Fewer realizations than bootstrap_min_realizations: no bootstrap at all.
+  c.bootstrap_min_realizations = 4;
+  const StudyAnalysis d = analyze_study(in, c);
+  EXPECT_FALSE(d.threshold_other.bootstrapped);
+  EXPECT_EQ(d.threshold_other.boot_resamples, 0);
+  for (const FitResult* f : {&d.velocities[1].power_law, &d.velocities[1].q3_weibull, &d.velocities[1].combined})
+    for (const Estimate& e : f->params) EXPECT_FALSE(e.bootstrapped);
 }
 
 TEST(Study, DeterministicAndIndependentOfInputOrder) {

@@ -491,7 +491,7 @@ FitResult fit_combined(const BinnedCounts& d, double lo, std::int64_t min_fragme
 
 // ---- Q3 Weibull ------------------------------------------------------------------------------
 
-FitResult fit_q3_weibull(const Q3Curve& c, double shape_start, int max_iterations) {
+FitResult fit_q3_weibull(const Q3Curve& c, double shape_start, int max_iterations, const Q3Limits& lim) {
   const std::size_t n = c.size.size();
   const double lo = n ? c.size.front() : 0.0, hi = n ? c.size.back() : 0.0;
   if (n < 4) return refused(FitStatus::insufficient_data, std::to_string(n) + " distinct sizes, need 4", lo, hi);
@@ -540,6 +540,10 @@ FitResult fit_q3_weibull(const Q3Curve& c, double shape_start, int max_iteration
   r.objective = ssr;
   const double sc = std::exp(s.x[0]), k = std::exp(s.x[1]);
   r.params = {{"s_c", sc, sc * sd(cov, 0)}, {"k_s", k, k * sd(cov, 1)}};
+  if (!(sc >= lim.s_c_min && sc <= lim.s_c_max && k >= lim.k_s_min && k <= lim.k_s_max)) {
+    r.status = FitStatus::out_of_limits;
+    r.note = "a parameter outside the limits of params/analysis.toml [q3]";
+  }
   return r;
 }
 
@@ -622,7 +626,7 @@ VelocityFits fit_velocity(const Pooled& p, std::span<const double> edges, double
   for (const auto& m : p.masses) all.insert(all.end(), m.begin(), m.end());
   f.power_law_mle = power_law_mle(all, mlo, mhi, c.min_fragments);
   const double k0 = has(start, &VelocityFits::q3_weibull) ? start->q3_weibull.param("k_s").value : c.q3_shape_start;
-  f.q3_weibull = fit_q3_weibull(q3_curve(p.sizes, p.masses), k0, c.max_iterations);
+  f.q3_weibull = fit_q3_weibull(q3_curve(p.sizes, p.masses), k0, c.max_iterations, c.q3_limits);
   CombinedStart cs = c.combined_start;
   if (has(start, &VelocityFits::combined)) {
     const FitResult& s = start->combined;
@@ -699,7 +703,8 @@ StudyAnalysis analyze_study(std::vector<ImpactFragments> impacts, const Analysis
     va.histogram = mass_histogram(p.masses, out.edges);
     va.q3 = q3_curve(p.sizes, p.masses);
     VelocityFits full = fit_velocity(p, out.edges, N, c, nullptr);
-    if (rs.size() >= 2 && c.bootstrap_resamples > 0 && p.n_multi > 0) {
+    const auto min_r = static_cast<std::size_t>(std::max<std::int64_t>(2, c.bootstrap_min_realizations));
+    if (rs.size() >= min_r && c.bootstrap_resamples > 0 && p.n_multi > 0) {
       Rng rng(stream_seed(c.bootstrap_seed, g));
       FitResult* targets[] = {&full.power_law, &full.power_law_mle, &full.q3_weibull, &full.combined};
       bootstrap_fits(targets, rs.size(), c.bootstrap_resamples, rng, c.confidence, [&](std::span<const std::size_t> pick) {
@@ -726,7 +731,8 @@ StudyAnalysis analyze_study(std::vector<ImpactFragments> impacts, const Analysis
   out.threshold_other.rule = other;
   out.threshold.estimate = threshold_velocity(speeds, largest, m2m1, c.rule, c.largest_level);
   out.threshold_other.estimate = threshold_velocity(speeds, largest, m2m1, other, c.largest_level);
-  const bool resamplable = std::any_of(groups.begin(), groups.end(), [](const auto& g) { return g.size() >= 2; });
+  const auto min_r = static_cast<std::size_t>(std::max<std::int64_t>(2, c.bootstrap_min_realizations));
+  const bool resamplable = std::all_of(groups.begin(), groups.end(), [&](const auto& g) { return g.size() >= min_r; });
   if (resamplable && c.bootstrap_resamples > 0) {
     Rng rng(stream_seed(c.bootstrap_seed, groups.size()));
     std::vector<double> a, b;

@@ -98,11 +98,16 @@ FitResult fit_combined(const BinnedCounts& data, double lo, std::int64_t min_fra
 /// The combined density at m for the parameters of a fit (has_values()).
 double combined_density(const FitResult& fit, double m);
 
+struct Q3Limits {
+  double s_c_min = 1e-3, s_c_max = 1.0;  ///< s <= 1: a larger scale means the law does not describe Q3
+  double k_s_min = 0.3, k_s_max = 30.0;
+};
 /// Two-parameter Weibull Q3 = 1 - exp(-(s/s_c)^k_s), least squares on (size, mid) of the curve.
 /// The least-squares covariance (scaled by SSR/dof) treats the points as independent, which the
 /// points of a cumulative curve are not: the bootstrap interval is the one to quote. Needs 4 sizes.
-/// Started at s_c = the size where Q3 crosses 1 - 1/e, k_s = `shape_start`. Parameters: "s_c", "k_s".
-FitResult fit_q3_weibull(const Q3Curve& curve, double shape_start, int max_iterations);
+/// Started at s_c = the size where Q3 crosses 1 - 1/e, k_s = `shape_start`; outside `limits`:
+/// out_of_limits. Parameters: "s_c", "k_s".
+FitResult fit_q3_weibull(const Q3Curve& curve, double shape_start, int max_iterations, const Q3Limits& limits = {});
 
 /// Bootstrap over `n_units` independent units (the realizations of a speed): `refit(pick)`
 /// returns the fits of one resample `pick` (n_units indices drawn with replacement), one per
@@ -136,10 +141,13 @@ struct AnalysisConfig {
   CombinedStart combined_start;
   CombinedLimits combined_limits;
   double q3_shape_start = 1.0;
+  Q3Limits q3_limits;
   int max_iterations = 500;
   ThresholdRule rule = ThresholdRule::m2m1_peak;
   double largest_level = 0.5;
   std::int64_t bootstrap_resamples = 1000;
+  /// Fewer realizations at a speed: no bootstrap there (nor of v_th, unless every speed has them).
+  std::int64_t bootstrap_min_realizations = 5;
   std::uint64_t bootstrap_seed = 1;
   double confidence = 0.68;
 };
@@ -162,7 +170,7 @@ struct VelocityAnalysis {
 struct ThresholdResult {
   ThresholdRule rule = ThresholdRule::m2m1_peak;
   ThresholdEstimate estimate;
-  bool bootstrapped = false;  ///< estimate ok, and some velocity has >= 2 realizations
+  bool bootstrapped = false;  ///< estimate ok, every speed with >= bootstrap_min_realizations
   Interval boot;              ///< over the replicates whose status is ok
   std::int64_t boot_valid = 0, boot_resamples = 0;
 };

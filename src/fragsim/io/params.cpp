@@ -340,7 +340,12 @@ void ParamSet::apply_overrides(const fs::path& file, OverrideScope scope) {
                        impl_->loaded_sections() + "), got " + format_node(value));
     }
     if (!impl_->section_files.contains(section)) {
-      if (scope == OverrideScope::loaded_sections) continue;
+      // A stage loads only the base files it reads; a section of another base file (one that
+      // exists next to them) is skipped, but a section no base file provides is a typo.
+      bool is_other_base_file = false;
+      for (const auto& [loaded, base] : impl_->section_files)
+        if (fs::exists(fs::path(base).parent_path() / (section + ".toml"))) is_other_base_file = true;
+      if (scope == OverrideScope::loaded_sections && is_other_base_file) continue;
       throw ParamError(file.string() + ": key '" + section + "': no parameter section '" + section +
                        "' is loaded (loaded: " + impl_->loaded_sections() + ")");
     }
@@ -400,8 +405,14 @@ struct ParamReader::Impl {
   }
 
   /// File and in-file key to name in a message about `key`.
-  Origin origin(std::string_view key) const {
-    if (const auto it = set.origins.find(key); it != set.origins.end()) return it->second;
+  Origin origin(std::string_view key_with_index) const {
+    // "a.b[2]": the element comes from wherever the array does.
+    const std::string_view key = key_with_index.substr(0, key_with_index.find('['));
+    if (const auto it = set.origins.find(key); it != set.origins.end()) {
+      Origin o = it->second;
+      o.key += std::string(key_with_index.substr(key.size()));
+      return o;
+    }
     const KeyPath path = split_key(key);
     const auto file = set.section_files.find(path.front());
     if (file == set.section_files.end()) {

@@ -170,6 +170,7 @@ void write_fit(const std::filesystem::path& target, const FitRecord& f, io::Prov
   w.set_attribute("/", "n_speeds", f.speed_m_s.size());
   w.set_attribute("/", "bins_per_decade", f.bins_per_decade);
   w.set_attribute("/", "bootstrap_resamples", f.bootstrap_resamples);
+  w.set_attribute("/", "bootstrap_min_realizations", f.bootstrap_min_realizations);
   w.set_attribute("/", "confidence", f.confidence);
   w.set_attribute("/", "largest_level", f.largest_level);
   w.set_attribute("/", "range_min_particles", f.range_min_particles);
@@ -226,6 +227,7 @@ FitRecord read_fit(const io::ArtifactReader& r) {
   f.n_impacts = r.int_attribute("/", "n_impacts");
   f.bins_per_decade = r.int_attribute("/", "bins_per_decade");
   f.bootstrap_resamples = r.int_attribute("/", "bootstrap_resamples");
+  f.bootstrap_min_realizations = r.int_attribute("/", "bootstrap_min_realizations");
   f.confidence = r.double_attribute("/", "confidence");
   f.largest_level = r.double_attribute("/", "largest_level");
   f.range_min_particles = r.double_attribute("/", "range_min_particles");
@@ -397,6 +399,7 @@ void write_results_macros(const std::filesystem::path& target, const FitRecord& 
   g.global("fsSpeeds", speeds);
   g.global("fsRealizations", rmin == rmax ? count(rmin) : count(rmin) + "--" + count(rmax));
   g.global("fsBootstrap", count(f.bootstrap_resamples));
+  g.global("fsBootstrapMinRealizations", count(f.bootstrap_min_realizations));
   g.global("fsConfidence", speed_key(100.0 * f.confidence));
   g.global("fsBinsPerDecade", count(f.bins_per_decade));
   g.global("fsLargestLevel", speed_key(f.largest_level));

@@ -55,7 +55,8 @@ struct ThresholdRecord {
 
 struct FitRecord {
   // settings, as used
-  std::int64_t n_particles = 0, n_impacts = 0, bins_per_decade = 0, bootstrap_resamples = 0;
+  std::int64_t n_particles = 0, n_impacts = 0, bins_per_decade = 0, bootstrap_resamples = 0,
+               bootstrap_min_realizations = 0;
   double confidence = 0.0, largest_level = 0.0, range_min_particles = 0.0, range_max_mass = 0.0,
          combined_min_particles = 0.0;
   // per impact

@@ -172,8 +172,14 @@ TEST(Params, ScaleSectionsThatAreNotLoaded) {
   EXPECT_EQ(message,
             scale.string() +
                 ": key 'impact': no parameter section 'impact' is loaded (loaded: material)");
-  // A stage that loads only its own base files skips sections it did not load.
+  // A stage that loads only its own base files skips sections of the other base files ...
+  (void)dir.write("impact.toml", "realizations = 36\n");
   EXPECT_NO_THROW((void)load_params({material}, scale, OverrideScope::loaded_sections));
+  // ... but a section that no base file provides is a typo, even then.
+  const auto typo = dir.write("typo.toml", "[impcat]\nrealizations = 2\n");
+  const std::string typo_message = error_message<ParamError>(
+      [&] { (void)load_params({material}, typo, OverrideScope::loaded_sections); });
+  EXPECT_TRUE(Contains(typo_message, typo.string() + ": key 'impcat': no parameter section 'impcat'"));
 }
 
 TEST(Params, ValueFromTheScaleFileIsBlamedOnIt) {

@@ -1,0 +1,329 @@
+#!/usr/bin/env bash
+# Pipeline test (issue 5): `make SCALE=tiny fit` from clean in a scratch DATA_ROOT runs pack, bond,
+# calibrate, impact, label and fit. Checks: the fragments artifact against its impact (the
+# labelling recomputed here from the impact's intact beams; particle counts add to N, masses to
+# M_tot; per-fragment sums; summary and M2/M1 of SPEC §5.8), units, content hash and sidecar; the
+# fit artifact (inputs, regimes, F(m) a probability density, statuses); the macro file parses and
+# holds every macro docs/artifacts.md lists; a second make runs nothing; touching
+# params/analysis.toml reruns exactly label and fit; a removed results.tex reruns only fit.
+# Usage: test_label_fit.sh STAGE_BIN_DIR SOURCE_DIR
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" label_fit "$@"
+source "$(dirname "${BASH_SOURCE[0]}")/make_lib.sh"
+
+for exe in fragsim-label fragsim-fit fragsim-impact fragsim-calibrate; do
+  [ -x "$STAGES/$exe" ] || { echo "FAIL: $TEST_NAME: no executable $STAGES/$exe"; exit 1; }
+done
+# the analysis stages run, sorted: "fit,label" (one label per impact of the tiny design)
+analysis_cmds() { sed -nE 's/.*fragsim-(label|fit) --params.*/\1/p' "$1" | sort | tr '\n' ',' | sed 's/,$//'; }
+all_cmds() { grep -cE 'fragsim-(pack|bond|calibrate|impact|label|fit) --params' "$1" || true; }
+
+echo "-- make fit (from clean)"
+rc=0
+mk fit > "$TMP/make1.log" 2>&1 || rc=$?
+expect "make fit exits 0 (got $rc)" [ $rc = 0 ]
+[ $rc = 0 ] || tail -30 "$TMP/make1.log" | sed 's/^/     /'
+rebase_exe_stamp
+expect "it ran label and fit ($(analysis_cmds "$TMP/make1.log"))" [ "$(analysis_cmds "$TMP/make1.log")" = "fit,label" ]
+
+echo "-- the artifacts"
+cat > "$TMP/checks.py" << 'PYEOF'
+import glob, math, os, re, sys
+import h5py, numpy as np
+sys.path.insert(0, os.path.dirname(sys.argv[1]))
+import artifact_checks as ac
+from artifact_checks import check
+
+data = sys.argv[2]
+impacts = sorted(glob.glob(f'{data}/impact/v*/r*.h5'))
+frags = sorted(glob.glob(f'{data}/fragments/v*/r*.h5'))
+check(len(impacts) >= 1 and [p.replace('/impact/', '/fragments/') for p in impacts] == frags,
+      f'one fragments artifact per impact ({len(frags)} of {len(impacts)})')
+
+def generic(path, schema, stage, sidecar):
+    name = os.path.relpath(path, data)
+    with h5py.File(path, 'r') as f:
+        check(f.attrs['fragsim_schema'] == schema and f.attrs['fragsim_schema_version'] == 1,
+              f'{name}: schema {f.attrs["fragsim_schema"]} v{f.attrs["fragsim_schema_version"]}')
+        check(f['provenance'].attrs['stage'] == stage, f'{name}: @stage = {f["provenance"].attrs["stage"]}')
+        names = ac.datasets(f)
+        bad = [d for d in names if f[d].attrs.get('units') != ac.unit_from_name(d.split('/')[-1])]
+        check(not bad, f'{name}: {len(names)} datasets, units match their names (bad: {bad})')
+        nonfinite = [d for d in names if f[d].dtype.kind == 'f' and not np.all(np.isfinite(f[d][()]))]
+        check(not nonfinite, f'{name}: no non-finite values ({nonfinite})')
+        shapes = {d: f[d].shape for d in names}
+        dtypes = {d: f[d].dtype for d in names}
+        stored = f['provenance'].attrs['content_hash']
+    check(ac.content_hash(path) == stored, f'{name}: stored content hash == recomputed (docs section 5)')
+    if sidecar:
+        ac.check_xdmf(path, shapes, dtypes)
+
+def components(n, ei, ej, intact):
+    parent = list(range(n))
+    def root(x):
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+    for i, j, ok in zip(ei, ej, intact):
+        if ok:
+            parent[root(i)] = root(j)
+    return [root(k) for k in range(n)]
+
+for ip, fp in zip(impacts, frags):
+    generic(fp, 'fragsim.fragments', 'label', True)
+    name = os.path.relpath(fp, data)
+    with h5py.File(ip, 'r') as imp, h5py.File(fp, 'r') as f:
+        n = imp['particles/id'].shape[0]
+        mass = imp['particles/mass_kg'][()]
+        label = f['particles/fragment'][()]
+        counts = f['fragments/particles'][()]
+        fmass = f['fragments/mass_kg'][()]
+        frac = f['fragments/mass_fraction'][()]
+        A = f.attrs
+        inputs = f['provenance'].attrs['inputs']
+        check(inputs.split()[1] == ip and inputs.split()[0] == imp['provenance'].attrs['content_hash'],
+              f'{name}: records its impact and its content hash as input')
+        check(int(counts.sum()) == n == A['n_particles'], f'{name}: particle counts add to N = {n} ({counts.sum()})')
+        check(math.isclose(fmass.sum(), mass.sum(), rel_tol=1e-12) and math.isclose(A['total_mass_kg'], mass.sum(), rel_tol=1e-14),
+              f'{name}: fragment masses add to M_tot = {mass.sum():.6g} kg ({fmass.sum():.6g})')
+        check(math.isclose(frac.sum(), 1.0, rel_tol=1e-12), f'{name}: mass fractions add to 1 ({frac.sum():.15f})')
+        # The partition, recomputed from the impact's intact beams.
+        comp = components(n, imp['beams/end_i'][()], imp['beams/end_j'][()], imp['beams/intact'][()])
+        ours = {}
+        same = True
+        for k in range(n):
+            same &= ours.setdefault(comp[k], label[k]) == label[k]
+        check(same and len(ours) == len(counts) == A['n_fragments'],
+              f'{name}: the labelling is the components of the intact beams ({len(ours)} components, {len(counts)} fragments)')
+        check(np.array_equal(np.bincount(label, minlength=len(counts)), counts)
+              and np.allclose(np.bincount(label, weights=mass, minlength=len(counts)), fmass, rtol=1e-12),
+              f'{name}: per-fragment counts and masses are the sums over their spheres')
+        check(np.all(np.diff(fmass) <= 0), f'{name}: fragments sorted by mass, largest first')
+        check(np.allclose(f['fragments/size'][()], np.cbrt(frac), rtol=1e-14), f'{name}: size = m^(1/3)')
+        x0 = imp['initial/position_m'][()]
+        com0 = np.array([np.bincount(label, weights=mass * x0[:, c]) for c in range(3)]).T / fmass[:, None]
+        check(np.allclose(com0, f['fragments/initial_centroid_m'][()], rtol=1e-10, atol=1e-15),
+              f'{name}: initial centroids from the impact\'s initial positions')
+        m = np.sort(frac)[::-1]
+        M1, M2 = m[1:].sum(), (m[1:] ** 2).sum()
+        check(math.isclose(A['largest_mass_fraction'], m[0], rel_tol=1e-14)
+              and math.isclose(A['second_mass_fraction'], m[1] if len(m) > 1 else 0.0, rel_tol=1e-14)
+              and math.isclose(A['m2_over_m1'], M2 / M1 if M1 > 0 else 0.0, rel_tol=1e-12),
+              f'{name}: largest {m[0]:.4f}, second {m[1] if len(m) > 1 else 0:.4f}, M2/M1 = {A["m2_over_m1"]:.4g} (SPEC §5.8)')
+        check(A['n_singletons'] == int((counts == 1).sum()) and A['n_intact_beams'] == int(imp['beams/intact'][()].sum()),
+              f'{name}: {A["n_singletons"]} singletons, {A["n_intact_beams"]} intact beams')
+
+fit = f'{data}/fit.h5'
+generic(fit, 'fragsim.fit', 'fit', False)
+with h5py.File(fit, 'r') as f:
+    inputs = [l.split() for l in f['provenance'].attrs['inputs'].splitlines()]
+    check(sorted(p for _, p in inputs) == frags, f'fit.h5: records the {len(inputs)} fragments artifacts as inputs')
+    for h, p in inputs:
+        with h5py.File(p, 'r') as g:
+            check(h == g['provenance'].attrs['content_hash'], f'fit.h5: input hash of {os.path.relpath(p, data)}')
+    speeds = f['regimes/speed_m_s'][()]
+    design = open(f'{data}/design.mk').read()
+    want = [float(x) for x in re.search(r'SPEEDS := (.*)', design).group(1).split()]
+    check(list(speeds) == want, f'fit.h5: regimes at the design speeds {want}')
+    check(int(f['regimes/n_realizations'][()].sum()) == len(frags) == f.attrs['n_impacts'],
+          f'fit.h5: {f.attrs["n_impacts"]} realizations in all')
+    largest = sorted(h5py.File(p, 'r').attrs['largest_mass_fraction'] for p in frags)
+    check(np.allclose(sorted(f['realizations/largest'][()]), largest, rtol=1e-14), 'fit.h5: per-impact largest as labelled')
+    edges = f['distributions/mass_bin_edges'][()]
+    check(np.all(np.diff(np.log10(edges)) > 0) and edges[-1] == 1.0, f'fit.h5: {len(edges) - 1} log bins up to m = 1')
+    for v in speeds:
+        g = f[f'distributions/v{v:g}']
+        dens = g['density'][()]
+        check(int(g['counts'][()].sum()) == g.attrs['n_fragments'] and math.isclose((dens * np.diff(edges)).sum(), 1.0, rel_tol=1e-12),
+              f'v{v:g}: {g.attrs["n_fragments"]} fragments; F(m) integrates to 1')
+        check(g['q3'][()][-1] == 1.0 and np.all(np.diff(g['q3'][()]) > 0), f'v{v:g}: Q3 rises to 1')
+        for fitname in ('power_law', 'power_law_mle', 'q3_weibull', 'combined'):
+            a = g[fitname].attrs
+            params = [p for p in a['parameters'].split(',') if p]
+            ok = a['status'] in ('ok', 'not_fragmented', 'insufficient_data', 'failed', 'out_of_limits')
+            ok &= bool(params) == (a['status'] in ('ok', 'out_of_limits'))
+            ok &= all(np.isfinite(a[p]) and a[p + '_se'] >= 0 for p in params)
+            check(ok, f'v{v:g}/{fitname}: status {a["status"]} ({a["note"]}) parameters {params}')
+    for rule in ('m2m1_peak', 'largest_level'):
+        a = f[f'threshold/{rule}'].attrs
+        check(a['status'] in ('ok', 'at_lower_edge', 'at_upper_edge', 'undefined'), f'threshold/{rule}: {a["status"]}, {a["speed_m_s"]:g} m/s')
+
+# The macro file: every line a comment, \newcommand{\name}{...} or the \csname form of \fsv.
+tex = open(f'{data}/results.tex').read()
+glob_re = re.compile(r'^\\newcommand\{\\([A-Za-z]+)\}\{(.*)\}$')
+fsv_re = re.compile(r'^\\expandafter\\newcommand\\csname fsv@([A-Za-z]+)@([0-9.]+|near)\\endcsname\{(.*)\}$')
+balanced = lambda s: s.count('{') == s.count('}') and all(s[:k].count('{') >= s[:k].count('}') for k in range(len(s) + 1))
+globals_, per, bad = {}, {}, []
+for line in tex.splitlines():
+    if not line or line.startswith('%') or line.startswith('\\newcommand{\\fsv}[2]'):
+        continue
+    g, p = glob_re.match(line), fsv_re.match(line)
+    if g and balanced(g.group(2)) and g.group(2) and g.group(1) not in globals_:
+        globals_[g.group(1)] = g.group(2)
+    elif p and balanced(p.group(3)) and p.group(3) and (p.group(1), p.group(2)) not in per:
+        per[(p.group(1), p.group(2))] = p.group(3)
+    else:
+        bad.append(line)
+check(not bad, f'results.tex: {len(globals_)} macros and {len(per)} \\fsv values parse, unique, non-empty, balanced (bad: {bad[:3]})')
+check('\\newcommand{\\fsv}[2]' in tex, 'results.tex: defines \\fsv{key}{speed}')
+want_globals = ['fsScale', 'fsParticles', 'fsImpacts', 'fsNSpeeds', 'fsSpeeds', 'fsRealizations', 'fsBootstrap',
+                'fsBootstrapMinRealizations',
+                'fsConfidence', 'fsBinsPerDecade', 'fsLargestLevel', 'fsRangeMinParticles', 'fsRangeMaxMass',
+                'fsCombinedMinParticles', 'fsSpeedNearVth']
+for t in ('vth', 'vthAlt'):
+    want_globals += [t + s for s in ('', 'Rule', 'Status', 'Edge', 'Low', 'High', 'Se', 'BootValid')]
+missing = [k for k in want_globals if k not in globals_]
+check(not missing, f'results.tex: every documented global macro ({len(want_globals)}; missing {missing})')
+check(globals_.get('fsScale') == 'tiny' and globals_.get('fsImpacts') == str(len(frags)),
+      f'results.tex: \\fsScale = {globals_.get("fsScale")}, \\fsImpacts = {globals_.get("fsImpacts")}')
+number = re.compile(r'^(n/a|-?[0-9]+(\.[0-9]+)?|\\ensuremath\{.*\})$')
+check(number.match(globals_.get('vth', '')) is not None, f'results.tex: \\vth = {globals_.get("vth")}')
+keys = ['speed', 'realizations', 'notFragmented', 'belowLevel', 'fragments']
+for q in ('largest', 'second', 'mm', 'nFragments'):
+    keys += [q, q + 'Se', q + 'PM']
+for prefix, params in (('pl', ['Tau', 'Amplitude']), ('mle', ['Tau']), ('qthree', ['Sc', 'Ks']),
+                       ('comb', ['Tau', 'Mo', 'Ml', 'Kl', 'Amplitude', 'WeibullWeight'])):
+    keys += [prefix + s for s in ('Status', 'RangeLo', 'RangeHi', 'Points', 'BootValid')]
+    for p in params:
+        keys += [prefix + p + s for s in ('', 'Se', 'PM', 'BootSe', 'BootLo', 'BootHi')]
+wheres = [f'{v:g}' for v in want] + ['near']
+missing = [(k, w) for w in wheres for k in keys if (k, w) not in per]
+check(not missing, f'results.tex: {len(keys)} \\fsv keys for each of {wheres} (missing {missing[:5]})')
+extra = sorted({k for k, _ in per} - set(keys))
+check(not extra, f'results.tex: no undocumented \\fsv keys ({extra})')
+ac.done()
+PYEOF
+if "$PY" "$TMP/checks.py" "$CHECKS" "$DATA" > "$TMP/checks.log" 2>&1; then
+  echo "  ok: fragments, fit and macro file ($(grep -c 'ok:' "$TMP/checks.log") checks)"
+else
+  sed 's/^/  /' "$TMP/checks.log" | grep -v '  ok:'
+  echo "  FAIL: fragments, fit and macro file"
+  FAILS=$((FAILS + 1))
+fi
+[ "${VERBOSE:-0}" = 1 ] && cat "$TMP/checks.log"
+
+echo "-- make fit again: nothing to do"
+rc=0
+mk fit > "$TMP/make2.log" 2>&1 || rc=$?
+expect "exits 0 (got $rc) and runs no stage ($(all_cmds "$TMP/make2.log") commands)" [ $rc = 0 -a "$(all_cmds "$TMP/make2.log")" = 0 ]
+
+echo "-- touch params/analysis.toml: label and fit rerun, nothing upstream"
+bump "$W/params/analysis.toml"
+rc=0
+mk fit > "$TMP/make3.log" 2>&1 || rc=$?
+expect "exits 0 (got $rc), ran '$(analysis_cmds "$TMP/make3.log")' of $(all_cmds "$TMP/make3.log") commands" \
+  [ $rc = 0 -a "$(analysis_cmds "$TMP/make3.log")" = "fit,label" -a "$(all_cmds "$TMP/make3.log")" = 2 ]
+
+echo "-- remove results.tex: fit reruns alone"
+rm -f "$DATA/results.tex"
+rc=0
+mk fit > "$TMP/make4.log" 2>&1 || rc=$?
+expect "exits 0 (got $rc), ran '$(analysis_cmds "$TMP/make4.log")', results.tex back" \
+  [ $rc = 0 -a "$(analysis_cmds "$TMP/make4.log")" = "fit" -a -s "$DATA/results.tex" ]
+expect "no temporary files left ($(cd "$DATA" && find . -name '*.tmp.*' | tr '\n' ' '))" \
+  [ -z "$(find "$DATA" -name '*.tmp.*')" ]
+
+echo "-- a scan by hand: speeds 10 (no fragmentation), 160, 240 m/s, 2 realizations each"
+# The tiny design has one impact, too few fragments for any fit: here label and fit also meet
+# several speeds and realizations (bootstrap, v_th, a speed left whole), with the fit's data
+# thresholds lowered for the tiny sphere in a params copy.
+S=$TMP/scan
+mkdir -p "$S"
+P=$W/params
+sed -e 's/^min_fragments = .*/min_fragments = 5/' -e 's/^max_mass = .*/max_mass = 0.3/' \
+  -e 's/^resamples = .*/resamples = 200/' -e 's/^min_realizations = .*/min_realizations = 2/' \
+  "$P/analysis.toml" > "$S/analysis.toml"
+ins=()
+for v in 10 160 240; do
+  for r in 0 1; do
+    quiet timeout 300 "$STAGES/fragsim-impact" --params "$P/particles.toml" --params "$P/impact.toml" \
+      --scale "$P/scale/tiny.toml" --threads 1 --specimen "$DATA/specimen_sphere.h5" \
+      --calibration "$DATA/calibration.h5" --speed $v --realization $r -o "$S/impact_v${v}_r$r.h5" &&
+      quiet "$STAGES/fragsim-label" --params "$S/analysis.toml" --scale "$P/scale/tiny.toml" \
+        --in "$S/impact_v${v}_r$r.h5" -o "$S/frag_v${v}_r$r.h5" ||
+      fail_scan=1
+    ins+=(--in "$S/frag_v${v}_r$r.h5")
+  done
+done
+expect "six impacts labelled" [ -z "${fail_scan:-}" ]
+FIT=("$STAGES/fragsim-fit" --params "$S/analysis.toml" --scale "$P/scale/tiny.toml")
+expect "fit on the scan" quiet "${FIT[@]}" "${ins[@]}" --macros "$S/results.tex" -o "$S/fit.h5"
+# the same inputs in reverse order
+rev=()
+for ((k = ${#ins[@]} - 1; k >= 1; k -= 2)); do rev+=(--in "${ins[$k]}"); done
+expect "fit on the reversed inputs" quiet "${FIT[@]}" "${rev[@]}" --macros "$S/results_rev.tex" -o "$S/fit_rev.h5"
+cat > "$TMP/scan.py" << 'PYEOF'
+import sys, h5py, numpy as np
+from artifact_checks import check, done
+a, b = h5py.File(sys.argv[1] + '/fit.h5', 'r'), h5py.File(sys.argv[1] + '/fit_rev.h5', 'r')
+diff = []
+def walk(name, o):
+    if name.startswith('provenance'):
+        return
+    other = b[name]
+    if isinstance(o, h5py.Dataset) and o[()].tobytes() != other[()].tobytes():
+        diff.append(name)
+    if {k: np.asarray(v).tobytes() for k, v in o.attrs.items()} != {k: np.asarray(v).tobytes() for k, v in other.attrs.items()}:
+        diff.append(name + '@')
+a.visititems(walk)
+check(not diff, f'fit.h5 does not depend on the order of --in (differ: {diff[:5]})')
+check(open(sys.argv[1] + '/results.tex').read() == open(sys.argv[1] + '/results_rev.tex').read(), 'nor does results.tex')
+check(list(a['regimes/speed_m_s'][()]) == [10.0, 160.0, 240.0] and list(a['regimes/n_realizations'][()]) == [2, 2, 2],
+      f'three speeds of two realizations: {list(a["regimes/speed_m_s"][()])}')
+nf = a['regimes/n_not_fragmented'][()]
+st10 = [a[f'distributions/v10/{n}'].attrs['status'] for n in ('power_law', 'power_law_mle', 'q3_weibull', 'combined')]
+check(nf[0] < 2 or st10 == ['not_fragmented'] * 4, f'v10: {nf[0]} of 2 realizations in one piece; fits {st10}')
+check(nf[2] == 0 and a['regimes/largest_mean'][2] < a['regimes/largest_mean'][0],
+      f'v240: fragmented; largest {a["regimes/largest_mean"][2]:.3f} < {a["regimes/largest_mean"][0]:.3f} at v10')
+oks = []
+for v in (160, 240):
+    for n in ('power_law', 'power_law_mle', 'q3_weibull', 'combined'):
+        at = a[f'distributions/v{v}/{n}'].attrs
+        if at['status'] == 'ok':
+            params = at['parameters'].split(',')
+            good = at['boot_resamples'] == 200 and all(
+                at[p + '_bootstrapped'] == 0 or at[p + '_boot_lo'] <= at[p + '_boot_hi'] for p in params)
+            oks.append(f'v{v}/{n}' + ('' if good else ' (bad bootstrap)'))
+check(oks and not any('bad' in o for o in oks), f'fits ok with their bootstrap: {oks}')
+for rule in ('m2m1_peak', 'largest_level'):
+    t = a[f'threshold/{rule}'].attrs
+    check(t['status'] in ('ok', 'at_lower_edge', 'at_upper_edge', 'undefined') and t['boot_resamples'] == 200
+          and (t['bootstrapped'] == 0 or t['boot_lo_m_s'] <= t['speed_m_s'] <= t['boot_hi_m_s'] or t['boot_valid'] < 200),
+          f'v_th ({rule}): {t["status"]} {t["speed_m_s"]:.1f} m/s, bootstrap [{t["boot_lo_m_s"]:.1f}, {t["boot_hi_m_s"]:.1f}] '
+          f'from {t["boot_valid"]} of {t["boot_resamples"]}')
+done()
+PYEOF
+if PYTHONPATH="$(dirname "$CHECKS")" "$PY" "$TMP/scan.py" "$S" > "$TMP/scan.log" 2>&1; then
+  sed 's/^/  /' "$TMP/scan.log"
+else
+  sed 's/^/  /' "$TMP/scan.log"
+  echo "  FAIL: the scan's fit"
+  FAILS=$((FAILS + 1))
+fi
+
+echo "-- refusals: wrong artifacts, bad parameters"
+# refused DESC OUT CMD...: CMD exits 1, leaves no OUT, and its message names what is wrong ($PATTERN)
+refused() {
+  local desc=$1 out=$2 pattern=$3 rc=0
+  shift 3
+  local ok=0
+  "$@" > "$TMP/refused.log" 2>&1 || rc=$?
+  [ $rc = 1 ] && [ ! -e "$out" ] && grep -q -- "$pattern" "$TMP/refused.log" && ok=1
+  expect "$desc: exit $rc, no output, message: $(grep -m1 error "$TMP/refused.log" | cut -c1-160)" [ $ok = 1 ]
+}
+refused "label given a fragments artifact" "$S/bad.h5" "fragsim.fragments" \
+  "$STAGES/fragsim-label" --params "$S/analysis.toml" --in "$S/frag_v160_r0.h5" -o "$S/bad.h5"
+refused "fit given an impact artifact" "$S/bad.h5" "fragsim.impact" \
+  "${FIT[@]}" --in "$S/impact_v160_r0.h5" -o "$S/bad.h5"
+mkdir -p "$S/bad_bins" "$S/bad_start" "$S/bad_rule"  # (a file's section is its name)
+sed 's/^per_decade = .*/per_decade = 0/' "$S/analysis.toml" > "$S/bad_bins/analysis.toml"
+refused "fit with bins.per_decade = 0" "$S/bad.h5" "per_decade" \
+  "$STAGES/fragsim-fit" --params "$S/bad_bins/analysis.toml" --in "$S/frag_v160_r0.h5" -o "$S/bad.h5"
+sed 's/^m_o_start = .*/m_o_start = 100.0/' "$S/analysis.toml" > "$S/bad_start/analysis.toml"
+refused "fit with m_o_start outside m_o_limits" "$S/bad.h5" "m_o_limits" \
+  "$STAGES/fragsim-fit" --params "$S/bad_start/analysis.toml" --in "$S/frag_v160_r0.h5" -o "$S/bad.h5"
+sed 's/^vth_rule = .*/vth_rule = "median"/' "$S/analysis.toml" > "$S/bad_rule/analysis.toml"
+refused "fit with an unknown vth_rule" "$S/bad.h5" "vth_rule" \
+  "$STAGES/fragsim-fit" --params "$S/bad_rule/analysis.toml" --in "$S/frag_v160_r0.h5" -o "$S/bad.h5"
+
+finish
