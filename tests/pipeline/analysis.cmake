@@ -15,6 +15,7 @@ if(TARGET fragsim-label AND TARGET fragsim-fit AND TARGET fragsim-impact AND TAR
   # on this build folder, like the DAG tests: serialised with them.
   add_test(NAME pipeline_label_fit
     COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/test_label_fit.sh $<TARGET_FILE_DIR:fragsim-label> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(pipeline_label_fit PROPERTIES TIMEOUT 600 LABELS pipeline SKIP_RETURN_CODE 77
+  # (TIMEOUT: the checks take ~30 s; the untimed warm-up build of make_lib.sh up to 25 min)
+  set_tests_properties(pipeline_label_fit PROPERTIES TIMEOUT 1800 LABELS pipeline SKIP_RETURN_CODE 77
                        RUN_SERIAL TRUE RESOURCE_LOCK fragsim_build_tree)
 endif()

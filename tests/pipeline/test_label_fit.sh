@@ -17,6 +17,7 @@ done
 analysis_cmds() { sed -nE 's/.*fragsim-(label|fit) --params.*/\1/p' "$1" | sort | tr '\n' ',' | sed 's/,$//'; }
 all_cmds() { grep -cE 'fragsim-(pack|bond|calibrate|impact|label|fit) --params' "$1" || true; }
 
+warm_up_build
 echo "-- make fit (from clean)"
 rc=0
 mk fit > "$TMP/make1.log" 2>&1 || rc=$?
@@ -239,14 +240,15 @@ for v in 10 160 240; do
     quiet timeout 300 "$STAGES/fragsim-impact" --params "$P/particles.toml" --params "$P/impact.toml" \
       --scale "$P/scale/tiny.toml" --threads 1 --specimen "$DATA/specimen_sphere.h5" \
       --calibration "$DATA/calibration.h5" --speed $v --realization $r -o "$S/impact_v${v}_r$r.h5" &&
-      quiet "$STAGES/fragsim-label" --params "$S/analysis.toml" --scale "$P/scale/tiny.toml" \
-        --in "$S/impact_v${v}_r$r.h5" -o "$S/frag_v${v}_r$r.h5" ||
+      quiet "$STAGES/fragsim-label" --params "$S/analysis.toml" --in "$S/impact_v${v}_r$r.h5" \
+        -o "$S/frag_v${v}_r$r.h5" ||
       fail_scan=1
     ins+=(--in "$S/frag_v${v}_r$r.h5")
   done
 done
 expect "six impacts labelled" [ -z "${fail_scan:-}" ]
-FIT=("$STAGES/fragsim-fit" --params "$S/analysis.toml" --scale "$P/scale/tiny.toml")
+# (no --scale: a scale file's sections must have base files beside the --params ones)
+FIT=("$STAGES/fragsim-fit" --params "$S/analysis.toml")
 expect "fit on the scan" quiet "${FIT[@]}" "${ins[@]}" --macros "$S/results.tex" -o "$S/fit.h5"
 # the same inputs in reverse order
 rev=()
