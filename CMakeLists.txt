@@ -19,10 +19,13 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
+# Before the subdirectories: some packages' CMake configs (found there) set BUILD_TESTING OFF in
+# the cache when it does not exist yet; CTest's option must come first.
+include(CTest)
+
 add_subdirectory(src)
 add_subdirectory(stages)
 
-include(CTest)
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)

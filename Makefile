@@ -69,7 +69,7 @@ demo: build
 	@$(BUILD)/stages/fragsim_demo
 
 test: build
-	@cd $(BUILD) && ctest --output-on-failure
+	@cd $(BUILD) && ctest --output-on-failure --no-tests=error
 
 bench: build
 	@$(BUILD)/bench/bench_engine --benchmark_counters_tabular=true
