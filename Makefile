@@ -37,7 +37,7 @@ export OMP_WAIT_POLICY
 
 # The smoke reproduction (and any SCALE): specimens, calibration, impacts, their figures; the
 # analysis targets (fragments, fit, figures, report) join as they land.
-all: specimens calibration impacts impact-figures
+all: specimens calibration impacts impact-figures fit
 
 deps:
 	@pipeline/install-deps.sh
