@@ -43,8 +43,7 @@ int main(int argc, char** argv) {
         } else {
           const auto edges = r.require<std::vector<double>>(key + ".size_m", Range::greater_than(0));
           if (edges.size() != 3)
-            throw io::ParamError(key + ".size_m: expected 3 edge lengths [x, y, z] in m, got " +
-                                 std::to_string(edges.size()));
+            r.reject(key + ".size_m", "3 edge lengths [x, y, z] in m", std::to_string(edges.size()) + " values");
           size = Vec3(edges[0], edges[1], edges[2]);
         }
         const auto threshold_seed = static_cast<std::uint64_t>(r.require<std::int64_t>(key + ".threshold_seed", Range::at_least(0)));

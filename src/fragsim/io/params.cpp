@@ -626,6 +626,10 @@ std::string ParamReader::choice(std::string_view key,
   return choice_among(key, std::vector<std::string_view>(allowed));
 }
 
+void ParamReader::reject(std::string_view key, const std::string& expected, const std::string& got) const {
+  impl_->fail(key, expected, got);
+}
+
 void ParamReader::finish() {
   std::vector<std::string> problems;
   for (const auto& [key, where] : impl_->set.origins) {

@@ -130,6 +130,10 @@ class ParamReader {
   /// Fails with one ParamError listing every key in scope that was never read.
   void finish();
 
+  /// Rejects a value that was read but fails a check the reader cannot express (an array's
+  /// length, a relation between keys): ParamError naming the file the value came from and the key.
+  [[noreturn]] void reject(std::string_view key, const std::string& expected, const std::string& got) const;
+
   /// Resolved parameters (every key read, defaults included) as TOML: one `full.dotted.key = value`
   /// line per value, sorted by key, numbers in shortest round-trip form. Needs finish().
   [[nodiscard]] std::string canonical_text() const;
