@@ -8,7 +8,7 @@ double default_skin(const ParticleStore& p) {
   if (p.size() == 0) return 0.0;
   double sum = 0.0;
   for (double r : p.radius_m) sum += r;
-  return 0.2 * sum / static_cast<double>(p.size());
+  return 0.4 * sum / static_cast<double>(p.size());
 }
 
 namespace {

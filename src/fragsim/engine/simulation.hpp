@@ -17,7 +17,7 @@ namespace fragsim {
 struct SimulationConfig {
   IntegratorKind integrator = IntegratorKind::velocity_verlet;
   double dt_s = 1e-8;
-  double neighbor_skin_m = 0.0;  ///< 0: 10 % of the mean sphere diameter
+  double neighbor_skin_m = 0.0;  ///< 0: 20 % of the mean sphere diameter
   /// Contact overlap at which the contact stiffness enters the critical step (0: ignore contacts),
   /// and how many such contacts a sphere may carry at once.
   double contact_overlap_ref_m = 0.0;
@@ -100,7 +100,7 @@ class Simulation {
   std::vector<BreakEvent> breaks_;
 };
 
-/// Default neighbour skin: 10 % of the mean diameter.
+/// Default neighbour skin: 20 % of the mean diameter (fewer rebuilds in a translating impact).
 double default_skin(const ParticleStore& p);
 
 }  // namespace fragsim

@@ -19,7 +19,16 @@ using Quat = Eigen::Quaterniond;
 
 /// Unit quaternion of the rotation by the rotation vector `phi` (angle |phi| about phi/|phi|).
 inline Quat quat_from_rotation_vector(const Vec3& phi) {
-  const double angle = phi.norm();
+  const double angle2 = phi.squaredNorm();
+  if (angle2 < 2.5e-3) {
+    // |phi| < 0.05 (every integrator step): Taylor series of cos(|phi|/2) and sin(|phi|/2)/|phi|
+    // to |phi|^8; the next terms are below 1e-22, i.e. far below rounding. No sqrt, sin or cos.
+    const double a = angle2;
+    const double c = 1.0 - a * (1.0 / 8 - a * (1.0 / 384 - a * (1.0 / 46080 - a / 10321920)));
+    const double s = 0.5 - a * (1.0 / 48 - a * (1.0 / 3840 - a * (1.0 / 645120 - a / 185794560)));
+    return Quat(c, s * phi.x(), s * phi.y(), s * phi.z());
+  }
+  const double angle = std::sqrt(angle2);
   if (angle < 1e-300) return Quat::Identity();
   const double half = 0.5 * angle;
   const double s = std::sin(half) / angle;
