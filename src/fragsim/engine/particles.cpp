@@ -1,5 +1,7 @@
 #include "fragsim/engine/particles.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <numbers>
 
 namespace fragsim {
@@ -44,6 +46,18 @@ void ParticleStore::reorder(const std::vector<std::size_t>& perm) {
   permute(mobility, perm);
   permute(force_N, perm);
   permute(torque_N_m, perm);
+}
+
+double max_speed(const ParticleStore& p) {
+  double v2 = 0.0;
+  for (const Vec3& v : p.velocity_m_s) v2 = std::max(v2, v.squaredNorm());
+  return std::sqrt(v2);
+}
+
+double rms_speed(const ParticleStore& p) {
+  double v2 = 0.0;
+  for (const Vec3& v : p.velocity_m_s) v2 += v.squaredNorm();
+  return p.size() ? std::sqrt(v2 / static_cast<double>(p.size())) : 0.0;
 }
 
 }  // namespace fragsim

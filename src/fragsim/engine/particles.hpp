@@ -40,4 +40,8 @@ struct ParticleStore {
   void reorder(const std::vector<std::size_t>& perm);
 };
 
+/// Largest and root-mean-square sphere speed (m/s): settle and rest criteria.
+double max_speed(const ParticleStore& p);
+double rms_speed(const ParticleStore& p);
+
 }  // namespace fragsim

@@ -78,6 +78,10 @@ FrequencyBound estimate_max_frequency(const ParticleStore& p, const BeamStore& b
   return out;
 }
 
+double fraction_of_critical_step(double fraction, IntegratorKind integrator, const FrequencyBound& bound) {
+  return fraction * stability_limit_omega_dt(integrator) / bound.omega_max_rad_s;
+}
+
 TimeStepCheck check_time_step(double dt_s, IntegratorKind integrator, const FrequencyBound& bound) {
   TimeStepCheck c{dt_s, 0.0, bound};
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) {

@@ -40,6 +40,9 @@ class UnstableTimeStep : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// `fraction` of the critical step of `integrator` for the bound (a scene choosing its own dt).
+double fraction_of_critical_step(double fraction, IntegratorKind integrator, const FrequencyBound& bound);
+
 /// Throws UnstableTimeStep naming dt and the critical step when dt > dt_critical.
 TimeStepCheck check_time_step(double dt_s, IntegratorKind integrator, const FrequencyBound& bound);
 

@@ -18,15 +18,9 @@ using VertexBase = CGAL::Triangulation_vertex_base_with_info_3<std::int32_t, Ker
 using Tds = CGAL::Triangulation_data_structure_3<VertexBase>;
 using Delaunay = CGAL::Delaunay_triangulation_3<Kernel, Tds>;
 
-double max_speed(const ParticleStore& p) {
-  double v2 = 0.0;
-  for (const Vec3& v : p.velocity_m_s) v2 = std::max(v2, v.squaredNorm());
-  return std::sqrt(v2);
-}
-
 double verlet_dt(const ParticleStore& p, const BeamStore& b, const ForceModel& model, double fraction) {
-  const FrequencyBound bound = estimate_max_frequency(p, b, model, 0.0, 1);
-  return fraction * stability_limit_omega_dt(IntegratorKind::velocity_verlet) / bound.omega_max_rad_s;
+  return fraction_of_critical_step(fraction, IntegratorKind::velocity_verlet,
+                                   estimate_max_frequency(p, b, model, 0.0, 1));
 }
 }  // namespace
 

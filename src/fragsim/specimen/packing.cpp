@@ -9,18 +9,6 @@
 namespace fragsim::specimen {
 
 namespace {
-double max_speed(const ParticleStore& p) {
-  double v2 = 0.0;
-  for (const Vec3& v : p.velocity_m_s) v2 = std::max(v2, v.squaredNorm());
-  return std::sqrt(v2);
-}
-
-double rms_speed(const ParticleStore& p) {
-  double v2 = 0.0;
-  for (const Vec3& v : p.velocity_m_s) v2 += v.squaredNorm();
-  return p.size() ? std::sqrt(v2 / static_cast<double>(p.size())) : 0.0;
-}
-
 /// Hertz overlap of the hardest expected collision (smallest spheres are lightest, largest are
 /// stiffest: a bound) at relative speed `speed`.
 double collision_overlap(const ParticleStore& p, double modulus, double speed) {
@@ -34,8 +22,8 @@ double collision_overlap(const ParticleStore& p, double modulus, double speed) {
 }
 
 double chosen_dt(const ParticleStore& p, const ForceModel& model, double overlap, double fraction) {
-  const FrequencyBound bound = estimate_max_frequency(p, BeamStore{}, model, overlap, 1);
-  return fraction * stability_limit_omega_dt(IntegratorKind::velocity_verlet) / bound.omega_max_rad_s;
+  return fraction_of_critical_step(fraction, IntegratorKind::velocity_verlet,
+                                   estimate_max_frequency(p, BeamStore{}, model, overlap, 1));
 }
 }  // namespace
 

@@ -54,8 +54,7 @@ class AffineFit {
 };
 
 double critical_step(const ParticleStore& p, const BeamStore& b, const ForceModel& model, IntegratorKind k) {
-  const FrequencyBound bound = estimate_max_frequency(p, b, model, 0.0, 1);
-  return stability_limit_omega_dt(k) / bound.omega_max_rad_s;
+  return fraction_of_critical_step(1.0, k, estimate_max_frequency(p, b, model, 0.0, 1));
 }
 
 }  // namespace
