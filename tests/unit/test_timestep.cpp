@@ -390,7 +390,7 @@ Simulation chain_simulation(IntegratorKind kind) {
 std::string nan_message(IntegratorKind kind, std::size_t slot, int before) {
   Simulation sim = chain_simulation(kind);
   sim.run(before);
-  sim.particles().velocity_m_s[slot].x() = std::numeric_limits<double>::quiet_NaN();
+  sim.mutable_particles().velocity_m_s[slot].x() = std::numeric_limits<double>::quiet_NaN();
   try {
     sim.step();
   } catch (const NonFiniteState& e) {

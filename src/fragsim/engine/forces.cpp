@@ -65,7 +65,9 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
 #pragma omp parallel if (n_beams >= kMinParallelLoop)
     {
       std::vector<BreakEvent> local;
-#pragma omp for schedule(static)
+      // Dynamic chunks: the cost per beam varies (breaking, near-threshold angles) and the
+      // results land in per-beam slots, so the schedule cannot change them.
+#pragma omp for schedule(dynamic, kDynamicChunk)
       for (std::int64_t k = 0; k < n_beams; ++k) {
         if (!b.intact[k]) continue;
         const std::int32_t i = b.end_i[k], j = b.end_j[k];
@@ -117,7 +119,8 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
 
   // Phase 2: per sphere, gather its beams in fixed order, then its contacts, plate and fields.
   std::size_t contacts_seen = 0;
-#pragma omp parallel for schedule(static) reduction(+ : contacts_seen) if (n >= kMinParallelLoop)
+  // (Dynamic chunks: contacts and the plate load one end of the specimen; per-sphere results.)
+#pragma omp parallel for schedule(dynamic, kDynamicChunk) reduction(+ : contacts_seen) if (n >= kMinParallelLoop)
   for (std::int64_t i = 0; i < n; ++i) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     double power = 0.0;

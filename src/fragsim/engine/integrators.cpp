@@ -125,7 +125,7 @@ bool GearPC6::store_matches_history(const ParticleStore& p, std::size_t i, doubl
   return p.angular_velocity_rad_s[i] == angular_velocity_from(p.orientation[i], rq_[1][i] / dt);
 }
 
-void GearPC6::pre_force(ParticleStore& p, double dt) {
+void GearPC6::pre_force(ParticleStore& p, double dt, bool store_may_have_changed) {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
 #pragma omp parallel for schedule(static) if (n >= kMinParallelLoop)
   for (std::int64_t i = 0; i < n; ++i) {
@@ -137,7 +137,8 @@ void GearPC6::pre_force(ParticleStore& p, double dt) {
     }
     // The store was changed since the last correction (a scene set a velocity, say): restart
     // this sphere's history from the store, as at initialisation.
-    if (!store_matches_history(p, static_cast<std::size_t>(i), dt)) seed(p, static_cast<std::size_t>(i), dt, false);
+    if (store_may_have_changed && !store_matches_history(p, static_cast<std::size_t>(i), dt))
+      seed(p, static_cast<std::size_t>(i), dt, false);
     // Predictor: r_k <- sum_{j>=k} C(j,k) r_j (Pascal triangle), applied in place top-down.
     auto predict = [](auto& r0, auto& r1, auto& r2, auto& r3, auto& r4, const auto& r5) {
       r0 += r1 + r2 + r3 + r4 + r5;

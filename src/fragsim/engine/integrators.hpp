@@ -50,7 +50,9 @@ class GearPC6 {
   void reverse_time(ParticleStore& p, double dt);
   /// Whether sphere i's stored state is the one the last correction wrote (bitwise).
   [[nodiscard]] bool store_matches_history(const ParticleStore& p, std::size_t i, double dt) const;
-  void pre_force(ParticleStore& p, double dt);   ///< predict; writes predicted state to p
+  /// Predicts; writes the predicted state to p. With `store_may_have_changed`, first re-seeds the
+  /// history of every sphere whose store no longer matches it (store_matches_history).
+  void pre_force(ParticleStore& p, double dt, bool store_may_have_changed = true);
   void post_force(ParticleStore& p, double dt);  ///< correct with the forces at the prediction
 
   /// Raw history, for checkpoints: rx[k][i] and rq[k][i].

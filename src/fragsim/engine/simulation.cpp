@@ -50,13 +50,15 @@ namespace {
 void Simulation::step() {
   const double dt = config_.dt_s;
   // A state set from outside between steps is checked before it spreads through the beams.
-  if (const std::int64_t bad = first_non_finite(particles_); bad >= 0)
-    report_non_finite(particles_, bad, step_index_ + 1, time_s_, dt, time_step_.dt_critical_s, "before");
+  if (store_changed_) {
+    if (const std::int64_t bad = first_non_finite(particles_); bad >= 0)
+      report_non_finite(particles_, bad, step_index_ + 1, time_s_, dt, time_step_.dt_critical_s, "before");
+  }
   if (!forces_current_) evaluate_forces();
   const double power_before = forces_.dissipated_power_W();
   if (auto* gear = std::get_if<GearPC6>(&integrator_)) {
     if (!gear->initialized()) start_gear();
-    gear->pre_force(particles_, dt);
+    gear->pre_force(particles_, dt, store_changed_);
     forces_.compute(particles_, beams_, time_s_ + dt, &breaks_);
     gear->post_force(particles_, dt);
   } else {
@@ -66,6 +68,7 @@ void Simulation::step() {
     verlet.post_force(particles_, dt);
   }
   forces_current_ = true;
+  store_changed_ = false;
   // Trapezoidal rule over the step (the power is known at both ends).
   dissipated_J_ += 0.5 * (power_before + forces_.dissipated_power_W()) * dt;
   time_s_ += dt;
@@ -128,6 +131,7 @@ void Simulation::restore(const SimulationState& s) {
                                 " beams; this simulation has " + std::to_string(particles_.size()) +
                                 " and " + std::to_string(beams_.size()));
   particles_ = s.particles;
+  store_changed_ = true;  // checked (and Gear histories compared) at the next step
   beams_.intact = s.intact;
   if (auto* gear = std::get_if<GearPC6>(&integrator_)) {
     *gear = GearPC6{};

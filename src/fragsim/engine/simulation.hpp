@@ -60,7 +60,13 @@ class Simulation {
   void run(std::int64_t steps);
 
   [[nodiscard]] const ParticleStore& particles() const { return particles_; }
-  [[nodiscard]] ParticleStore& particles() { return particles_; }
+  /// Write access for scenes (driven layers, prescribed velocities): the next step then checks
+  /// the store for non-finite values and re-seeds Gear's history of changed spheres. Steps
+  /// without such access skip both (they check their own results).
+  [[nodiscard]] ParticleStore& mutable_particles() {
+    store_changed_ = true;
+    return particles_;
+  }
   [[nodiscard]] const BeamStore& beams() const { return beams_; }
   [[nodiscard]] BeamStore& beams() { return beams_; }
   [[nodiscard]] ForceField& forces() { return forces_; }
@@ -94,6 +100,7 @@ class Simulation {
   TimeStepCheck time_step_;
   std::variant<VelocityVerlet, GearPC6> integrator_;
   bool forces_current_ = false;
+  bool store_changed_ = true;  ///< the store was handed out for writing since the last step
   double time_s_ = 0.0;
   std::int64_t step_index_ = 0;
   double dissipated_J_ = 0.0;

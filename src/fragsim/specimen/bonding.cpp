@@ -81,7 +81,7 @@ StiffeningResult stiffen_and_relax(ParticleStore& p, BeamStore& b, const HertzCo
     if (progress && s % 100 == 0) progress("stiffen+relax", s, total);
   }
   StiffeningResult out{cfg.dt_s, max_speed(sim.particles())};
-  p = std::move(sim.particles());
+  p = std::move(sim.mutable_particles());
   b = std::move(sim.beams());
   b.reset_rest_state(p);
   for (auto& v : p.velocity_m_s) v.setZero();

@@ -81,7 +81,7 @@ PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPha
     }
     out.dt_gas_s = cfg.dt_s;
     out.gas_steps = gas.steps;
-    p = std::move(sim.particles());
+    p = std::move(sim.mutable_particles());
     for (auto& x : p.position_m) x = model.periodic_box->wrap(x);
   }
 
@@ -118,7 +118,7 @@ PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPha
     out.final_max_speed_m_s = max_speed(sim.particles());
     out.final_rms_speed_m_s = rms_speed(sim.particles());
     out.settled = out.final_rms_speed_m_s < compaction.stop_speed_m_s;
-    p = std::move(sim.particles());
+    p = std::move(sim.mutable_particles());
   }
   for (auto& v : p.velocity_m_s) v.setZero();
   for (auto& w : p.angular_velocity_rad_s) w.setZero();
