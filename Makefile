@@ -5,7 +5,10 @@
 #   make bench           engine benchmarks (figures, not tests)
 #   make specimens       pack + bond the sphere and the bar at $(SCALE)
 #   make calibration     tensile test + calibration loop + stress-strain figure
-#   make impacts         every (speed, realization) of the design in params/impact.toml
+#   make impacts         every (shape, speed, realization) of the design in params/impact.toml
+#   make fragments, fit  label every impact; the statistics and macros per Weibull shape
+#   make figures, figN   every figure of SPEC §5 (N = 2..11, the study's numbering)
+#   make paper           the report (PDF) after verifying the provenance of what it uses
 # Variables:
 #   SCALE   smoke | paper | any params/scale/<name>.toml            (default smoke)
 #   RUN     launcher prefixed to every stage command, e.g. RUN="srun -n1 -c2"
@@ -35,9 +38,9 @@ export OMP_WAIT_POLICY
 .DELETE_ON_ERROR:
 .SECONDARY:
 
-# The smoke reproduction (and any SCALE): specimens, calibration, impacts, their figures; the
-# analysis targets (fragments, fit, figures, report) join as they land.
-all: specimens calibration impacts impact-figures fit
+# The smoke reproduction (and any SCALE): specimens, calibration, impacts, fragments, fits, every
+# figure and the report.
+all: specimens calibration impacts fit figures $(if $(wildcard pipeline/report.mk),paper)
 
 deps:
 	@pipeline/install-deps.sh
@@ -61,9 +64,11 @@ $(error no scale file $(SCALE_FILE): SCALE must name a file in params/scale/)
 endif
 
 include pipeline/specimen.mk
--include pipeline/calibrate.mk
--include pipeline/impact.mk
--include pipeline/analysis.mk
+include pipeline/calibrate.mk
+include pipeline/impact.mk
+include pipeline/analysis.mk
+include pipeline/figures.mk
+-include pipeline/report.mk
 
 demo: build
 	@$(BUILD)/stages/fragsim_demo

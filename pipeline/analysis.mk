@@ -1,19 +1,31 @@
 # Analysis (SPEC §5.8–5.10, issue 5): `label` turns every impact into a fragments artifact, `fit`
-# takes them all to the fit artifact and the report's LaTeX macros. $(IMPACTS) is defined in
-# pipeline/impact.mk. `label` reads no key of params/analysis.toml (fragments have no parameters)
-# but loads it, so it is a prerequisite like every --params file.
+# takes those of one Weibull shape to its fit artifact and LaTeX macros. $(IMPACTS), $(SHAPES)
+# and shape_dir come from pipeline/impact.mk. `label` reads no key of params/analysis.toml
+# (fragments have no parameters) but loads it, so it is a prerequisite like every --params file.
 
 ANALYSIS_PARAMS := params/analysis.toml
-FRAGMENTS := $(patsubst $(DATA)/impact/%,$(DATA)/fragments/%,$(IMPACTS))
+fragments_of = $(patsubst $(call shape_dir,$(1))/impact/%,$(call shape_dir,$(1))/fragments/%,$(IMPACTS_k$(1)))
+FRAGMENTS := $(foreach k,$(SHAPES),$(call fragments_of,$(k)))
 
-$(FRAGMENTS): $(DATA)/fragments/%.h5: $(DATA)/impact/%.h5 $(BIN)/fragsim-label $(ANALYSIS_PARAMS) $(SCALE_FILE)
-	@mkdir -p $(@D)
-	$(RUN) $(BIN)/fragsim-label --params $(ANALYSIS_PARAMS) $(STAGE_FLAGS) --in $< -o $@
+define LABEL_RULE
+$(call fragments_of,$(1)): $(call shape_dir,$(1))/fragments/%.h5: $(call shape_dir,$(1))/impact/%.h5 $(BIN)/fragsim-label $(ANALYSIS_PARAMS) $(SCALE_FILE)
+	@mkdir -p $$(@D)
+	$(RUN) $(BIN)/fragsim-label --params $(ANALYSIS_PARAMS) $(STAGE_FLAGS) --in $$< -o $$@
+endef
+$(foreach k,$(SHAPES),$(eval $(call LABEL_RULE,$(k))))
 
-# One command writes both (a grouped target: make runs it once for the pair).
-$(DATA)/fit.h5 $(DATA)/results.tex &: $(FRAGMENTS) $(BIN)/fragsim-fit $(ANALYSIS_PARAMS) $(SCALE_FILE)
-	$(RUN) $(BIN)/fragsim-fit --params $(ANALYSIS_PARAMS) $(STAGE_FLAGS) $(addprefix --in ,$(FRAGMENTS)) --macros $(DATA)/results.tex -o $(DATA)/fit.h5
+# One fit per shape; one command writes both files (a grouped target). The second shape's macros
+# carry the prefix `alt` (\altvth, \altfsv{...}{...}) so that the report can read both.
+macro_prefix = $(if $(filter $(1),$(PRIMARY_SHAPE)),,--macro-prefix alt)
+define FIT_RULE
+$(call shape_dir,$(1))/fit.h5 $(call shape_dir,$(1))/results.tex &: $(call fragments_of,$(1)) $(BIN)/fragsim-fit $(ANALYSIS_PARAMS) $(SCALE_FILE)
+	$(RUN) $(BIN)/fragsim-fit --params $(ANALYSIS_PARAMS) $(STAGE_FLAGS) $$(addprefix --in ,$(call fragments_of,$(1))) $(call macro_prefix,$(1)) --macros $(call shape_dir,$(1))/results.tex -o $(call shape_dir,$(1))/fit.h5
+endef
+$(foreach k,$(SHAPES),$(eval $(call FIT_RULE,$(k))))
+
+FITS := $(foreach k,$(SHAPES),$(call shape_dir,$(k))/fit.h5)
+RESULTS_TEX := $(foreach k,$(SHAPES),$(call shape_dir,$(k))/results.tex)
 
 .PHONY: fragments fit
 fragments: $(FRAGMENTS)
-fit: $(DATA)/fit.h5 $(DATA)/results.tex
+fit: $(FITS) $(RESULTS_TEX)

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Prints the impact design (speeds, realizations) of a scale as make variables.
+"""Prints the impact design (speeds, realizations, Weibull shapes) of a scale as make variables.
 
 Usage: design.py params/impact.toml params/scale/<scale>.toml
 Reads [design] of impact.toml and the scale file's impact.design overrides (tomllib, Python 3.11).
@@ -27,10 +27,18 @@ def main() -> int:
     if not isinstance(n, int) or n < 1:
         print(f"{base_path}: key 'design.realizations': expected an integer >= 1, got {n!r}", file=sys.stderr)
         return 1
-    # Speeds as make words: 120.0 -> 120, 92.5 -> 92.5
-    words = [f"{v:g}" for v in speeds]
-    print("SPEEDS := " + " ".join(words))
+    shapes = design["weibull_shapes"]
+    if (not isinstance(shapes, list) or not 1 <= len(shapes) <= 2
+            or any(not isinstance(k, (int, float)) or k <= 0 for k in shapes)
+            or len(set(shapes)) != len(shapes)):
+        print(f"{base_path}: key 'design.weibull_shapes': expected one or two distinct shapes k > 0 "
+              f"(the first is the report's main scan, the second its disorder comparison), got {shapes!r}",
+              file=sys.stderr)
+        return 1
+    # Numbers as make words: 120.0 -> 120, 92.5 -> 92.5
+    print("SPEEDS := " + " ".join(f"{v:g}" for v in speeds))
     print(f"REALIZATIONS := {n}")
+    print("SHAPES := " + " ".join(f"{k:g}" for k in shapes))
     return 0
 
 

@@ -1,6 +1,10 @@
-# Impacts (SPEC §4): one artifact per (speed, realization), the design read from params/impact.toml
-# and the scale file. Each is an independent job: `make -jN RUN="srun -n1 -c2" impacts` spreads
-# them over a cluster. An interrupted impact resumes from its checkpoint <target>.ckpt.
+# Impacts (SPEC §4): one artifact per (Weibull shape, speed, realization), the design read from
+# params/impact.toml [design] and the scale file. Each is an independent job:
+# `make -jN RUN="srun -n1 -c2" impacts` spreads them over a cluster. An interrupted impact resumes
+# from its checkpoint <target>.ckpt.
+#
+# Layout: the first shape of the design (the main scan) under $(DATA)/impact/v<speed>/r<r>.h5;
+# the second (the disorder comparison, SPEC §5.10) under $(DATA)/k<shape>/impact/...
 
 IMPACT_PARAMS := params/particles.toml params/impact.toml
 
@@ -9,27 +13,25 @@ $(DATA)/design.mk: params/impact.toml $(SCALE_FILE) pipeline/design.py | deps $(
 -include $(DATA)/design.mk
 
 REALIZATION_INDICES = $(shell seq 0 $$(( $(REALIZATIONS) - 1 )))
+PRIMARY_SHAPE = $(firstword $(SHAPES))
+# shape_dir(k): the folder of shape k's impacts, fragments and fit
+shape_dir = $(if $(filter $(1),$(PRIMARY_SHAPE)),$(DATA),$(DATA)/k$(1))
 
 define IMPACT_RULE
-$(DATA)/impact/v$(1)/r$(2).h5: $(DATA)/specimen_sphere.h5 $(DATA)/calibration.h5 $(BIN)/fragsim-impact $(IMPACT_PARAMS) $(SCALE_FILE)
+$(call shape_dir,$(3))/impact/v$(1)/r$(2).h5: $(DATA)/specimen_sphere.h5 $(DATA)/calibration.h5 $(BIN)/fragsim-impact $(IMPACT_PARAMS) $(SCALE_FILE)
 	@mkdir -p $$(@D)
-	$(RUN) $(BIN)/fragsim-impact $(addprefix --params ,$(IMPACT_PARAMS)) $(STAGE_FLAGS) --specimen $(DATA)/specimen_sphere.h5 --calibration $(DATA)/calibration.h5 --speed $(1) --realization $(2) -o $$@
-IMPACTS += $(DATA)/impact/v$(1)/r$(2).h5
+	$(RUN) $(BIN)/fragsim-impact $(addprefix --params ,$(IMPACT_PARAMS)) $(STAGE_FLAGS) --specimen $(DATA)/specimen_sphere.h5 --calibration $(DATA)/calibration.h5 --speed $(1) --realization $(2) --weibull-shape $(3) -o $$@
+IMPACTS_k$(3) += $(call shape_dir,$(3))/impact/v$(1)/r$(2).h5
+IMPACTS += $(call shape_dir,$(3))/impact/v$(1)/r$(2).h5
 endef
-$(foreach v,$(SPEEDS),$(foreach r,$(REALIZATION_INDICES),$(eval $(call IMPACT_RULE,$(v),$(r)))))
+$(foreach k,$(SHAPES),$(foreach v,$(SPEEDS),$(foreach r,$(REALIZATION_INDICES),$(eval $(call IMPACT_RULE,$(v),$(r),$(k))))))
 
 .PHONY: impacts
 impacts: $(IMPACTS)
 
-# Elastic wave and energy figure (SPEC §5.2) for the first realization of the middle speed.
-FIGURE_PYTHON ?= /usr/bin/python3
+# The speeds shown alone (wave figure, early damage, cone): the middle one; the highest for the
+# secondary cracks; up to six spread over the scan for the final crack patterns.
 # ($(SPEEDS) is empty until $(DATA)/design.mk exists; make rereads this file once it is made.)
-FIG_IMPACT_SPEED := $(if $(SPEEDS),$(word $(shell echo $$(( ($(words $(SPEEDS)) + 1) / 2 ))),$(SPEEDS)))
-FIG_IMPACT := $(DATA)/figures/fig_impact_wave_energy
-
-$(FIG_IMPACT).pdf $(FIG_IMPACT).png &: $(DATA)/impact/v$(FIG_IMPACT_SPEED)/r0.h5 pipeline/figures/fig_impact_wave_energy.py
-	@mkdir -p $(@D)
-	$(FIGURE_PYTHON) pipeline/figures/fig_impact_wave_energy.py $< $(FIG_IMPACT)
-
-.PHONY: impact-figures
-impact-figures: $(FIG_IMPACT).pdf $(FIG_IMPACT).png
+MIDDLE_SPEED := $(if $(SPEEDS),$(word $(shell echo $$(( ($(words $(SPEEDS)) + 1) / 2 ))),$(SPEEDS)))
+HIGHEST_SPEED := $(lastword $(SPEEDS))
+FIG_IMPACT_ARTIFACT := $(DATA)/impact/v$(MIDDLE_SPEED)/r0.h5

@@ -16,6 +16,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # figures (run under /usr/bin/python3)
   python3 python3-numpy python3-h5py python3-matplotlib
+  # the report (paper/): pdflatex via latexmk; booktabs, graphicx, amsmath, lmodern
+  latexmk texlive-latex-base texlive-latex-recommended texlive-fonts-recommended
 )
 
 missing=()

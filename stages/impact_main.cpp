@@ -32,6 +32,7 @@ std::string resume_key(const io::Provenance& p) {
 int main(int argc, char** argv) {
   double speed = 0.0;
   std::int64_t realization = 0;
+  double weibull_shape = 0.0;  // 0: the calibrated material's
   std::filesystem::path specimen_path, calibration_path;
   return stagelib::run_stage(
       "impact", argc, argv,
@@ -41,6 +42,9 @@ int main(int argc, char** argv) {
         app.add_option("--speed", speed, "impact speed v_i in m/s (> 0)")->required();
         app.add_option("--realization", realization, "realization index (orientation and thresholds)")
             ->required()->check(CLI::NonNegativeNumber);
+        app.add_option("--weibull-shape", weibull_shape,
+                       "Weibull shape k of both thresholds (P6), replacing the calibrated one "
+                       "(same scales): the study's disorder comparison, k = 3 and 10");
       },
       [&](const stagelib::StageArgs& args) {
         if (!std::isfinite(speed) || !(speed > 0.0))
@@ -71,7 +75,13 @@ int main(int argc, char** argv) {
 
         const io::ArtifactReader spec_in(specimen_path, stagelib::kSpecimenSchema, stagelib::kSpecimenVersion);
         const io::ArtifactReader cal_in(calibration_path, stagelib::kCalibrationSchema, stagelib::kCalibrationVersion);
-        const stagelib::CalibratedMaterial cal = stagelib::read_calibrated_material(cal_in);
+        stagelib::CalibratedMaterial cal = stagelib::read_calibrated_material(cal_in);
+        if (weibull_shape != 0.0) {
+          if (!std::isfinite(weibull_shape) || !(weibull_shape > 0.0))
+            throw io::ParamError("--weibull-shape: expected a Weibull shape k > 0, got " + std::to_string(weibull_shape));
+          cal.strain_threshold.shape = weibull_shape;
+          cal.rotation_threshold_rad.shape = weibull_shape;
+        }
         scenes::ImpactMaterial mat{cal.beam, cal.strain_threshold, cal.rotation_threshold_rad,
                                    m.sphere_contact(), m.plate_contact(), cal.macro_youngs_modulus_Pa,
                                    cal.macro_poisson_ratio, m.plate_modulus_Pa, m.plate_poisson_ratio};
@@ -82,9 +92,9 @@ int main(int argc, char** argv) {
             "impact", r, {spec_in.as_input(), cal_in.as_input()},
             {{"realization", c.realization_seed}, {"base", base_seed}});
         // The command line's inputs are parameters too: recorded (and hashed) with the rest.
-        char cli[160];
-        std::snprintf(cli, sizeof cli, "cli.realization = %lld\ncli.speed_m_s = %.17g\n",
-                      static_cast<long long>(realization), speed);
+        char cli[200];
+        std::snprintf(cli, sizeof cli, "cli.realization = %lld\ncli.speed_m_s = %.17g\ncli.weibull_shape = %.17g\n",
+                      static_cast<long long>(realization), speed, cal.strain_threshold.shape);
         prov.params_toml += cli;
         const std::filesystem::path ckpt = args.output.string() + ".ckpt";
         if (std::filesystem::exists(ckpt)) {

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Stress–strain curves of the calibrated bar (SPEC §5.1) from a fragsim.calibration artifact.
 
-usage: fig_stress_strain.py CALIBRATION.h5 OUT_STEM   (writes OUT_STEM.pdf and OUT_STEM.png)
+usage: fig02_stress_strain.py --out STEM CALIBRATION.h5   (writes STEM.pdf and STEM.png)
 
 (a) stress vs gauge strain at every rate of the quasi-static check, the least-squares E line over
     its window, the strength (peak) marked, the target strength band;
@@ -15,6 +15,7 @@ matplotlib.use("Agg")
 import h5py  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from common import parse_args, save  # noqa: E402
 
 
 def main(path, stem):
@@ -76,11 +77,11 @@ def main(path, stem):
     bx.set_title("(b) lateral contraction, middle third (fit window)", fontsize=9)
     bx.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(stem + ".pdf")
-    fig.savefig(stem + ".png", dpi=150)
+    save(fig, stem)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        raise SystemExit(__doc__)
-    main(sys.argv[1], sys.argv[2])
+    args = parse_args(__doc__)
+    if len(args.inputs) != 1:
+        raise SystemExit(f"{sys.argv[0]}: expected one input artifact, got {len(args.inputs)}")
+    main(args.inputs[0], args.out)

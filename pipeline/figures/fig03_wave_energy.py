@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Elastic wave and energy of one impact (SPEC §5.2) from a fragsim.impact artifact.
 
-usage: fig_impact_wave_energy.py IMPACT.h5 OUT_STEM   (writes OUT_STEM.pdf and OUT_STEM.png)
+usage: fig03_wave_energy.py --out STEM IMPACT.h5   (writes STEM.pdf and STEM.png)
 
 (a) elastic potential energy stored in the specimen (beams + contacts) against time since first
     contact, with the Hertz continuum reference (the artifact's CVODE samples, and the same
@@ -17,7 +17,6 @@ usage: fig_impact_wave_energy.py IMPACT.h5 OUT_STEM   (writes OUT_STEM.pdf and O
 (d) plate force with the Hertz force k x^{3/2}, and the number of broken beams.
 """
 import os
-import re
 import sys
 
 import matplotlib
@@ -26,15 +25,7 @@ matplotlib.use("Agg")
 import h5py  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-
-US, MJ, MM, KN = 1e6, 1e3, 1e3, 1e-3  # s -> µs, J -> mJ, m -> mm, N -> kN
-
-
-def param(params_toml, key):
-    """Value of `key = value` in the provenance's flattened parameter text (None if absent)."""
-    m = re.search(r"^" + re.escape(key) + r"\s*=\s*(\S+)\s*$", params_toml, re.M)
-    return float(m.group(1)) if m else None
-
+from common import KN, MJ, MM, US, param, parse_args, save  # noqa: E402
 
 def hertz_scaled(n=4000):
     """Universal Hertz impact: u'' = -(5/4) u^{3/2}, u(0) = 0, u'(0) = 1 (u = x/x_max, s = t v/x_max).
@@ -269,11 +260,11 @@ def main(path, stem):
     for a in (ax, bx, cx, rx, dx):
         a.grid(alpha=0.3, lw=0.5)
     fig.tight_layout(rect=(0, 0, 1, 0.96))
-    fig.savefig(stem + ".pdf")
-    fig.savefig(stem + ".png", dpi=150)
+    save(fig, stem)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        raise SystemExit(__doc__)
-    main(sys.argv[1], sys.argv[2])
+    args = parse_args(__doc__)
+    if len(args.inputs) != 1:
+        raise SystemExit(f"{sys.argv[0]}: expected one input artifact, got {len(args.inputs)}")
+    main(args.inputs[0], args.out)

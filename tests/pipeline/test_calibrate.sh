@@ -141,7 +141,7 @@ sys.exit(1 if fails else 0)
 EOF
 
 echo "-- figure"
-"$PY" "$SRC/pipeline/figures/fig_stress_strain.py" "$D/calibration.h5" "$D/fig_stress_strain"
+"$PY" "$SRC/pipeline/figures/fig02_stress_strain.py" --out "$D/fig_stress_strain" "$D/calibration.h5"
 for ext in pdf png; do
   [ -s "$D/fig_stress_strain.$ext" ] || { echo "FAIL: no fig_stress_strain.$ext"; exit 1; }
 done

@@ -2,15 +2,54 @@
 
 #include <omp.h>
 
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <unistd.h>
+#include <fstream>
 #include <memory>
 
 #include "fragsim/io/code_version.hpp"
 #include "fragsim/util/progress.hpp"
 
 namespace fragsim::stagelib {
+
+namespace {
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      return colon == std::string::npos ? line : line.substr(line.find_first_not_of(' ', colon + 1));
+    }
+  return "unknown";
+}
+
+double process_cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+}  // namespace
+
+void write_cost_record(const std::string& stage, const std::filesystem::path& artifact,
+                       double wall_s, double cpu_s, int threads) {
+  const std::filesystem::path target = artifact.string() + ".cost";
+  const std::filesystem::path tmp = target.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << "stage = \"" << stage << "\"\n"
+        << "wall_s = " << wall_s << "\n"
+        << "cpu_s = " << cpu_s << "\n"
+        << "threads = " << threads << "\n"
+        << "cpu_model = \"" << cpu_model() << "\"\n";
+    if (!out) throw std::runtime_error(tmp.string() + ": cannot write the cost record");
+  }
+  std::filesystem::rename(tmp, target);
+}
 
 int run_stage(const std::string& stage, int argc, char** argv,
               const std::function<void(CLI::App&, StageArgs&)>& extra,
@@ -38,8 +77,11 @@ int run_stage(const std::string& stage, int argc, char** argv,
   try {
     if (args.threads > 0) omp_set_num_threads(args.threads);
     if (!args.output.parent_path().empty()) std::filesystem::create_directories(args.output.parent_path());
+    const auto start = std::chrono::steady_clock::now();
     body(args);
-    std::fprintf(stderr, "%s: wrote %s\n", stage.c_str(), args.output.string().c_str());
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    write_cost_record(stage, args.output, wall_s, process_cpu_s(), omp_get_max_threads());
+    std::fprintf(stderr, "%s: wrote %s (%.1f s)\n", stage.c_str(), args.output.string().c_str(), wall_s);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: error: %s\n", stage.c_str(), e.what());
