@@ -2,9 +2,10 @@ add_executable(fragsim_demo demo_main.cpp)
 target_link_libraries(fragsim_demo PRIVATE fragsim_engine)
 
 # One executable per stage, fragsim-<stage>, from <stage>_main.cpp; a stage's scene library
-# (fragsim_scene_<scene>) is linked when it exists.
+# (fragsim_scene_<scene>) is linked when it exists. `verify` is no stage (it writes no artifact):
+# it checks the provenance chain before the report is built (docs/report.md).
 if(TARGET fragsim_stagelib)
-  foreach(stage pack bond calibrate impact label fit)
+  foreach(stage pack bond calibrate impact label fit verify)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}_main.cpp)
       add_executable(fragsim-${stage} ${stage}_main.cpp)
       target_link_libraries(fragsim-${stage} PRIVATE fragsim_stagelib)
