@@ -100,9 +100,10 @@ def main(path, stem):
     released = S["broken_released_J"] - S["break_contact_J"]
     total = S["kinetic_J"] + elastic + S["dissipated_J"] + released
 
-    # Specimen geometry as the stage measures it (impact.cpp): extent with radii, mass over volume.
+    # Specimen geometry as the stage measures it (impact.cpp): the carving diameter D (the
+    # extent with radii for artifacts without it), mass over volume.
     z_lo, z_hi = (x0[:, 2] - radius).min(), (x0[:, 2] + radius).max()
-    D = z_hi - z_lo
+    D = float(A["specimen_diameter_m"]) if "specimen_diameter_m" in A else z_hi - z_lo
     rho = mass.sum() / (np.pi * D**3 / 6.0)
 
     fig = plt.figure(figsize=(12.0, 9.0))
@@ -116,7 +117,7 @@ def main(path, stem):
     realization = param(params, "cli.realization")
     fig.suptitle(f"Impact at $v_i$ = {v:g} m/s, realization "
                  f"{'?' if realization is None else f'{realization:.0f}'} ({scale_name}"
-                 f"{len(radius)} spheres, extent D = {D * MM:.2f} mm, {int(A['n_broken'])} of {int(A['n_beams'])} "
+                 f"{len(radius)} spheres, D = {D * MM:.2f} mm, {int(A['n_broken'])} of {int(A['n_beams'])} "
                  f"beams broken, {A['integrator']}, dt = {A['dt_s']:.2g} s)", fontsize=11)
 
     # (a) elastic energy, DEM vs Hertz -----------------------------------------------------------
@@ -186,7 +187,7 @@ def main(path, stem):
     cal = calibration_modulus(str(prov.get("inputs", "")), path)
     if cal is not None:
         # The material's density is the bar's bulk density (calibration); the stage's own c0 (its
-        # front threshold) divides the mass by the volume of the sphere's full extent D instead.
+        # front threshold) divides the mass by the volume of the sphere of diameter D instead.
         E, nu, rho_bulk, stale = cal
         c0 = np.sqrt(E / rho_bulk)
         cL = np.sqrt(E * (1 - nu) / ((1 + nu) * (1 - 2 * nu) * rho_bulk))

@@ -143,6 +143,7 @@ void write_impact(const std::filesystem::path& target, const scenes::ImpactRun& 
   w.set_attribute("/", "dt_critical_s", sim.time_step().dt_critical_s);
   w.set_attribute("/", "plate_z_m", run.plate_z_m());
   w.set_attribute("/", "wave_threshold_m_s2", run.wave_threshold_m_s2());
+  w.set_attribute("/", "specimen_diameter_m", run.diameter_m());  // D: wave-fit height limit, bar speed
   w.set_attribute("/", "end_reason", sum.end_reason);
   w.set_attribute("/", "end_time_s", sum.end_time_s);
   w.set_attribute("/", "steps", sum.steps);
