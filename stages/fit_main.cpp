@@ -1,12 +1,17 @@
 // fit: statistics and fits over the realizations of each speed and across speeds (SPEC §5.8–5.10):
 // regimes (largest, second-largest, M2/M1) with standard errors, v_th with a bootstrap interval,
 // F(m) on logarithmic bins with the power-law fit and MLE, Q3(s) with its Weibull fit, the
-// combined fit of §5.10. Reads fragments artifacts, writes the fit artifact and the LaTeX macros.
+// combined fit of §5.10; the meridional crack spacing over realizations (§5.4). Reads fragments
+// artifacts, writes the fit artifact and the LaTeX macros (names prefixed with --macro-prefix).
 #include <algorithm>
 #include <cstdio>
+#include <numbers>
 #include <optional>
+#include <sstream>
+#include <stdexcept>
 #include <tuple>
 
+#include "fragsim/analysis/cracks.hpp"
 #include "fragsim/analysis/fits.hpp"
 #include "fragsim/stagelib/fit_artifact.hpp"
 #include "fragsim/stagelib/fragments_artifact.hpp"
@@ -92,6 +97,23 @@ stagelib::FitEntryRecord entry(const analysis::FitResult& f) {
   return e;
 }
 
+/// The "analysis.cracks.*" lines of a canonical parameter text.
+std::string cracks_lines(const std::string& params_toml) {
+  std::istringstream in(params_toml);
+  std::string out;
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("analysis.cracks.", 0) == 0) out += line + "\n";
+  return out;
+}
+
+/// One impact's crack estimate, sorted with the impacts.
+struct ImpactCracks {
+  double speed_m_s = 0.0;
+  std::uint64_t realization_seed = 0;
+  std::int64_t cracks = 0;
+  double spacing_rad = 0.0;  ///< 0: undefined
+};
+
 stagelib::ThresholdRecord threshold(const analysis::ThresholdResult& t) {
   return {std::string(analysis::to_string(t.rule)), std::string(analysis::to_string(t.estimate.status)),
           t.estimate.speed_m_s, t.bootstrapped, t.boot.lo, t.boot.hi, t.boot.se, t.boot_valid, t.boot_resamples};
@@ -101,21 +123,30 @@ stagelib::ThresholdRecord threshold(const analysis::ThresholdResult& t) {
 
 int main(int argc, char** argv) {
   std::filesystem::path macros;
+  std::string macro_prefix;
   return stagelib::run_stage(
       "fit", argc, argv,
       [&](CLI::App& app, stagelib::StageArgs& args) {
         app.add_option("--in", args.inputs, "fragments artifacts (repeatable)")->required();
         app.add_option("--macros", macros, "LaTeX macro file to write (results.tex)");
+        app.add_option("--macro-prefix", macro_prefix,
+                       "letters prepended to every macro name the macro file defines (default none)");
       },
       [&](const stagelib::StageArgs& args) {
+        if (!stagelib::valid_macro_prefix(macro_prefix))
+          throw std::invalid_argument("--macro-prefix '" + macro_prefix +
+                                      "': expected letters only (A-Z, a-z), e.g. 'kthree' -> \\kthreefsv, \\kthreevth");
         for (const auto& p : args.params)
           if (p.stem() == "analysis") analysis_file = p.string();
         const io::ParamSet set = stagelib::load_stage_params(args);
         io::ParamReader r(set, {"analysis"});
         const analysis::AnalysisConfig c = read_config(r);
+        const stagelib::CracksParams cracks_params = stagelib::read_cracks_params(r);  // label's section
         r.finish();
+        const std::string our_cracks = cracks_lines(r.canonical_text());
 
         std::vector<analysis::ImpactFragments> impacts;
+        std::vector<ImpactCracks> cracks;
         std::vector<io::InputArtifact> inputs;
         for (const auto& path : args.inputs) {
           const io::ArtifactReader in(path, stagelib::kFragmentsSchema, stagelib::kFragmentsVersion);
@@ -125,8 +156,14 @@ int main(int argc, char** argv) {
           if (spheres != static_cast<std::int64_t>(f.particle_id.size()))
             throw io::ArtifactError(path.string() + ": fragments hold " + std::to_string(spheres) + " spheres, not " +
                                     std::to_string(f.particle_id.size()));
+          if (cracks_lines(in.provenance().params_toml) != our_cracks)
+            throw io::ArtifactError(path.string() + ": labelled with other [cracks] parameters than " + analysis_file +
+                                    " has (label it again, or fit with the file it was labelled with):\n" +
+                                    cracks_lines(in.provenance().params_toml) + "against\n" + our_cracks);
           impacts.push_back({f.speed_m_s, static_cast<std::uint64_t>(f.realization_seed),
                              static_cast<std::int64_t>(f.particle_id.size()), f.mass_fraction, f.particles});
+          cracks.push_back({f.speed_m_s, static_cast<std::uint64_t>(f.realization_seed), f.cracks.estimate_cracks,
+                            f.cracks.estimate_spacing_rad});
           inputs.push_back(in.as_input());
         }
         const analysis::StudyAnalysis a = analysis::analyze_study(impacts, c);
@@ -155,6 +192,19 @@ int main(int argc, char** argv) {
           rec.realization_second.push_back(s.second);
           rec.realization_m2_over_m1.push_back(s.m2_over_m1);
         }
+        std::sort(cracks.begin(), cracks.end(), [](const auto& x, const auto& y) {
+          return x.speed_m_s != y.speed_m_s ? x.speed_m_s < y.speed_m_s : x.realization_seed < y.realization_seed;
+        });
+        for (const ImpactCracks& i : cracks) {
+          rec.realization_n_cracks.push_back(i.cracks);
+          rec.realization_crack_spacing_rad.push_back(i.spacing_rad);
+        }
+        rec.cracks.theta_bins = cracks_params.theta_bins;
+        rec.cracks.min_breaks = cracks_params.min_breaks;
+        rec.cracks.axis_exclusion_fraction = cracks_params.axis_exclusion_fraction;
+        rec.cracks.plate_exclusion_fraction = cracks_params.plate_exclusion_fraction;
+        rec.cracks.peak_smoothing_deg = cracks_params.peak_smoothing_deg;
+        rec.cracks.peak_prominence = cracks_params.peak_prominence;
         rec.bin_edges = a.edges;
         for (const analysis::VelocityAnalysis& v : a.velocities) {
           const analysis::Regimes& g = v.regimes;
@@ -170,6 +220,24 @@ int main(int argc, char** argv) {
           rec.m2_over_m1_se.push_back(g.m2_over_m1.se);
           rec.n_fragments_mean.push_back(g.n_fragments.mean);
           rec.n_fragments_se.push_back(g.n_fragments.se);
+          std::vector<std::int64_t> counts;
+          std::vector<double> spacings;
+          for (const ImpactCracks& i : cracks)
+            if (i.speed_m_s == v.speed_m_s) {
+              counts.push_back(i.cracks);
+              spacings.push_back(i.spacing_rad);
+            }
+          const analysis::SpacingSummary sp = analysis::summarize_spacing(counts, spacings);
+          rec.cracks.n_defined.push_back(sp.n_defined);
+          rec.cracks.spacing_mean_rad.push_back(sp.spacing_rad.mean);
+          rec.cracks.spacing_se_rad.push_back(sp.spacing_rad.se);
+          rec.cracks.cracks_mean.push_back(sp.cracks.mean);
+          rec.cracks.cracks_se.push_back(sp.cracks.se);
+          std::fprintf(stderr,
+                       "fit: v = %g m/s: crack spacing defined in %lld of %zu realizations: %.4g +- %.2g deg, %.3g cracks\n",
+                       v.speed_m_s, static_cast<long long>(sp.n_defined), counts.size(),
+                       sp.spacing_rad.mean * 180.0 / std::numbers::pi, sp.spacing_rad.se * 180.0 / std::numbers::pi,
+                       sp.cracks.mean);
           stagelib::DistributionRecord d;
           d.speed_m_s = v.speed_m_s;
           d.n_realizations = g.n_realizations;
@@ -205,7 +273,7 @@ int main(int argc, char** argv) {
         if (!macros.empty()) {
           if (!macros.parent_path().empty()) std::filesystem::create_directories(macros.parent_path());
           const std::string scale = args.scale ? args.scale->stem().string() : "base";
-          stagelib::write_results_macros(macros, rec, scale);
+          stagelib::write_results_macros(macros, rec, scale, macro_prefix);
           std::fprintf(stderr, "fit: wrote %s\n", macros.string().c_str());
         }
       });

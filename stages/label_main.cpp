@@ -1,15 +1,79 @@
 // label: the fragments of one impact (SPEC §5, last paragraph; §5.8): connected components of the
 // spheres joined by intact beams, their masses, sizes, centres, velocities, initial centroids, and
-// the impact's summary. Reads an impact artifact, writes a fragments artifact (+ XDMF sidecar).
-// No parameters: --params is read for the scope "analysis.label", which has no keys.
+// the impact's summary; and its meridional cracks (SPEC §5.4): g(theta) of the broken beams about
+// the load axis at several times and the crack spacing. Reads an impact artifact, writes a
+// fragments artifact (+ XDMF sidecar). Parameters: the [cracks] section of params/analysis.toml
+// (scope "analysis.cracks"); the fragments themselves have none.
+#include <cmath>
 #include <cstdio>
+#include <numbers>
 
+#include "fragsim/analysis/cracks.hpp"
 #include "fragsim/analysis/fragments.hpp"
 #include "fragsim/stagelib/fragments_artifact.hpp"
 #include "fragsim/stagelib/impact_artifacts.hpp"
 #include "fragsim/stagelib/stage_main.hpp"
 
 using namespace fragsim;
+
+namespace {
+
+analysis::CrackConfig crack_config(const stagelib::CracksParams& p) {
+  analysis::CrackConfig c;
+  c.times_contact_times = p.times_contact_times;
+  c.axis_exclusion_fraction = p.axis_exclusion_fraction;
+  c.plate_exclusion_fraction = p.plate_exclusion_fraction;
+  c.theta_bins = static_cast<int>(p.theta_bins);
+  c.min_breaks = p.min_breaks;
+  c.peak_smoothing_deg = p.peak_smoothing_deg;
+  c.peak_prominence = p.peak_prominence;
+  return c;
+}
+
+stagelib::CracksRecord cracks_record(const analysis::CrackAnalysis& a, const stagelib::CracksParams& p,
+                                     const stagelib::ImpactOutcome& o) {
+  stagelib::CracksRecord c;
+  c.axis_x_m = a.axis_x_m;
+  c.axis_y_m = a.axis_y_m;
+  c.horizontal_radius_m = a.horizontal_radius_m;
+  c.exclusion_radius_m = a.exclusion_radius_m;
+  c.height_m = a.height_m;
+  c.exclusion_height_m = a.exclusion_height_m;
+  c.plate_z_m = o.plate_z_m;
+  c.first_contact_time_s = o.first_contact_time_s;
+  c.contact_time_s = o.contact_time_s;
+  c.params = p;
+  c.time_s = a.time_s;
+  c.n_breaks = a.n_breaks;
+  for (std::size_t k = 0; k < a.time_s.size(); ++k) {
+    const analysis::AngularPairs& g = a.pairs[k];
+    const analysis::AzimuthProfile& p = a.profile[k];
+    const analysis::SpacingEstimate& e = a.spacing[k];
+    c.n_azimuths.push_back(g.n);
+    c.g_null_se.push_back(g.null_se);
+    c.g.insert(c.g.end(), g.g.begin(), g.g.end());
+    c.pairs.insert(c.pairs.end(), g.pairs.begin(), g.pairs.end());
+    c.azimuth_null_se.push_back(p.null_se);
+    c.azimuth_density.insert(c.azimuth_density.end(), p.density.begin(), p.density.end());
+    c.n_cracks.push_back(e.cracks);
+    c.spacing_rad.push_back(e.spacing_rad);
+    c.defined.push_back(e.status == analysis::SpacingStatus::ok ? 1 : 0);
+  }
+  c.theta_bin_edges_rad = a.theta_edges_rad;
+  c.theta_bin_centre_rad = a.theta_centre_rad;
+  c.azimuth_bin_centre_rad = a.azimuth_centre_rad;
+  const analysis::SpacingEstimate& e = a.estimate();
+  c.status = std::string(analysis::to_string(e.status));
+  c.estimate_cracks = e.cracks;
+  c.estimate_spacing_rad = e.spacing_rad;
+  if (e.status != analysis::SpacingStatus::too_few_breaks) {
+    c.crack_azimuth_rad = a.profile.back().crack_azimuth_rad;
+    c.crack_prominence = a.profile.back().crack_prominence;
+  }
+  return c;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   return stagelib::run_stage(
@@ -19,12 +83,17 @@ int main(int argc, char** argv) {
       },
       [&](const stagelib::StageArgs& args) {
         const io::ParamSet set = stagelib::load_stage_params(args);
-        io::ParamReader r(set, {"analysis.label"});
+        io::ParamReader r(set, {"analysis.cracks"});
+        const stagelib::CracksParams cp = stagelib::read_cracks_params(r);
         r.finish();
         const io::ArtifactReader in(args.inputs.at(0), stagelib::kImpactSchema, stagelib::kImpactVersion);
         const stagelib::ImpactOutcome o = stagelib::read_impact_outcome(in);
         const analysis::Labelling l = analysis::label_fragments(
             {o.mass_kg, o.initial_position_m, o.final_position_m, o.final_velocity_m_s, o.end_i, o.end_j, o.intact});
+        const analysis::CrackAnalysis cracks = analysis::analyze_cracks(
+            {o.mass_kg, o.radius_m, o.initial_position_m, o.break_time_s, o.break_midpoint_m, o.first_contact_time_s,
+             o.contact_time_s, o.end_time_s, o.plate_z_m},
+            crack_config(cp));
 
         stagelib::FragmentsRecord f;
         f.speed_m_s = o.speed_m_s;
@@ -56,12 +125,20 @@ int main(int argc, char** argv) {
         f.moment_1 = s.moment_1;
         f.moment_2 = s.moment_2;
         f.m2_over_m1 = s.m2_over_m1;
+        f.cracks = cracks_record(cracks, cp, o);
         std::fprintf(stderr,
                      "label: v = %g m/s: %zu spheres, %lld of %lld beams intact, %lld fragments (%lld singletons), "
                      "largest %.4f, second %.4f, M2/M1 %.4g\n",
                      o.speed_m_s, o.id.size(), static_cast<long long>(f.n_intact_beams),
                      static_cast<long long>(f.n_beams), static_cast<long long>(s.n_fragments),
                      static_cast<long long>(s.n_singletons), s.largest, s.second, s.m2_over_m1);
+        const analysis::SpacingEstimate& e = cracks.estimate();
+        std::fprintf(stderr,
+                     "label: cracks: %lld of %zu breaks kept (outside %.3g mm of the axis, %.3g mm above the plate); "
+                     "cracks found: %d, spacing %s: %.4g deg\n",
+                     static_cast<long long>(cracks.pairs.back().n), o.break_time_s.size(), 1e3 * cracks.exclusion_radius_m,
+                     1e3 * cracks.exclusion_height_m, e.cracks, f.cracks.status.c_str(),
+                     e.spacing_rad * 180.0 / std::numbers::pi);
         stagelib::write_fragments(args.output, f, stagelib::make_provenance("label", r, {in.as_input()}, {}));
       });
 }

@@ -2,10 +2,14 @@
 # Pipeline test (issue 5): `make SCALE=tiny fit` from clean in a scratch DATA_ROOT runs pack, bond,
 # calibrate, impact, label and fit. Checks: the fragments artifact against its impact (the
 # labelling recomputed here from the impact's intact beams; particle counts add to N, masses to
-# M_tot; per-fragment sums; summary and M2/M1 of SPEC §5.8), units, content hash and sidecar; the
-# fit artifact (inputs, regimes, F(m) a probability density, statuses); the macro file parses and
-# holds every macro docs/artifacts.md lists; a second make runs nothing; touching
-# params/analysis.toml reruns exactly label and fit; a removed results.tex reruns only fit.
+# M_tot; per-fragment sums; summary and M2/M1 of SPEC §5.8), units, content hash and sidecar; its
+# /cracks group (SPEC §5.4) recomputed from the impact's breaks (exclusions, times, exact pair
+# counts by angular separation, g, mode powers, the spacing rule); the fit artifact (inputs,
+# regimes, F(m) a probability density, statuses, the crack spacing over realizations); the macro
+# file parses and holds every macro docs/artifacts.md lists; --macro-prefix prefixes every name
+# (and LaTeX loads both files side by side, when pdflatex is there), a bad prefix is refused; a
+# second make runs nothing; touching params/analysis.toml reruns exactly label and fit; a removed
+# results.tex reruns only fit.
 # Usage: test_label_fit.sh STAGE_BIN_DIR SOURCE_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" label_fit "$@"
 source "$(dirname "${BASH_SOURCE[0]}")/make_lib.sh"
@@ -27,12 +31,119 @@ rebase_exe_stamp
 expect "it ran label and fit ($(analysis_cmds "$TMP/make1.log"))" [ "$(analysis_cmds "$TMP/make1.log")" = "fit,label" ]
 
 echo "-- the artifacts"
+# /cracks of a fragments artifact recomputed from its impact (docs/artifacts.md, fragsim.fragments)
+cat > "$TMP/cracks_ref.py" << 'PYEOF'
+import math, tomllib
+import numpy as np
+
+def profile(th, C):
+    """The smoothed azimuthal profile (relative to uniform), its null se, the cracks' bins and prominences."""
+    m = 360
+    if len(th) == 0:
+        return np.zeros(m), 0.0, [], []
+    two_pi = 2 * np.pi
+    k = np.clip(np.floor((th - two_pi * np.floor(th / two_pi)) / two_pi * m).astype(int), 0, m - 1)
+    count = np.bincount(k, minlength=m).astype(float)
+    d = np.arange(m)
+    d = np.where(d <= m // 2, d, d - m)
+    w = np.exp(-0.5 * (d / (C['peak_smoothing_deg'] / (360.0 / m))) ** 2)
+    w /= w.sum()
+    lam = len(th) / m
+    f = np.array([np.dot(w, count[(j - np.arange(m)) % m]) for j in range(m)]) / lam
+    se = math.sqrt((w ** 2).sum() / lam)
+    bins, prom = [], []
+    for j in range(m):
+        if not (f[j] > f[j - 1] and f[j] >= f[(j + 1) % m]):
+            continue
+        base = -np.inf
+        for step in (1, -1):
+            low, i = f[j], j
+            for _ in range(m - 1):
+                i = (i + step) % m
+                if f[i] > f[j] or (f[i] == f[j] and i < j):
+                    break
+                low = min(low, f[i])
+            base = max(base, low)
+        if (f[j] - base) / se >= C['peak_prominence']:
+            bins.append(j)
+            prom.append((f[j] - base) / se)
+    return f, se, bins, prom
+
+def check_cracks(check, name, imp, f):
+    c, C = f['cracks'], f['cracks'].attrs
+    prm = {k: tomllib.loads('v = ' + v)['v'] for k, v in
+           (l.split(' = ', 1) for l in f['provenance'].attrs['params_toml'].splitlines())}
+    keys = ['times_contact_times', 'axis_exclusion_fraction', 'plate_exclusion_fraction', 'theta_bins',
+            'min_breaks', 'peak_smoothing_deg', 'peak_prominence']
+    check(sorted(prm) == sorted('analysis.cracks.' + k for k in keys)
+          and all(prm['analysis.cracks.' + k] == C[k] for k in keys if k != 'times_contact_times'),
+          f'{name}: @params_toml holds the [cracks] keys, as /cracks records them')
+    x0, r, m = imp['initial/position_m'][()], imp['particles/radius_m'][()], imp['particles/mass_kg'][()]
+    axis = (m[:, None] * x0).sum(axis=0) / m.sum()
+    plate = imp.attrs['plate_z_m']
+    rh = (np.hypot(x0[:, 0] - axis[0], x0[:, 1] - axis[1]) + r).max()
+    H = (x0[:, 2] + r).max() - plate
+    check(abs(C['axis_x_m'] - axis[0]) < 1e-15 and abs(C['axis_y_m'] - axis[1]) < 1e-15
+          and math.isclose(C['horizontal_radius_m'], rh, rel_tol=1e-12) and math.isclose(C['height_m'], H, rel_tol=1e-12),
+          f'{name}: load axis through the initial centre of mass, R_h = {rh * 1e3:.3f} mm, H = {H * 1e3:.3f} mm')
+    bt, bx = imp['breaks/time_s'][()], imp['breaks/midpoint_m'][()].reshape(-1, 3)
+    keep = ((np.hypot(bx[:, 0] - axis[0], bx[:, 1] - axis[1]) >= C['axis_exclusion_fraction'] * rh)
+            & (bx[:, 2] - plate >= C['plate_exclusion_fraction'] * H))
+    theta, tk = np.arctan2(bx[keep, 1] - axis[1], bx[keep, 0] - axis[0]), bt[keep]
+    t_fc, t_c, end = imp.attrs['first_contact_time_s'], imp.attrs['contact_time_s'], imp.attrs['end_time_s']
+    want = [t_fc + x * t_c for x in prm['analysis.cracks.times_contact_times']
+            if t_fc >= 0 and t_c > 0 and t_fc + x * t_c < end] + [max([end] + list(bt))]
+    times = c['time_s'][()]
+    check(len(times) == len(want) and np.allclose(times, want, rtol=1e-14, atol=0),
+          f'{name}: /cracks times {list(np.round(np.array(want) * 1e6, 3))} us (multiples of t_c after first contact, the end)')
+    G = int(C['theta_bins'])
+    pairs, g, density = c['pairs'][()], c['g'][()], c['azimuth_density'][()]
+    bad = []
+    for k, t in enumerate(times):
+        last = k == len(times) - 1
+        th = theta if last else theta[tk <= t]
+        n = len(th)
+        count = np.zeros(G, dtype=np.int64)
+        for i in range(n - 1):  # every pair once, by the smaller arc
+            d = np.abs(th[i + 1:] - th[i])
+            d = np.minimum(d, 2 * np.pi - d)
+            count += np.bincount(np.clip(np.ceil(d / (np.pi / G)).astype(int) - 1, 0, G - 1), minlength=G)
+        total = n * (n - 1) // 2
+        f_k, se_k, bins, prom = profile(th, C)
+        cracks = len(bins) if n >= C['min_breaks'] else 0
+        if last:
+            end_bins, end_prom = bins, prom
+        ok = c['n_breaks'][k] == (len(bt) if last else int((bt <= t).sum())) and c['n_azimuths'][k] == n
+        ok &= np.array_equal(pairs[k], count) and int(pairs[k].sum()) == total
+        ok &= np.allclose(g[k], count * G / total if total else 0.0, rtol=1e-13, atol=0)
+        ok &= math.isclose(c['g_null_se'][k], math.sqrt((G - 1) / total) if total else 0.0, rel_tol=1e-13)
+        ok &= np.allclose(density[k], f_k, rtol=1e-12, atol=1e-13)
+        ok &= math.isclose(c['azimuth_null_se'][k], se_k, rel_tol=1e-12)
+        ok &= c['n_cracks'][k] == cracks and c['defined'][k] == (cracks >= 2)
+        ok &= math.isclose(c['spacing_rad'][k], 2 * np.pi / cracks if cracks >= 2 else 0.0, rel_tol=1e-15)
+        if not ok:
+            bad.append(k)
+    check(not bad, f'{name}: /cracks pairs, g, azimuthal profile, cracks and spacing per time recomputed (bad rows: {bad}; '
+                   f'N = {list(c["n_azimuths"][()])} of {len(bt)} breaks)')
+    n = len(theta)
+    status = ('too_few_breaks' if n < C['min_breaks'] else
+              {0: 'no_crack', 1: 'single_crack'}.get(len(end_bins), 'ok'))
+    want_az = [2 * np.pi * (j + 0.5) / 360 for j in end_bins] if n >= C['min_breaks'] else []
+    check(C['status'] == status and C['n_cracks'] == c['n_cracks'][-1] and C['spacing_rad'] == c['spacing_rad'][-1]
+          and np.allclose(c['crack_azimuth_rad'][()], want_az, rtol=1e-15, atol=0)
+          and np.allclose(c['crack_prominence'][()], end_prom if want_az else [], rtol=1e-9),
+          f'{name}: {status}, {C["n_cracks"]} cracks at {[round(math.degrees(a)) for a in want_az]} deg, '
+          f'spacing {math.degrees(C["spacing_rad"]):.4g} deg (the end row)')
+    return int(C['n_cracks']), float(C['spacing_rad'])
+PYEOF
 cat > "$TMP/checks.py" << 'PYEOF'
 import glob, math, os, re, sys
 import h5py, numpy as np
 sys.path.insert(0, os.path.dirname(sys.argv[1]))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import artifact_checks as ac
 from artifact_checks import check
+from cracks_ref import check_cracks
 
 data = sys.argv[2]
 impacts = sorted(glob.glob(f'{data}/impact/v*/r*.h5'))
@@ -43,7 +154,8 @@ check(len(impacts) >= 1 and [p.replace('/impact/', '/fragments/') for p in impac
 def generic(path, schema, stage, sidecar):
     name = os.path.relpath(path, data)
     with h5py.File(path, 'r') as f:
-        check(f.attrs['fragsim_schema'] == schema and f.attrs['fragsim_schema_version'] == 1,
+        want_version = {'fragsim.fragments': 2, 'fragsim.fit': 2}.get(schema, 1)
+        check(f.attrs['fragsim_schema'] == schema and f.attrs['fragsim_schema_version'] == want_version,
               f'{name}: schema {f.attrs["fragsim_schema"]} v{f.attrs["fragsim_schema_version"]}')
         check(f['provenance'].attrs['stage'] == stage, f'{name}: @stage = {f["provenance"].attrs["stage"]}')
         names = ac.datasets(f)
@@ -70,6 +182,7 @@ def components(n, ei, ej, intact):
             parent[root(i)] = root(j)
     return [root(k) for k in range(n)]
 
+crack_of = {}
 for ip, fp in zip(impacts, frags):
     generic(fp, 'fragsim.fragments', 'label', True)
     name = os.path.relpath(fp, data)
@@ -113,6 +226,7 @@ for ip, fp in zip(impacts, frags):
               f'{name}: largest {m[0]:.4f}, second {m[1] if len(m) > 1 else 0:.4f}, M2/M1 = {A["m2_over_m1"]:.4g} (SPEC §5.8)')
         check(A['n_singletons'] == int((counts == 1).sum()) and A['n_intact_beams'] == int(imp['beams/intact'][()].sum()),
               f'{name}: {A["n_singletons"]} singletons, {A["n_intact_beams"]} intact beams')
+        crack_of[(A['speed_m_s'], A['realization_seed'])] = check_cracks(check, name, imp, f)
 
 fit = f'{data}/fit.h5'
 generic(fit, 'fragsim.fit', 'fit', False)
@@ -148,6 +262,15 @@ with h5py.File(fit, 'r') as f:
     for rule in ('m2m1_peak', 'largest_level'):
         a = f[f'threshold/{rule}'].attrs
         check(a['status'] in ('ok', 'at_lower_edge', 'at_upper_edge', 'undefined'), f'threshold/{rule}: {a["status"]}, {a["speed_m_s"]:g} m/s')
+    keys = sorted(crack_of)
+    check(list(f['realizations/n_cracks'][()]) == [crack_of[k][0] for k in keys]
+          and list(f['realizations/crack_spacing_rad'][()]) == [crack_of[k][1] for k in keys],
+          'fit.h5: per-impact crack count and spacing as labelled')
+    for i, v in enumerate(speeds):
+        sp = [crack_of[k][1] for k in keys if k[0] == v and crack_of[k][1] > 0]
+        mean = sum(sp) / len(sp) if sp else 0.0
+        check(f['cracks/n_defined'][i] == len(sp) and math.isclose(f['cracks/spacing_mean_rad'][i], mean, rel_tol=1e-14, abs_tol=0),
+              f'v{v:g}: crack spacing defined in {len(sp)} realization(s), mean {math.degrees(mean):.4g} deg')
 
 # The macro file: every line a comment, \newcommand{\name}{...} or the \csname form of \fsv.
 tex = open(f'{data}/results.tex').read()
@@ -170,7 +293,8 @@ check('\\newcommand{\\fsv}[2]' in tex, 'results.tex: defines \\fsv{key}{speed}')
 want_globals = ['fsScale', 'fsParticles', 'fsImpacts', 'fsNSpeeds', 'fsSpeeds', 'fsRealizations', 'fsBootstrap',
                 'fsBootstrapMinRealizations',
                 'fsConfidence', 'fsBinsPerDecade', 'fsLargestLevel', 'fsRangeMinParticles', 'fsRangeMaxMass',
-                'fsCombinedMinParticles', 'fsSpeedNearVth']
+                'fsCombinedMinParticles', 'fsSpeedNearVth', 'fsCrackMinBreaks', 'fsCrackSmoothing', 'fsCrackProminence',
+                'fsCrackAxisExclusion', 'fsCrackPlateExclusion', 'fsCrackBinWidth']
 for t in ('vth', 'vthAlt'):
     want_globals += [t + s for s in ('', 'Rule', 'Status', 'Edge', 'Low', 'High', 'Se', 'BootValid')]
 missing = [k for k in want_globals if k not in globals_]
@@ -179,8 +303,8 @@ check(globals_.get('fsScale') == 'tiny' and globals_.get('fsImpacts') == str(len
       f'results.tex: \\fsScale = {globals_.get("fsScale")}, \\fsImpacts = {globals_.get("fsImpacts")}')
 number = re.compile(r'^(n/a|-?[0-9]+(\.[0-9]+)?|\\ensuremath\{.*\})$')
 check(number.match(globals_.get('vth', '')) is not None, f'results.tex: \\vth = {globals_.get("vth")}')
-keys = ['speed', 'realizations', 'notFragmented', 'belowLevel', 'fragments']
-for q in ('largest', 'second', 'mm', 'nFragments'):
+keys = ['speed', 'realizations', 'notFragmented', 'belowLevel', 'fragments', 'crackDefined']
+for q in ('largest', 'second', 'mm', 'nFragments', 'crackSpacing', 'crackCount'):
     keys += [q, q + 'Se', q + 'PM']
 for prefix, params in (('pl', ['Tau', 'Amplitude']), ('mle', ['Tau']), ('qthree', ['Sc', 'Ks']),
                        ('comb', ['Tau', 'Mo', 'Ml', 'Kl', 'Amplitude', 'WeibullWeight'])):
@@ -227,12 +351,14 @@ expect "no temporary files left ($(cd "$DATA" && find . -name '*.tmp.*' | tr '\n
 echo "-- a scan by hand: speeds 10 (no fragmentation), 160, 240 m/s, 2 realizations each"
 # The tiny design has one impact, too few fragments for any fit: here label and fit also meet
 # several speeds and realizations (bootstrap, v_th, a speed left whole), with the fit's data
-# thresholds lowered for the tiny sphere in a params copy.
+# thresholds (and the crack thresholds, so that the tiny sphere's few breaks give some defined
+# crack spacings) lowered for the tiny sphere in a params copy.
 S=$TMP/scan
 mkdir -p "$S"
 P=$W/params
 sed -e 's/^min_fragments = .*/min_fragments = 5/' -e 's/^max_mass = .*/max_mass = 0.3/' \
   -e 's/^resamples = .*/resamples = 200/' -e 's/^min_realizations = .*/min_realizations = 2/' \
+  -e 's/^min_breaks = .*/min_breaks = 20/' -e 's/^peak_prominence = .*/peak_prominence = 2.0/' \
   "$P/analysis.toml" > "$S/analysis.toml"
 ins=()
 for v in 10 160 240; do
@@ -254,9 +380,11 @@ expect "fit on the scan" quiet "${FIT[@]}" "${ins[@]}" --macros "$S/results.tex"
 rev=()
 for ((k = ${#ins[@]} - 1; k >= 1; k -= 2)); do rev+=(--in "${ins[$k]}"); done
 expect "fit on the reversed inputs" quiet "${FIT[@]}" "${rev[@]}" --macros "$S/results_rev.tex" -o "$S/fit_rev.h5"
+expect "fit --macro-prefix Wk" quiet "${FIT[@]}" "${ins[@]}" --macro-prefix Wk --macros "$S/results_Wk.tex" -o "$S/fit_Wk.h5"
 cat > "$TMP/scan.py" << 'PYEOF'
-import sys, h5py, numpy as np
+import math, re, sys, h5py, numpy as np
 from artifact_checks import check, done
+from cracks_ref import check_cracks
 a, b = h5py.File(sys.argv[1] + '/fit.h5', 'r'), h5py.File(sys.argv[1] + '/fit_rev.h5', 'r')
 diff = []
 def walk(name, o):
@@ -293,14 +421,63 @@ for rule in ('m2m1_peak', 'largest_level'):
           and (t['bootstrapped'] == 0 or t['boot_lo_m_s'] <= t['speed_m_s'] <= t['boot_hi_m_s'] or t['boot_valid'] < 200),
           f'v_th ({rule}): {t["status"]} {t["speed_m_s"]:.1f} m/s, bootstrap [{t["boot_lo_m_s"]:.1f}, {t["boot_hi_m_s"]:.1f}] '
           f'from {t["boot_valid"]} of {t["boot_resamples"]}')
+# meridional cracks: every impact's /cracks recomputed; fit's mean and standard error per speed
+crack = {}
+for v in (10, 160, 240):
+    for r in (0, 1):
+        with h5py.File(f'{sys.argv[1]}/impact_v{v}_r{r}.h5', 'r') as imp, h5py.File(f'{sys.argv[1]}/frag_v{v}_r{r}.h5', 'r') as f:
+            crack[(v, f.attrs['realization_seed'])] = check_cracks(check, f'frag_v{v}_r{r}', imp, f)
+tex = open(sys.argv[1] + '/results.tex').read()
+for i, v in enumerate((10, 160, 240)):
+    sp = [crack[k][1] for k in sorted(crack) if k[0] == v and crack[k][1] > 0]
+    mo = [crack[k][0] for k in sorted(crack) if k[0] == v and crack[k][1] > 0]
+    se = lambda x: float(np.std(x, ddof=1) / math.sqrt(len(x))) if len(x) > 1 else 0.0
+    c = a['cracks']
+    check(c['n_defined'][i] == len(sp) and math.isclose(c['spacing_mean_rad'][i], np.mean(sp) if sp else 0.0, rel_tol=1e-14)
+          and math.isclose(c['spacing_se_rad'][i], se(sp), rel_tol=1e-12, abs_tol=1e-15)
+          and math.isclose(c['n_cracks_mean'][i], np.mean(mo) if mo else 0.0, rel_tol=1e-14)
+          and math.isclose(c['n_cracks_se'][i], se(mo), rel_tol=1e-12, abs_tol=1e-15),
+          f'v{v}: crack spacing over {len(sp)} defined realization(s): {math.degrees(np.mean(sp)) if sp else 0:.4g} '
+          f'+- {math.degrees(se(sp)):.2g} deg, {np.mean(mo) if mo else 0:.3g} cracks')
+    got = re.search(r'csname fsv@crackSpacing@%d\\endcsname\{(.*)\}$' % v, tex, re.M)
+    check(got is not None and (got.group(1) == 'n/a') == (not sp), f'v{v}: \\fsv{{crackSpacing}}{{{v}}} = {got.group(1) if got else None}')
+check(any(v[1] > 0 for v in crack.values()), f'some impacts have a defined crack spacing: {sorted(crack.values())}')
+# --macro-prefix Wk: the same file with every defined name prefixed
+plain, pref = open(sys.argv[1] + '/results.tex').read(), open(sys.argv[1] + '/results_Wk.tex').read()
+defined = re.findall(r'\\newcommand\{\\([A-Za-z]+)\}', pref) + re.findall(r'\\csname ([A-Za-z]+)@', pref)
+check(defined and all(d.startswith('Wk') for d in defined), f'results_Wk.tex: all {len(defined)} defined names start with Wk')
+body = lambda t: [l for l in t.splitlines() if not l.startswith('%')]
+strip = [l.replace('\\newcommand{\\Wk', '\\newcommand{\\').replace('csname Wkfsv@', 'csname fsv@') for l in body(pref)]
+check(strip == body(plain), 'results_Wk.tex is results.tex with the prefix (and nothing else) added')
+line_re = re.compile(r'^(\\newcommand\{\\Wk[A-Za-z]+\}(\[2\])?\{.*\}|\\expandafter\\newcommand\\csname Wkfsv@[A-Za-z]+@([0-9.]+|near)\\endcsname\{.*\})$')
+check(all(line_re.match(l) for l in body(pref)), 'results_Wk.tex: every line a \\newcommand of a Wk name')
 done()
 PYEOF
-if PYTHONPATH="$(dirname "$CHECKS")" "$PY" "$TMP/scan.py" "$S" > "$TMP/scan.log" 2>&1; then
+if PYTHONPATH="$(dirname "$CHECKS"):$TMP" "$PY" "$TMP/scan.py" "$S" > "$TMP/scan.log" 2>&1; then
   sed 's/^/  /' "$TMP/scan.log"
 else
   sed 's/^/  /' "$TMP/scan.log"
   echo "  FAIL: the scan's fit"
   FAILS=$((FAILS + 1))
+fi
+
+# LaTeX takes both macro files side by side (no clash), and their values print.
+if command -v pdflatex > /dev/null; then
+  cat > "$S/both.tex" << 'TEXEOF'
+\documentclass{article}
+\input{results.tex}
+\input{results_Wk.tex}
+\begin{document}
+\fsScale{} \Wkfsv{crackSpacingPM}{160} \fsv{crackSpacingPM}{160} \vth{} \Wkvth{} \Wkfsv{largestPM}{near}
+\end{document}
+TEXEOF
+  rc=0
+  (cd "$S" && timeout 120 pdflatex -interaction=nonstopmode -halt-on-error both.tex) > "$TMP/latex.log" 2>&1 || rc=$?
+  # (a name defined by both files would stop it: "Command ... already defined")
+  expect "pdflatex loads results.tex and results_Wk.tex together (exit $rc, $(grep -m1 '^!' "$TMP/latex.log" || echo 'no error'))" \
+    [ $rc = 0 ]
+else
+  echo "  (no pdflatex: the two macro files are not loaded by LaTeX here)"
 fi
 
 echo "-- refusals: wrong artifacts, bad parameters"
@@ -327,5 +504,19 @@ refused "fit with m_o_start outside m_o_limits" "$S/bad.h5" "m_o_limits" \
 sed 's/^vth_rule = .*/vth_rule = "median"/' "$S/analysis.toml" > "$S/bad_rule/analysis.toml"
 refused "fit with an unknown vth_rule" "$S/bad.h5" "vth_rule" \
   "$STAGES/fragsim-fit" --params "$S/bad_rule/analysis.toml" --in "$S/frag_v160_r0.h5" -o "$S/bad.h5"
+for prefix in k3 a_b "W k"; do
+  refused "fit with --macro-prefix '$prefix'" "$S/bad.tex" "macro-prefix" \
+    "${FIT[@]}" --in "$S/frag_v160_r0.h5" --macro-prefix "$prefix" --macros "$S/bad.tex" -o "$S/bad.h5"
+  expect "  ... and no fit artifact either" [ ! -e "$S/bad.h5" ]
+done
+mkdir -p "$S/bad_smoothing" "$S/other_cracks"
+sed 's/^peak_smoothing_deg = .*/peak_smoothing_deg = 0.0/' "$S/analysis.toml" > "$S/bad_smoothing/analysis.toml"
+refused "label with cracks.peak_smoothing_deg = 0" "$S/bad.h5" "peak_smoothing_deg" \
+  "$STAGES/fragsim-label" --params "$S/bad_smoothing/analysis.toml" --in "$S/impact_v160_r0.h5" -o "$S/bad.h5"
+sed 's/^theta_bins = .*/theta_bins = 18/' "$S/analysis.toml" > "$S/other_cracks/analysis.toml"
+expect "label with other [cracks] (theta_bins = 18)" quiet "$STAGES/fragsim-label" --params "$S/other_cracks/analysis.toml" \
+  --in "$S/impact_v160_r0.h5" -o "$S/frag_other.h5"
+refused "fit given fragments labelled with other [cracks]" "$S/bad.h5" "other \[cracks\]" \
+  "${FIT[@]}" --in "$S/frag_v160_r0.h5" --in "$S/frag_other.h5" -o "$S/bad.h5"
 
 finish

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -129,6 +130,8 @@ void write_fit(const std::filesystem::path& target, const FitRecord& f, io::Prov
   w.write("realizations/largest", Doubles(f.realization_largest), "1");
   w.write("realizations/second", Doubles(f.realization_second), "1");
   w.write("realizations/m2_over_m1", Doubles(f.realization_m2_over_m1), "1");
+  w.write("realizations/n_cracks", Ints(f.realization_n_cracks), "1");
+  w.write("realizations/crack_spacing_rad", Doubles(f.realization_crack_spacing_rad), "rad");
   w.write("regimes/speed_m_s", Doubles(f.speed_m_s), "m/s");
   w.write("regimes/n_realizations", Ints(f.n_realizations), "1");
   w.write("regimes/n_not_fragmented", Ints(f.n_not_fragmented), "1");
@@ -144,6 +147,18 @@ void write_fit(const std::filesystem::path& target, const FitRecord& f, io::Prov
   w.set_attribute("threshold", "rule", f.threshold.rule);
   write_threshold(w, f.threshold);
   write_threshold(w, f.threshold_other);
+  const CrackSpacingRecord& c = f.cracks;
+  w.write("cracks/n_defined", Ints(c.n_defined), "1");
+  w.write("cracks/spacing_mean_rad", Doubles(c.spacing_mean_rad), "rad");
+  w.write("cracks/spacing_se_rad", Doubles(c.spacing_se_rad), "rad");
+  w.write("cracks/n_cracks_mean", Doubles(c.cracks_mean), "1");
+  w.write("cracks/n_cracks_se", Doubles(c.cracks_se), "1");
+  w.set_attribute("cracks", "theta_bins", c.theta_bins);
+  w.set_attribute("cracks", "min_breaks", c.min_breaks);
+  w.set_attribute("cracks", "axis_exclusion_fraction", c.axis_exclusion_fraction);
+  w.set_attribute("cracks", "plate_exclusion_fraction", c.plate_exclusion_fraction);
+  w.set_attribute("cracks", "peak_smoothing_deg", c.peak_smoothing_deg);
+  w.set_attribute("cracks", "peak_prominence", c.peak_prominence);
   w.write("distributions/mass_bin_edges", Doubles(f.bin_edges), "1");
   w.write("distributions/mass_bin_centre", Doubles(f.bin_centre), "1");
   if (f.distributions.size() != f.speed_m_s.size())
@@ -189,6 +204,8 @@ FitRecord read_fit(const io::ArtifactReader& r) {
   f.realization_largest = r.read<double>("realizations/largest", "1", ni);
   f.realization_second = r.read<double>("realizations/second", "1", ni);
   f.realization_m2_over_m1 = r.read<double>("realizations/m2_over_m1", "1", ni);
+  f.realization_n_cracks = r.read<std::int64_t>("realizations/n_cracks", "1", ni);
+  f.realization_crack_spacing_rad = r.read<double>("realizations/crack_spacing_rad", "rad", ni);
   f.speed_m_s = r.read<double>("regimes/speed_m_s", "m/s");
   const std::size_t nv = f.speed_m_s.size();
   f.n_realizations = r.read<std::int64_t>("regimes/n_realizations", "1", nv);
@@ -202,6 +219,18 @@ FitRecord read_fit(const io::ArtifactReader& r) {
   f.m2_over_m1_se = r.read<double>("regimes/m2_over_m1_se", "1", nv);
   f.n_fragments_mean = r.read<double>("regimes/n_fragments_mean", "1", nv);
   f.n_fragments_se = r.read<double>("regimes/n_fragments_se", "1", nv);
+  CrackSpacingRecord& c = f.cracks;
+  c.n_defined = r.read<std::int64_t>("cracks/n_defined", "1", nv);
+  c.spacing_mean_rad = r.read<double>("cracks/spacing_mean_rad", "rad", nv);
+  c.spacing_se_rad = r.read<double>("cracks/spacing_se_rad", "rad", nv);
+  c.cracks_mean = r.read<double>("cracks/n_cracks_mean", "1", nv);
+  c.cracks_se = r.read<double>("cracks/n_cracks_se", "1", nv);
+  c.theta_bins = r.int_attribute("cracks", "theta_bins");
+  c.min_breaks = r.int_attribute("cracks", "min_breaks");
+  c.axis_exclusion_fraction = r.double_attribute("cracks", "axis_exclusion_fraction");
+  c.plate_exclusion_fraction = r.double_attribute("cracks", "plate_exclusion_fraction");
+  c.peak_smoothing_deg = r.double_attribute("cracks", "peak_smoothing_deg");
+  c.peak_prominence = r.double_attribute("cracks", "peak_prominence");
   const std::string rule = r.string_attribute("threshold", "rule");
   f.threshold = read_threshold(r, rule);
   f.threshold_other = read_threshold(r, rule == "m2m1_peak" ? "largest_level" : "m2m1_peak");
@@ -291,19 +320,23 @@ std::string text(const std::string& s) {
   return out;
 }
 
+/// Every name the file defines starts with `prefix` (letters only, may be empty).
 class Macros {
  public:
+  explicit Macros(std::string prefix) : prefix_(std::move(prefix)) {}
   void global(const std::string& name, const std::string& value) {
-    out_ << "\\newcommand{\\" << name << "}{" << value << "}\n";
+    out_ << "\\newcommand{\\" << prefix_ << name << "}{" << value << "}\n";
   }
   void value(const std::string& key, const std::string& where, const std::string& v) {
-    out_ << "\\expandafter\\newcommand\\csname fsv@" << key << "@" << where << "\\endcsname{" << v << "}\n";
+    out_ << "\\expandafter\\newcommand\\csname " << prefix_ << "fsv@" << key << "@" << where << "\\endcsname{" << v
+         << "}\n";
   }
   void comment(const std::string& c) { out_ << "% " << c << "\n"; }
   void raw(const std::string& line) { out_ << line << "\n"; }
   [[nodiscard]] std::string str() const { return out_.str(); }
 
  private:
+  std::string prefix_;
   std::ostringstream out_;
 };
 
@@ -324,6 +357,21 @@ void speed_macros(Macros& m, const FitRecord& f, std::size_t k, const std::strin
   mean_se("second", f.second_mean[k], f.second_se[k], n);
   mean_se("mm", f.m2_over_m1_mean[k], f.m2_over_m1_se[k], n);
   mean_se("nFragments", f.n_fragments_mean[k], f.n_fragments_se[k], n);
+  // the meridional crack spacing (degrees) and count over the realizations where it is defined
+  {
+    const std::int64_t nd = f.cracks.n_defined[k];
+    constexpr double deg = 180.0 / std::numbers::pi;
+    m.value("crackDefined", where, count(nd));
+    const auto crack = [&](const std::string& key, double mean, double se) {
+      if (nd == 0) {
+        for (const char* s : {"", "Se", "PM"}) m.value(key + s, where, kNa);
+      } else {
+        mean_se(key, mean, se, nd);
+      }
+    };
+    crack("crackSpacing", deg * f.cracks.spacing_mean_rad[k], deg * f.cracks.spacing_se_rad[k]);
+    crack("crackCount", f.cracks.cracks_mean[k], f.cracks.cracks_se[k]);
+  }
   const DistributionRecord& d = f.distributions[k];
   m.value("fragments", where, count(d.n_fragments));
   const std::vector<std::pair<std::string, std::string>> fits{
@@ -378,13 +426,25 @@ void threshold_macros(Macros& m, const std::string& name, const ThresholdRecord&
 
 }  // namespace
 
-void write_results_macros(const std::filesystem::path& target, const FitRecord& f, const std::string& scale) {
+bool valid_macro_prefix(const std::string& prefix) {
+  return std::all_of(prefix.begin(), prefix.end(),
+                     [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); });
+}
+
+void write_results_macros(const std::filesystem::path& target, const FitRecord& f, const std::string& scale,
+                          const std::string& prefix) {
   if (f.speed_m_s.empty()) throw std::invalid_argument("write_results_macros: no speeds");
-  Macros g;
+  if (!valid_macro_prefix(prefix))
+    throw std::invalid_argument("write_results_macros: macro prefix '" + prefix + "' is not letters only");
+  if (f.cracks.n_defined.size() != f.speed_m_s.size())
+    throw std::invalid_argument("write_results_macros: one crack spacing per speed expected");
+  Macros g(prefix);
+  const std::string fsv = prefix + "fsv";
   g.comment("fragsim results (written by the fit stage; do not edit). Names: docs/artifacts.md, results.tex.");
-  g.comment("Per speed: \\fsv{key}{speed}, speed as in the file names (120, 92.5) or 'near' (nearest v_th).");
-  g.raw("\\newcommand{\\fsv}[2]{\\ifcsname fsv@#1@#2\\endcsname\\csname fsv@#1@#2\\endcsname"
-        "\\else\\textbf{??#1@#2}\\fi}");
+  g.comment("Per speed: \\" + fsv + "{key}{speed}, speed as in the file names (120, 92.5) or 'near' (nearest v_th).");
+  if (!prefix.empty()) g.comment("Every name is prefixed with '" + prefix + "' (fit --macro-prefix).");
+  g.raw("\\newcommand{\\" + fsv + "}[2]{\\ifcsname " + fsv + "@#1@#2\\endcsname\\csname " + fsv +
+        "@#1@#2\\endcsname\\else\\textbf{??#1@#2}\\fi}");
   std::string speeds;
   std::int64_t rmin = f.n_realizations.front(), rmax = rmin;
   for (std::size_t k = 0; k < f.speed_m_s.size(); ++k) {
@@ -406,6 +466,12 @@ void write_results_macros(const std::filesystem::path& target, const FitRecord& 
   g.global("fsRangeMinParticles", speed_key(f.range_min_particles));
   g.global("fsRangeMaxMass", speed_key(f.range_max_mass));
   g.global("fsCombinedMinParticles", speed_key(f.combined_min_particles));
+  g.global("fsCrackMinBreaks", count(f.cracks.min_breaks));
+  g.global("fsCrackSmoothing", speed_key(f.cracks.peak_smoothing_deg));
+  g.global("fsCrackProminence", speed_key(f.cracks.peak_prominence));
+  g.global("fsCrackAxisExclusion", speed_key(f.cracks.axis_exclusion_fraction));
+  g.global("fsCrackPlateExclusion", speed_key(f.cracks.plate_exclusion_fraction));
+  g.global("fsCrackBinWidth", f.cracks.theta_bins > 0 ? speed_key(180.0 / static_cast<double>(f.cracks.theta_bins)) : kNa);
   threshold_macros(g, "vth", f.threshold);
   threshold_macros(g, "vthAlt", f.threshold_other);
   // The speed nearest v_th (its edge speed at an edge; the middle of the scan when undefined).

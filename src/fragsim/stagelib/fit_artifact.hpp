@@ -1,4 +1,5 @@
-// Schema "fragsim.fit" v1: the statistics and fits of a velocity scan (SPEC §5.8–5.10), written
+// Schema "fragsim.fit" v1: the statistics and fits of a velocity scan (SPEC §5.8–5.10) and the
+// meridional crack spacing over realizations (§5.4), written
 // by `fit` together with the LaTeX macro file the report quotes. Layout and macro names in
 // docs/artifacts.md. Plain structs: the artifact code does not depend on the analysis library.
 #pragma once
@@ -14,7 +15,7 @@
 namespace fragsim::stagelib {
 
 inline constexpr const char* kFitSchema = "fragsim.fit";
-inline constexpr std::int64_t kFitVersion = 1;
+inline constexpr std::int64_t kFitVersion = 2;  // 2: crack spacing per speed
 
 struct FitParameterRecord {
   std::string name;
@@ -53,6 +54,18 @@ struct ThresholdRecord {
   std::int64_t boot_valid = 0, boot_resamples = 0;
 };
 
+/// The crack spacing over the realizations of each speed (SPEC §5.4; group /cracks), from the
+/// fragments artifacts' /cracks estimates.
+struct CrackSpacingRecord {
+  // settings the fragments were labelled with (params/analysis.toml [cracks])
+  std::int64_t theta_bins = 0, min_breaks = 0;
+  double axis_exclusion_fraction = 0.0, plate_exclusion_fraction = 0.0, peak_smoothing_deg = 0.0,
+         peak_prominence = 0.0;
+  // per speed (rows of /regimes/speed_m_s): over the realizations whose spacing is defined
+  std::vector<std::int64_t> n_defined;
+  std::vector<double> spacing_mean_rad, spacing_se_rad, cracks_mean, cracks_se;
+};
+
 struct FitRecord {
   // settings, as used
   std::int64_t n_particles = 0, n_impacts = 0, bins_per_decade = 0, bootstrap_resamples = 0,
@@ -62,6 +75,8 @@ struct FitRecord {
   // per impact
   std::vector<double> realization_speed_m_s, realization_largest, realization_second, realization_m2_over_m1;
   std::vector<std::int64_t> realization_seed, realization_n_fragments, realization_n_singletons;
+  std::vector<std::int64_t> realization_n_cracks;
+  std::vector<double> realization_crack_spacing_rad;     ///< 0: undefined
   // per speed, ascending
   std::vector<double> speed_m_s;
   std::vector<std::int64_t> n_realizations, n_not_fragmented, n_below_level;
@@ -70,6 +85,7 @@ struct FitRecord {
   ThresholdRecord threshold, threshold_other;
   std::vector<double> bin_edges, bin_centre;
   std::vector<DistributionRecord> distributions;  ///< one per speed, same order
+  CrackSpacingRecord cracks;
 };
 
 /// "120", "92.5": the speed as in the pipeline's file names (v<speed>).
@@ -80,6 +96,11 @@ FitRecord read_fit(const io::ArtifactReader& reader);
 
 /// The LaTeX macro file (docs/artifacts.md, "results.tex"), written atomically (temporary file in
 /// the same folder, fsync, rename). `scale`: the scale's name as the report should print it.
-void write_results_macros(const std::filesystem::path& target, const FitRecord& record, const std::string& scale);
+/// `prefix` (letters only, may be empty) is prepended to every name the file defines (\fsv ->
+/// \<prefix>fsv, \vth -> \<prefix>vth), so that a report can load two macro files.
+void write_results_macros(const std::filesystem::path& target, const FitRecord& record, const std::string& scale,
+                          const std::string& prefix = "");
+/// Whether `prefix` is a valid macro prefix: ASCII letters only (the empty prefix included).
+bool valid_macro_prefix(const std::string& prefix);
 
 }  // namespace fragsim::stagelib

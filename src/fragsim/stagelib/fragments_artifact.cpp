@@ -1,13 +1,132 @@
 #include "fragsim/stagelib/fragments_artifact.hpp"
 
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
 #include "fragsim/io/xdmf.hpp"
 
 namespace fragsim::stagelib {
 
 namespace {
 using Doubles = std::span<const double>;
+using Ints = std::span<const std::int64_t>;
 using Vec3s = std::span<const Vec3>;
+using io::Range;
+
+std::string num(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+
+void write_cracks(io::ArtifactWriter& w, const CracksRecord& c) {
+  const std::size_t t = c.time_s.size(), g = c.theta_bin_centre_rad.size(), a = c.azimuth_bin_centre_rad.size();
+  if (c.g.size() != t * g || c.pairs.size() != t * g || c.azimuth_density.size() != t * a ||
+      c.crack_prominence.size() != c.crack_azimuth_rad.size())
+    throw std::invalid_argument("write_fragments: /cracks tables do not match their times and bins");
+  w.write("cracks/time_s", Doubles(c.time_s), "s");
+  w.write("cracks/n_breaks", Ints(c.n_breaks), "1");
+  w.write("cracks/n_azimuths", Ints(c.n_azimuths), "1");
+  w.write("cracks/g_null_se", Doubles(c.g_null_se), "1");
+  w.write("cracks/azimuth_null_se", Doubles(c.azimuth_null_se), "1");
+  w.write("cracks/n_cracks", Ints(c.n_cracks), "1");
+  w.write("cracks/spacing_rad", Doubles(c.spacing_rad), "rad");
+  w.write("cracks/defined", std::span<const std::uint8_t>(c.defined), "1");
+  w.write("cracks/theta_bin_edges_rad", Doubles(c.theta_bin_edges_rad), "rad");
+  w.write("cracks/theta_bin_centre_rad", Doubles(c.theta_bin_centre_rad), "rad");
+  w.write_rows("cracks/g", Doubles(c.g), g, "1");
+  w.write_rows("cracks/pairs", Ints(c.pairs), g, "1");
+  w.write("cracks/azimuth_bin_centre_rad", Doubles(c.azimuth_bin_centre_rad), "rad");
+  w.write_rows("cracks/azimuth_density", Doubles(c.azimuth_density), a, "1");
+  w.write("cracks/crack_azimuth_rad", Doubles(c.crack_azimuth_rad), "rad");
+  w.write("cracks/crack_prominence", Doubles(c.crack_prominence), "1");
+  const std::string k = "cracks";
+  w.set_attribute(k, "status", c.status);
+  w.set_attribute(k, "n_cracks", c.estimate_cracks);
+  w.set_attribute(k, "spacing_rad", c.estimate_spacing_rad);
+  w.set_attribute(k, "axis_x_m", c.axis_x_m);
+  w.set_attribute(k, "axis_y_m", c.axis_y_m);
+  w.set_attribute(k, "horizontal_radius_m", c.horizontal_radius_m);
+  w.set_attribute(k, "exclusion_radius_m", c.exclusion_radius_m);
+  w.set_attribute(k, "height_m", c.height_m);
+  w.set_attribute(k, "exclusion_height_m", c.exclusion_height_m);
+  w.set_attribute(k, "plate_z_m", c.plate_z_m);
+  w.set_attribute(k, "first_contact_time_s", c.first_contact_time_s);
+  w.set_attribute(k, "contact_time_s", c.contact_time_s);
+  w.set_attribute(k, "axis_exclusion_fraction", c.params.axis_exclusion_fraction);
+  w.set_attribute(k, "plate_exclusion_fraction", c.params.plate_exclusion_fraction);
+  w.set_attribute(k, "theta_bins", c.params.theta_bins);
+  w.set_attribute(k, "min_breaks", c.params.min_breaks);
+  w.set_attribute(k, "peak_smoothing_deg", c.params.peak_smoothing_deg);
+  w.set_attribute(k, "peak_prominence", c.params.peak_prominence);
+}
+
+CracksRecord read_cracks(const io::ArtifactReader& r) {
+  CracksRecord c;
+  c.time_s = r.read<double>("cracks/time_s", "s");
+  const std::size_t t = c.time_s.size();
+  c.n_breaks = r.read<std::int64_t>("cracks/n_breaks", "1", t);
+  c.n_azimuths = r.read<std::int64_t>("cracks/n_azimuths", "1", t);
+  c.g_null_se = r.read<double>("cracks/g_null_se", "1", t);
+  c.azimuth_null_se = r.read<double>("cracks/azimuth_null_se", "1", t);
+  c.n_cracks = r.read<std::int64_t>("cracks/n_cracks", "1", t);
+  c.spacing_rad = r.read<double>("cracks/spacing_rad", "rad", t);
+  c.defined = r.read<std::uint8_t>("cracks/defined", "1", t);
+  c.theta_bin_centre_rad = r.read<double>("cracks/theta_bin_centre_rad", "rad");
+  const std::size_t g = c.theta_bin_centre_rad.size();
+  c.theta_bin_edges_rad = r.read<double>("cracks/theta_bin_edges_rad", "rad", g + 1);
+  c.g = r.read_rows<double>("cracks/g", g, "1", t);
+  c.pairs = r.read_rows<std::int64_t>("cracks/pairs", g, "1", t);
+  c.azimuth_bin_centre_rad = r.read<double>("cracks/azimuth_bin_centre_rad", "rad");
+  c.azimuth_density = r.read_rows<double>("cracks/azimuth_density", c.azimuth_bin_centre_rad.size(), "1", t);
+  c.crack_azimuth_rad = r.read<double>("cracks/crack_azimuth_rad", "rad");
+  c.crack_prominence = r.read<double>("cracks/crack_prominence", "1", c.crack_azimuth_rad.size());
+  const std::string k = "cracks";
+  c.status = r.string_attribute(k, "status");
+  c.estimate_cracks = r.int_attribute(k, "n_cracks");
+  c.estimate_spacing_rad = r.double_attribute(k, "spacing_rad");
+  c.axis_x_m = r.double_attribute(k, "axis_x_m");
+  c.axis_y_m = r.double_attribute(k, "axis_y_m");
+  c.horizontal_radius_m = r.double_attribute(k, "horizontal_radius_m");
+  c.exclusion_radius_m = r.double_attribute(k, "exclusion_radius_m");
+  c.height_m = r.double_attribute(k, "height_m");
+  c.exclusion_height_m = r.double_attribute(k, "exclusion_height_m");
+  c.plate_z_m = r.double_attribute(k, "plate_z_m");
+  c.first_contact_time_s = r.double_attribute(k, "first_contact_time_s");
+  c.contact_time_s = r.double_attribute(k, "contact_time_s");
+  c.params.axis_exclusion_fraction = r.double_attribute(k, "axis_exclusion_fraction");
+  c.params.plate_exclusion_fraction = r.double_attribute(k, "plate_exclusion_fraction");
+  c.params.theta_bins = r.int_attribute(k, "theta_bins");
+  c.params.min_breaks = r.int_attribute(k, "min_breaks");
+  c.params.peak_smoothing_deg = r.double_attribute(k, "peak_smoothing_deg");
+  c.params.peak_prominence = r.double_attribute(k, "peak_prominence");
+  const bool ok = c.status == "ok";
+  if (t == 0 || (!ok && c.status != "too_few_breaks" && c.status != "single_crack" && c.status != "no_crack") ||
+      ok != (c.estimate_spacing_rad > 0.0) || c.estimate_cracks != c.n_cracks.back() ||
+      c.estimate_spacing_rad != c.spacing_rad.back())
+    throw io::ArtifactError(r.path().string() + ": /cracks: estimate (@status '" + c.status + "', @n_cracks " +
+                            std::to_string(c.estimate_cracks) + ") does not match its last time row");
+  return c;
+}
 }  // namespace
+
+CracksParams read_cracks_params(io::ParamReader& r) {
+  CracksParams p;
+  const std::string k = "analysis.cracks.";
+  p.times_contact_times = r.require<std::vector<double>>(k + "times_contact_times", Range::greater_than(0.0));
+  for (std::size_t i = 1; i < p.times_contact_times.size(); ++i)
+    if (!(p.times_contact_times[i] > p.times_contact_times[i - 1]))
+      r.reject(k + "times_contact_times", "ascending multiples of the contact time",
+               num(p.times_contact_times[i - 1]) + " then " + num(p.times_contact_times[i]));
+  p.axis_exclusion_fraction = r.require<double>(k + "axis_exclusion_fraction", Range::half_open(0.0, 1.0));
+  p.plate_exclusion_fraction = r.require<double>(k + "plate_exclusion_fraction", Range::half_open(0.0, 1.0));
+  p.theta_bins = r.require<std::int64_t>(k + "theta_bins", Range::closed(1, 3600));
+  p.min_breaks = r.require<std::int64_t>(k + "min_breaks", Range::at_least(2));
+  p.peak_smoothing_deg = r.require<double>(k + "peak_smoothing_deg", Range{0.0, 90.0, false, true});
+  p.peak_prominence = r.require<double>(k + "peak_prominence", Range::greater_than(0.0));
+  return p;
+}
 
 ImpactOutcome read_impact_outcome(const io::ArtifactReader& r) {
   ImpactOutcome o;
@@ -25,6 +144,12 @@ ImpactOutcome read_impact_outcome(const io::ArtifactReader& r) {
   o.speed_m_s = r.double_attribute("/", "speed_m_s");
   o.realization_seed = r.int_attribute("/", "realization_seed");
   o.end_reason = r.string_attribute("/", "end_reason");
+  o.break_time_s = r.read<double>("breaks/time_s", "s");
+  o.break_midpoint_m = r.read_vec3("breaks/midpoint_m", "m", o.break_time_s.size());
+  o.first_contact_time_s = r.double_attribute("/", "first_contact_time_s");
+  o.contact_time_s = r.double_attribute("/", "contact_time_s");
+  o.end_time_s = r.double_attribute("/", "end_time_s");
+  o.plate_z_m = r.double_attribute("/", "plate_z_m");
   return o;
 }
 
@@ -60,6 +185,7 @@ void write_fragments(const std::filesystem::path& target, const FragmentsRecord&
   w.set_attribute("/", "moment_1", f.moment_1);
   w.set_attribute("/", "moment_2", f.moment_2);
   w.set_attribute("/", "m2_over_m1", f.m2_over_m1);
+  write_cracks(w, f.cracks);
   w.commit();
   io::write_xdmf_sidecar(target, {{"final", "particles/position_m", {"particles/fragment", "particles/radius_m", "particles/id"}, {}},
                                   {"initial", "particles/initial_position_m", {"particles/fragment", "particles/radius_m"}, {}}});
@@ -95,6 +221,7 @@ FragmentsRecord read_fragments(const io::ArtifactReader& r) {
   f.moment_1 = r.double_attribute("/", "moment_1");
   f.moment_2 = r.double_attribute("/", "moment_2");
   f.m2_over_m1 = r.double_attribute("/", "m2_over_m1");
+  f.cracks = read_cracks(r);
   if (f.n_fragments != static_cast<std::int64_t>(k))
     throw io::ArtifactError(r.path().string() + ": @n_fragments = " + std::to_string(f.n_fragments) + " but " +
                             std::to_string(k) + " rows in /fragments");

@@ -1,6 +1,6 @@
-// Schema "fragsim.fragments" v1: the fragments of one impact (SPEC §5, last paragraph; §5.8),
-// written by `label`, read by `fit`. Layout in docs/artifacts.md. Plain structs: the artifact code
-// does not depend on the analysis library.
+// Schema "fragsim.fragments" v1: the fragments of one impact (SPEC §5, last paragraph; §5.8) and
+// its meridional cracks (§5.4, group /cracks), written by `label`, read by `fit`. Layout in
+// docs/artifacts.md. Plain structs: the artifact code does not depend on the analysis library.
 #pragma once
 
 #include <cstdint>
@@ -9,11 +9,12 @@
 #include <vector>
 
 #include "fragsim/io/artifact.hpp"
+#include "fragsim/io/params.hpp"
 
 namespace fragsim::stagelib {
 
 inline constexpr const char* kFragmentsSchema = "fragsim.fragments";
-inline constexpr std::int64_t kFragmentsVersion = 1;
+inline constexpr std::int64_t kFragmentsVersion = 2;  // 2: /cracks
 
 /// What `label` reads of an impact artifact (fragsim.impact v1).
 struct ImpactOutcome {
@@ -25,8 +26,53 @@ struct ImpactOutcome {
   double speed_m_s = 0.0;
   std::int64_t realization_seed = 0;
   std::string end_reason;
+  // the break events (/breaks) and the times that place them (-1: not measured)
+  std::vector<double> break_time_s;
+  std::vector<Vec3> break_midpoint_m;
+  double first_contact_time_s = -1.0, contact_time_s = -1.0, end_time_s = 0.0, plate_z_m = 0.0;
 };
 ImpactOutcome read_impact_outcome(const io::ArtifactReader& impact);
+
+/// The [cracks] section of params/analysis.toml (keys "analysis.cracks.*"; docs/artifacts.md,
+/// fragsim.fragments, /cracks). Read by `label`, which uses it, and by `fit`, which reads the
+/// whole file (so that every key is checked) and requires its inputs to have been labelled with
+/// the same values.
+struct CracksParams {
+  std::vector<double> times_contact_times;
+  double axis_exclusion_fraction = 0.0, plate_exclusion_fraction = 0.0;
+  std::int64_t theta_bins = 0, min_breaks = 0;
+  double peak_smoothing_deg = 0.0, peak_prominence = 0.0;
+};
+CracksParams read_cracks_params(io::ParamReader& reader);
+
+/// The /cracks group: g(theta) of the broken beams and their azimuthal profile at several times,
+/// the cracks and their mean spacing.
+struct CracksRecord {
+  // the load axis and the settings used (attributes)
+  double axis_x_m = 0.0, axis_y_m = 0.0, horizontal_radius_m = 0.0, exclusion_radius_m = 0.0;
+  double height_m = 0.0, exclusion_height_m = 0.0, plate_z_m = 0.0;
+  double first_contact_time_s = -1.0, contact_time_s = -1.0;
+  CracksParams params;
+  // per time T (ascending, the last row the end of the run)
+  std::vector<double> time_s;
+  std::vector<std::int64_t> n_breaks, n_azimuths;
+  std::vector<double> g_null_se, azimuth_null_se;
+  std::vector<std::int64_t> n_cracks;
+  std::vector<double> spacing_rad;    ///< 0: undefined
+  std::vector<std::uint8_t> defined;
+  // separation bins G
+  std::vector<double> theta_bin_edges_rad, theta_bin_centre_rad;
+  std::vector<double> g;              ///< (T, G) row-major
+  std::vector<std::int64_t> pairs;    ///< (T, G)
+  // azimuth bins A (kAzimuthBins)
+  std::vector<double> azimuth_bin_centre_rad;
+  std::vector<double> azimuth_density;  ///< (T, A)
+  // the impact's estimate (the end row) and its cracks
+  std::string status;  ///< ok, too_few_breaks, single_crack, no_crack
+  std::int64_t estimate_cracks = 0;
+  double estimate_spacing_rad = 0.0;
+  std::vector<double> crack_azimuth_rad, crack_prominence;
+};
 
 struct FragmentsRecord {
   double speed_m_s = 0.0;
@@ -46,6 +92,7 @@ struct FragmentsRecord {
   // summary (SPEC §5.8)
   std::int64_t n_fragments = 0, n_singletons = 0;
   double largest = 0.0, second = 0.0, moment_1 = 0.0, moment_2 = 0.0, m2_over_m1 = 0.0;
+  CracksRecord cracks;  ///< SPEC §5.4
 };
 
 /// Writes the artifact and its XDMF sidecar (final and initial positions with the fragment id).
