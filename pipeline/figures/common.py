@@ -31,12 +31,16 @@ __all__ = [  # what the scripts import, by section below
 # --- command line & artifacts ------------------------------------------------------------------
 
 
-def parse_args(doc, inputs_help="input artifacts"):
-    """--out STEM and one or more inputs; the module docstring is the help text."""
+def parse_args(doc, inputs_help="input artifacts", count=None):
+    """--out STEM and one or more inputs (exactly `count` when given); the module docstring is the
+    help text."""
     parser = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", required=True, help="output stem: writes STEM.pdf and STEM.png")
     parser.add_argument("inputs", nargs="+", help=inputs_help)
-    return parser.parse_args()
+    args = parser.parse_args()
+    if count is not None and len(args.inputs) != count:
+        parser.error(f"expected {count} input(s), {inputs_help}; got {len(args.inputs)}")
+    return args
 
 
 def open_artifact(path, schema):

@@ -7,7 +7,6 @@ usage: fig02_stress_strain.py --out STEM CALIBRATION.h5   (writes STEM.pdf and S
     its window, the strength (peak) marked, the target strength band;
 (b) lateral vs local axial strain (middle-third extensometer) with the nu fit.
 """
-import sys
 
 import matplotlib
 
@@ -81,7 +80,5 @@ def main(path, stem):
 
 
 if __name__ == "__main__":
-    args = parse_args(__doc__)
-    if len(args.inputs) != 1:
-        raise SystemExit(f"{sys.argv[0]}: expected one input artifact, got {len(args.inputs)}")
+    args = parse_args(__doc__, "one input artifact", count=1)
     main(args.inputs[0], args.out)

@@ -265,7 +265,5 @@ def main(path, stem):
 
 
 if __name__ == "__main__":
-    args = parse_args(__doc__)
-    if len(args.inputs) != 1:
-        raise SystemExit(f"{sys.argv[0]}: expected one input artifact, got {len(args.inputs)}")
+    args = parse_args(__doc__, "one input artifact", count=1)
     main(args.inputs[0], args.out)

@@ -28,9 +28,7 @@ MODE_NAMES = ("stretching", "bending")
 
 
 def main():
-    args = parse_args(__doc__, "one fragsim.impact artifact")
-    if len(args.inputs) != 1:
-        raise SystemExit("fig04_early_damage.py: expected one input, IMPACT.h5")
+    args = parse_args(__doc__, "one fragsim.impact artifact", count=1)
     path = args.inputs[0]
     with open_artifact(path, "fragsim.impact") as f:
         A = dict(f.attrs)

@@ -47,9 +47,7 @@ CRACK = "#d62728"
 
 
 def main():
-    args = parse_args(__doc__, "IMPACT.h5 FRAGMENTS.h5 (the fragments labelled from that impact)")
-    if len(args.inputs) != 2:
-        raise SystemExit("fig05_meridional_cracks.py: expected two inputs, IMPACT.h5 FRAGMENTS.h5")
+    args = parse_args(__doc__, "IMPACT.h5 FRAGMENTS.h5 (the fragments labelled from that impact)", count=2)
     ipath, fpath = args.inputs
     with open_artifact(ipath, "fragsim.impact") as f:
         A = dict(f.attrs)

@@ -55,9 +55,7 @@ def pick_stages(times, t_fc, break_times):
 
 
 def main():
-    args = parse_args(__doc__, "IMPACT.h5 FRAGMENTS.h5")
-    if len(args.inputs) != 2:
-        raise SystemExit("fig06_cone.py: expected two inputs, IMPACT.h5 FRAGMENTS.h5")
+    args = parse_args(__doc__, "IMPACT.h5 FRAGMENTS.h5", count=2)
     ipath, fpath = args.inputs
     with open_pair(ipath, fpath) as (f, g):
         A = dict(f.attrs)

@@ -28,9 +28,7 @@ BROKEN = "#8c8c8c"
 
 
 def main():
-    args = parse_args(__doc__, "IMPACT.h5 FRAGMENTS.h5")
-    if len(args.inputs) != 2:
-        raise SystemExit("fig07_secondary_cracks.py: expected two inputs, IMPACT.h5 FRAGMENTS.h5")
+    args = parse_args(__doc__, "IMPACT.h5 FRAGMENTS.h5", count=2)
     ipath, fpath = args.inputs
     with open_pair(ipath, fpath) as (f, g):
         A = dict(f.attrs)

@@ -3,7 +3,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus 3.3 REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 
-# Code version for provenance: re-run `git describe` on every build (see code_version.cmake).
+# Code version for provenance: recomputed from git on every build (see code_version.cmake).
 set(fragsim_io_generated_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(fragsim_io_version_header ${fragsim_io_generated_dir}/fragsim_io_code_version_generated.hpp)
 add_custom_target(fragsim_io_code_version

@@ -5,8 +5,9 @@
 
 namespace fragsim::io {
 
-/// `git describe --always --dirty` of the source tree, taken at build time (every build re-runs
-/// it; the generated header changes only when the answer does). "unknown" outside a git checkout.
+/// The compiled code's version, taken at build time: the newest commit touching src/, stages/ or
+/// CMakeLists.txt, "-dirty" with uncommitted changes there (code_version.cmake; the generated
+/// header changes only when the answer does). "unknown" outside a git checkout.
 [[nodiscard]] std::string_view build_code_version();
 
 }  // namespace fragsim::io
