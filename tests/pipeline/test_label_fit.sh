@@ -9,7 +9,8 @@
 # file parses and holds every macro docs/artifacts.md lists; --macro-prefix prefixes every name
 # (and LaTeX loads both files side by side, when pdflatex is there), a bad prefix is refused; a
 # second make runs nothing; touching params/analysis.toml reruns exactly label and fit; a removed
-# results.tex reruns only fit.
+# results.tex reruns only fit; `make figures paper` then makes figures 2-11 and the report (after
+# the verify step), and a second one runs nothing.
 # Usage: test_label_fit.sh STAGE_BIN_DIR SOURCE_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" label_fit "$@"
 source "$(dirname "${BASH_SOURCE[0]}")/make_lib.sh"
@@ -518,5 +519,27 @@ expect "label with other [cracks] (theta_bins = 18)" quiet "$STAGES/fragsim-labe
   --in "$S/impact_v160_r0.h5" -o "$S/frag_other.h5"
 refused "fit given fragments labelled with other [cracks]" "$S/bad.h5" "other \[cracks\]" \
   "${FIT[@]}" --in "$S/frag_v160_r0.h5" --in "$S/frag_other.h5" -o "$S/bad.h5"
+
+
+echo "-- make figures paper: every figure of SPEC §5 and the report, from the same DATA_ROOT"
+rc=0
+mk figures paper > "$TMP/make5.log" 2>&1 || rc=$?
+expect "make figures paper exits 0 (got $rc)" [ $rc = 0 ]
+[ $rc = 0 ] || tail -30 "$TMP/make5.log" | sed 's/^/     /'
+missing=""
+for fig in fig02_stress_strain fig03_wave_energy fig04_early_damage fig05_meridional_cracks fig06_cone \
+           fig07_secondary_cracks fig08_crack_patterns fig09_regimes fig10_mass_size fig11_disorder; do
+  [ "$(head -c 5 "$DATA/figures/$fig.pdf" 2> /dev/null)" = "%PDF-" ] || missing="$missing $fig.pdf"
+  head -c 8 "$DATA/figures/$fig.png" 2> /dev/null | od -An -tx1 | grep -q "89 50 4e 47" || missing="$missing $fig.png"
+done
+expect "figures 2-11, each a PDF and a PNG (missing:${missing:- none})" [ -z "$missing" ]
+expect "the provenance chain was verified before the report" grep -q "^verify: ok" "$TMP/make5.log"
+expect "the report is a PDF" [ "$(head -c 5 "$DATA/report/fragsim_report.pdf" 2> /dev/null)" = "%PDF-" ]
+expect "no undefined reference or citation in the report's log" \
+  bash -c "! grep -qiE 'undefined (reference|citation)|There were undefined' '$DATA/report/fragsim_report.log'"
+rc=0
+mk figures paper > "$TMP/make6.log" 2>&1 || rc=$?
+ran=$(grep -cE 'pipeline/(figures|report)/|latexmk|fragsim-(verify|pack|bond|calibrate|impact|label|fit) ' "$TMP/make6.log" || true)
+expect "make figures paper again exits 0 (got $rc) and runs nothing ($ran commands)" [ $rc = 0 -a "$ran" = 0 ]
 
 finish
