@@ -1,7 +1,7 @@
 # Shared by the make-driven pipeline tests (sourced after lib.sh).
 #
 # The tests run the project's own Makefile and pipeline/*.mk, copied byte for byte (cp -p) with
-# params/ into a scratch work tree, so that touching a parameter file there changes no mtime in
+# params/ and paper/ into a scratch work tree, so that touching a parameter file there changes no mtime in
 # the source tree (touching the real params/ would make every existing data/<scale>/ artifact,
 # e.g. a running paper-scale reproduction, out of date for make). BUILD is the existing build
 # folder of the stage executables under test (the Makefile's BIN is $(BUILD)/stages), so the
@@ -10,7 +10,7 @@
 W=$TMP/work
 mkdir -p "$W"
 cp -p "$SRC/Makefile" "$W/"
-cp -rp "$SRC/pipeline" "$SRC/params" "$W/"
+cp -rp "$SRC/pipeline" "$SRC/params" "$SRC/paper" "$W/"
 DATA=$W/data/tiny
 ARTIFACTS=(agglomerate_sphere specimen_sphere agglomerate_bar specimen_bar)
 
