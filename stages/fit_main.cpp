@@ -233,11 +233,15 @@ int main(int argc, char** argv) {
           rec.cracks.spacing_se_rad.push_back(sp.spacing_rad.se);
           rec.cracks.cracks_mean.push_back(sp.cracks.mean);
           rec.cracks.cracks_se.push_back(sp.cracks.se);
-          std::fprintf(stderr,
-                       "fit: v = %g m/s: crack spacing defined in %lld of %zu realizations: %.4g +- %.2g deg, %.3g cracks\n",
-                       v.speed_m_s, static_cast<long long>(sp.n_defined), counts.size(),
-                       sp.spacing_rad.mean * 180.0 / std::numbers::pi, sp.spacing_rad.se * 180.0 / std::numbers::pi,
-                       sp.cracks.mean);
+          if (sp.n_defined == 0)
+            std::fprintf(stderr, "fit: v = %g m/s: crack spacing undefined in all %zu realizations\n", v.speed_m_s,
+                         counts.size());
+          else
+            std::fprintf(stderr,
+                         "fit: v = %g m/s: crack spacing defined in %lld of %zu realizations: %.4g +- %.2g deg, %.3g cracks\n",
+                         v.speed_m_s, static_cast<long long>(sp.n_defined), counts.size(),
+                         sp.spacing_rad.mean * 180.0 / std::numbers::pi, sp.spacing_rad.se * 180.0 / std::numbers::pi,
+                         sp.cracks.mean);
           stagelib::DistributionRecord d;
           d.speed_m_s = v.speed_m_s;
           d.n_realizations = g.n_realizations;
