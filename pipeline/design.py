@@ -19,19 +19,29 @@ def main() -> int:
             print(f"{scale_path}: key 'impact.design.{key}': not a key of {base_path} [design]", file=sys.stderr)
             return 1
         design[key] = value
+    def where(key):  # the file a value came from, for the messages
+        return f"{scale_path}: key 'impact.design.{key}'" if key in override else f"{base_path}: key 'design.{key}'"
+
+    for key in ("speeds_m_s", "realizations", "weibull_shapes"):
+        if key not in design:
+            print(f"{base_path}: key 'design.{key}': missing", file=sys.stderr)
+            return 1
     speeds = design["speeds_m_s"]
-    if not speeds or any(not isinstance(v, (int, float)) or v <= 0 for v in speeds):
-        print(f"{base_path}: key 'design.speeds_m_s': expected a list of speeds > 0", file=sys.stderr)
+    if (not isinstance(speeds, list) or not speeds
+            or any(not isinstance(v, (int, float)) or v <= 0 for v in speeds)
+            or any(b <= a for a, b in zip(speeds, speeds[1:]))):
+        print(f"{where('speeds_m_s')}: expected distinct speeds > 0 in ascending order, "
+              f"got {speeds!r}", file=sys.stderr)
         return 1
     n = design["realizations"]
     if not isinstance(n, int) or n < 1:
-        print(f"{base_path}: key 'design.realizations': expected an integer >= 1, got {n!r}", file=sys.stderr)
+        print(f"{where('realizations')}: expected an integer >= 1, got {n!r}", file=sys.stderr)
         return 1
     shapes = design["weibull_shapes"]
     if (not isinstance(shapes, list) or not 1 <= len(shapes) <= 2
             or any(not isinstance(k, (int, float)) or k <= 0 for k in shapes)
             or len(set(shapes)) != len(shapes)):
-        print(f"{base_path}: key 'design.weibull_shapes': expected one or two distinct shapes k > 0 "
+        print(f"{where('weibull_shapes')}: expected one or two distinct shapes k > 0 "
               f"(the first is the report's main scan, the second its disorder comparison), got {shapes!r}",
               file=sys.stderr)
         return 1

@@ -75,7 +75,7 @@ def series(ax, v, y_real, vs, mean, se, colour, marker, label, log, shift):
 
 
 def main():
-    args = parse_args(__doc__, "the fragsim.fit artifact of the scan")
+    args = parse_args(__doc__, "the fragsim.fit artifact of the scan", count=1)
     path = args.inputs[0]
     with open_artifact(path, "fragsim.fit") as f:
         r, g = f["realizations"], f["regimes"]

@@ -34,7 +34,7 @@ def pick_speeds(n):
 
 
 def main():
-    args = parse_args(__doc__, "the fragsim.fit artifact of the scan")
+    args = parse_args(__doc__, "the fragsim.fit artifact of the scan", count=1)
     path = args.inputs[0]
     with open_artifact(path, "fragsim.fit") as f:
         n_particles = int(f.attrs["n_particles"])

@@ -9,6 +9,7 @@ The impact shown in the wave figure (--shown): \\fsImpSpeed, \\fsImpRealization,
 the energy balance), \\fsImpEndTime (µs), \\fsImpEndReason; \\fsImpHighestSpeed (the highest speed of
 the impacts given with the shown one's Weibull shape: the secondary-cracks figure's).
 Over all the impacts given: \\fsImpN, \\fsImpWaveN (those with a measured wave speed),
+\\fsImpContactN (those with a measured contact time),
 \\fsImpWaveSpeedMean with ...Se and ...PM (standard error over the impacts, sd/sqrt(n)),
 \\fsImpContactTimeMean..., \\fsImpContactRatioMean..., \\fsImpEnergyBalanceMax; and
 \\fsImpactTable (a table float, label tab:impacts): per speed the realizations, broken beams,
@@ -105,7 +106,8 @@ def main():
     w, wse, wn = mean_se([s["wave"] for s in every])
     m.define("fsImpWaveN", str(wn))
     with_se("fsImpWaveSpeedMean", w, wse)
-    c, cse, _ = mean_se([s["contact"] for s in every])
+    c, cse, cn = mean_se([s["contact"] for s in every])
+    m.define("fsImpContactN", str(cn))
     with_se("fsImpContactTimeMean", c, cse, US)
     q, qse, _ = mean_se([s["ratio"] for s in every])
     with_se("fsImpContactRatioMean", q, qse)

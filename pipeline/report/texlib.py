@@ -224,8 +224,16 @@ def plain(value):
 
 
 def sig3(x):
-    """3 significant digits, no exponent below 1e5 (times are never that precise)."""
-    return f"{x:.3g}" if x < 1e5 else num(x)
+    """3 significant digits in plain notation (1234.5 -> 1230, 0.01234 -> 0.0123), no exponent
+    below 1e5 (times are never that precise)."""
+    if x >= 1e5:
+        return num(x)
+    if x == 0:
+        return "0"
+    digits = 2 - math.floor(math.log10(abs(x)))
+    if abs(round(x, digits)) >= 10 ** (3 - digits):  # 99.96 rounds up into the next decade
+        digits -= 1
+    return f"{round(x, digits):.{max(digits, 0)}f}"
 
 
 def duration(seconds):

@@ -21,8 +21,15 @@ for shape in sphere bar; do
 done
 
 echo "-- artifacts: $(listing "$D")"
-expect "exactly the four artifacts, their four sidecars and nothing else (no *.tmp.*)" \
-  [ "$(listing "$D")" = "agglomerate_bar.h5 agglomerate_bar.xmf agglomerate_sphere.h5 agglomerate_sphere.xmf specimen_bar.h5 specimen_bar.xmf specimen_sphere.h5 specimen_sphere.xmf " ]
+expect "exactly the four artifacts, their sidecars and cost records, nothing else (no *.tmp.*)" \
+  [ "$(listing "$D")" = "agglomerate_bar.h5 agglomerate_bar.h5.cost agglomerate_bar.xmf agglomerate_sphere.h5 agglomerate_sphere.h5.cost agglomerate_sphere.xmf specimen_bar.h5 specimen_bar.h5.cost specimen_bar.xmf specimen_sphere.h5 specimen_sphere.h5.cost specimen_sphere.xmf " ]
+for a in agglomerate_sphere agglomerate_bar specimen_sphere specimen_bar; do
+  stage=pack; case $a in specimen_*) stage=bond ;; esac
+  expect "$a.h5.cost: stage \"$stage\", wall and CPU seconds >= 0, threads >= 1, the CPU model" \
+    "$PY" -c 'import sys, tomllib; d = tomllib.load(open(sys.argv[1], "rb")); sys.exit(not (
+        set(d) == {"stage", "wall_s", "cpu_s", "threads", "cpu_model"} and d["stage"] == sys.argv[2]
+        and d["wall_s"] >= 0 and d["cpu_s"] >= 0 and d["threads"] >= 1 and d["cpu_model"]))' "$D/$a.h5.cost" "$stage"
+done
 
 for shape in sphere bar; do
   echo "-- checks: agglomerate_$shape.h5"

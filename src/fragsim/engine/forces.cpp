@@ -65,9 +65,9 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
 #pragma omp parallel if (n_beams >= kMinParallelLoop)
     {
       std::vector<BreakEvent> local;
-      // Dynamic chunks: the cost per beam varies (breaking, near-threshold angles) and the
-      // results land in per-beam slots, so the schedule cannot change them.
-#pragma omp for schedule(dynamic, kDynamicChunk)
+      // Static halves: each core's beams touch about half of the spheres, which stay in its
+      // cache (dynamic 1024-beam chunks, tried for the load balance: 7.2 ms a step instead of 5.2).
+#pragma omp for schedule(static)
       for (std::int64_t k = 0; k < n_beams; ++k) {
         if (!b.intact[k]) continue;
         const std::int32_t i = b.end_i[k], j = b.end_j[k];
@@ -119,8 +119,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
 
   // Phase 2: per sphere, gather its beams in fixed order, then its contacts, plate and fields.
   std::size_t contacts_seen = 0;
-  // (Dynamic chunks: contacts and the plate load one end of the specimen; per-sphere results.)
-#pragma omp parallel for schedule(dynamic, kDynamicChunk) reduction(+ : contacts_seen) if (n >= kMinParallelLoop)
+#pragma omp parallel for schedule(static) reduction(+ : contacts_seen) if (n >= kMinParallelLoop)
   for (std::int64_t i = 0; i < n; ++i) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     double power = 0.0;
@@ -178,14 +177,17 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
     sphere_power_W_[i] = power;
   }
   contact_count_ = contacts_seen / 2;
-  double total = 0.0;
-  for (std::int64_t i = 0; i < n; ++i) total += sphere_power_W_[i];  // fixed order
-  dissipated_power_W_ = total;
+  double total = 0.0, plate = 0.0;
   if (model_.plate) {
-    double plate = 0.0;
-    for (std::int64_t i = 0; i < n; ++i) plate += sphere_plate_force_N_[i];
-    plate_force_N_ = plate;
+    for (std::int64_t i = 0; i < n; ++i) {  // fixed order: the same sums for any thread count
+      total += sphere_power_W_[i];
+      plate += sphere_plate_force_N_[i];
+    }
+  } else {
+    for (std::int64_t i = 0; i < n; ++i) total += sphere_power_W_[i];
   }
+  dissipated_power_W_ = total;
+  plate_force_N_ = plate;
 }
 
 ElasticEnergy ForceField::elastic_energy(const ParticleStore& p, const BeamStore& b) {

@@ -35,15 +35,19 @@ void VelocityVerlet::pre_force(ParticleStore& p, double dt) const {
   }
 }
 
-void VelocityVerlet::post_force(ParticleStore& p, double dt) const {
+std::int64_t VelocityVerlet::post_force(ParticleStore& p, double dt) const {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   const double half = 0.5 * dt;
-#pragma omp parallel for schedule(static) if (n >= kMinParallelLoop)
+  std::int64_t first_bad = n;
+#pragma omp parallel for schedule(static) reduction(min : first_bad) if (n >= kMinParallelLoop)
   for (std::int64_t i = 0; i < n; ++i) {
-    if (p.mobility[i] != Mobility::free) continue;
-    p.velocity_m_s[i] += (half / p.mass_kg[i]) * p.force_N[i];
-    p.angular_velocity_rad_s[i] += (half / p.inertia_kg_m2[i]) * p.torque_N_m[i];
+    if (p.mobility[i] == Mobility::free) {
+      p.velocity_m_s[i] += (half / p.mass_kg[i]) * p.force_N[i];
+      p.angular_velocity_rad_s[i] += (half / p.inertia_kg_m2[i]) * p.torque_N_m[i];
+    }
+    if (!sphere_state_finite(p, static_cast<std::size_t>(i))) first_bad = std::min(first_bad, i);
   }
+  return first_bad == n ? -1 : first_bad;
 }
 
 namespace {
@@ -157,12 +161,16 @@ void GearPC6::pre_force(ParticleStore& p, double dt, bool store_may_have_changed
   }
 }
 
-void GearPC6::post_force(ParticleStore& p, double dt) {
+std::int64_t GearPC6::post_force(ParticleStore& p, double dt) {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   const double h2 = 0.5 * dt * dt;
-#pragma omp parallel for schedule(static) if (n >= kMinParallelLoop)
+  std::int64_t first_bad = n;
+#pragma omp parallel for schedule(static) reduction(min : first_bad) if (n >= kMinParallelLoop)
   for (std::int64_t i = 0; i < n; ++i) {
-    if (p.mobility[i] != Mobility::free) continue;
+    if (p.mobility[i] != Mobility::free) {
+      if (!sphere_state_finite(p, static_cast<std::size_t>(i))) first_bad = std::min(first_bad, i);
+      continue;
+    }
     const Vec3 dx = (h2 / p.mass_kg[i]) * p.force_N[i] - rx_[2][i];
     const Quat q_pred = p.orientation[i];
     const Vec4 qdot_pred = rq_[1][i] / dt;
@@ -178,18 +186,17 @@ void GearPC6::post_force(ParticleStore& p, double dt) {
     const Quat q = as_quat(rq_[0][i]);
     p.orientation[i] = q;
     p.angular_velocity_rad_s[i] = angular_velocity_from(q, rq_[1][i] / dt);
+    if (!sphere_state_finite(p, static_cast<std::size_t>(i))) first_bad = std::min(first_bad, i);
   }
+  return first_bad == n ? -1 : first_bad;
 }
 
 std::int64_t first_non_finite(const ParticleStore& p) {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   std::int64_t first = n;
 #pragma omp parallel for schedule(static) reduction(min : first) if (n >= kMinParallelLoop)
-  for (std::int64_t i = 0; i < n; ++i) {
-    if (!all_finite(p.position_m[i]) || !all_finite(p.velocity_m_s[i]) ||
-        !all_finite(p.angular_velocity_rad_s[i]))
-      first = std::min(first, i);
-  }
+  for (std::int64_t i = 0; i < n; ++i)
+    if (!sphere_state_finite(p, static_cast<std::size_t>(i))) first = std::min(first, i);
   return first == n ? -1 : first;
 }
 

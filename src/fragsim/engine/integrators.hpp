@@ -28,7 +28,9 @@ double stability_limit_omega_dt(IntegratorKind k);
 class VelocityVerlet {
  public:
   void pre_force(ParticleStore& p, double dt) const;   ///< half kick, drift
-  void post_force(ParticleStore& p, double dt) const;  ///< half kick
+  /// Half kick; returns the first sphere whose state is not finite afterwards (-1: none), checked
+  /// in the same pass.
+  std::int64_t post_force(ParticleStore& p, double dt) const;
 };
 
 /// Sixth-order (6-value) Gear predictor–corrector for x'' = a and for the quaternion's
@@ -53,7 +55,9 @@ class GearPC6 {
   /// Predicts; writes the predicted state to p. With `store_may_have_changed`, first re-seeds the
   /// history of every sphere whose store no longer matches it (store_matches_history).
   void pre_force(ParticleStore& p, double dt, bool store_may_have_changed = true);
-  void post_force(ParticleStore& p, double dt);  ///< correct with the forces at the prediction
+  /// Corrects with the forces at the prediction; returns the first sphere whose state is not
+  /// finite afterwards (-1: none), checked in the same pass.
+  std::int64_t post_force(ParticleStore& p, double dt);
 
   /// Raw history, for checkpoints: rx[k][i] and rq[k][i].
   std::array<std::vector<Vec3>, 6>& translation_history() { return rx_; }
@@ -66,6 +70,11 @@ class GearPC6 {
   std::array<std::vector<Vec3>, 6> rx_;
   std::array<std::vector<Vec4>, 6> rq_;
 };
+
+/// Whether sphere i's position, velocity and angular velocity are finite.
+inline bool sphere_state_finite(const ParticleStore& p, std::size_t i) {
+  return all_finite(p.position_m[i]) && all_finite(p.velocity_m_s[i]) && all_finite(p.angular_velocity_rad_s[i]);
+}
 
 /// Index of the first sphere whose position, velocity or angular velocity is not finite; -1 if none.
 std::int64_t first_non_finite(const ParticleStore& p);

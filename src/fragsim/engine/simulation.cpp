@@ -56,16 +56,17 @@ void Simulation::step() {
   }
   if (!forces_current_) evaluate_forces();
   const double power_before = forces_.dissipated_power_W();
+  std::int64_t bad = -1;  // the integrator checks its result in its last pass
   if (auto* gear = std::get_if<GearPC6>(&integrator_)) {
     if (!gear->initialized()) start_gear();
     gear->pre_force(particles_, dt, store_changed_);
     forces_.compute(particles_, beams_, time_s_ + dt, &breaks_);
-    gear->post_force(particles_, dt);
+    bad = gear->post_force(particles_, dt);
   } else {
     auto& verlet = std::get<VelocityVerlet>(integrator_);
     verlet.pre_force(particles_, dt);
     forces_.compute(particles_, beams_, time_s_ + dt, &breaks_);
-    verlet.post_force(particles_, dt);
+    bad = verlet.post_force(particles_, dt);
   }
   forces_current_ = true;
   store_changed_ = false;
@@ -73,8 +74,7 @@ void Simulation::step() {
   dissipated_J_ += 0.5 * (power_before + forces_.dissipated_power_W()) * dt;
   time_s_ += dt;
   ++step_index_;
-  if (const std::int64_t bad = first_non_finite(particles_); bad >= 0)
-    report_non_finite(particles_, bad, step_index_, time_s_, dt, time_step_.dt_critical_s, "after");
+  if (bad >= 0) report_non_finite(particles_, bad, step_index_, time_s_, dt, time_step_.dt_critical_s, "after");
 }
 
 void Simulation::run(std::int64_t steps) {

@@ -12,9 +12,6 @@ namespace fragsim {
 /// Loops shorter than this run on one thread: below it, OpenMP's fork/join costs more than the
 /// loop (and an oversubscribed machine makes spinning threads worse). Results do not depend on it.
 inline constexpr std::int64_t kMinParallelLoop = 2048;
-/// Chunk of a dynamically scheduled loop (beams or spheres): large enough for the prefetcher and
-/// the scheduler's overhead, small enough to balance a specimen loaded at one end.
-inline constexpr std::int64_t kDynamicChunk = 1024;
 
 using Vec3 = Eigen::Vector3d;
 using Vec4 = Eigen::Vector4d;  // quaternion coefficients in Eigen order (x, y, z, w)

@@ -9,7 +9,7 @@ set(FRAGSIM_GIT_DESCRIBE "unknown")
 set(code_paths src stages CMakeLists.txt)
 if(GIT_EXECUTABLE)
   execute_process(
-    COMMAND ${GIT_EXECUTABLE} log -1 --format=%h -- ${code_paths}
+    COMMAND ${GIT_EXECUTABLE} log -1 --format=%H -- ${code_paths}
     WORKING_DIRECTORY ${SOURCE_DIR}
     OUTPUT_VARIABLE commit
     RESULT_VARIABLE status
@@ -22,6 +22,7 @@ if(GIT_EXECUTABLE)
       OUTPUT_VARIABLE changes
       OUTPUT_STRIP_TRAILING_WHITESPACE
       ERROR_QUIET)
+    string(SUBSTRING "${commit}" 0 12 commit)  # fixed length: the same in every clone
     set(FRAGSIM_GIT_DESCRIBE "${commit}")
     if(NOT changes STREQUAL "")
       set(FRAGSIM_GIT_DESCRIBE "${commit}-dirty")

@@ -1,4 +1,4 @@
-// Schema "fragsim.fit" v1: the statistics and fits of a velocity scan (SPEC §5.8–5.10) and the
+// Schema "fragsim.fit" v2: the statistics and fits of a velocity scan (SPEC §5.8–5.10) and the
 // meridional crack spacing over realizations (§5.4), written
 // by `fit` together with the LaTeX macro file the report quotes. Layout and macro names in
 // docs/artifacts.md. Plain structs: the artifact code does not depend on the analysis library.

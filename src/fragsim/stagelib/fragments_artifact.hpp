@@ -1,4 +1,4 @@
-// Schema "fragsim.fragments" v1: the fragments of one impact (SPEC §5, last paragraph; §5.8) and
+// Schema "fragsim.fragments" v2: the fragments of one impact (SPEC §5, last paragraph; §5.8) and
 // its meridional cracks (§5.4, group /cracks), written by `label`, read by `fit`. Layout in
 // docs/artifacts.md. Plain structs: the artifact code does not depend on the analysis library.
 #pragma once
