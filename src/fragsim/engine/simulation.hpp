@@ -62,7 +62,8 @@ class Simulation {
   [[nodiscard]] const ParticleStore& particles() const { return particles_; }
   /// Write access for scenes (driven layers, prescribed velocities): the next step then checks
   /// the store for non-finite values and re-seeds Gear's history of changed spheres. Steps
-  /// without such access skip both (they check their own results).
+  /// without such access skip both (they check their own results). The flag is set by the call:
+  /// call it again for every batch of writes, never keep the reference across step().
   [[nodiscard]] ParticleStore& mutable_particles() {
     store_changed_ = true;
     return particles_;
