@@ -56,7 +56,12 @@ class Artifact:
         if schema is not None and found != schema:
             fail(f"{path}: is a '{found}' artifact, expected '{schema}'")
         self.schema = found
+        if "provenance" not in self.file:
+            fail(f"{path}: no /provenance group (not written by a fragsim stage)")
         prov = self.file["provenance"].attrs
+        for key in ("stage", "code_version", "params_toml", "inputs"):
+            if key not in prov:
+                fail(f"{path}: /provenance has no @{key} (incomplete provenance)")
         self.stage = text(prov["stage"])
         self.code_version = text(prov["code_version"])
         self.params_toml = text(prov["params_toml"])
