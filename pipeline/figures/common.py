@@ -20,7 +20,7 @@ from matplotlib.colors import to_rgb  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 __all__ = [  # what the scripts import, by section below
-    "parse_args", "open_artifact", "check_pair", "open_pair", "text_attr", "param", "save", "plt",
+    "parse_args", "open_artifact", "check_pair", "open_pair", "read_pair", "text_attr", "param", "save", "plt",
     "US", "MJ", "MM", "KN", "speed_label",
     "load_axis", "slab_half_width", "in_slab", "cut_coords",
     "TOP", "MORE", "SMALL", "small_limit", "fragment_colours", "fragment_legend",
@@ -73,6 +73,16 @@ def open_pair(ipath, fpath):
     with open_artifact(ipath, "fragsim.impact") as f, open_artifact(fpath, "fragsim.fragments") as g:
         check_pair(f, g, ipath, fpath)
         yield f, g
+
+
+def read_pair(f, g):
+    """What the 3D views read of an impact and its fragments: the impact's attributes, initial
+    positions, radii, masses and beam ends; each sphere's fragment, the fragments' sphere counts
+    and mass fractions, and their number."""
+    return (dict(f.attrs), f["initial/position_m"][()], f["particles/radius_m"][()], f["particles/mass_kg"][()],
+            f["beams/end_i"][()].astype(np.int64), f["beams/end_j"][()].astype(np.int64),
+            g["particles/fragment"][()].astype(np.int64), g["fragments/particles"][()],
+            g["fragments/mass_fraction"][()], int(g.attrs["n_fragments"]))
 
 
 def text_attr(obj, name):

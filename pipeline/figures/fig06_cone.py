@@ -26,7 +26,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 
 from common import (MM, US, cut_coords, discs, fragment_colours, fragment_legend, in_slab, letter, load_axis,
-                    open_pair, parse_args, plt, save, slab_half_width, speed_label)
+                    open_pair, parse_args, read_pair, plt, save, slab_half_width, speed_label)
 
 SLAB_DIAMETERS = 3.0
 TARGETS = (0.25, 0.60, 0.95)  # fractions of all breaks: early, middle, late
@@ -58,21 +58,13 @@ def main():
     args = parse_args(__doc__, "IMPACT.h5 FRAGMENTS.h5", count=2)
     ipath, fpath = args.inputs
     with open_pair(ipath, fpath) as (f, g):
-        A = dict(f.attrs)
-        x0 = f["initial/position_m"][()]
-        radius = f["particles/radius_m"][()]
-        mass = f["particles/mass_kg"][()]
-        end_i, end_j = f["beams/end_i"][()].astype(np.int64), f["beams/end_j"][()].astype(np.int64)
+        A, x0, radius, mass, end_i, end_j, fragment, counts, fractions, n_frag = read_pair(f, g)
         bt = f["breaks/time_s"][()]
         bbeam = f["breaks/beam"][()].astype(np.int64)
         snaps = []
         if "snapshots" in f:
             for name in sorted(f["snapshots"]):
                 snaps.append((float(f["snapshots"][name].attrs["time_s"]), name))
-        fragment = g["particles/fragment"][()].astype(np.int64)
-        counts = g["fragments/particles"][()]
-        fractions = g["fragments/mass_fraction"][()]
-        n_frag = int(g.attrs["n_fragments"])
         times = [t for t, _ in snaps]
         t_fc = max(float(A["first_contact_time_s"]), 0.0)
         stages = pick_stages(times, t_fc, bt)

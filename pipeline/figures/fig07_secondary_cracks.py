@@ -21,7 +21,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 
 from common import (MM, cut_coords, discs, fragment_colours, fragment_legend, in_slab, letter, load_axis, open_pair,
-                    parse_args, plt, save, slab_half_width, speed_label)
+                    parse_args, plt, read_pair, save, slab_half_width, speed_label)
 
 SLAB_DIAMETERS = 2.0
 BROKEN = "#8c8c8c"
@@ -31,16 +31,8 @@ def main():
     args = parse_args(__doc__, "IMPACT.h5 FRAGMENTS.h5", count=2)
     ipath, fpath = args.inputs
     with open_pair(ipath, fpath) as (f, g):
-        A = dict(f.attrs)
-        x0 = f["initial/position_m"][()]
-        radius = f["particles/radius_m"][()]
-        mass = f["particles/mass_kg"][()]
-        end_i, end_j = f["beams/end_i"][()].astype(np.int64), f["beams/end_j"][()].astype(np.int64)
+        A, x0, radius, mass, end_i, end_j, fragment, counts, fractions, n_frag = read_pair(f, g)
         intact = f["beams/intact"][()].astype(bool)
-        fragment = g["particles/fragment"][()].astype(np.int64)
-        counts = g["fragments/particles"][()]
-        fractions = g["fragments/mass_fraction"][()]
-        n_frag = int(g.attrs["n_fragments"])
 
     n = len(x0)
     v = float(A["speed_m_s"])
