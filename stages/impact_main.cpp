@@ -104,6 +104,7 @@ int main(int argc, char** argv) {
                                      " was written with other parameters, inputs or code (" +
                                      ck.provenance().code_version + "); delete it to start this run afresh");
           run.restore(stagelib::read_impact_checkpoint(ck, run.simulation().particles(), run.simulation().beams().size()));
+          stagelib::note_resumed_from_step(run.simulation().step_index());
           std::fprintf(stderr, "impact: resumed from %s at step %lld (t = %.4g s)\n", ckpt.string().c_str(),
                        static_cast<long long>(run.simulation().step_index()), run.simulation().time_s());
         }

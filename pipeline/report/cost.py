@@ -11,7 +11,8 @@ recorded": nothing is guessed. A resumed impact records only its last segment (s
 
 Macros: \\fsCostArtifacts, \\fsCostRecorded (artifacts with a record), \\fsCostWall, \\fsCostCpu
 (totals over the recorded ones, readable units), \\fsCostWallS, \\fsCostCpuS (seconds),
-\\fsCostCpuModel, \\fsCostComplete (yes/no), \\fsCostTable (a table float, label tab:cost).
+\\fsCostCpuModel, \\fsCostComplete (yes/no: every artifact recorded, none resumed),
+\\fsCostResumed (records of resumed runs), \\fsCostTable (a table float, label tab:cost).
 """
 import os
 import tomllib
@@ -50,13 +51,14 @@ def main():
     models = set()
     for a in artifacts.values():
         rec = read_cost(a.path)
-        s = per.setdefault(a.stage, {"n": 0, "recorded": 0, "wall": 0.0, "cpu": 0.0, "threads": set()})
+        s = per.setdefault(a.stage, {"n": 0, "recorded": 0, "resumed": 0, "wall": 0.0, "cpu": 0.0, "threads": set()})
         s["n"] += 1
         if rec is None:
             continue
         if rec["stage"] != a.stage:
             t.fail(f"{a.path}.cost: records stage '{rec['stage']}', the artifact's provenance says '{a.stage}'")
         s["recorded"] += 1
+        s["resumed"] += "resumed_from_step" in rec  # its record covers the last segment only
         s["wall"] += float(rec["wall_s"])
         s["cpu"] += float(rec["cpu_s"])
         s["threads"].add(int(rec["threads"]))
@@ -69,7 +71,11 @@ def main():
     cpu = sum(s["cpu"] for s in per.values())
     m.define("fsCostArtifacts", str(n))
     m.define("fsCostRecorded", str(rec))
-    m.define("fsCostComplete", "yes" if rec == n else "no")
+    resumed = sum(s["resumed"] for s in per.values())
+    m.define("fsCostResumed", str(resumed))
+    # complete: every artifact has a record and none of them covers only the last segment of a
+    # resumed run (then the sums are lower bounds)
+    m.define("fsCostComplete", "yes" if rec == n and resumed == 0 else "no")
     m.define("fsCostWall", t.duration(wall) if rec else "not recorded")
     m.define("fsCostCpu", t.duration(cpu) if rec else "not recorded")
     m.define("fsCostWallS", t.num(wall) if rec else t.NA)
@@ -89,7 +95,8 @@ def main():
     m.raw("\\caption{Compute cost of the artifacts behind this report (their whole provenance chain), from the "
           "cost record each stage writes beside its artifact: wall and CPU time summed over the artifacts that have "
           "one (\\emph{recorded}); an artifact without a record is not guessed. A resumed impact records its last "
-          "segment only. Machine: \\fsCostCpuModel.}\\label{tab:cost}")
+          "segment only (\\fsCostResumed{} of them here: the sums are then lower bounds). "
+          "Machine: \\fsCostCpuModel.}\\label{tab:cost}")
     m.raw("\\begin{tabular}{lrrrrr}\\toprule")
     m.raw("stage & artifacts & recorded & wall time & CPU time & threads \\\\ \\midrule")
     for st in stages:

@@ -88,6 +88,8 @@ check "a killed impact leaves a checkpoint" test -e killed.h5.ckpt
 impact killed.h5 2>resume.log
 check "the rerun resumes from the checkpoint" grep -q "resumed from" resume.log
 check "resumed artifact is bit-identical to the uninterrupted one" same_artifacts straight.h5 killed.h5
+check "the resumed run's cost record says where it resumed" grep -qE "^resumed_from_step = [1-9][0-9]*$" killed.h5.cost
+check "an uninterrupted run's record does not" bash -c "! grep -q resumed_from_step straight.h5.cost"
 
 echo "== SIGTERM writes a checkpoint and exits non-zero"
 rm -f term.h5 term.h5.ckpt

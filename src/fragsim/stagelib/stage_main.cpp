@@ -27,6 +27,8 @@ std::string cpu_model() {
   return "unknown";
 }
 
+std::int64_t g_resumed_from_step = -1;  // this process's run, set by note_resumed_from_step
+
 double process_cpu_s() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -34,6 +36,8 @@ double process_cpu_s() {
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 }  // namespace
+
+void note_resumed_from_step(std::int64_t step) { g_resumed_from_step = step; }
 
 void write_cost_record(const std::string& stage, const std::filesystem::path& artifact,
                        double wall_s, double cpu_s, int threads) {
@@ -46,6 +50,7 @@ void write_cost_record(const std::string& stage, const std::filesystem::path& ar
         << "cpu_s = " << cpu_s << "\n"
         << "threads = " << threads << "\n"
         << "cpu_model = \"" << cpu_model() << "\"\n";
+    if (g_resumed_from_step >= 0) out << "resumed_from_step = " << g_resumed_from_step << "\n";
     if (!out) throw std::runtime_error(tmp.string() + ": cannot write the cost record");
   }
   std::filesystem::rename(tmp, target);

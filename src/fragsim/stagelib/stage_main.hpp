@@ -29,11 +29,15 @@ int run_stage(const std::string& stage, int argc, char** argv,
               const std::function<void(CLI::App&, StageArgs&)>& extra,
               const std::function<void(const StageArgs&)>& body);
 
-/// `<artifact>.cost` beside a finished artifact (TOML: stage, wall_s, cpu_s, threads, cpu_model):
-/// what the run that wrote it cost. Outside the artifact, so that its content hash stays
-/// reproducible; a resumed impact records its last segment only. run_stage writes it.
+/// `<artifact>.cost` beside a finished artifact (TOML: stage, wall_s, cpu_s, threads, cpu_model,
+/// and resumed_from_step when the run resumed from a checkpoint): what the run that wrote it
+/// cost. Outside the artifact, so that its content hash stays reproducible; a resumed run records
+/// its last segment only (and says so). run_stage writes it.
 void write_cost_record(const std::string& stage, const std::filesystem::path& artifact,
                        double wall_s, double cpu_s, int threads);
+
+/// Tells the cost record of this run that it resumed from a checkpoint at `step`.
+void note_resumed_from_step(std::int64_t step);
 
 /// Loads args.params (+ scale) for a stage that depends on exactly those files.
 io::ParamSet load_stage_params(const StageArgs& args);
