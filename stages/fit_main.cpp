@@ -199,12 +199,7 @@ int main(int argc, char** argv) {
           rec.realization_n_cracks.push_back(i.cracks);
           rec.realization_crack_spacing_rad.push_back(i.spacing_rad);
         }
-        rec.cracks.theta_bins = cracks_params.theta_bins;
-        rec.cracks.min_breaks = cracks_params.min_breaks;
-        rec.cracks.axis_exclusion_fraction = cracks_params.axis_exclusion_fraction;
-        rec.cracks.plate_exclusion_fraction = cracks_params.plate_exclusion_fraction;
-        rec.cracks.peak_smoothing_deg = cracks_params.peak_smoothing_deg;
-        rec.cracks.peak_prominence = cracks_params.peak_prominence;
+        rec.cracks.params = cracks_params;
         rec.bin_edges = a.edges;
         for (const analysis::VelocityAnalysis& v : a.velocities) {
           const analysis::Regimes& g = v.regimes;

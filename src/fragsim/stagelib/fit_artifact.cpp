@@ -153,12 +153,7 @@ void write_fit(const std::filesystem::path& target, const FitRecord& f, io::Prov
   w.write("cracks/spacing_se_rad", Doubles(c.spacing_se_rad), "rad");
   w.write("cracks/n_cracks_mean", Doubles(c.cracks_mean), "1");
   w.write("cracks/n_cracks_se", Doubles(c.cracks_se), "1");
-  w.set_attribute("cracks", "theta_bins", c.theta_bins);
-  w.set_attribute("cracks", "min_breaks", c.min_breaks);
-  w.set_attribute("cracks", "axis_exclusion_fraction", c.axis_exclusion_fraction);
-  w.set_attribute("cracks", "plate_exclusion_fraction", c.plate_exclusion_fraction);
-  w.set_attribute("cracks", "peak_smoothing_deg", c.peak_smoothing_deg);
-  w.set_attribute("cracks", "peak_prominence", c.peak_prominence);
+  write_cracks_settings(w, "cracks", c.params);
   w.write("distributions/mass_bin_edges", Doubles(f.bin_edges), "1");
   w.write("distributions/mass_bin_centre", Doubles(f.bin_centre), "1");
   if (f.distributions.size() != f.speed_m_s.size())
@@ -225,12 +220,7 @@ FitRecord read_fit(const io::ArtifactReader& r) {
   c.spacing_se_rad = r.read<double>("cracks/spacing_se_rad", "rad", nv);
   c.cracks_mean = r.read<double>("cracks/n_cracks_mean", "1", nv);
   c.cracks_se = r.read<double>("cracks/n_cracks_se", "1", nv);
-  c.theta_bins = r.int_attribute("cracks", "theta_bins");
-  c.min_breaks = r.int_attribute("cracks", "min_breaks");
-  c.axis_exclusion_fraction = r.double_attribute("cracks", "axis_exclusion_fraction");
-  c.plate_exclusion_fraction = r.double_attribute("cracks", "plate_exclusion_fraction");
-  c.peak_smoothing_deg = r.double_attribute("cracks", "peak_smoothing_deg");
-  c.peak_prominence = r.double_attribute("cracks", "peak_prominence");
+  c.params = read_cracks_settings(r, "cracks");
   const std::string rule = r.string_attribute("threshold", "rule");
   f.threshold = read_threshold(r, rule);
   f.threshold_other = read_threshold(r, rule == "m2m1_peak" ? "largest_level" : "m2m1_peak");
@@ -466,12 +456,12 @@ void write_results_macros(const std::filesystem::path& target, const FitRecord& 
   g.global("fsRangeMinParticles", speed_key(f.range_min_particles));
   g.global("fsRangeMaxMass", speed_key(f.range_max_mass));
   g.global("fsCombinedMinParticles", speed_key(f.combined_min_particles));
-  g.global("fsCrackMinBreaks", count(f.cracks.min_breaks));
-  g.global("fsCrackSmoothing", speed_key(f.cracks.peak_smoothing_deg));
-  g.global("fsCrackProminence", speed_key(f.cracks.peak_prominence));
-  g.global("fsCrackAxisExclusion", speed_key(f.cracks.axis_exclusion_fraction));
-  g.global("fsCrackPlateExclusion", speed_key(f.cracks.plate_exclusion_fraction));
-  g.global("fsCrackBinWidth", f.cracks.theta_bins > 0 ? speed_key(180.0 / static_cast<double>(f.cracks.theta_bins)) : kNa);
+  g.global("fsCrackMinBreaks", count(f.cracks.params.min_breaks));
+  g.global("fsCrackSmoothing", speed_key(f.cracks.params.peak_smoothing_deg));
+  g.global("fsCrackProminence", speed_key(f.cracks.params.peak_prominence));
+  g.global("fsCrackAxisExclusion", speed_key(f.cracks.params.axis_exclusion_fraction));
+  g.global("fsCrackPlateExclusion", speed_key(f.cracks.params.plate_exclusion_fraction));
+  g.global("fsCrackBinWidth", f.cracks.params.theta_bins > 0 ? speed_key(180.0 / static_cast<double>(f.cracks.params.theta_bins)) : kNa);
   threshold_macros(g, "vth", f.threshold);
   threshold_macros(g, "vthAlt", f.threshold_other);
   // The speed nearest v_th (its edge speed at an edge; the middle of the scan when undefined).

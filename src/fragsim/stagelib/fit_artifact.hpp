@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "fragsim/io/artifact.hpp"
+#include "fragsim/stagelib/fragments_artifact.hpp"
 
 namespace fragsim::stagelib {
 
@@ -57,10 +58,7 @@ struct ThresholdRecord {
 /// The crack spacing over the realizations of each speed (SPEC §5.4; group /cracks), from the
 /// fragments artifacts' /cracks estimates.
 struct CrackSpacingRecord {
-  // settings the fragments were labelled with (params/analysis.toml [cracks])
-  std::int64_t theta_bins = 0, min_breaks = 0;
-  double axis_exclusion_fraction = 0.0, plate_exclusion_fraction = 0.0, peak_smoothing_deg = 0.0,
-         peak_prominence = 0.0;
+  CracksParams params;  ///< the settings the fragments were labelled with (scalars only)
   // per speed (rows of /regimes/speed_m_s): over the realizations whose spacing is defined
   std::vector<std::int64_t> n_defined;
   std::vector<double> spacing_mean_rad, spacing_se_rad, cracks_mean, cracks_se;

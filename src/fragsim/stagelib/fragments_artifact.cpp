@@ -54,12 +54,7 @@ void write_cracks(io::ArtifactWriter& w, const CracksRecord& c) {
   w.set_attribute(k, "plate_z_m", c.plate_z_m);
   w.set_attribute(k, "first_contact_time_s", c.first_contact_time_s);
   w.set_attribute(k, "contact_time_s", c.contact_time_s);
-  w.set_attribute(k, "axis_exclusion_fraction", c.params.axis_exclusion_fraction);
-  w.set_attribute(k, "plate_exclusion_fraction", c.params.plate_exclusion_fraction);
-  w.set_attribute(k, "theta_bins", c.params.theta_bins);
-  w.set_attribute(k, "min_breaks", c.params.min_breaks);
-  w.set_attribute(k, "peak_smoothing_deg", c.params.peak_smoothing_deg);
-  w.set_attribute(k, "peak_prominence", c.params.peak_prominence);
+  write_cracks_settings(w, k, c.params);
 }
 
 CracksRecord read_cracks(const io::ArtifactReader& r) {
@@ -95,12 +90,7 @@ CracksRecord read_cracks(const io::ArtifactReader& r) {
   c.plate_z_m = r.double_attribute(k, "plate_z_m");
   c.first_contact_time_s = r.double_attribute(k, "first_contact_time_s");
   c.contact_time_s = r.double_attribute(k, "contact_time_s");
-  c.params.axis_exclusion_fraction = r.double_attribute(k, "axis_exclusion_fraction");
-  c.params.plate_exclusion_fraction = r.double_attribute(k, "plate_exclusion_fraction");
-  c.params.theta_bins = r.int_attribute(k, "theta_bins");
-  c.params.min_breaks = r.int_attribute(k, "min_breaks");
-  c.params.peak_smoothing_deg = r.double_attribute(k, "peak_smoothing_deg");
-  c.params.peak_prominence = r.double_attribute(k, "peak_prominence");
+  c.params = read_cracks_settings(r, k);
   const bool ok = c.status == "ok";
   if (t == 0 || (!ok && c.status != "too_few_breaks" && c.status != "single_crack" && c.status != "no_crack") ||
       ok != (c.estimate_spacing_rad > 0.0) || c.estimate_cracks != c.n_cracks.back() ||
@@ -125,6 +115,26 @@ CracksParams read_cracks_params(io::ParamReader& r) {
   p.min_breaks = r.require<std::int64_t>(k + "min_breaks", Range::at_least(2));
   p.peak_smoothing_deg = r.require<double>(k + "peak_smoothing_deg", Range{0.0, 90.0, false, true});
   p.peak_prominence = r.require<double>(k + "peak_prominence", Range::greater_than(0.0));
+  return p;
+}
+
+void write_cracks_settings(io::ArtifactWriter& w, const std::string& group, const CracksParams& p) {
+  w.set_attribute(group, "axis_exclusion_fraction", p.axis_exclusion_fraction);
+  w.set_attribute(group, "plate_exclusion_fraction", p.plate_exclusion_fraction);
+  w.set_attribute(group, "theta_bins", p.theta_bins);
+  w.set_attribute(group, "min_breaks", p.min_breaks);
+  w.set_attribute(group, "peak_smoothing_deg", p.peak_smoothing_deg);
+  w.set_attribute(group, "peak_prominence", p.peak_prominence);
+}
+
+CracksParams read_cracks_settings(const io::ArtifactReader& r, const std::string& group) {
+  CracksParams p;
+  p.axis_exclusion_fraction = r.double_attribute(group, "axis_exclusion_fraction");
+  p.plate_exclusion_fraction = r.double_attribute(group, "plate_exclusion_fraction");
+  p.theta_bins = r.int_attribute(group, "theta_bins");
+  p.min_breaks = r.int_attribute(group, "min_breaks");
+  p.peak_smoothing_deg = r.double_attribute(group, "peak_smoothing_deg");
+  p.peak_prominence = r.double_attribute(group, "peak_prominence");
   return p;
 }
 

@@ -44,6 +44,10 @@ struct CracksParams {
   double peak_smoothing_deg = 0.0, peak_prominence = 0.0;
 };
 CracksParams read_cracks_params(io::ParamReader& reader);
+/// The scalar settings of CracksParams as attributes of `group` (the fragments' /cracks and the
+/// fit's /cracks record the same ones), and back (times_contact_times is left empty).
+void write_cracks_settings(io::ArtifactWriter& w, const std::string& group, const CracksParams& p);
+CracksParams read_cracks_settings(const io::ArtifactReader& r, const std::string& group);
 
 /// The /cracks group: g(theta) of the broken beams and their azimuthal profile at several times,
 /// the cracks and their mean spacing.
