@@ -241,6 +241,19 @@ BinnedSolution fit_binned(const BinnedCounts& d, std::size_t first, std::size_t 
 
 double sd(const Eigen::MatrixXd& cov, int j) { return std::sqrt(std::max(cov(j, j), 0.0)); }
 
+
+/// The result of a binned fit over bins [first, last) of the range [rlo, rhi] with `n_params`
+/// free parameters, before its status and parameters are filled in.
+FitResult binned_result(double rlo, double rhi, std::size_t first, std::size_t last, std::int64_t in,
+                        std::int64_t n_params) {
+  FitResult r;
+  r.range_lo = rlo;
+  r.range_hi = rhi;
+  r.n_points = static_cast<std::int64_t>(last - first);
+  r.n_fragments = in;
+  r.dof = r.n_points - n_params;
+  return r;
+}
 }  // namespace
 
 std::pair<std::size_t, std::size_t> bins_within(std::span<const double> edges, double lo, double hi) {
@@ -364,12 +377,7 @@ FitResult fit_power_law_binned(const BinnedCounts& d, double lo, double hi, std:
     mu0 += bin_expectation(F, 2, x0.data(), d.edges[k], d.edges[k + 1], static_cast<double>(d.n_total), g.data());
   x0[0] = std::log(static_cast<double>(in) / mu0);
   const BinnedSolution s = fit_binned(d, first, last, F, 2, x0, max_iterations);
-  FitResult r;
-  r.range_lo = rlo;
-  r.range_hi = rhi;
-  r.n_points = static_cast<std::int64_t>(last - first);
-  r.n_fragments = in;
-  r.dof = r.n_points - 2;
+  FitResult r = binned_result(rlo, rhi, first, last, in, 2);
   if (!s.ok) {
     r.status = FitStatus::failed;
     r.note = s.note;
@@ -461,12 +469,7 @@ FitResult fit_combined(const BinnedCounts& d, double lo, std::int64_t min_fragme
     }
     if (!best.ok || s.deviance < best.deviance) best = std::move(s);
   }
-  FitResult r;
-  r.range_lo = rlo;
-  r.range_hi = rhi;
-  r.n_points = static_cast<std::int64_t>(last - first);
-  r.n_fragments = in;
-  r.dof = r.n_points - 6;
+  FitResult r = binned_result(rlo, rhi, first, last, in, 6);
   if (!best.ok) {
     r.status = FitStatus::failed;
     r.note = notes;
