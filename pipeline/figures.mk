@@ -37,6 +37,5 @@ $(eval $(call FIGURE_RULE,9,fig09_regimes,$(DATA)/fit.h5))
 $(eval $(call FIGURE_RULE,10,fig10_mass_size,$(DATA)/fit.h5))
 $(eval $(call FIGURE_RULE,11,fig11_disorder,$(FITS),--labels $(FIGURE_SHAPE_LABELS)))
 
-.PHONY: figures impact-figures
+.PHONY: figures
 figures: $(FIGURE_FILES)
-impact-figures: fig3
