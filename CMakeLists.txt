@@ -11,7 +11,8 @@ endif()
 # Portable, reproducible floating point by default: no FMA contraction, no -march=native,
 # so artifacts are bit-identical across x86-64 machines. FRAGSIM_NATIVE=ON trades that for speed.
 option(FRAGSIM_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
-add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
+# -fno-math-errno: sqrt never sets errno, so loops with it vectorise; no value changes.
+add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off -fno-math-errno)
 if(FRAGSIM_NATIVE)
   add_compile_options(-march=native)
 endif()

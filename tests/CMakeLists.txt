@@ -7,6 +7,7 @@ endfunction()
 
 fragsim_test(test_engine_unit
   unit/test_beam.cpp
+  unit/test_beam_lanes.cpp
   unit/test_contact.cpp
   unit/test_neighbors.cpp
   unit/test_timestep.cpp

@@ -74,7 +74,7 @@ std::size_t BeamStore::count_intact() const {
 }
 
 namespace {
-/// Loads and raw deformation measures shared by both evaluation paths.
+/// Loads and raw deformation measures shared by both evaluation paths: one lane of beam_lanes.hpp.
 struct BeamState {
   BeamLoad load;
   double strain;
@@ -83,59 +83,58 @@ struct BeamState {
   double bend_energy_form;  ///< c_s(|b_i|^2+|b_j|^2) + c_c b_i.b_j
 };
 
-inline BeamState beam_state(const BeamLaw& law, const Vec3& x_i, const Vec3& x_j,
-                            const Quat& frame_i, const Quat& frame_j, double rest_length) {
-  const Vec3 r = x_j - x_i;
-  const double length = r.norm();
-  const double inv_length = 1.0 / length;
-  const Vec3 n = r * inv_length;
-  const Vec3 a_i = rotated_x_axis(frame_i);
-  const Vec3 a_j = rotated_x_axis(frame_j);
-  const Vec3 b_i = n.cross(a_i);  // rotation of end i relative to the chord (small angle)
-  const Vec3 b_j = n.cross(a_j);
+void put_quat(const Quat& q, double (&lane)[4][1]) {
+  lane[0][0] = q.w();
+  lane[1][0] = q.x();
+  lane[2][0] = q.y();
+  lane[3][0] = q.z();
+}
 
-  const double inv_l0 = 1.0 / rest_length;
-  const double k_axial = law.youngs_modulus_Pa * law.section.area_m2() * inv_l0;          // EA/L (P2)
-  const double k_torsion = law.shear_modulus_Pa * law.section.polar_moment_m4() * inv_l0;  // GJ/L (P4)
-  const double k_bend = law.youngs_modulus_Pa * law.section.second_moment_m4() * inv_l0;   // EI/L (P3)
-  const double c_s = law.bending_c_self(), c_c = law.bending_c_cross();
-
-  // Bending: B_k = dU/db_k; dU/dn and dU/drot_k follow from db_k = dn x a_k + n x (drot_k x a_k).
-  const Vec3 B_i = k_bend * (2.0 * c_s * b_i + c_c * b_j);
-  const Vec3 B_j = k_bend * (2.0 * c_s * b_j + c_c * b_i);
-  Vec3 dU_dn = a_i.cross(B_i) + a_j.cross(B_j);
-  Vec3 dU_drot_i = a_i.cross(B_i.cross(n));
-  Vec3 dU_drot_j = a_j.cross(B_j.cross(n));
-
-  // Torsion (P4): phi = 2 s n.vec(P), P = Q_j Q_i^*, s the sign of P's scalar part.
-  const Quat P = frame_j * frame_i.conjugate();
-  const double s = P.w() >= 0.0 ? 1.0 : -1.0;
-  const Vec3 v = P.vec();
-  const double phi = 2.0 * s * n.dot(v);
-  const double torque_mag = k_torsion * phi;
-  dU_dn += (2.0 * s * torque_mag) * v;
-  const Vec3 v_cross_n = v.cross(n);
-  dU_drot_i += (s * torque_mag) * (v_cross_n - P.w() * n);
-  dU_drot_j += (s * torque_mag) * (v_cross_n + P.w() * n);
-
-  // Axial (P2) plus the transverse part of dU/dn: dn/dx_j = (I - n n^T)/L.
-  const double stretch = length - rest_length;
-  const Vec3 dU_dxj = (k_axial * stretch) * n + (dU_dn - n.dot(dU_dn) * n) * inv_length;
-
+BeamState beam_state(const BeamLaw& law, const Vec3& x_i, const Vec3& x_j, const Quat& frame_i,
+                     const Quat& frame_j, double rest_length) {
+  BeamLanes<1> L;
+  for (int d = 0; d < 3; ++d) {
+    L.xi[d][0] = x_i[d];
+    L.xj[d][0] = x_j[d];
+  }
+  put_quat(frame_i, L.frame_i);
+  put_quat(frame_j, L.frame_j);
+  L.rest_length[0] = rest_length;
+  evaluate_lanes(law.constants(), L);
   BeamState out;
-  out.load.force_on_j_N = -dU_dxj;
-  out.load.torque_on_i_N_m = -dU_drot_i;
-  out.load.torque_on_j_N_m = -dU_drot_j;
-  out.strain = stretch * inv_l0;
-  out.sin2_i = b_i.squaredNorm();
-  out.cos_i = n.dot(a_i);
-  out.sin2_j = b_j.squaredNorm();
-  out.cos_j = n.dot(a_j);
-  out.phi = phi;
-  out.bend_energy_form = c_s * (b_i.squaredNorm() + b_j.squaredNorm()) + c_c * b_i.dot(b_j);
+  out.load.force_on_j_N = Vec3(L.force_on_j[0][0], L.force_on_j[1][0], L.force_on_j[2][0]);
+  out.load.torque_on_i_N_m = Vec3(L.torque_i[0][0], L.torque_i[1][0], L.torque_i[2][0]);
+  out.load.torque_on_j_N_m = Vec3(L.torque_j[0][0], L.torque_j[1][0], L.torque_j[2][0]);
+  out.strain = L.strain[0];
+  out.sin2_i = L.sin2_i[0];
+  out.cos_i = L.cos_i[0];
+  out.sin2_j = L.sin2_j[0];
+  out.cos_j = L.cos_j[0];
+  out.phi = L.phi[0];
+  out.bend_energy_form = L.bend_form[0];
   return out;
 }
 }  // namespace
+
+// Runtime dispatch (GCC ifunc): AVX2 where the CPU has it, the x86-64 baseline (SSE2) elsewhere.
+// Neither contracts to FMA (-ffp-contract=off; "avx2" does not enable FMA), so both round alike.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void evaluate_batch(const BeamConstants& c, BeamBatch& batch) {
+#pragma omp simd
+  for (int l = 0; l < kBeamBatch; ++l) {
+    quat_product(batch.orientation_i[0][l], batch.orientation_i[1][l], batch.orientation_i[2][l],
+                 batch.orientation_i[3][l], batch.rest_frame_i[0][l], batch.rest_frame_i[1][l],
+                 batch.rest_frame_i[2][l], batch.rest_frame_i[3][l], batch.frame_i[0][l],
+                 batch.frame_i[1][l], batch.frame_i[2][l], batch.frame_i[3][l]);
+    quat_product(batch.orientation_j[0][l], batch.orientation_j[1][l], batch.orientation_j[2][l],
+                 batch.orientation_j[3][l], batch.rest_frame_j[0][l], batch.rest_frame_j[1][l],
+                 batch.rest_frame_j[2][l], batch.rest_frame_j[3][l], batch.frame_j[0][l],
+                 batch.frame_j[1][l], batch.frame_j[2][l], batch.frame_j[3][l]);
+  }
+  evaluate_lanes<kBeamBatch>(c, batch);
+}
 
 BeamLaw::Result BeamLaw::evaluate(const Vec3& x_i, const Vec3& x_j, const Quat& frame_i,
                                   const Quat& frame_j, double rest_length) const {
@@ -158,22 +157,11 @@ BeamLaw::StepResult BeamLaw::evaluate_step(const Vec3& x_i, const Vec3& x_j, con
                                            const Quat& frame_j, double rest_length, double eps_th,
                                            double theta_th) const {
   const BeamState st = beam_state(*this, x_i, x_j, frame_i, frame_j, rest_length);
-  const double stretch = st.strain > 0.0 ? st.strain / eps_th : 0.0;
-  const double room = 1.0 - stretch * stretch;  // (P5): breaks when max(theta) >= theta_th * room
-  bool breaks = room <= 0.0;
-  if (!breaks) {
-    const double limit = theta_th * room;
-    // theta <= tan(theta) = sin/cos for cos > 0: if both bounds stay below the limit, no atan2.
-    const double limit2 = limit * limit;
-    const bool surely_intact = st.cos_i > 0.0 && st.cos_j > 0.0 &&
-                               st.sin2_i < limit2 * st.cos_i * st.cos_i &&
-                               st.sin2_j < limit2 * st.cos_j * st.cos_j;
-    if (!surely_intact) {
-      BeamDeformation d{st.strain, std::atan2(std::sqrt(st.sin2_i), st.cos_i),
-                        std::atan2(std::sqrt(st.sin2_j), st.cos_j), st.phi};
-      breaks = breaking_measure(d, eps_th, theta_th) >= 1.0;
-    }
-  }
+  const BeamVerdict verdict =
+      breaking_verdict(st.strain, st.sin2_i, st.cos_i, st.sin2_j, st.cos_j, eps_th, theta_th);
+  const bool breaks = verdict == verdict_breaks ||
+                      (verdict == verdict_check_angles &&
+                       breaks_at_angles(st.strain, st.sin2_i, st.cos_i, st.sin2_j, st.cos_j, eps_th, theta_th));
   return {st.load, breaks};
 }
 }  // namespace fragsim

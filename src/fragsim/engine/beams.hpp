@@ -1,10 +1,12 @@
 // Beams: massless elastic elements joining two spheres (SPEC §1.2), the breaking rule (P5).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <numbers>
 #include <vector>
 
+#include "fragsim/engine/beam_lanes.hpp"
 #include "fragsim/engine/particles.hpp"
 #include "fragsim/engine/vec.hpp"
 
@@ -97,6 +99,10 @@ struct BeamLaw {
   [[nodiscard]] double bending_c_cross() const {
     return variant == BendingVariant::euler_bernoulli ? 2.0 : -0.5;
   }
+  [[nodiscard]] BeamConstants constants() const {
+    return {youngs_modulus_Pa * section.area_m2(), shear_modulus_Pa * section.polar_moment_m4(),
+            youngs_modulus_Pa * section.second_moment_m4(), bending_c_self(), bending_c_cross()};
+  }
 
   struct Result {
     BeamLoad load;
@@ -124,6 +130,23 @@ inline double breaking_measure(const BeamDeformation& d, double eps_th, double t
   const double stretch = d.strain > 0.0 ? d.strain / eps_th : 0.0;
   const double angle = d.angle_i_rad > d.angle_j_rad ? d.angle_i_rad : d.angle_j_rad;
   return stretch * stretch + angle / theta_th;
+}
+
+/// End frame orientation * rest_frame, rounded as the force field's batch rounds it (beam_lanes.hpp).
+inline Quat end_frame(const Quat& orientation, const Quat& rest_frame) {
+  double w, x, y, z;
+  quat_product(orientation.w(), orientation.x(), orientation.y(), orientation.z(), rest_frame.w(),
+               rest_frame.x(), rest_frame.y(), rest_frame.z(), w, x, y, z);
+  return Quat(w, x, y, z);
+}
+
+/// (P5) for a beam whose breaking_verdict (beam_lanes.hpp) is verdict_check_angles: the exact end
+/// angles theta_k = atan2(|n x a_k|, n . a_k).
+inline bool breaks_at_angles(double strain, double sin2_i, double cos_i, double sin2_j, double cos_j,
+                             double eps_th, double theta_th) {
+  const BeamDeformation d{strain, std::atan2(std::sqrt(sin2_i), cos_i),
+                          std::atan2(std::sqrt(sin2_j), cos_j), 0.0};
+  return breaking_measure(d, eps_th, theta_th) >= 1.0;
 }
 
 /// Which term of (P5) dominated when a beam broke.

@@ -52,58 +52,112 @@ void ForceField::refresh_neighbors(const ParticleStore& p, const BeamStore& b) {
   }
 }
 
+namespace {
+void put_quat(const Quat& q, double (&lanes)[4][kBeamBatch], int l) {
+  lanes[0][l] = q.w();
+  lanes[1][l] = q.x();
+  lanes[2][l] = q.y();
+  lanes[3][l] = q.z();
+}
+
+/// (P5) for lane l of an evaluated batch.
+bool beam_breaks(const BeamBatch& batch, int l, double eps_th, double theta_th) {
+  const BeamVerdict verdict = breaking_verdict(batch.strain[l], batch.sin2_i[l], batch.cos_i[l],
+                                               batch.sin2_j[l], batch.cos_j[l], eps_th, theta_th);
+  return verdict == verdict_breaks ||
+         (verdict == verdict_check_angles &&
+          breaks_at_angles(batch.strain[l], batch.sin2_i[l], batch.cos_i[l], batch.sin2_j[l],
+                           batch.cos_j[l], eps_th, theta_th));
+}
+
+/// Fills `batch` with beams first .. first + lanes - 1 (broken ones and the rest idle); returns
+/// how many are intact.
+int gather_batch(const ParticleStore& p, const BeamStore& b, std::int64_t first, int lanes,
+                 BeamBatch& batch) {
+  int active = 0;
+  for (int l = 0; l < kBeamBatch; ++l) {
+    const std::int64_t k = first + l;
+    if (l >= lanes || !b.intact[k]) {
+      batch.set_idle(l);
+      continue;
+    }
+    ++active;
+    const std::int32_t i = b.end_i[k], j = b.end_j[k];
+    for (int d = 0; d < 3; ++d) {
+      batch.xi[d][l] = p.position_m[i][d];
+      batch.xj[d][l] = p.position_m[j][d];
+    }
+    put_quat(p.orientation[i], batch.orientation_i, l);
+    put_quat(p.orientation[j], batch.orientation_j, l);
+    put_quat(b.rest_frame_i[k], batch.rest_frame_i, l);
+    put_quat(b.rest_frame_j[k], batch.rest_frame_j, l);
+    batch.rest_length[l] = b.rest_length_m[k];
+  }
+  return active;
+}
+}  // namespace
+
+BreakEvent ForceField::break_beam(const ParticleStore& p, BeamStore& b, std::int32_t k,
+                                  double time_s) {
+  // (P5) met: irreversible, transmits nothing from now on. The full evaluation records the state
+  // and the elastic energy lost with the beam.
+  const std::int32_t i = b.end_i[k], j = b.end_j[k];
+  const auto r = model_.beams->evaluate(p.position_m[i], p.position_m[j],
+                                        end_frame(p.orientation[i], b.rest_frame_i[k]),
+                                        end_frame(p.orientation[j], b.rest_frame_j[k]), b.rest_length_m[k]);
+  b.intact[k] = 0;
+  beam_loads_[k] = BeamLoad{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  double contact_energy = 0.0;
+  if (model_.contacts && !model_.contacts_between_bonded) {
+    const double reach = p.radius_m[i] + p.radius_m[j];
+    const double dist = neighbors_.displacement(p.position_m[i], p.position_m[j]).norm();
+    if (dist < reach)
+      contact_energy = model_.contacts->elastic_energy(
+          1.0 / (1.0 / p.radius_m[i] + 1.0 / p.radius_m[j]), reach - dist);
+  }
+  return BreakEvent{time_s, k, 0.5 * (p.position_m[i] + p.position_m[j]), r.deformation.strain,
+                    std::max(r.deformation.angle_i_rad, r.deformation.angle_j_rad),
+                    dominant_break_mode(r.deformation, b.strain_threshold[k], b.rotation_threshold_rad[k]),
+                    r.energy_J, contact_energy};
+}
+
 void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
                          std::vector<BreakEvent>* breaks) {
   const std::int64_t n_beams = static_cast<std::int64_t>(b.size());
   const std::int64_t n = static_cast<std::int64_t>(p.size());
 
-  // Phase 1: beams, one independent evaluation per beam into its own slot (no shared writes).
+  // Phase 1: beams, kBeamBatch at a time through the vectorised law (beam_lanes.hpp), each
+  // beam's loads into its own slot (no shared writes).
   if (model_.beams) {
     const BeamLaw& law = *model_.beams;
+    const BeamConstants constants = law.constants();
     const bool breaking = model_.breaking;
+    const std::int64_t n_batches = (n_beams + kBeamBatch - 1) / kBeamBatch;
     std::vector<BreakEvent> found;
 #pragma omp parallel if (n_beams >= kMinParallelLoop)
     {
       std::vector<BreakEvent> local;
+      BeamBatch batch;
       // Static halves: each core's beams touch about half of the spheres, which stay in its
       // cache (dynamic 1024-beam chunks, tried for the load balance: 7.2 ms a step instead of 5.2).
 #pragma omp for schedule(static)
-      for (std::int64_t k = 0; k < n_beams; ++k) {
-        if (!b.intact[k]) continue;
-        const std::int32_t i = b.end_i[k], j = b.end_j[k];
-        const Quat frame_i = p.orientation[i] * b.rest_frame_i[k];
-        const Quat frame_j = p.orientation[j] * b.rest_frame_j[k];
-        if (!breaking) {
-          beam_loads_[k] = law.evaluate_step(p.position_m[i], p.position_m[j], frame_i, frame_j,
-                                             b.rest_length_m[k], 1.0, HUGE_VAL).load;
-          continue;
-        }
-        const auto step = law.evaluate_step(p.position_m[i], p.position_m[j], frame_i, frame_j,
-                                            b.rest_length_m[k], b.strain_threshold[k],
-                                            b.rotation_threshold_rad[k]);
-        if (step.breaks) {
-          // (P5) met: irreversible, transmits nothing from now on. The full evaluation records
-          // the state and the elastic energy lost with the beam.
-          const auto r = law.evaluate(p.position_m[i], p.position_m[j], frame_i, frame_j,
-                                      b.rest_length_m[k]);
-          b.intact[k] = 0;
-          beam_loads_[k] = BeamLoad{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
-          double contact_energy = 0.0;
-          if (model_.contacts && !model_.contacts_between_bonded) {
-            const double reach = p.radius_m[i] + p.radius_m[j];
-            const double dist = neighbors_.displacement(p.position_m[i], p.position_m[j]).norm();
-            if (dist < reach)
-              contact_energy = model_.contacts->elastic_energy(
-                  1.0 / (1.0 / p.radius_m[i] + 1.0 / p.radius_m[j]), reach - dist);
+      for (std::int64_t first = 0; first < n_batches; ++first) {
+        const std::int64_t k0 = first * kBeamBatch;
+        const int lanes = static_cast<int>(std::min<std::int64_t>(kBeamBatch, n_beams - k0));
+        if (gather_batch(p, b, k0, lanes, batch) == 0) continue;  // all broken
+        evaluate_batch(constants, batch);
+        for (int l = 0; l < lanes; ++l) {
+          const std::int64_t k = k0 + l;
+          if (!b.intact[k]) continue;
+          if (breaking && beam_breaks(batch, l, b.strain_threshold[k], b.rotation_threshold_rad[k])) {
+            local.push_back(break_beam(p, b, static_cast<std::int32_t>(k), time_s));
+            continue;
           }
-          local.push_back(BreakEvent{
-              time_s, static_cast<std::int32_t>(k), 0.5 * (p.position_m[i] + p.position_m[j]),
-              r.deformation.strain, std::max(r.deformation.angle_i_rad, r.deformation.angle_j_rad),
-              dominant_break_mode(r.deformation, b.strain_threshold[k], b.rotation_threshold_rad[k]),
-              r.energy_J, contact_energy});
-          continue;
+          BeamLoad& load = beam_loads_[k];
+          load.force_on_j_N = Vec3(batch.force_on_j[0][l], batch.force_on_j[1][l], batch.force_on_j[2][l]);
+          load.torque_on_i_N_m = Vec3(batch.torque_i[0][l], batch.torque_i[1][l], batch.torque_i[2][l]);
+          load.torque_on_j_N_m = Vec3(batch.torque_j[0][l], batch.torque_j[1][l], batch.torque_j[2][l]);
         }
-        beam_loads_[k] = step.load;
       }
 #pragma omp critical(fragsim_breaks)
       found.insert(found.end(), local.begin(), local.end());
@@ -197,8 +251,8 @@ ElasticEnergy ForceField::elastic_energy(const ParticleStore& p, const BeamStore
       if (!b.intact[k]) continue;
       const std::int32_t i = b.end_i[k], j = b.end_j[k];
       e.beams_J += model_.beams
-                       ->evaluate(p.position_m[i], p.position_m[j], p.orientation[i] * b.rest_frame_i[k],
-                                  p.orientation[j] * b.rest_frame_j[k], b.rest_length_m[k])
+                       ->evaluate(p.position_m[i], p.position_m[j], end_frame(p.orientation[i], b.rest_frame_i[k]),
+                                  end_frame(p.orientation[j], b.rest_frame_j[k]), b.rest_length_m[k])
                        .energy_J;
     }
   }

@@ -90,6 +90,8 @@ class ForceField {
   void build_incidence(std::size_t n_particles, const BeamStore& b);
   /// Beam joining i and j (intact or not), -1 if none.
   std::int32_t beam_between(std::size_t i, std::int32_t j, const BeamStore& b) const;
+  /// Breaks beam k (P5): clears it, zeroes its loads, and describes the break.
+  BreakEvent break_beam(const ParticleStore& p, BeamStore& b, std::int32_t k, double time_s);
   /// Rebuilds the neighbour list when needed, and with it the beam joining each listed pair.
   void refresh_neighbors(const ParticleStore& p, const BeamStore& b);
 

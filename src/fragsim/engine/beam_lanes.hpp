@@ -1,0 +1,171 @@
+// The beam law of beams.hpp written once over SIMD lanes: W beams in structure-of-arrays form,
+// every operation a plain loop over the lanes that the compiler vectorises (`omp simd`). The
+// scalar BeamLaw::evaluate is W = 1 and the force field's hot loop W = kBeamBatch; both run the
+// same correctly rounded IEEE operations in the same order (no FMA contraction), so a beam's loads
+// are bit-identical whichever path, vector width or CPU evaluated it (tests/unit/test_beam).
+#pragma once
+
+#include <cstdint>
+
+namespace fragsim {
+
+/// Beams evaluated together by the force field: two AVX2 registers or four SSE2 ones per quantity.
+inline constexpr int kBeamBatch = 8;
+
+/// Stiffness constants of one beam law: k_axial = EA/L0 etc. are these times 1/L0 (P2)–(P4).
+struct BeamConstants {
+  double EA_N, GJ_N_m2, EI_N_m2;
+  double c_self, c_cross;  ///< bending quadratic form, see BendingVariant
+};
+
+/// What (P5) says of a lane before the (rarely needed) exact end angles are computed.
+enum BeamVerdict : std::int32_t { verdict_intact = 0, verdict_breaks = 1, verdict_check_angles = 2 };
+
+template <int W>
+struct BeamLanes {
+  // Inputs: end positions, end frames (orientation * rest frame; w, x, y, z), rest length.
+  double xi[3][W], xj[3][W];
+  double frame_i[4][W], frame_j[4][W];
+  double rest_length[W];
+  // Outputs of evaluate_lanes.
+  double force_on_j[3][W], torque_i[3][W], torque_j[3][W];
+  double strain[W];
+  double sin2_i[W], cos_i[W], sin2_j[W], cos_j[W];  ///< |n x a_k|^2 and n . a_k
+  double phi[W];                                    ///< twist (P4)
+  double bend_form[W];                              ///< c_s(|b_i|^2+|b_j|^2) + c_c b_i.b_j
+
+  /// A harmless beam at rest (padding of a partial batch, broken beams): finite, no load.
+  void set_idle(int l) {
+    for (int d = 0; d < 3; ++d) xi[d][l] = xj[d][l] = 0.0;
+    xj[0][l] = 1.0;
+    for (int d = 0; d < 4; ++d) frame_i[d][l] = frame_j[d][l] = d == 0 ? 1.0 : 0.0;
+    rest_length[l] = 1.0;
+  }
+};
+
+/// Hamilton product c = a * b of quaternions stored (w, x, y, z), written out so that the scalar
+/// and lane paths round identically (Eigen's product may reorder the sums).
+[[gnu::always_inline]] inline void quat_product(double aw, double ax, double ay, double az, double bw, double bx, double by,
+                         double bz, double& cw, double& cx, double& cy, double& cz) {
+  cw = aw * bw - ax * bx - ay * by - az * bz;
+  cx = aw * bx + ax * bw + ay * bz - az * by;
+  cy = aw * by - ax * bz + ay * bw + az * bx;
+  cz = aw * bz + ax * by - ay * bx + az * bw;
+}
+
+/// Loads and deformation of every lane: the exact derivatives of
+///   U = (EA/2L0)(L−L0)^2 + (GJ/2L0) phi^2 + (EI/L0)(c_s(|b_i|^2+|b_j|^2) + c_c b_i.b_j)
+/// (beams.hpp, BeamLaw). Branch-free, so it vectorises.
+template <int W>
+[[gnu::always_inline]] inline void evaluate_lanes(const BeamConstants& c, BeamLanes<W>& L) {
+  const double two_c_s = 2.0 * c.c_self, c_c = c.c_cross, c_s = c.c_self;
+#pragma omp simd
+  for (int l = 0; l < W; ++l) {
+    const double rx = L.xj[0][l] - L.xi[0][l], ry = L.xj[1][l] - L.xi[1][l], rz = L.xj[2][l] - L.xi[2][l];
+    const double length = __builtin_sqrt(rx * rx + ry * ry + rz * rz);
+    const double inv_length = 1.0 / length;
+    const double nx = rx * inv_length, ny = ry * inv_length, nz = rz * inv_length;
+
+    // Beam axis carried by each end: first column of the frame's rotation matrix.
+    const double iw = L.frame_i[0][l], ix = L.frame_i[1][l], iy = L.frame_i[2][l], iz = L.frame_i[3][l];
+    const double jw = L.frame_j[0][l], jx = L.frame_j[1][l], jy = L.frame_j[2][l], jz = L.frame_j[3][l];
+    const double aix = 1.0 - 2.0 * (iy * iy + iz * iz), aiy = 2.0 * (ix * iy + iw * iz), aiz = 2.0 * (ix * iz - iw * iy);
+    const double ajx = 1.0 - 2.0 * (jy * jy + jz * jz), ajy = 2.0 * (jx * jy + jw * jz), ajz = 2.0 * (jx * jz - jw * jy);
+    // b_k = n x a_k: rotation of end k relative to the chord (small angle).
+    const double bix = ny * aiz - nz * aiy, biy = nz * aix - nx * aiz, biz = nx * aiy - ny * aix;
+    const double bjx = ny * ajz - nz * ajy, bjy = nz * ajx - nx * ajz, bjz = nx * ajy - ny * ajx;
+
+    const double inv_l0 = 1.0 / L.rest_length[l];
+    const double k_axial = c.EA_N * inv_l0;     // (P2)
+    const double k_torsion = c.GJ_N_m2 * inv_l0;  // (P4)
+    const double k_bend = c.EI_N_m2 * inv_l0;     // (P3)
+
+    // Bending: B_k = dU/db_k; dU/dn and dU/drot_k follow from db_k = dn x a_k + n x (drot_k x a_k).
+    const double Bix = k_bend * (two_c_s * bix + c_c * bjx), Biy = k_bend * (two_c_s * biy + c_c * bjy),
+                 Biz = k_bend * (two_c_s * biz + c_c * bjz);
+    const double Bjx = k_bend * (two_c_s * bjx + c_c * bix), Bjy = k_bend * (two_c_s * bjy + c_c * biy),
+                 Bjz = k_bend * (two_c_s * bjz + c_c * biz);
+    double dnx = (aiy * Biz - aiz * Biy) + (ajy * Bjz - ajz * Bjy);
+    double dny = (aiz * Bix - aix * Biz) + (ajz * Bjx - ajx * Bjz);
+    double dnz = (aix * Biy - aiy * Bix) + (ajx * Bjy - ajy * Bjx);
+    const double Cix = Biy * nz - Biz * ny, Ciy = Biz * nx - Bix * nz, Ciz = Bix * ny - Biy * nx;  // B_i x n
+    const double Cjx = Bjy * nz - Bjz * ny, Cjy = Bjz * nx - Bjx * nz, Cjz = Bjx * ny - Bjy * nx;
+    double rix = aiy * Ciz - aiz * Ciy, riy = aiz * Cix - aix * Ciz, riz = aix * Ciy - aiy * Cix;
+    double rjx = ajy * Cjz - ajz * Cjy, rjy = ajz * Cjx - ajx * Cjz, rjz = ajx * Cjy - ajy * Cjx;
+
+    // Torsion (P4): phi = 2 s n.vec(P), P = Q_j Q_i^*, s the sign of P's scalar part.
+    double pw, px, py, pz;
+    quat_product(jw, jx, jy, jz, iw, -ix, -iy, -iz, pw, px, py, pz);
+    const double s = pw >= 0.0 ? 1.0 : -1.0;
+    const double phi = 2.0 * s * (nx * px + ny * py + nz * pz);
+    const double torque_mag = k_torsion * phi;
+    const double two_s_t = 2.0 * s * torque_mag, s_t = s * torque_mag;
+    dnx += two_s_t * px;
+    dny += two_s_t * py;
+    dnz += two_s_t * pz;
+    const double vnx = py * nz - pz * ny, vny = pz * nx - px * nz, vnz = px * ny - py * nx;  // v x n
+    rix += s_t * (vnx - pw * nx);
+    riy += s_t * (vny - pw * ny);
+    riz += s_t * (vnz - pw * nz);
+    rjx += s_t * (vnx + pw * nx);
+    rjy += s_t * (vny + pw * ny);
+    rjz += s_t * (vnz + pw * nz);
+
+    // Axial (P2) plus the transverse part of dU/dn: dn/dx_j = (I - n n^T)/L.
+    const double stretch = length - L.rest_length[l];
+    const double axial = k_axial * stretch;
+    const double n_dn = nx * dnx + ny * dny + nz * dnz;
+    L.force_on_j[0][l] = -(axial * nx + (dnx - n_dn * nx) * inv_length);
+    L.force_on_j[1][l] = -(axial * ny + (dny - n_dn * ny) * inv_length);
+    L.force_on_j[2][l] = -(axial * nz + (dnz - n_dn * nz) * inv_length);
+    L.torque_i[0][l] = -rix;
+    L.torque_i[1][l] = -riy;
+    L.torque_i[2][l] = -riz;
+    L.torque_j[0][l] = -rjx;
+    L.torque_j[1][l] = -rjy;
+    L.torque_j[2][l] = -rjz;
+
+    L.strain[l] = stretch * inv_l0;
+    const double sin2_i = bix * bix + biy * biy + biz * biz, sin2_j = bjx * bjx + bjy * bjy + bjz * bjz;
+    L.sin2_i[l] = sin2_i;
+    L.sin2_j[l] = sin2_j;
+    L.cos_i[l] = nx * aix + ny * aiy + nz * aiz;
+    L.cos_j[l] = nx * ajx + ny * ajy + nz * ajz;
+    L.phi[l] = phi;
+    L.bend_form[l] = c_s * (sin2_i + sin2_j) + c_c * (bix * bjx + biy * bjy + biz * bjz);
+  }
+}
+
+/// The force field's batch: end orientations and rest frames (w, x, y, z) in, frames composed
+/// inside, so that the quaternion products vectorise too.
+struct BeamBatch : BeamLanes<kBeamBatch> {
+  double orientation_i[4][kBeamBatch], orientation_j[4][kBeamBatch];
+  double rest_frame_i[4][kBeamBatch], rest_frame_j[4][kBeamBatch];
+
+  void set_idle(int l) {
+    BeamLanes::set_idle(l);
+    for (int d = 0; d < 4; ++d)
+      orientation_i[d][l] = orientation_j[d][l] = rest_frame_i[d][l] = rest_frame_j[d][l] = d == 0 ? 1.0 : 0.0;
+  }
+};
+
+/// frame_k = orientation_k * rest_frame_k, then evaluate_lanes. Compiled for AVX2 and for the
+/// baseline x86-64 ISA, chosen when the program loads (beams.cpp); both give the same bits.
+void evaluate_batch(const BeamConstants& c, BeamBatch& batch);
+
+/// (P5) without the end angles where a bound decides: breaks when max(theta_k) >= theta_th * room,
+/// room = 1 - (max(eps,0)/eps_th)^2; theta <= tan(theta) = sin/cos for cos > 0, so a lane whose
+/// bounds stay below the limit is intact without the two atan2.
+inline BeamVerdict breaking_verdict(double strain, double sin2_i, double cos_i, double sin2_j,
+                                    double cos_j, double eps_th, double theta_th) {
+  const double stretch = strain > 0.0 ? strain / eps_th : 0.0;
+  const double room = 1.0 - stretch * stretch;
+  if (room <= 0.0) return verdict_breaks;
+  const double limit = theta_th * room;
+  const double limit2 = limit * limit;
+  const bool surely_intact = cos_i > 0.0 && cos_j > 0.0 && sin2_i < limit2 * cos_i * cos_i &&
+                             sin2_j < limit2 * cos_j * cos_j;
+  return surely_intact ? verdict_intact : verdict_check_angles;
+}
+
+}  // namespace fragsim
