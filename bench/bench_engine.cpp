@@ -50,6 +50,46 @@ void BM_BeamEvaluation(benchmark::State& state) {
 }
 BENCHMARK(BM_BeamEvaluation)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+/// The vectorised law alone (beam_lanes.hpp) on batches gathered beforehand: the arithmetic of
+/// the force phase without its gather, breaking check and write-back. 128 batches (400 kB, in
+/// cache), so that memory traffic does not enter.
+void BM_BeamBatchKernel(benchmark::State& state) {
+  const BondedSpecimen s = study_sized_block();
+  const BeamConstants c = study_beam().constants();
+  const auto& p = s.particles;
+  const auto& b = s.beams;
+  std::vector<BeamBatch> batches(128);
+  for (std::size_t n = 0; n < batches.size(); ++n) {
+    for (int l = 0; l < kBeamBatch; ++l) {
+      const std::size_t k = n * kBeamBatch + l;
+      const std::int32_t i = b.end_i[k], j = b.end_j[k];
+      for (int d = 0; d < 3; ++d) {
+        batches[n].xi[d][l] = p.position_m[i][d];
+        batches[n].xj[d][l] = p.position_m[j][d];
+      }
+      const Quat q[4] = {p.orientation[i], p.orientation[j], b.rest_frame_i[k], b.rest_frame_j[k]};
+      double(*lanes[4])[kBeamBatch] = {batches[n].orientation_i, batches[n].orientation_j,
+                                       batches[n].rest_frame_i, batches[n].rest_frame_j};
+      for (int e = 0; e < 4; ++e) {
+        lanes[e][0][l] = q[e].w();
+        lanes[e][1][l] = q[e].x();
+        lanes[e][2][l] = q[e].y();
+        lanes[e][3][l] = q[e].z();
+      }
+      batches[n].rest_length[l] = b.rest_length_m[k];
+    }
+  }
+  for (auto _ : state) {
+    for (auto& batch : batches) evaluate_batch(c, batch);
+    benchmark::DoNotOptimize(batches.data());
+    benchmark::ClobberMemory();
+  }
+  const double beams = static_cast<double>(batches.size() * kBeamBatch);
+  state.counters["ns_per_beam"] = benchmark::Counter(
+      beams, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_BeamBatchKernel)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
 /// Beam phase of the force field alone (evaluate + breaking check + per-sphere gather).
 void BM_BeamForces(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(0)));
@@ -83,7 +123,10 @@ void BM_ContactForces(benchmark::State& state) {
 }
 BENCHMARK(BM_ContactForces)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-/// A whole impact step: beams with breaking, contacts (bonded pairs excluded), plate.
+/// A whole impact step: beams with breaking, contacts (bonded pairs excluded), plate. Every run
+/// times the same steps (the block's first kImpactSteps steps against the plate at 100 m/s: 5 µs, 0.5 mm
+/// of travel), so that a faster build does not time a later, contact-richer part of the impact.
+constexpr int kImpactSteps = 500;
 void BM_ImpactStep(benchmark::State& state) {
   const auto integrator = static_cast<IntegratorKind>(state.range(0));
   omp_set_num_threads(static_cast<int>(state.range(1)));
@@ -112,7 +155,7 @@ void BM_ImpactStep(benchmark::State& state) {
 BENCHMARK(BM_ImpactStep)
     ->ArgsProduct({{static_cast<int>(IntegratorKind::velocity_verlet), static_cast<int>(IntegratorKind::gear_pc6)}, {1, 2}})
     ->Unit(benchmark::kMillisecond)->UseRealTime()
-    ->MinTime(2.0);
+    ->Iterations(kImpactSteps);
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -88,16 +88,27 @@ __attribute__((noinline)) void lanes_baseline(const BeamConstants& c, BeamLanes<
 
 TEST(BeamLanes, BatchMatchesScalarLawBitwise) {
   std::mt19937_64 rng(2024);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int broken = 0;
   for (const auto variant : {BendingVariant::euler_bernoulli, BendingVariant::study_literal}) {
     const BeamLaw law{6e9, 5e9, BeamSection{kD}, variant};
     for (int round = 0; round < 200; ++round) {
       BeamBatch batch;
       LaneBeam beams[kBeamBatch];
-      for (int l = 0; l < kBeamBatch; ++l) put(beams[l] = random_beam(rng, 0.2), batch, l);
+      double eps_th[kBeamBatch], theta_th[kBeamBatch];
+      for (int l = 0; l < kBeamBatch; ++l) {
+        put(beams[l] = random_beam(rng, 0.2), batch, l);
+        batch.strain_threshold[l] = eps_th[l] = 0.005 + 0.05 * u(rng);
+        batch.rotation_threshold_rad[l] = theta_th[l] = 0.02 + 0.4 * u(rng);
+      }
       evaluate_batch(law.constants(), batch);
       for (int l = 0; l < kBeamBatch; ++l) {
         const LaneBeam& b = beams[l];
-        const auto r = law.evaluate(b.xi, b.xj, end_frame(b.oi, b.ri), end_frame(b.oj, b.rj), b.l0);
+        const Quat fi = end_frame(b.oi, b.ri), fj = end_frame(b.oj, b.rj);
+        const auto r = law.evaluate(b.xi, b.xj, fi, fj, b.l0);
+        const bool breaks = law.evaluate_step(b.xi, b.xj, fi, fj, b.l0, eps_th[l], theta_th[l]).breaks;
+        ASSERT_EQ(lane_breaks(batch, l), breaks) << "lane " << l;
+        broken += breaks;
         ASSERT_TRUE(same_bits(r.load.force_on_j_N, lane_vec(batch.force_on_j, l))) << "lane " << l;
         ASSERT_TRUE(same_bits(r.load.torque_on_i_N_m, lane_vec(batch.torque_i, l)));
         ASSERT_TRUE(same_bits(r.load.torque_on_j_N_m, lane_vec(batch.torque_j, l)));
@@ -106,6 +117,8 @@ TEST(BeamLanes, BatchMatchesScalarLawBitwise) {
       }
     }
   }
+  EXPECT_GT(broken, 100);  // both sides of (P5) were compared
+  EXPECT_LT(broken, 3000);
 }
 
 TEST(BeamLanes, Avx2AndBaselineGiveTheSameBits) {

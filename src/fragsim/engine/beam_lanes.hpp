@@ -19,7 +19,7 @@ struct BeamConstants {
 };
 
 /// What (P5) says of a lane before the (rarely needed) exact end angles are computed.
-enum BeamVerdict : std::int32_t { verdict_intact = 0, verdict_breaks = 1, verdict_check_angles = 2 };
+enum BeamVerdict : std::int64_t { verdict_intact = 0, verdict_breaks = 1, verdict_check_angles = 2 };
 
 template <int W>
 struct BeamLanes {
@@ -141,31 +141,44 @@ template <int W>
 struct BeamBatch : BeamLanes<kBeamBatch> {
   double orientation_i[4][kBeamBatch], orientation_j[4][kBeamBatch];
   double rest_frame_i[4][kBeamBatch], rest_frame_j[4][kBeamBatch];
+  double strain_threshold[kBeamBatch], rotation_threshold_rad[kBeamBatch];  ///< (P5)
+  double verdict[kBeamBatch];  ///< out: breaking_verdict_code of each lane
 
   void set_idle(int l) {
     BeamLanes::set_idle(l);
     for (int d = 0; d < 4; ++d)
       orientation_i[d][l] = orientation_j[d][l] = rest_frame_i[d][l] = rest_frame_j[d][l] = d == 0 ? 1.0 : 0.0;
+    strain_threshold[l] = rotation_threshold_rad[l] = 1.0;
   }
 };
 
-/// frame_k = orientation_k * rest_frame_k, then evaluate_lanes. Compiled for AVX2 and for the
+/// frame_k = orientation_k * rest_frame_k, evaluate_lanes, then the breaking_verdict. Compiled for AVX2 and for the
 /// baseline x86-64 ISA, chosen when the program loads (beams.cpp); both give the same bits.
 void evaluate_batch(const BeamConstants& c, BeamBatch& batch);
 
 /// (P5) without the end angles where a bound decides: breaks when max(theta_k) >= theta_th * room,
 /// room = 1 - (max(eps,0)/eps_th)^2; theta <= tan(theta) = sin/cos for cos > 0, so a lane whose
-/// bounds stay below the limit is intact without the two atan2.
-inline BeamVerdict breaking_verdict(double strain, double sin2_i, double cos_i, double sin2_j,
-                                    double cos_j, double eps_th, double theta_th) {
-  const double stretch = strain > 0.0 ? strain / eps_th : 0.0;
+/// bounds stay below the limit is intact without the two atan2. Returns the BeamVerdict as a
+/// double, from selects only, so that the lanes vectorise on SSE2 too.
+[[gnu::always_inline]] inline double breaking_verdict_code(double strain, double sin2_i, double cos_i,
+                                                           double sin2_j, double cos_j, double eps_th,
+                                                           double theta_th) {
+  const double stretch = (strain > 0.0 ? strain : 0.0) / eps_th;
   const double room = 1.0 - stretch * stretch;
-  if (room <= 0.0) return verdict_breaks;
   const double limit = theta_th * room;
   const double limit2 = limit * limit;
-  const bool surely_intact = cos_i > 0.0 && cos_j > 0.0 && sin2_i < limit2 * cos_i * cos_i &&
-                             sin2_j < limit2 * cos_j * cos_j;
-  return surely_intact ? verdict_intact : verdict_check_angles;
+  double surely_intact = cos_i > 0.0 ? 1.0 : 0.0;
+  surely_intact = cos_j > 0.0 ? surely_intact : 0.0;
+  surely_intact = sin2_i < limit2 * cos_i * cos_i ? surely_intact : 0.0;
+  surely_intact = sin2_j < limit2 * cos_j * cos_j ? surely_intact : 0.0;
+  return room <= 0.0 ? double{verdict_breaks}
+                     : surely_intact > 0.0 ? double{verdict_intact} : double{verdict_check_angles};
+}
+
+inline BeamVerdict breaking_verdict(double strain, double sin2_i, double cos_i, double sin2_j,
+                                    double cos_j, double eps_th, double theta_th) {
+  return static_cast<BeamVerdict>(
+      breaking_verdict_code(strain, sin2_i, cos_i, sin2_j, cos_j, eps_th, theta_th));
 }
 
 }  // namespace fragsim

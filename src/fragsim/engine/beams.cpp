@@ -134,6 +134,11 @@ void evaluate_batch(const BeamConstants& c, BeamBatch& batch) {
                  batch.frame_j[1][l], batch.frame_j[2][l], batch.frame_j[3][l]);
   }
   evaluate_lanes<kBeamBatch>(c, batch);
+#pragma omp simd
+  for (int l = 0; l < kBeamBatch; ++l)
+    batch.verdict[l] = breaking_verdict_code(batch.strain[l], batch.sin2_i[l], batch.cos_i[l], batch.sin2_j[l],
+                                        batch.cos_j[l], batch.strain_threshold[l],
+                                        batch.rotation_threshold_rad[l]);
 }
 
 BeamLaw::Result BeamLaw::evaluate(const Vec3& x_i, const Vec3& x_j, const Quat& frame_i,

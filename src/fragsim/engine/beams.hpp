@@ -149,6 +149,15 @@ inline bool breaks_at_angles(double strain, double sin2_i, double cos_i, double 
   return breaking_measure(d, eps_th, theta_th) >= 1.0;
 }
 
+/// (P5) for lane l of a batch evaluated by evaluate_batch.
+inline bool lane_breaks(const BeamBatch& batch, int l) {
+  const auto verdict = static_cast<BeamVerdict>(batch.verdict[l]);
+  return verdict == verdict_breaks ||
+         (verdict == verdict_check_angles &&
+          breaks_at_angles(batch.strain[l], batch.sin2_i[l], batch.cos_i[l], batch.sin2_j[l],
+                           batch.cos_j[l], batch.strain_threshold[l], batch.rotation_threshold_rad[l]));
+}
+
 /// Which term of (P5) dominated when a beam broke.
 enum class BreakMode : std::uint8_t { stretching = 0, bending = 1 };
 

@@ -60,16 +60,6 @@ void put_quat(const Quat& q, double (&lanes)[4][kBeamBatch], int l) {
   lanes[3][l] = q.z();
 }
 
-/// (P5) for lane l of an evaluated batch.
-bool beam_breaks(const BeamBatch& batch, int l, double eps_th, double theta_th) {
-  const BeamVerdict verdict = breaking_verdict(batch.strain[l], batch.sin2_i[l], batch.cos_i[l],
-                                               batch.sin2_j[l], batch.cos_j[l], eps_th, theta_th);
-  return verdict == verdict_breaks ||
-         (verdict == verdict_check_angles &&
-          breaks_at_angles(batch.strain[l], batch.sin2_i[l], batch.cos_i[l], batch.sin2_j[l],
-                           batch.cos_j[l], eps_th, theta_th));
-}
-
 /// Fills `batch` with beams first .. first + lanes - 1 (broken ones and the rest idle); returns
 /// how many are intact.
 int gather_batch(const ParticleStore& p, const BeamStore& b, std::int64_t first, int lanes,
@@ -92,6 +82,8 @@ int gather_batch(const ParticleStore& p, const BeamStore& b, std::int64_t first,
     put_quat(b.rest_frame_i[k], batch.rest_frame_i, l);
     put_quat(b.rest_frame_j[k], batch.rest_frame_j, l);
     batch.rest_length[l] = b.rest_length_m[k];
+    batch.strain_threshold[l] = b.strain_threshold[k];
+    batch.rotation_threshold_rad[l] = b.rotation_threshold_rad[k];
   }
   return active;
 }
@@ -149,7 +141,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
         for (int l = 0; l < lanes; ++l) {
           const std::int64_t k = k0 + l;
           if (!b.intact[k]) continue;
-          if (breaking && beam_breaks(batch, l, b.strain_threshold[k], b.rotation_threshold_rad[k])) {
+          if (breaking && lane_breaks(batch, l)) {
             local.push_back(break_beam(p, b, static_cast<std::int32_t>(k), time_s));
             continue;
           }
