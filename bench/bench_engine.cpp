@@ -4,6 +4,10 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <array>
+#include <cmath>
+#include <map>
+
 #include "fragsim/engine/lattice.hpp"
 #include "fragsim/engine/simulation.hpp"
 #include "fragsim/engine/weibull.hpp"
@@ -67,15 +71,10 @@ void BM_BeamBatchKernel(benchmark::State& state) {
         batches[n].xi[d][l] = p.position_m[i][d];
         batches[n].xj[d][l] = p.position_m[j][d];
       }
-      const Quat q[4] = {p.orientation[i], p.orientation[j], b.rest_frame_i[k], b.rest_frame_j[k]};
-      double(*lanes[4])[kBeamBatch] = {batches[n].orientation_i, batches[n].orientation_j,
-                                       batches[n].rest_frame_i, batches[n].rest_frame_j};
-      for (int e = 0; e < 4; ++e) {
-        lanes[e][0][l] = q[e].w();
-        lanes[e][1][l] = q[e].x();
-        lanes[e][2][l] = q[e].y();
-        lanes[e][3][l] = q[e].z();
-      }
+      put_quat(p.orientation[i], batches[n].orientation_i, l);
+      put_quat(p.orientation[j], batches[n].orientation_j, l);
+      put_quat(b.rest_frame_i[k], batches[n].rest_frame_i, l);
+      put_quat(b.rest_frame_j[k], batches[n].rest_frame_j, l);
       batches[n].rest_length[l] = b.rest_length_m[k];
     }
   }
@@ -122,6 +121,32 @@ void BM_ContactForces(benchmark::State& state) {
       contacts, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_ContactForces)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// Neighbour-list build on the block as it is (dense) and with its spheres spread over a thin
+/// slab 12 times wider than the block and 2 times higher, spheres clumped as fragments are (each
+/// 3 x 3 x 3-cell chunk of the block displaced as one): the late stage of an impact, whose
+/// bounding box is mostly empty.
+void BM_NeighborBuild(benchmark::State& state) {
+  BondedSpecimen s = study_sized_block();
+  if (state.range(0) == 1) {
+    Rng rng(11);
+    const double chunk = 3.0 * std::sqrt(2.0) * kDiameter;
+    const double block = 18.0 * std::sqrt(2.0) * kDiameter;
+    std::map<std::array<long, 3>, Vec3> offset;
+    for (auto& x : s.particles.position_m) {
+      const std::array<long, 3> key{std::lround(x.x() / chunk), std::lround(x.y() / chunk), std::lround(x.z() / chunk)};
+      auto [it, fresh] = offset.try_emplace(key, Vec3::Zero());
+      if (fresh) it->second = block * Vec3(12.0 * rng.uniform(), 12.0 * rng.uniform(), 2.0 * rng.uniform());
+      x += it->second;
+    }
+  }
+  NeighborList list(0.1 * kDiameter);
+  for (auto _ : state) list.build(s.particles);
+  state.SetLabel(state.range(0) == 1 ? "spread" : "dense");
+  state.counters["entries_per_sphere"] =
+      static_cast<double>(list.total_entries()) / static_cast<double>(s.particles.size());
+}
+BENCHMARK(BM_NeighborBuild)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 /// A whole impact step: beams with breaking, contacts (bonded pairs excluded), plate. Every run
 /// times the same steps (the block's first kImpactSteps steps against the plate at 100 m/s: 5 µs, 0.5 mm

@@ -54,22 +54,15 @@ LaneBeam random_beam(std::mt19937_64& rng, double angle) {
   return b;
 }
 
-void put(const Quat& q, double (&lanes)[4][kBeamBatch], int l) {
-  lanes[0][l] = q.w();
-  lanes[1][l] = q.x();
-  lanes[2][l] = q.y();
-  lanes[3][l] = q.z();
-}
-
 void put(const LaneBeam& b, BeamBatch& batch, int l) {
   for (int d = 0; d < 3; ++d) {
     batch.xi[d][l] = b.xi[d];
     batch.xj[d][l] = b.xj[d];
   }
-  put(b.oi, batch.orientation_i, l);
-  put(b.oj, batch.orientation_j, l);
-  put(b.ri, batch.rest_frame_i, l);
-  put(b.rj, batch.rest_frame_j, l);
+  put_quat(b.oi, batch.orientation_i, l);
+  put_quat(b.oj, batch.orientation_j, l);
+  put_quat(b.ri, batch.rest_frame_i, l);
+  put_quat(b.rj, batch.rest_frame_j, l);
   batch.rest_length[l] = b.l0;
 }
 
@@ -130,8 +123,8 @@ TEST(BeamLanes, Avx2AndBaselineGiveTheSameBits) {
     for (int l = 0; l < kBeamBatch; ++l) {
       const LaneBeam b = random_beam(rng, 0.3);
       put(b, in, l);
-      put(end_frame(b.oi, b.ri), in.frame_i, l);
-      put(end_frame(b.oj, b.rj), in.frame_j, l);
+      put_quat(end_frame(b.oi, b.ri), in.frame_i, l);
+      put_quat(end_frame(b.oj, b.rj), in.frame_j, l);
     }
     BeamLanes<kBeamBatch> a = in, s = in;
     lanes_avx2(c, a);

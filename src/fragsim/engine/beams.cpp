@@ -83,13 +83,6 @@ struct BeamState {
   double bend_energy_form;  ///< c_s(|b_i|^2+|b_j|^2) + c_c b_i.b_j
 };
 
-void put_quat(const Quat& q, double (&lane)[4][1]) {
-  lane[0][0] = q.w();
-  lane[1][0] = q.x();
-  lane[2][0] = q.y();
-  lane[3][0] = q.z();
-}
-
 BeamState beam_state(const BeamLaw& law, const Vec3& x_i, const Vec3& x_j, const Quat& frame_i,
                      const Quat& frame_j, double rest_length) {
   BeamLanes<1> L;
@@ -97,8 +90,8 @@ BeamState beam_state(const BeamLaw& law, const Vec3& x_i, const Vec3& x_j, const
     L.xi[d][0] = x_i[d];
     L.xj[d][0] = x_j[d];
   }
-  put_quat(frame_i, L.frame_i);
-  put_quat(frame_j, L.frame_j);
+  put_quat(frame_i, L.frame_i, 0);
+  put_quat(frame_j, L.frame_j, 0);
   L.rest_length[0] = rest_length;
   evaluate_lanes(law.constants(), L);
   BeamState out;

@@ -132,6 +132,15 @@ inline double breaking_measure(const BeamDeformation& d, double eps_th, double t
   return stretch * stretch + angle / theta_th;
 }
 
+/// Stores quaternion q into lane l of a (w, x, y, z) lane array (beam_lanes.hpp).
+template <int W>
+inline void put_quat(const Quat& q, double (&lanes)[4][W], int l) {
+  lanes[0][l] = q.w();
+  lanes[1][l] = q.x();
+  lanes[2][l] = q.y();
+  lanes[3][l] = q.z();
+}
+
 /// End frame orientation * rest_frame, rounded as the force field's batch rounds it (beam_lanes.hpp).
 inline Quat end_frame(const Quat& orientation, const Quat& rest_frame) {
   double w, x, y, z;

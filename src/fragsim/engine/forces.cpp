@@ -53,13 +53,6 @@ void ForceField::refresh_neighbors(const ParticleStore& p, const BeamStore& b) {
 }
 
 namespace {
-void put_quat(const Quat& q, double (&lanes)[4][kBeamBatch], int l) {
-  lanes[0][l] = q.w();
-  lanes[1][l] = q.x();
-  lanes[2][l] = q.y();
-  lanes[3][l] = q.z();
-}
-
 /// Fills `batch` with beams first .. first + lanes - 1 (broken ones and the rest idle); returns
 /// how many are intact.
 int gather_batch(const ParticleStore& p, const BeamStore& b, std::int64_t first, int lanes,
@@ -121,8 +114,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
   // Phase 1: beams, kBeamBatch at a time through the vectorised law (beam_lanes.hpp), each
   // beam's loads into its own slot (no shared writes).
   if (model_.beams) {
-    const BeamLaw& law = *model_.beams;
-    const BeamConstants constants = law.constants();
+    const BeamConstants constants = model_.beams->constants();
     const bool breaking = model_.breaking;
     const std::int64_t n_batches = (n_beams + kBeamBatch - 1) / kBeamBatch;
     std::vector<BreakEvent> found;
@@ -133,8 +125,8 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
       // Static halves: each core's beams touch about half of the spheres, which stay in its
       // cache (dynamic 1024-beam chunks, tried for the load balance: 7.2 ms a step instead of 5.2).
 #pragma omp for schedule(static)
-      for (std::int64_t first = 0; first < n_batches; ++first) {
-        const std::int64_t k0 = first * kBeamBatch;
+      for (std::int64_t batch_index = 0; batch_index < n_batches; ++batch_index) {
+        const std::int64_t k0 = batch_index * kBeamBatch;
         const int lanes = static_cast<int>(std::min<std::int64_t>(kBeamBatch, n_beams - k0));
         if (gather_batch(p, b, k0, lanes, batch) == 0) continue;  // all broken
         evaluate_batch(constants, batch);

@@ -3,9 +3,87 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 
+#include <omp.h>
+
 namespace fragsim {
+
+namespace {
+/// The occupied cells of a grid and the sphere slots in each (ascending slot order within a
+/// cell), found from a cell key per sphere. Lookup of a key is a dense array when the grid is
+/// small, otherwise an open-addressing hash table of the occupied cells only: a spreading cloud of
+/// fragments (a bounding box 100 times the spheres' volume) keeps cells of the natural size.
+class OccupiedCells {
+ public:
+  OccupiedCells(const std::vector<std::int64_t>& cell_of, std::int64_t n_cells) : members_(cell_of.size()) {
+    const std::size_t n = cell_of.size();
+    hashed_ = static_cast<double>(n_cells) > 4.0 * static_cast<double>(n) + 64.0;
+    if (!hashed_) {  // counting sort by cell
+      std::vector<std::int64_t> count(static_cast<std::size_t>(n_cells) + 1, 0);
+      for (std::size_t i = 0; i < n; ++i) ++count[cell_of[i] + 1];
+      for (std::int64_t c = 0; c < n_cells; ++c) count[c + 1] += count[c];
+      for (std::size_t i = 0; i < n; ++i) members_[count[cell_of[i]]++] = static_cast<std::int32_t>(i);
+    } else {
+      for (std::size_t i = 0; i < n; ++i) members_[i] = static_cast<std::int32_t>(i);
+      std::stable_sort(members_.begin(), members_.end(),
+                       [&](std::int32_t a, std::int32_t b) { return cell_of[a] < cell_of[b]; });
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      if (k == 0 || cell_of[members_[k]] != key_.back()) {
+        key_.push_back(cell_of[members_[k]]);
+        start_.push_back(static_cast<std::int64_t>(k));
+      }
+    }
+    start_.push_back(static_cast<std::int64_t>(n));
+    if (!hashed_) {
+      dense_.assign(static_cast<std::size_t>(n_cells), -1);
+      for (std::size_t c = 0; c < key_.size(); ++c) dense_[key_[c]] = static_cast<std::int32_t>(c);
+      return;
+    }
+    std::size_t capacity = 16;
+    while (capacity < 4 * key_.size()) capacity *= 2;  // load <= 1/4: short probes for misses
+    mask_ = capacity - 1;
+    slot_.assign(capacity, Slot{-1, -1});
+    for (std::size_t c = 0; c < key_.size(); ++c) {
+      std::size_t h = hash(key_[c]);
+      while (slot_[h].key >= 0) h = (h + 1) & mask_;
+      slot_[h] = Slot{key_[c], static_cast<std::int32_t>(c)};
+    }
+  }
+
+  [[nodiscard]] std::size_t size() const { return key_.size(); }
+  [[nodiscard]] std::int64_t key(std::size_t c) const { return key_[c]; }
+  /// The occupied cell of `key`, -1 if it holds no sphere.
+  [[nodiscard]] std::int32_t find(std::int64_t key) const {
+    if (!hashed_) return dense_[key];
+    for (std::size_t h = hash(key);; h = (h + 1) & mask_) {
+      if (slot_[h].key == key) return slot_[h].cell;
+      if (slot_[h].key < 0) return -1;
+    }
+  }
+  [[nodiscard]] std::int64_t begin(std::size_t c) const { return start_[c]; }
+  [[nodiscard]] std::int64_t end(std::size_t c) const { return start_[c + 1]; }
+  [[nodiscard]] std::int32_t member(std::int64_t k) const { return members_[k]; }
+
+ private:
+  struct Slot {
+    std::int64_t key;  ///< -1: empty
+    std::int32_t cell;
+  };
+  [[nodiscard]] std::size_t hash(std::int64_t key) const {  // Fibonacci hashing: the top bits
+    return static_cast<std::size_t>((static_cast<std::uint64_t>(key) * 0x9E3779B97F4A7C15ull) >> 32) & mask_;
+  }
+  bool hashed_ = false;
+  std::vector<std::int32_t> members_;
+  std::vector<std::int64_t> key_;    ///< occupied cells, ascending
+  std::vector<std::int64_t> start_;  ///< per occupied cell into members_, then n
+  std::vector<std::int32_t> dense_;  ///< small grid: occupied cell of each key, -1 empty
+  std::vector<Slot> slot_;           ///< large grid: open addressing, linear probing
+  std::size_t mask_ = 0;
+};
+}  // namespace
 
 bool NeighborList::needs_rebuild(const ParticleStore& p) const {
   if (position_at_build_.size() != p.size()) return true;
@@ -50,15 +128,15 @@ void NeighborList::build(const ParticleStore& p) {
       wraps[d] = dim[d] >= 3;
     }
   } else {
-    // Cells no smaller than the largest cut-off; at most ~2 cells per sphere so that a sparse
-    // cloud (fragments flying apart) does not blow up the grid.
+    // Cells of the largest cut-off. Only an absurd extent (clusters kilometres apart) coarsens
+    // them, so that the linear cell index stays far inside 64 bits.
     const Vec3 extent = hi - lo;
     auto cells_for = [&](double c) {
       double total = 1.0;
       for (int d = 0; d < 3; ++d) total *= std::floor(extent[d] / c) + 1.0;
       return total;
     };
-    while (cells_for(cell) > 2.0 * static_cast<double>(n) + 27.0) cell *= 1.25;
+    while (cells_for(cell) > 1e15) cell *= 2.0;
     for (int d = 0; d < 3; ++d) dim[d] = static_cast<std::int64_t>(std::floor(extent[d] / cell)) + 1;
   }
   const std::int64_t n_cells = dim[0] * dim[1] * dim[2];
@@ -72,19 +150,13 @@ void NeighborList::build(const ParticleStore& p) {
   };
   std::vector<std::int64_t> cell_of(n);
   std::vector<std::array<std::int64_t, 3>> coord_of(n);  // computed once: wrapping is not free
-  std::vector<std::int64_t> cell_start(n_cells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& x = p.position_m[i];
     coord_of[i] = {cell_coord(x, 0), cell_coord(x, 1), cell_coord(x, 2)};
     cell_of[i] = (coord_of[i][2] * dim[1] + coord_of[i][1]) * dim[0] + coord_of[i][0];
-    ++cell_start[cell_of[i] + 1];
   }
-  for (std::int64_t c = 0; c < n_cells; ++c) cell_start[c + 1] += cell_start[c];
-  std::vector<std::int32_t> cell_members(n);
-  {
-    std::vector<std::int64_t> fill(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) cell_members[fill[cell_of[i]]++] = static_cast<std::int32_t>(i);
-  }
+  const OccupiedCells cells(cell_of, n_cells);
+
   // Stencil along an axis: neighbouring cells and, when periodic, the image shift (in box
   // lengths) that brings each across the boundary, so no candidate needs a minimum image.
   auto stencil = [&](std::int64_t c, int d, std::int64_t out[3], double shift[3]) {
@@ -103,6 +175,39 @@ void NeighborList::build(const ParticleStore& p) {
     }
     return count;
   };
+  // Each occupied cell's occupied neighbour cells (itself included) with their image shifts: found
+  // once per cell, not once per sphere.
+  struct NeighborCell {
+    std::int32_t cell;
+    std::int8_t shift[3];  ///< image shift in box lengths (periodic)
+  };
+  const std::int64_t n_occupied = static_cast<std::int64_t>(cells.size());
+  std::vector<std::int64_t> near_start(static_cast<std::size_t>(n_occupied) + 1, 0);
+  // Not value-initialised: each cell writes the entries it uses.
+  const std::unique_ptr<NeighborCell[]> near(new NeighborCell[static_cast<std::size_t>(n_occupied) * 27]);
+#pragma omp parallel for schedule(static) if (n_occupied >= kMinParallelLoop)
+  for (std::int64_t c = 0; c < n_occupied; ++c) {
+    const std::int64_t key = cells.key(static_cast<std::size_t>(c));
+    const std::int64_t coord[3] = {key % dim[0], (key / dim[0]) % dim[1], key / (dim[0] * dim[1])};
+    std::int64_t zs[3], ys[3], xs[3];
+    double sz[3], sy[3], sx[3];
+    const int nz = stencil(coord[2], 2, zs, sz), ny = stencil(coord[1], 1, ys, sy),
+              nx = stencil(coord[0], 0, xs, sx);
+    std::int64_t count = 0;
+    for (int a = 0; a < nz; ++a)
+      for (int bb = 0; bb < ny; ++bb)
+        for (int cc = 0; cc < nx; ++cc) {
+          const std::int32_t other = cells.find((zs[a] * dim[1] + ys[bb]) * dim[0] + xs[cc]);
+          if (other < 0) continue;
+          near[27 * c + count++] = NeighborCell{
+              other, {static_cast<std::int8_t>(sx[cc]), static_cast<std::int8_t>(sy[bb]), static_cast<std::int8_t>(sz[a])}};
+        }
+    near_start[c + 1] = count;  // count only; made offsets into near[27 c ...] below
+  }
+  std::vector<std::int32_t> occupied_of(n);
+  for (std::int64_t c = 0; c < n_occupied; ++c)
+    for (std::int64_t k = cells.begin(c); k < cells.end(c); ++k) occupied_of[cells.member(k)] = static_cast<std::int32_t>(c);
+
   // Positions inside the box when periodic (computed once per build).
   std::vector<Vec3> wrapped;
   if (box_) {
@@ -113,43 +218,51 @@ void NeighborList::build(const ParticleStore& p) {
   // Axes with a single periodic cell still need the minimum image per candidate.
   const bool single_cell_axis = box_ && (!wraps[0] || !wraps[1] || !wraps[2]);
 
-  auto visit = [&](std::size_t i, auto&& emit) {
+  // Appends sphere i's neighbours to `out` (any order), branch-free on the distance test.
+  auto visit = [&](std::size_t i, std::vector<std::int32_t>& out) {
     const Vec3& xi = x_cell[i];
-    std::int64_t zs[3], ys[3], xs[3];
-    double sz[3], sy[3], sx[3];
-    const int nz = stencil(coord_of[i][2], 2, zs, sz), ny = stencil(coord_of[i][1], 1, ys, sy),
-              nx = stencil(coord_of[i][0], 0, xs, sx);
-    for (int a = 0; a < nz; ++a)
-      for (int bb = 0; bb < ny; ++bb)
-        for (int c = 0; c < nx; ++c) {
-          const std::int64_t cell_index = (zs[a] * dim[1] + ys[bb]) * dim[0] + xs[c];
-          Vec3 shift = Vec3::Zero();
-          if (box_) shift = Vec3(sx[c], sy[bb], sz[a]).cwiseProduct(box_->length_m);
-          for (std::int64_t k = cell_start[cell_index]; k < cell_start[cell_index + 1]; ++k) {
-            const std::int32_t j = cell_members[k];
-            if (static_cast<std::size_t>(j) == i) continue;
-            const double cut = p.radius_m[i] + p.radius_m[j] + skin_m_;
-            Vec3 r = x_cell[j] + shift - xi;
-            if (single_cell_axis) r = box_->minimum_image(r);
-            if (r.squaredNorm() < cut * cut) emit(j);
-          }
-        }
+    const std::int64_t c = occupied_of[i];
+    const NeighborCell* first = near.get() + 27 * c;
+    const NeighborCell* last = first + near_start[c + 1];
+    std::int64_t candidates = 0;
+    for (const NeighborCell* nc = first; nc != last; ++nc) candidates += cells.end(nc->cell) - cells.begin(nc->cell);
+    std::size_t fill = out.size();
+    out.resize(fill + static_cast<std::size_t>(candidates));
+    for (const NeighborCell* nc = first; nc != last; ++nc) {
+      Vec3 shift = Vec3::Zero();
+      if (box_) shift = Vec3(nc->shift[0], nc->shift[1], nc->shift[2]).cwiseProduct(box_->length_m);
+      for (std::int64_t k = cells.begin(nc->cell); k < cells.end(nc->cell); ++k) {
+        const std::int32_t j = cells.member(k);
+        const double cut = p.radius_m[i] + p.radius_m[j] + skin_m_;
+        Vec3 r = x_cell[j] + shift - xi;
+        if (single_cell_axis) r = box_->minimum_image(r);
+        out[fill] = j;
+        fill += static_cast<std::size_t>((r.squaredNorm() < cut * cut) & (static_cast<std::size_t>(j) != i));
+      }
+    }
+    out.resize(fill);
   };
+  // One pass: each thread lists its static share of the spheres into its own buffer, then the
+  // buffers are concatenated in sphere order (the same list for any thread count).
   const std::int64_t ni = static_cast<std::int64_t>(n);
-#pragma omp parallel for schedule(static) if (ni >= kMinParallelLoop)
-  for (std::int64_t i = 0; i < ni; ++i) {
-    std::int64_t count = 0;
-    visit(static_cast<std::size_t>(i), [&](std::int32_t) { ++count; });
-    offsets_[i + 1] = count;
+  std::vector<std::vector<std::int32_t>> found;
+#pragma omp parallel if (ni >= kMinParallelLoop)
+  {
+#pragma omp single
+    found.resize(static_cast<std::size_t>(omp_get_num_threads()));
+    std::vector<std::int32_t>& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+    for (std::int64_t i = 0; i < ni; ++i) {
+      const std::size_t first = mine.size();
+      visit(static_cast<std::size_t>(i), mine);
+      std::sort(mine.begin() + static_cast<std::ptrdiff_t>(first), mine.end());
+      offsets_[i + 1] = static_cast<std::int64_t>(mine.size() - first);
+    }
   }
   for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
-  list_.resize(static_cast<std::size_t>(offsets_[n]));
-#pragma omp parallel for schedule(static) if (ni >= kMinParallelLoop)
-  for (std::int64_t i = 0; i < ni; ++i) {
-    std::int64_t k = offsets_[i];
-    visit(static_cast<std::size_t>(i), [&](std::int32_t j) { list_[k++] = j; });
-    std::sort(list_.begin() + offsets_[i], list_.begin() + offsets_[i + 1]);
-  }
+  list_.clear();
+  list_.reserve(static_cast<std::size_t>(offsets_[n]));
+  for (const auto& part : found) list_.insert(list_.end(), part.begin(), part.end());
 }
 
 }  // namespace fragsim
