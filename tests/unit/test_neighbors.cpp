@@ -149,6 +149,25 @@ TEST(NeighborList, MatchesBruteForceOnDegenerateClouds) {
   }
 }
 
+// The late stage of an impact: fragments (tight clumps of spheres) scattered over a slab whose
+// bounding box is ~40 times the clumps' cells, so the grid hashes its occupied cells (more than 4
+// cells per sphere) at the natural cell size; clumps touch each other here and there.
+TEST(NeighborList, SpreadingFragmentsMatchBruteForce) {
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double D = 2 * kR, skin = 0.2 * D;
+  ParticleStore p;
+  for (int clump = 0; clump < 60; ++clump) {
+    const Vec3 centre(100 * D * u(rng), 100 * D * u(rng), 8 * D * u(rng));
+    for (int k = 0; k < 30; ++k)
+      p.add_sphere(centre + 3 * D * Vec3(u(rng), u(rng), u(rng)), (0.8 + 0.2 * u(rng)) * kR, 3000.0);
+  }
+  NeighborList list(skin);
+  list.build(p);
+  const std::size_t pairs = expect_equal_to_brute_force(list, p, skin, "spreading fragments");
+  EXPECT_GT(pairs, 2u * p.size());  // the clumps give the test neighbours to find
+}
+
 // Periodic box (the gas phase of the packing, SPEC §2.1): the list equals brute force through the
 // minimum image, for positions stored unwrapped (several box lengths outside), in boxes with many
 // cells per axis and with too few (a single cell along an axis).
@@ -157,7 +176,9 @@ TEST(NeighborList, PeriodicMatchesBruteForceMinimumImage) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::uniform_int_distribution<int> shift(-3, 3);
   const double D = 2 * kR, skin = 0.1 * D;
-  const Vec3 lengths[] = {Vec3(14, 14, 14) * D, Vec3(20, 9, 2.5) * D, Vec3(2.2, 2.2, 30) * D};
+  // The last box is dilute (2 500 spheres, ~140 000 cells): its occupied cells are hashed.
+  const Vec3 lengths[] = {Vec3(14, 14, 14) * D, Vec3(20, 9, 2.5) * D, Vec3(2.2, 2.2, 30) * D,
+                          Vec3(60, 55, 50) * D};
   for (const Vec3& len : lengths) {
     PeriodicBox box;
     box.lo_m = Vec3(-1e-3, 2e-3, 0.5e-3);

@@ -1,7 +1,6 @@
 #include "fragsim/engine/neighbors.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -148,12 +147,10 @@ void NeighborList::build(const ParticleStore& p) {
     const double x = box_ ? box_->wrap(x_raw)[d] : x_raw[d];
     return std::clamp<std::int64_t>(static_cast<std::int64_t>((x - lo[d]) / cell_size[d]), 0, dim[d] - 1);
   };
-  std::vector<std::int64_t> cell_of(n);
-  std::vector<std::array<std::int64_t, 3>> coord_of(n);  // computed once: wrapping is not free
+  std::vector<std::int64_t> cell_of(n);  // linear cell index (z, y, x)
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& x = p.position_m[i];
-    coord_of[i] = {cell_coord(x, 0), cell_coord(x, 1), cell_coord(x, 2)};
-    cell_of[i] = (coord_of[i][2] * dim[1] + coord_of[i][1]) * dim[0] + coord_of[i][0];
+    cell_of[i] = (cell_coord(x, 2) * dim[1] + cell_coord(x, 1)) * dim[0] + cell_coord(x, 0);
   }
   const OccupiedCells cells(cell_of, n_cells);
 
