@@ -27,6 +27,16 @@ DATA := $(DATA_ROOT)/$(SCALE)
 SCALE_FILE := params/scale/$(SCALE).toml
 BIN := $(BUILD)/stages
 STAGE_FLAGS = --scale $(SCALE_FILE) --threads $(THREADS)
+# Parameter stamps: $(STAMPS)/<stage>.toml holds the canonical text of the parameters a stage
+# reads (fragsim-params, the stage's own scope), rewritten only when that text changes. Stages
+# depend on their stamp, not on the parameter files: a touch, a comment, or a key only another
+# stage reads (the impact design's speeds, say) reruns nothing. `+`: also under make -n/-q, so that
+# a dry run compares the stamps' real timestamps.
+STAMPS := $(DATA)/params
+param_stamp = +@$(BIN)/fragsim-params $(1) $(addprefix --params ,$(2)) --scale $(SCALE_FILE) -o $@
+.PHONY: FORCE
+FORCE:
+
 # Idle OpenMP threads sleep: stages sharing cores under make -jN do not starve each other.
 OMP_WAIT_POLICY ?= passive
 export OMP_WAIT_POLICY

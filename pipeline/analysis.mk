@@ -7,8 +7,13 @@ ANALYSIS_PARAMS := params/analysis.toml
 fragments_of = $(patsubst $(call shape_dir,$(1))/impact/%,$(call shape_dir,$(1))/fragments/%,$(IMPACTS_k$(1)))
 FRAGMENTS := $(foreach k,$(SHAPES),$(call fragments_of,$(k)))
 
+$(STAMPS)/label.toml: $(BIN)/fragsim-params FORCE
+	$(call param_stamp,--stage label,$(ANALYSIS_PARAMS))
+$(STAMPS)/fit.toml: $(BIN)/fragsim-params FORCE
+	$(call param_stamp,--stage fit,$(ANALYSIS_PARAMS))
+
 define LABEL_RULE
-$(call fragments_of,$(1)): $(call shape_dir,$(1))/fragments/%.h5: $(call shape_dir,$(1))/impact/%.h5 $(BIN)/fragsim-label $(ANALYSIS_PARAMS) $(SCALE_FILE)
+$(call fragments_of,$(1)): $(call shape_dir,$(1))/fragments/%.h5: $(call shape_dir,$(1))/impact/%.h5 $(BIN)/fragsim-label $(STAMPS)/label.toml
 	@mkdir -p $$(@D)
 	$(RUN) $(BIN)/fragsim-label --params $(ANALYSIS_PARAMS) $(STAGE_FLAGS) --in $$< -o $$@
 endef
@@ -18,7 +23,7 @@ $(foreach k,$(SHAPES),$(eval $(call LABEL_RULE,$(k))))
 # carry the prefix `alt` (\altvth, \altfsv{...}{...}) so that the report can read both.
 macro_prefix = $(if $(filter $(1),$(PRIMARY_SHAPE)),,--macro-prefix alt)
 define FIT_RULE
-$(call shape_dir,$(1))/fit.h5 $(call shape_dir,$(1))/results.tex &: $(call fragments_of,$(1)) $(BIN)/fragsim-fit $(ANALYSIS_PARAMS) $(SCALE_FILE)
+$(call shape_dir,$(1))/fit.h5 $(call shape_dir,$(1))/results.tex &: $(call fragments_of,$(1)) $(BIN)/fragsim-fit $(STAMPS)/fit.toml
 	$(RUN) $(BIN)/fragsim-fit --params $(ANALYSIS_PARAMS) $(STAGE_FLAGS) $$(addprefix --in ,$(call fragments_of,$(1))) $(call macro_prefix,$(1)) --macros $(call shape_dir,$(1))/results.tex -o $(call shape_dir,$(1))/fit.h5
 endef
 $(foreach k,$(SHAPES),$(eval $(call FIT_RULE,$(k))))

@@ -4,7 +4,10 @@
 
 CALIBRATE_PARAMS := params/particles.toml params/beams.toml params/calibrate.toml
 
-$(DATA)/calibration.h5: $(DATA)/specimen_bar.h5 $(BIN)/fragsim-calibrate $(CALIBRATE_PARAMS) $(SCALE_FILE)
+$(STAMPS)/calibrate.toml: $(BIN)/fragsim-params FORCE
+	$(call param_stamp,--stage calibrate,$(CALIBRATE_PARAMS))
+
+$(DATA)/calibration.h5: $(DATA)/specimen_bar.h5 $(BIN)/fragsim-calibrate $(STAMPS)/calibrate.toml
 	$(RUN) $(BIN)/fragsim-calibrate $(addprefix --params ,$(CALIBRATE_PARAMS)) $(STAGE_FLAGS) --in $< -o $@
 
 .PHONY: calibration

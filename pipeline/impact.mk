@@ -17,8 +17,12 @@ PRIMARY_SHAPE = $(firstword $(SHAPES))
 # shape_dir(k): the folder of shape k's impacts, fragments and fit
 shape_dir = $(if $(filter $(1),$(PRIMARY_SHAPE)),$(DATA),$(DATA)/k$(1))
 
+# The impacts' stamp leaves [design] out: adding a speed or realizations runs only the new impacts.
+$(STAMPS)/impact.toml: $(BIN)/fragsim-params FORCE
+	$(call param_stamp,--stage impact,$(IMPACT_PARAMS))
+
 define IMPACT_RULE
-$(call shape_dir,$(3))/impact/v$(1)/r$(2).h5: $(DATA)/specimen_sphere.h5 $(DATA)/calibration.h5 $(BIN)/fragsim-impact $(IMPACT_PARAMS) $(SCALE_FILE)
+$(call shape_dir,$(3))/impact/v$(1)/r$(2).h5: $(DATA)/specimen_sphere.h5 $(DATA)/calibration.h5 $(BIN)/fragsim-impact $(STAMPS)/impact.toml
 	@mkdir -p $$(@D)
 	$(RUN) $(BIN)/fragsim-impact $(addprefix --params ,$(IMPACT_PARAMS)) $(STAGE_FLAGS) --specimen $(DATA)/specimen_sphere.h5 --calibration $(DATA)/calibration.h5 --speed $(1) --realization $(2) --weibull-shape $(3) -o $$@
 IMPACTS_k$(3) += $(call shape_dir,$(3))/impact/v$(1)/r$(2).h5

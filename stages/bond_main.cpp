@@ -23,8 +23,7 @@ int main(int argc, char** argv) {
       },
       [&](const stagelib::StageArgs& args) {
         const io::ParamSet set = stagelib::load_stage_params(args);
-        io::ParamReader r(set, {"particles", "beams", "bonding.delaunay", "bonding.stiffening", "bonding.rest_check",
-                                "bonding." + shape});
+        io::ParamReader r(set, stagelib::stage_param_scope("bond", shape));
         const stagelib::Material m = stagelib::read_material(r);
         const double max_length_factor = r.require<double>("bonding.delaunay.max_length_factor", Range::greater_than(0));
         specimen::StiffeningPhase stiff;

@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
       },
       [&](const stagelib::StageArgs& args) {
         const io::ParamSet set = stagelib::load_stage_params(args);
-        io::ParamReader r(set, {"particles", "beams", "calibrate"});
+        io::ParamReader r(set, stagelib::stage_param_scope("calibrate"));
         const stagelib::Material m = stagelib::read_material(r);
         scenes::CalibrationConfig cfg;
         scenes::TensileConfig& t = cfg.test;

@@ -139,7 +139,7 @@ int main(int argc, char** argv) {
         for (const auto& p : args.params)
           if (p.stem() == "analysis") analysis_file = p.string();
         const io::ParamSet set = stagelib::load_stage_params(args);
-        io::ParamReader r(set, {"analysis"});
+        io::ParamReader r(set, stagelib::stage_param_scope("fit"));
         const analysis::AnalysisConfig c = read_config(r);
         const stagelib::CracksParams cracks_params = stagelib::read_cracks_params(r);  // label's section
         r.finish();

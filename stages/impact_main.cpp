@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
         if (!std::isfinite(speed) || !(speed > 0.0))
           throw io::ParamError("--speed: expected an impact speed v_i > 0 m/s, got " + std::to_string(speed));
         const io::ParamSet set = stagelib::load_stage_params(args);
-        io::ParamReader r(set, {"particles", "impact.scene", "impact.recording", "impact.wave"});
+        io::ParamReader r(set, stagelib::stage_param_scope("impact"));
         stagelib::Material m{};
         stagelib::read_particles(r, m);
         scenes::ImpactConfig c;

@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
       },
       [&](const stagelib::StageArgs& args) {
         const io::ParamSet set = stagelib::load_stage_params(args);
-        io::ParamReader r(set, {"analysis.cracks"});
+        io::ParamReader r(set, stagelib::stage_param_scope("label"));
         const stagelib::CracksParams cp = stagelib::read_cracks_params(r);
         r.finish();
         const io::ArtifactReader in(args.inputs.at(0), stagelib::kImpactSchema, stagelib::kImpactVersion);

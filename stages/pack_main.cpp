@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
       },
       [&](const stagelib::StageArgs& args) {
         const io::ParamSet set = stagelib::load_stage_params(args);
-        io::ParamReader r(set, {"particles", "packing.gas", "packing.compaction", "packing." + shape});
+        io::ParamReader r(set, stagelib::stage_param_scope("pack", shape));
         stagelib::Material m{};
         stagelib::read_particles(r, m);
         const std::string key = "packing." + shape;

@@ -59,6 +59,12 @@ rebuilt() {
   { diff <(echo "$1") <(echo "$2") || true; } | sed -n 's/^> \([a-z_]*\) .*/\1/p' | tr '\n' ',' | sed 's/,$//'
 }
 
+# edit FILE SED_EXPR: changes FILE's text in place (a parameter value), with a new mtime.
+edit() {
+  sleep 0.01
+  sed -i -e "$2" "$1"
+}
+
 # bump FILE...: a new mtime (contents unchanged), strictly later than any artifact's.
 bump() {
   sleep 0.01

@@ -85,6 +85,18 @@ sed -i 's/^diameter_m = .*/diameter_m = 0.0/' "$P/beams.toml"
 bad "out of range (bond): elastic.diameter_m = 0 in beams.toml" 1 "$P/beams.toml|elastic.diameter_m" bond \
   $(bond_args bar "$TMP/good.h5")
 
+# fragsim-params (the DAG's parameter stamps): a file it cannot read is named, and no stamp is left.
+fresh_params
+line=$(grep -n '^steps = ' "$P/packing.toml" | head -1 | cut -d: -f1)
+sed -i 's/^steps = \(.*\)/steps = = \1/' "$P/packing.toml"
+bad "params stamp: malformed TOML (packing.toml line $line)" 1 "fragsim-params|$P/packing.toml:$line" params \
+  --stage pack --specimen sphere --params "$P/particles.toml" --params "$P/packing.toml" --scale "$P/scale/tiny.toml"
+fresh_params
+bad "params stamp: unknown stage 'packk'" 1 "packk|expected pack, bond" params --stage packk --params "$P/packing.toml"
+bad "params stamp: pack without its specimen" 1 "sphere or bar" params --stage pack --params "$P/packing.toml"
+bad "params stamp: a parameter file that does not exist" 1 "$P/nothere.toml|no such file" params \
+  --stage calibrate --params "$P/nothere.toml"
+
 fi
 
 # ---- scale files ------------------------------------------------------------------------------

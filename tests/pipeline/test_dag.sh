@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Pipeline test 5 (issue 3): the DAG, through the project's Makefile (SCALE=tiny, a scratch
 # DATA_ROOT, BUILD = the build folder under test). `make specimens` builds the four artifacts; a
-# second make runs no stage; a touched parameter file reruns exactly the stages that read it and
-# everything downstream; `make -j2` from clean gives the same artifacts; a make killed during a
+# second make runs no stage; touched parameter files (contents unchanged) or an edited comment
+# rerun nothing (stages depend on stamps of the values they read: Makefile, fragsim-params); an
+# edited value reruns exactly the stages that read it and everything downstream; `make -j2` from clean gives the same artifacts; a make killed during a
 # bond resumes with only what is missing. (The dry-run `make -n` is test_make_dryrun.sh.)
 # Usage: test_dag.sh STAGE_BIN_DIR SOURCE_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" dag "$@"
@@ -40,12 +41,10 @@ expect "exits 0 (got $rc) and runs no stage command (ran: '$cmds')" [ $rc = 0 -a
 after=$(snapshot)
 expect "no artifact rewritten (rewritten: '$(rebuilt "$before" "$after")')" [ "$before" = "$after" ]
 
-# touch_case FILE EXPECTED_COMMANDS EXPECTED_REBUILT: bump FILE in the work tree, make, compare.
-touch_case() {
-  local file=$1 want_cmds=$2 want_rebuilt=$3 rc=0
-  echo "-- touch $file (contents unchanged), make specimens"
-  before=$(snapshot)
-  bump "$W/$file"
+# make_case WHAT EXPECTED_COMMANDS EXPECTED_REBUILT: make specimens after a change, compare.
+make_case() {
+  local what=$1 want_cmds=$2 want_rebuilt=$3 rc=0
+  echo "-- $what, make specimens"
   mk specimens > "$TMP/touch.log" 2>&1 || rc=$?
   cmds=$(stage_cmds "$TMP/touch.log")
   after=$(snapshot)
@@ -54,11 +53,35 @@ touch_case() {
   expect "rewrote exactly '$want_rebuilt' (rewrote: '$(rebuilt "$before" "$after")')" \
     [ "$(rebuilt "$before" "$after")" = "$want_rebuilt" ]
 }
-touch_case params/bonding.toml "$BONDS" specimen_sphere,specimen_bar
-touch_case params/beams.toml "$BONDS" specimen_sphere,specimen_bar  # pack does not read beams.toml
-touch_case params/packing.toml "$ALL" agglomerate_sphere,specimen_sphere,agglomerate_bar,specimen_bar
-touch_case params/particles.toml "$ALL" agglomerate_sphere,specimen_sphere,agglomerate_bar,specimen_bar
-touch_case params/scale/tiny.toml "$ALL" agglomerate_sphere,specimen_sphere,agglomerate_bar,specimen_bar
+cp -rp "$W/params" "$TMP/params.orig"
+before=$(snapshot)
+bump "$W"/params/*.toml "$W/params/scale/tiny.toml"
+make_case "touch every parameter file (contents unchanged)" "" ""
+before=$(snapshot)
+edit "$W/params/packing.toml" 's/^\[gas\]/[gas]  # an edited comment/'
+make_case "edit a comment in params/packing.toml" "" ""
+before=$(snapshot)
+edit "$W/params/bonding.toml" 's/^max_length_factor = 1.4 /max_length_factor = 1.45 /'
+make_case "edit bonding.delaunay.max_length_factor" "$BONDS" specimen_sphere,specimen_bar
+before=$(snapshot)
+edit "$W/params/bonding.toml" 's/^threshold_seed = 102/threshold_seed = 103/'
+make_case "edit bonding.bar.threshold_seed (the sphere's bond does not read it)" "bond bar" specimen_bar
+before=$(snapshot)
+edit "$W/params/beams.toml" 's/^strain_scale = 0.02 /strain_scale = 0.021 /'
+make_case "edit beams.thresholds.strain_scale (pack does not read beams.toml)" "$BONDS" specimen_sphere,specimen_bar
+before=$(snapshot)
+edit "$W/params/packing.toml" 's/^acceleration_m_s2 = 2.0e4/acceleration_m_s2 = 2.1e4/'
+make_case "edit packing.compaction.acceleration_m_s2" "$ALL" agglomerate_sphere,specimen_sphere,agglomerate_bar,specimen_bar
+before=$(snapshot)
+edit "$W/params/packing.toml" 's/^seed = 12/seed = 13/'
+make_case "edit packing.bar.seed" "bond bar,pack bar" agglomerate_bar,specimen_bar
+before=$(snapshot)
+edit "$W/params/particles.toml" 's/^damping_tangential = 0.05/damping_tangential = 0.06/'
+make_case "edit particles.contacts.damping_tangential" "$ALL" agglomerate_sphere,specimen_sphere,agglomerate_bar,specimen_bar
+before=$(snapshot)
+edit "$W/params/scale/tiny.toml" 's/^gas.steps = 1000/gas.steps = 1100/'
+make_case "edit the tiny scale's packing.gas.steps" "$ALL" agglomerate_sphere,specimen_sphere,agglomerate_bar,specimen_bar
+rm -rf "$W/params" && cp -rp "$TMP/params.orig" "$W/params"  # the parameters the serial make used
 
 echo "-- make -j2 specimens from clean"
 rm -rf "$W/data"

@@ -333,12 +333,42 @@ rc=0
 mk fit > "$TMP/make2.log" 2>&1 || rc=$?
 expect "exits 0 (got $rc) and runs no stage ($(all_cmds "$TMP/make2.log") commands)" [ $rc = 0 -a "$(all_cmds "$TMP/make2.log")" = 0 ]
 
-echo "-- touch params/analysis.toml: label and fit rerun, nothing upstream"
+cp -p "$W/params/analysis.toml" "$TMP/analysis.toml.orig"
+echo "-- touch params/analysis.toml (contents unchanged): nothing reruns"
 bump "$W/params/analysis.toml"
+rc=0
+mk fit > "$TMP/make3.log" 2>&1 || rc=$?
+expect "exits 0 (got $rc), ran $(all_cmds "$TMP/make3.log") commands" [ $rc = 0 -a "$(all_cmds "$TMP/make3.log")" = 0 ]
+
+echo "-- edit analysis.bootstrap.resamples (fit reads it, label does not): fit reruns alone"
+edit "$W/params/analysis.toml" 's/^resamples = 1000/resamples = 900/'
+rc=0
+mk fit > "$TMP/make3.log" 2>&1 || rc=$?
+expect "exits 0 (got $rc), ran '$(analysis_cmds "$TMP/make3.log")' of $(all_cmds "$TMP/make3.log") commands" \
+  [ $rc = 0 -a "$(analysis_cmds "$TMP/make3.log")" = "fit" -a "$(all_cmds "$TMP/make3.log")" = 1 ]
+
+echo "-- edit analysis.cracks.theta_bins (label's section): label and fit rerun, nothing upstream"
+edit "$W/params/analysis.toml" 's/^theta_bins = 36 /theta_bins = 30 /'
 rc=0
 mk fit > "$TMP/make3.log" 2>&1 || rc=$?
 expect "exits 0 (got $rc), ran '$(analysis_cmds "$TMP/make3.log")' of $(all_cmds "$TMP/make3.log") commands" \
   [ $rc = 0 -a "$(analysis_cmds "$TMP/make3.log")" = "fit,label" -a "$(all_cmds "$TMP/make3.log")" = 2 ]
+
+echo "-- a second realization in the design (the tiny scale's [impact] design.realizations 1 -> 2):"
+echo "   make impacts runs the new impact only"
+impact_r0="$(stat -c '%i %.9Y' "$DATA/impact/v120/r0.h5")"
+edit "$W/params/scale/tiny.toml" 's/^design.realizations = 1/design.realizations = 2/'
+rc=0
+mk impacts > "$TMP/make_design.log" 2>&1 || rc=$?
+ran=$(grep -oE 'fragsim-(pack|bond|calibrate|impact|label|fit) --params.*--realization [0-9]+' "$TMP/make_design.log" |
+  sed -E 's/^fragsim-([a-z]+) .*--speed ([0-9.]+) --realization ([0-9]+)/\1 v\2 r\3/' | tr '\n' ',' | sed 's/,$//')
+expect "exits 0 (got $rc) after one impact, realization 1 (ran: '$ran')" [ $rc = 0 -a "$ran" = "impact v120 r1" ]
+expect "the realization-0 impact was not rewritten" [ "$(stat -c '%i %.9Y' "$DATA/impact/v120/r0.h5")" = "$impact_r0" ]
+expect "the new impact exists" [ -s "$DATA/impact/v120/r1.h5" ]
+edit "$W/params/scale/tiny.toml" 's/^design.realizations = 2/design.realizations = 1/'
+rm -f "$DATA/impact/v120/r1.h5" "$DATA/impact/v120/r1.h5.cost"
+cp "$TMP/analysis.toml.orig" "$W/params/analysis.toml"  # back to the original values, and
+mk fit > /dev/null 2>&1 || true                          # their fit, for the checks below
 
 echo "-- remove results.tex: fit reruns alone"
 rm -f "$DATA/results.tex"

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Pipeline test 5b (issue 3): `make -n` tells what a make would run. With everything up to date it
-# lists no stage command; after a touched parameter file it lists exactly the stages that read it
-# and everything downstream (the phony `build` node's own lines are left out by the filter);
-# and a dry run rewrites no artifact.
+# lists no stage command, nor after touching every parameter file; after an edited value it lists
+# exactly the stages that read it and everything downstream (the phony `build` node's and the
+# parameter stamps' own lines are left out by the filter); and a dry run rewrites no artifact.
 # Usage: test_make_dryrun.sh STAGE_BIN_DIR SOURCE_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" make_dryrun "$@"
 source "$(dirname "${BASH_SOURCE[0]}")/make_lib.sh"
@@ -29,14 +29,16 @@ dry() {
   expect "rewrites no artifact (rewrote: '$(rebuilt "$before" "$after")')" [ "$before" = "$after" ]
 }
 dry "everything up to date" ""
-bump "$W/params/bonding.toml"
-dry "after touching params/bonding.toml" "bond bar,bond sphere"
+bump "$W"/params/*.toml "$W/params/scale/tiny.toml"
+dry "after touching every parameter file (contents unchanged)" ""
+edit "$W/params/bonding.toml" 's/^max_length_factor = 1.4 /max_length_factor = 1.45 /'
+dry "after editing a value in params/bonding.toml" "bond bar,bond sphere"
 mk specimens > /dev/null 2>&1 || true
-bump "$W/params/beams.toml"
-dry "after touching params/beams.toml (pack does not read it)" "bond bar,bond sphere"
+edit "$W/params/beams.toml" 's/^strain_scale = 0.02 /strain_scale = 0.021 /'
+dry "after editing a value in params/beams.toml (pack does not read it)" "bond bar,bond sphere"
 mk specimens > /dev/null 2>&1 || true
-bump "$W/params/packing.toml"
-dry "after touching params/packing.toml" "bond bar,bond sphere,pack bar,pack sphere"
+edit "$W/params/packing.toml" 's/^acceleration_m_s2 = 2.0e4/acceleration_m_s2 = 2.1e4/'
+dry "after editing a value in params/packing.toml" "bond bar,bond sphere,pack bar,pack sphere"
 
 if [ "$FAILS" -gt 0 ]; then
   cat << 'EOF'
@@ -44,7 +46,8 @@ if [ "$FAILS" -gt 0 ]; then
         running it. Every $(BIN)/fragsim-% depends on the phony `build`, so its `@:` recipe
         "would run" under -n and every artifact below it looks out of date. A `+` on that recipe
         (`+@:`, and on the `build` recipe, so that -n brings the executables up to date first)
-        makes make run it under -n/-q too and re-stat the executable.
+        makes make run it under -n/-q too and re-stat the executable. The parameter stamps'
+        recipes carry the same `+` (Makefile, param_stamp).
 EOF
 fi
 finish

@@ -156,16 +156,26 @@ void for_each_leaf(const toml::table& table, KeyPath& path,
   }
 }
 
-std::string canonical_text_of(const toml::table& root) {
+/// Whether dotted `key` is one of the prefixes in `scope` or below one (all keys when empty).
+bool key_in_scope(std::string_view key, const std::vector<std::string>& scope) {
+  if (scope.empty()) return true;
+  return std::any_of(scope.begin(), scope.end(), [&](const std::string& prefix) {
+    return key == prefix ||
+           (key.size() > prefix.size() && key.starts_with(prefix) && key[prefix.size()] == '.');
+  });
+}
+
+std::string canonical_text_of(const toml::table& root, const std::vector<std::string>& scope = {}) {
   std::map<std::string, std::string> lines;  // sorted by full canonical key
   KeyPath path;
   for_each_leaf(root, path, [&](const KeyPath& p, const toml::node& value) {
-    std::string key;
+    std::string key, plain_key;
     for (const auto& segment : p) {
-      if (!key.empty()) key += '.';
+      if (!key.empty()) key += '.', plain_key += '.';
       key += toml_key(segment);
+      plain_key += segment;
     }
-    lines[key] = format_node(value);
+    if (key_in_scope(plain_key, scope)) lines[key] = format_node(value);
   });
   std::string out;
   for (const auto& [key, value] : lines) out += key + " = " + value + "\n";
@@ -362,6 +372,10 @@ std::vector<std::string> ParamSet::sections() const {
 
 std::string ParamSet::canonical_text() const { return canonical_text_of(impl_->root); }
 
+std::string ParamSet::canonical_text(const std::vector<std::string>& scope) const {
+  return canonical_text_of(impl_->root, scope);
+}
+
 ParamSet load_params(const std::vector<fs::path>& base_files,
                      const std::optional<fs::path>& scale_file, OverrideScope scope) {
   ParamSet params;
@@ -380,13 +394,7 @@ struct ParamReader::Impl {
   toml::table resolved;
   bool finished = false;
 
-  bool in_scope(std::string_view key) const {
-    if (scope.empty()) return true;
-    return std::any_of(scope.begin(), scope.end(), [&](const std::string& prefix) {
-      return key == prefix ||
-             (key.size() > prefix.size() && key.starts_with(prefix) && key[prefix.size()] == '.');
-    });
-  }
+  bool in_scope(std::string_view key) const { return key_in_scope(key, scope); }
 
   /// The node at `key`, nullptr if absent. Marks the key as read.
   const toml::node* lookup(std::string_view key) {

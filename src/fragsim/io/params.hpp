@@ -75,6 +75,9 @@ class ParamSet {
   [[nodiscard]] std::vector<std::string> sections() const;
   /// Canonical text of everything loaded (see ParamReader::canonical_text).
   [[nodiscard]] std::string canonical_text() const;
+  /// The same for the keys under the dotted prefixes in `scope` only (a ParamReader's scope):
+  /// what a stage reading that scope depends on (the DAG's parameter stamps, fragsim-params).
+  [[nodiscard]] std::string canonical_text(const std::vector<std::string>& scope) const;
 
  private:
   friend class ParamReader;

@@ -94,6 +94,21 @@ int run_stage(const std::string& stage, int argc, char** argv,
   }
 }
 
+std::vector<std::string> stage_param_scope(std::string_view stage, std::string_view variant) {
+  const std::string v(variant);
+  if ((stage == "pack" || stage == "bond") && v != "sphere" && v != "bar")
+    throw std::invalid_argument("stage '" + std::string(stage) + "' needs the specimen (sphere or bar), got '" + v + "'");
+  if (stage == "pack") return {"particles", "packing.gas", "packing.compaction", "packing." + v};
+  if (stage == "bond")
+    return {"particles", "beams", "bonding.delaunay", "bonding.stiffening", "bonding.rest_check", "bonding." + v};
+  if (stage == "calibrate") return {"particles", "beams", "calibrate"};
+  if (stage == "impact") return {"particles", "impact.scene", "impact.recording", "impact.wave"};  // not [design]
+  if (stage == "label") return {"analysis.cracks"};
+  if (stage == "fit") return {"analysis"};
+  throw std::invalid_argument("no stage '" + std::string(stage) +
+                              "' (expected pack, bond, calibrate, impact, label or fit)");
+}
+
 io::ParamSet load_stage_params(const StageArgs& args) {
   return io::load_params(args.params, args.scale, io::OverrideScope::loaded_sections);
 }

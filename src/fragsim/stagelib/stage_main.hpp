@@ -39,6 +39,11 @@ void write_cost_record(const std::string& stage, const std::filesystem::path& ar
 /// Tells the cost record of this run that it resumed from a checkpoint at `step`.
 void note_resumed_from_step(std::int64_t step);
 
+/// The parameter sections (dotted prefixes) stage `stage` reads; `variant` is the specimen
+/// ("sphere", "bar") for pack and bond. The stage's ParamReader scope, and what its parameter
+/// stamp in the DAG covers (fragsim-params): one list for both.
+std::vector<std::string> stage_param_scope(std::string_view stage, std::string_view variant = {});
+
 /// Loads args.params (+ scale) for a stage that depends on exactly those files.
 io::ParamSet load_stage_params(const StageArgs& args);
 

@@ -326,6 +326,24 @@ TEST(Params, ScopeLimitsFinishAndRecordedText) {
             "material.particles.count = 100\nmaterial.particles.density_kg_m3 = 3000.0\n");
 }
 
+TEST(Params, ScopedCanonicalTextIsWhatAStageInThatScopeReads) {
+  // The DAG's parameter stamps (fragsim-params): the keys under a scope with their values as the
+  // files give them (an integer stays an integer: the reader's record would say 3000.0), the
+  // scale file's overrides applied, nothing outside the scope.
+  TempDir dir;
+  const auto material = dir.write("material.toml", material_toml);
+  const auto scene = dir.write("scene.toml", "dt_s = 1e-8\n[design]\nspeeds = [1.0, 2.0]\n[designs]\nn = 1\n");
+  const auto scale = dir.write("smoke.toml", "[material.particles]\ncount = 7\n");
+  const ParamSet params = load_params({material, scene}, scale);
+  EXPECT_EQ(params.canonical_text({"material.particles"}),
+            "material.particles.count = 7\nmaterial.particles.density_kg_m3 = 3000\n");
+  // A prefix is a whole key path: "scene.design" is not "scene.designs".
+  EXPECT_EQ(params.canonical_text({"scene.designs"}), "scene.designs.n = 1\n");
+  EXPECT_EQ(params.canonical_text({"scene.dt_s", "scene.designs"}), "scene.designs.n = 1\nscene.dt_s = 1e-08\n");
+  EXPECT_EQ(params.canonical_text({}), params.canonical_text());
+  EXPECT_EQ(params.canonical_text({"nothing"}), "");
+}
+
 TEST(Params, ScopeNamingAnUnloadedSectionFails) {
   TempDir dir;
   const auto material = dir.write("material.toml", material_toml);
