@@ -57,30 +57,26 @@ cp -rp "$W/params" "$TMP/params.orig"
 before=$(snapshot)
 bump "$W"/params/*.toml "$W/params/scale/tiny.toml"
 make_case "touch every parameter file (contents unchanged)" "" ""
-before=$(snapshot)
-edit "$W/params/packing.toml" 's/^\[gas\]/[gas]  # an edited comment/'
-make_case "edit a comment in params/packing.toml" "" ""
-before=$(snapshot)
-edit "$W/params/bonding.toml" 's/^max_length_factor = 1.4 /max_length_factor = 1.45 /'
-make_case "edit bonding.delaunay.max_length_factor" "$BONDS" specimen_sphere,specimen_bar
-before=$(snapshot)
-edit "$W/params/bonding.toml" 's/^threshold_seed = 102/threshold_seed = 103/'
-make_case "edit bonding.bar.threshold_seed (the sphere's bond does not read it)" "bond bar" specimen_bar
-before=$(snapshot)
-edit "$W/params/beams.toml" 's/^strain_scale = 0.02 /strain_scale = 0.021 /'
-make_case "edit beams.thresholds.strain_scale (pack does not read beams.toml)" "$BONDS" specimen_sphere,specimen_bar
-before=$(snapshot)
-edit "$W/params/packing.toml" 's/^acceleration_m_s2 = 2.0e4/acceleration_m_s2 = 2.1e4/'
-make_case "edit packing.compaction.acceleration_m_s2" "$ALL" agglomerate_sphere,specimen_sphere,agglomerate_bar,specimen_bar
-before=$(snapshot)
-edit "$W/params/packing.toml" 's/^seed = 12/seed = 13/'
-make_case "edit packing.bar.seed" "bond bar,pack bar" agglomerate_bar,specimen_bar
-before=$(snapshot)
-edit "$W/params/particles.toml" 's/^damping_tangential = 0.05/damping_tangential = 0.06/'
-make_case "edit particles.contacts.damping_tangential" "$ALL" agglomerate_sphere,specimen_sphere,agglomerate_bar,specimen_bar
-before=$(snapshot)
-edit "$W/params/scale/tiny.toml" 's/^gas.steps = 1000/gas.steps = 1100/'
-make_case "edit the tiny scale's packing.gas.steps" "$ALL" agglomerate_sphere,specimen_sphere,agglomerate_bar,specimen_bar
+# edit_case FILE SED_EXPR WHAT EXPECTED_COMMANDS EXPECTED_REBUILT: edit FILE in the work tree, then make_case.
+edit_case() {
+  before=$(snapshot)
+  edit "$W/$1" "$2"
+  make_case "$3" "$4" "$5"
+}
+FOUR=agglomerate_sphere,specimen_sphere,agglomerate_bar,specimen_bar
+edit_case params/packing.toml 's/^\[gas\]/[gas]  # an edited comment/' "edit a comment in params/packing.toml" "" ""
+edit_case params/bonding.toml 's/^max_length_factor = 1.4 /max_length_factor = 1.45 /' \
+  "edit bonding.delaunay.max_length_factor" "$BONDS" specimen_sphere,specimen_bar
+edit_case params/bonding.toml 's/^threshold_seed = 102/threshold_seed = 103/' \
+  "edit bonding.bar.threshold_seed (the sphere's bond does not read it)" "bond bar" specimen_bar
+edit_case params/beams.toml 's/^strain_scale = 0.02 /strain_scale = 0.021 /' \
+  "edit beams.thresholds.strain_scale (pack does not read beams.toml)" "$BONDS" specimen_sphere,specimen_bar
+edit_case params/packing.toml 's/^acceleration_m_s2 = 2.0e4/acceleration_m_s2 = 2.1e4/' \
+  "edit packing.compaction.acceleration_m_s2" "$ALL" "$FOUR"
+edit_case params/packing.toml 's/^seed = 12/seed = 13/' "edit packing.bar.seed" "bond bar,pack bar" agglomerate_bar,specimen_bar
+edit_case params/particles.toml 's/^damping_tangential = 0.05/damping_tangential = 0.06/' \
+  "edit particles.contacts.damping_tangential" "$ALL" "$FOUR"
+edit_case params/scale/tiny.toml 's/^gas.steps = 1000/gas.steps = 1100/' "edit the tiny scale's packing.gas.steps" "$ALL" "$FOUR"
 rm -rf "$W/params" && cp -rp "$TMP/params.orig" "$W/params"  # the parameters the serial make used
 
 echo "-- make -j2 specimens from clean"

@@ -340,19 +340,20 @@ rc=0
 mk fit > "$TMP/make3.log" 2>&1 || rc=$?
 expect "exits 0 (got $rc), ran $(all_cmds "$TMP/make3.log") commands" [ $rc = 0 -a "$(all_cmds "$TMP/make3.log")" = 0 ]
 
-echo "-- edit analysis.bootstrap.resamples (fit reads it, label does not): fit reruns alone"
-edit "$W/params/analysis.toml" 's/^resamples = 1000/resamples = 900/'
-rc=0
-mk fit > "$TMP/make3.log" 2>&1 || rc=$?
-expect "exits 0 (got $rc), ran '$(analysis_cmds "$TMP/make3.log")' of $(all_cmds "$TMP/make3.log") commands" \
-  [ $rc = 0 -a "$(analysis_cmds "$TMP/make3.log")" = "fit" -a "$(all_cmds "$TMP/make3.log")" = 1 ]
-
-echo "-- edit analysis.cracks.theta_bins (label's section): label and fit rerun, nothing upstream"
-edit "$W/params/analysis.toml" 's/^theta_bins = 36 /theta_bins = 30 /'
-rc=0
-mk fit > "$TMP/make3.log" 2>&1 || rc=$?
-expect "exits 0 (got $rc), ran '$(analysis_cmds "$TMP/make3.log")' of $(all_cmds "$TMP/make3.log") commands" \
-  [ $rc = 0 -a "$(analysis_cmds "$TMP/make3.log")" = "fit,label" -a "$(all_cmds "$TMP/make3.log")" = 2 ]
+# fit_case WHAT SED_EXPR EXPECTED_ANALYSIS_COMMANDS: edit analysis.toml, make fit, compare (nothing upstream).
+fit_case() {
+  echo "-- $1"
+  edit "$W/params/analysis.toml" "$2"
+  local rc=0 want_count
+  want_count=$(echo "$3" | tr ',' '\n' | grep -c .)
+  mk fit > "$TMP/make3.log" 2>&1 || rc=$?
+  expect "exits 0 (got $rc), ran '$(analysis_cmds "$TMP/make3.log")' of $(all_cmds "$TMP/make3.log") commands" \
+    [ $rc = 0 -a "$(analysis_cmds "$TMP/make3.log")" = "$3" -a "$(all_cmds "$TMP/make3.log")" = "$want_count" ]
+}
+fit_case "edit analysis.bootstrap.resamples (fit reads it, label does not): fit reruns alone" \
+  's/^resamples = 1000/resamples = 900/' fit
+fit_case "edit analysis.cracks.theta_bins (label's section): label and fit rerun, nothing upstream" \
+  's/^theta_bins = 36 /theta_bins = 30 /' fit,label
 
 echo "-- a second realization in the design (the tiny scale's [impact] design.realizations 1 -> 2):"
 echo "   make impacts runs the new impact only"
