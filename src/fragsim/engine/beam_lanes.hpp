@@ -2,7 +2,7 @@
 // every operation a plain loop over the lanes that the compiler vectorises (`omp simd`). The
 // scalar BeamLaw::evaluate is W = 1 and the force field's hot loop W = kBeamBatch; both run the
 // same correctly rounded IEEE operations in the same order (no FMA contraction), so a beam's loads
-// are bit-identical whichever path, vector width or CPU evaluated it (tests/unit/test_beam).
+// are bit-identical whichever path, vector width or CPU evaluated it (tests/unit/test_beam_lanes).
 #pragma once
 
 #include <cstdint>
@@ -18,7 +18,8 @@ struct BeamConstants {
   double c_self, c_cross;  ///< bending quadratic form, see BendingVariant
 };
 
-/// What (P5) says of a lane before the (rarely needed) exact end angles are computed.
+/// What (P5) says of a lane before the (rarely needed) exact end angles are computed (a batch
+/// stores it as a double code, breaking_verdict_code, so that its loop vectorises).
 enum BeamVerdict : std::int64_t { verdict_intact = 0, verdict_breaks = 1, verdict_check_angles = 2 };
 
 template <int W>
@@ -45,8 +46,9 @@ struct BeamLanes {
 
 /// Hamilton product c = a * b of quaternions stored (w, x, y, z), written out so that the scalar
 /// and lane paths round identically (Eigen's product may reorder the sums).
-[[gnu::always_inline]] inline void quat_product(double aw, double ax, double ay, double az, double bw, double bx, double by,
-                         double bz, double& cw, double& cx, double& cy, double& cz) {
+[[gnu::always_inline]] inline void quat_product(double aw, double ax, double ay, double az, double bw,
+                                                double bx, double by, double bz, double& cw, double& cx,
+                                                double& cy, double& cz) {
   cw = aw * bw - ax * bx - ay * by - az * bz;
   cx = aw * bx + ax * bw + ay * bz - az * by;
   cy = aw * by - ax * bz + ay * bw + az * bx;
@@ -152,8 +154,8 @@ struct BeamBatch : BeamLanes<kBeamBatch> {
   }
 };
 
-/// frame_k = orientation_k * rest_frame_k, evaluate_lanes, then the breaking_verdict. Compiled for AVX2 and for the
-/// baseline x86-64 ISA, chosen when the program loads (beams.cpp); both give the same bits.
+/// frame_k = orientation_k * rest_frame_k, evaluate_lanes, then the breaking verdict. Compiled for
+/// AVX2 and for the baseline x86-64 ISA, chosen when the program loads (beams.cpp): same bits.
 void evaluate_batch(const BeamConstants& c, BeamBatch& batch);
 
 /// (P5) without the end angles where a bound decides: breaks when max(theta_k) >= theta_th * room,
