@@ -71,16 +71,23 @@ check "two runs with the same seed are bit-identical" same_artifacts straight.h5
 check "no checkpoint is left after a finished run" test ! -e straight.h5.ckpt
 
 echo "== SIGKILL at a random moment, then resume"
-for attempt in 1 2 3; do
+# The window after the first checkpoint shrinks with every attempt that finished before the kill
+# (a faster build finishes the tiny impact sooner; the last attempts kill almost at once).
+window_ms=200
+for attempt in 1 2 3 4 5 6 7 8; do
   rm -f killed.h5 killed.h5.ckpt
   "${IMPACT[@]}" -o killed.h5 2>/dev/null &
   pid=$!  # the stage's own pid (not a subshell's)
-  # wait for the first checkpoint, then a random further delay
+  # wait for the first checkpoint, then a random further delay within the window
   for _ in $(seq 1 200); do [ -e killed.h5.ckpt ] && break; sleep 0.02; done
-  sleep "0.$((RANDOM % 40 + 5))"
+  sleep "$(printf '0.%03d' $((RANDOM % window_ms)))"
   kill -KILL "$pid" 2>/dev/null || true
   wait "$pid" 2>/dev/null || true
-  [ -e killed.h5 ] && { echo "    (attempt $attempt finished before the kill; retrying)"; continue; }
+  if [ -e killed.h5 ]; then
+    echo "    (attempt $attempt finished within ${window_ms} ms of its first checkpoint; retrying sooner)"
+    window_ms=$((window_ms / 2 + 1))
+    continue
+  fi
   break
 done
 check "a killed impact leaves no target" test ! -e killed.h5
