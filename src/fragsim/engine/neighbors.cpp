@@ -179,7 +179,7 @@ void NeighborList::build(const ParticleStore& p) {
     std::int8_t shift[3];  ///< image shift in box lengths (periodic)
   };
   const std::int64_t n_occupied = static_cast<std::int64_t>(cells.size());
-  std::vector<std::int64_t> near_start(static_cast<std::size_t>(n_occupied) + 1, 0);
+  std::vector<std::int32_t> near_count(static_cast<std::size_t>(n_occupied), 0);  // entries at near[27 c ...]
   // Not value-initialised: each cell writes the entries it uses.
   const std::unique_ptr<NeighborCell[]> near(new NeighborCell[static_cast<std::size_t>(n_occupied) * 27]);
 #pragma omp parallel for schedule(static) if (n_occupied >= kMinParallelLoop)
@@ -199,7 +199,7 @@ void NeighborList::build(const ParticleStore& p) {
           near[27 * c + count++] = NeighborCell{
               other, {static_cast<std::int8_t>(sx[cc]), static_cast<std::int8_t>(sy[bb]), static_cast<std::int8_t>(sz[a])}};
         }
-    near_start[c + 1] = count;  // count only; made offsets into near[27 c ...] below
+    near_count[c] = static_cast<std::int32_t>(count);
   }
   std::vector<std::int32_t> occupied_of(n);
   for (std::int64_t c = 0; c < n_occupied; ++c)
@@ -220,7 +220,7 @@ void NeighborList::build(const ParticleStore& p) {
     const Vec3& xi = x_cell[i];
     const std::int64_t c = occupied_of[i];
     const NeighborCell* first = near.get() + 27 * c;
-    const NeighborCell* last = first + near_start[c + 1];
+    const NeighborCell* last = first + near_count[c];
     std::int64_t candidates = 0;
     for (const NeighborCell* nc = first; nc != last; ++nc) candidates += cells.end(nc->cell) - cells.begin(nc->cell);
     std::size_t fill = out.size();
