@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
         t.stop_fraction = r.require<double>("calibrate.test.stop_fraction", Range::open(0, 1));
         t.max_strain = r.require<double>("calibrate.test.max_strain", Range::greater_than(0));
         t.record_strain = r.require<double>("calibrate.test.record_strain", Range::greater_than(0));
+        t.contacts_between_bonded = m.contacts_between_bonded;
         cfg.window.lower_fraction = r.require<double>("calibrate.analysis.window_lower_fraction", Range::open(0, 1));
         cfg.window.upper_fraction = r.require<double>("calibrate.analysis.window_upper_fraction", Range::open(0, 1));
         if (!(cfg.window.upper_fraction > cfg.window.lower_fraction))

@@ -84,7 +84,8 @@ int main(int argc, char** argv) {
         }
         scenes::ImpactMaterial mat{cal.beam, cal.strain_threshold, cal.rotation_threshold_rad,
                                    m.sphere_contact(), m.plate_contact(), cal.macro_youngs_modulus_Pa,
-                                   cal.macro_poisson_ratio, m.plate_modulus_Pa, m.plate_poisson_ratio};
+                                   cal.macro_poisson_ratio, m.plate_modulus_Pa, m.plate_poisson_ratio,
+                                   m.contacts_between_bonded};
         c.specimen_diameter_m = spec_in.double_attribute("/", "shape_x_m");  // the carving diameter D
         scenes::ImpactRun run(stagelib::read_specimen(spec_in), mat, c);
 

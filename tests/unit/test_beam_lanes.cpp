@@ -83,8 +83,9 @@ TEST(BeamLanes, BatchMatchesScalarLawBitwise) {
   std::mt19937_64 rng(2024);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   int broken = 0;
-  for (const auto variant : {BendingVariant::euler_bernoulli, BendingVariant::study_literal}) {
-    const BeamLaw law{6e9, 5e9, BeamSection{kD}, variant};
+  for (const auto variant : {BendingVariant::euler_bernoulli, BendingVariant::study_literal, BendingVariant::printed})
+   for (const bool compression : {false, true}) {
+    const BeamLaw law{6e9, 5e9, BeamSection{kD}, variant, compression};
     for (int round = 0; round < 200; ++round) {
       BeamBatch batch;
       LaneBeam beams[kBeamBatch];
@@ -94,24 +95,26 @@ TEST(BeamLanes, BatchMatchesScalarLawBitwise) {
         batch.strain_threshold[l] = eps_th[l] = 0.005 + 0.05 * u(rng);
         batch.rotation_threshold_rad[l] = theta_th[l] = 0.02 + 0.4 * u(rng);
       }
-      evaluate_batch(law.constants(), batch);
+      const BeamConstants constants = law.constants();
+      evaluate_batch(constants, batch);
       for (int l = 0; l < kBeamBatch; ++l) {
         const LaneBeam& b = beams[l];
         const Quat fi = end_frame(b.oi, b.ri), fj = end_frame(b.oj, b.rj);
         const auto r = law.evaluate(b.xi, b.xj, fi, fj, b.l0);
         const bool breaks = law.evaluate_step(b.xi, b.xj, fi, fj, b.l0, eps_th[l], theta_th[l]).breaks;
-        ASSERT_EQ(lane_breaks(batch, l), breaks) << "lane " << l;
+        ASSERT_EQ(lane_breaks(batch, l, constants), breaks) << "lane " << l;
         broken += breaks;
         ASSERT_TRUE(same_bits(r.load.force_on_j_N, lane_vec(batch.force_on_j, l))) << "lane " << l;
         ASSERT_TRUE(same_bits(r.load.torque_on_i_N_m, lane_vec(batch.torque_i, l)));
         ASSERT_TRUE(same_bits(r.load.torque_on_j_N_m, lane_vec(batch.torque_j, l)));
         ASSERT_TRUE(same_bits(r.deformation.strain, batch.strain[l]));
         ASSERT_TRUE(same_bits(r.deformation.twist_rad, batch.phi[l]));
+        ASSERT_TRUE(same_bits(r.nonconservative_force_on_j_N, lane_vec(batch.nonconservative_force_on_j, l)));
       }
     }
   }
-  EXPECT_GT(broken, 100);  // both sides of (P5) were compared
-  EXPECT_LT(broken, 3000);
+  EXPECT_GT(broken, 600);  // both sides of (P5) were compared, for 6 laws
+  EXPECT_LT(broken, 18000);
 }
 
 TEST(BeamLanes, Avx2AndBaselineGiveTheSameBits) {

@@ -16,6 +16,11 @@ inline constexpr int kBeamBatch = 8;
 struct BeamConstants {
   double EA_N, GJ_N_m2, EI_N_m2;
   double c_self, c_cross;  ///< bending quadratic form, see BendingVariant
+  /// Fraction of the energy-consistent bending shear force that acts: 1 for the laws that derive
+  /// from U, 1/2 for the printed (P3), whose shear is 3EI(θi+θj)/L^2 against the frame's 6EI.
+  double shear_factor = 1.0;
+  /// (P5) first term: 1 counts compression (eps^2 as printed), 0 stretching only (max(eps,0)^2).
+  double compression_breaks = 0.0;
 };
 
 /// What (P5) says of a lane before the (rarely needed) exact end angles are computed (a batch
@@ -30,6 +35,9 @@ struct BeamLanes {
   double rest_length[W];
   // Outputs of evaluate_lanes.
   double force_on_j[3][W], torque_i[3][W], torque_j[3][W];
+  /// The non-conservative part of force_on_j: (shear_factor - 1) x the bending shear of U
+  /// (zero for the conservative laws); its power is the beam work no energy accounts for.
+  double nonconservative_force_on_j[3][W];
   double strain[W];
   double sin2_i[W], cos_i[W], sin2_j[W], cos_j[W];  ///< |n x a_k|^2 and n . a_k
   double phi[W];                                    ///< twist (P4)
@@ -87,9 +95,11 @@ template <int W>
                  Biz = k_bend * (two_c_s * biz + c_c * bjz);
     const double Bjx = k_bend * (two_c_s * bjx + c_c * bix), Bjy = k_bend * (two_c_s * bjy + c_c * biy),
                  Bjz = k_bend * (two_c_s * bjz + c_c * biz);
-    double dnx = (aiy * Biz - aiz * Biy) + (ajy * Bjz - ajz * Bjy);
-    double dny = (aiz * Bix - aix * Biz) + (ajz * Bjx - ajx * Bjz);
-    double dnz = (aix * Biy - aiy * Bix) + (ajx * Bjy - ajy * Bjx);
+    // The printed (P3) applies shear_factor of the bending shear (BeamConstants); x 1.0 is exact.
+    const double bnx = (aiy * Biz - aiz * Biy) + (ajy * Bjz - ajz * Bjy);
+    const double bny = (aiz * Bix - aix * Biz) + (ajz * Bjx - ajx * Bjz);
+    const double bnz = (aix * Biy - aiy * Bix) + (ajx * Bjy - ajy * Bjx);
+    double dnx = c.shear_factor * bnx, dny = c.shear_factor * bny, dnz = c.shear_factor * bnz;
     const double Cix = Biy * nz - Biz * ny, Ciy = Biz * nx - Bix * nz, Ciz = Bix * ny - Biy * nx;  // B_i x n
     const double Cjx = Bjy * nz - Bjz * ny, Cjy = Bjz * nx - Bjx * nz, Cjz = Bjx * ny - Bjy * nx;
     double rix = aiy * Ciz - aiz * Ciy, riy = aiz * Cix - aix * Ciz, riz = aix * Ciy - aiy * Cix;
@@ -120,6 +130,11 @@ template <int W>
     L.force_on_j[0][l] = -(axial * nx + (dnx - n_dn * nx) * inv_length);
     L.force_on_j[1][l] = -(axial * ny + (dny - n_dn * ny) * inv_length);
     L.force_on_j[2][l] = -(axial * nz + (dnz - n_dn * nz) * inv_length);
+    const double nc = (1.0 - c.shear_factor) * inv_length;  // minus the shear left out
+    const double n_bn = nx * bnx + ny * bny + nz * bnz;
+    L.nonconservative_force_on_j[0][l] = nc * (bnx - n_bn * nx);
+    L.nonconservative_force_on_j[1][l] = nc * (bny - n_bn * ny);
+    L.nonconservative_force_on_j[2][l] = nc * (bnz - n_bn * nz);
     L.torque_i[0][l] = -rix;
     L.torque_i[1][l] = -riy;
     L.torque_i[2][l] = -riz;
@@ -159,13 +174,13 @@ struct BeamBatch : BeamLanes<kBeamBatch> {
 void evaluate_batch(const BeamConstants& c, BeamBatch& batch);
 
 /// (P5) without the end angles where a bound decides: breaks when max(theta_k) >= theta_th * room,
-/// room = 1 - (max(eps,0)/eps_th)^2; theta <= tan(theta) = sin/cos for cos > 0, so a lane whose
+/// room = 1 - (eps_c/eps_th)^2 with eps_c = eps (compression_breaks = 1) or max(eps, 0) (0); theta <= tan(theta) = sin/cos for cos > 0, so a lane whose
 /// bounds stay below the limit is intact without the two atan2. Returns the BeamVerdict as a
 /// double, from selects only, so that the lanes vectorise on SSE2 too.
 [[gnu::always_inline]] inline double breaking_verdict_code(double strain, double sin2_i, double cos_i,
                                                            double sin2_j, double cos_j, double eps_th,
-                                                           double theta_th) {
-  const double stretch = (strain > 0.0 ? strain : 0.0) / eps_th;
+                                                           double theta_th, double compression_breaks) {
+  const double stretch = (strain > 0.0 ? strain : compression_breaks * strain) / eps_th;
   const double room = 1.0 - stretch * stretch;
   const double limit = theta_th * room;
   const double limit2 = limit * limit;
@@ -178,9 +193,9 @@ void evaluate_batch(const BeamConstants& c, BeamBatch& batch);
 }
 
 inline BeamVerdict breaking_verdict(double strain, double sin2_i, double cos_i, double sin2_j,
-                                    double cos_j, double eps_th, double theta_th) {
+                                    double cos_j, double eps_th, double theta_th, double compression_breaks) {
   return static_cast<BeamVerdict>(
-      breaking_verdict_code(strain, sin2_i, cos_i, sin2_j, cos_j, eps_th, theta_th));
+      breaking_verdict_code(strain, sin2_i, cos_i, sin2_j, cos_j, eps_th, theta_th, compression_breaks));
 }
 
 }  // namespace fragsim

@@ -81,6 +81,7 @@ struct BeamState {
   double sin2_i, cos_i, sin2_j, cos_j;  ///< |n x a_k|^2 and n . a_k
   double phi;
   double bend_energy_form;  ///< c_s(|b_i|^2+|b_j|^2) + c_c b_i.b_j
+  Vec3 nonconservative_force_on_j;
 };
 
 BeamState beam_state(const BeamLaw& law, const Vec3& x_i, const Vec3& x_j, const Quat& frame_i,
@@ -105,6 +106,8 @@ BeamState beam_state(const BeamLaw& law, const Vec3& x_i, const Vec3& x_j, const
   out.cos_j = L.cos_j[0];
   out.phi = L.phi[0];
   out.bend_energy_form = L.bend_form[0];
+  out.nonconservative_force_on_j = Vec3(L.nonconservative_force_on_j[0][0], L.nonconservative_force_on_j[1][0],
+                                        L.nonconservative_force_on_j[2][0]);
   return out;
 }
 }  // namespace
@@ -131,7 +134,7 @@ void evaluate_batch(const BeamConstants& c, BeamBatch& batch) {
   for (int l = 0; l < kBeamBatch; ++l)
     batch.verdict[l] = breaking_verdict_code(batch.strain[l], batch.sin2_i[l], batch.cos_i[l], batch.sin2_j[l],
                                         batch.cos_j[l], batch.strain_threshold[l],
-                                        batch.rotation_threshold_rad[l]);
+                                        batch.rotation_threshold_rad[l], c.compression_breaks);
 }
 
 BeamLaw::Result BeamLaw::evaluate(const Vec3& x_i, const Vec3& x_j, const Quat& frame_i,
@@ -141,6 +144,7 @@ BeamLaw::Result BeamLaw::evaluate(const Vec3& x_i, const Vec3& x_j, const Quat& 
   const double stretch = st.strain * rest_length;
   Result out;
   out.load = st.load;
+  out.nonconservative_force_on_j_N = st.nonconservative_force_on_j;
   out.deformation.strain = st.strain;
   out.deformation.angle_i_rad = std::atan2(std::sqrt(st.sin2_i), st.cos_i);
   out.deformation.angle_j_rad = std::atan2(std::sqrt(st.sin2_j), st.cos_j);
@@ -156,10 +160,12 @@ BeamLaw::StepResult BeamLaw::evaluate_step(const Vec3& x_i, const Vec3& x_j, con
                                            double theta_th) const {
   const BeamState st = beam_state(*this, x_i, x_j, frame_i, frame_j, rest_length);
   const BeamVerdict verdict =
-      breaking_verdict(st.strain, st.sin2_i, st.cos_i, st.sin2_j, st.cos_j, eps_th, theta_th);
+      breaking_verdict(st.strain, st.sin2_i, st.cos_i, st.sin2_j, st.cos_j, eps_th, theta_th,
+                       compression_breaks ? 1.0 : 0.0);
   const bool breaks = verdict == verdict_breaks ||
                       (verdict == verdict_check_angles &&
-                       breaks_at_angles(st.strain, st.sin2_i, st.cos_i, st.sin2_j, st.cos_j, eps_th, theta_th));
+                       breaks_at_angles(st.strain, st.sin2_i, st.cos_i, st.sin2_j, st.cos_j, eps_th, theta_th,
+                                        compression_breaks));
   return {st.load, breaks};
 }
 }  // namespace fragsim

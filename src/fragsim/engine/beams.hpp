@@ -65,7 +65,22 @@ enum class BendingVariant : std::uint8_t {
   /// moment of the shear force, i.e. M_i = EI(1.5Θi − 0.5Θj)/L: c_self = 0.75, c_cross = −0.5.
   /// 2.25 times softer than the frame element for a cantilever tip force (tests/unit/test_beam).
   study_literal = 1,
+  /// The study's (P3) exactly as printed: shear Q = 3EI(Θi+Θj)/L^2, end moments
+  /// EI(Θi−Θj)/L + Q|r_ij|, i.e. the frame element's moments EI(4Θi+2Θj)/L with half its shear.
+  /// It derives from no energy: the beam's net torque τ_i + τ_j + r_ij × F_j = −3EI(b_i+b_j)/L
+  /// breaks angular momentum, and the left-out shear does work (BeamLanes::nonconservative_force).
+  printed = 2,
 };
+
+/// Text names of the variants (parameter files, artifacts).
+inline const char* bending_variant_name(BendingVariant v) {
+  switch (v) {
+    case BendingVariant::euler_bernoulli: return "euler_bernoulli";
+    case BendingVariant::study_literal: return "study_literal";
+    case BendingVariant::printed: return "printed";
+  }
+  return "?";
+}
 
 /// Loads one beam exerts on its two ends (force on i is -force_on_j).
 struct BeamLoad {
@@ -92,22 +107,31 @@ struct BeamLaw {
   double shear_modulus_Pa;
   BeamSection section;
   BendingVariant variant = BendingVariant::euler_bernoulli;
+  /// (P5) first term: true counts compression (eps^2, as printed), false stretching only.
+  bool compression_breaks = false;
 
+  /// U's bending form; the printed law's moments are the frame element's (c_s = c_c = 2).
   [[nodiscard]] double bending_c_self() const {
-    return variant == BendingVariant::euler_bernoulli ? 2.0 : 0.75;
+    return variant == BendingVariant::study_literal ? 0.75 : 2.0;
   }
   [[nodiscard]] double bending_c_cross() const {
-    return variant == BendingVariant::euler_bernoulli ? 2.0 : -0.5;
+    return variant == BendingVariant::study_literal ? -0.5 : 2.0;
   }
+  /// Fraction of U's bending shear that acts (BeamConstants::shear_factor).
+  [[nodiscard]] double shear_factor() const { return variant == BendingVariant::printed ? 0.5 : 1.0; }
+  /// Whether the loads are U's exact derivatives (energy and angular momentum conserved).
+  [[nodiscard]] bool conservative() const { return variant != BendingVariant::printed; }
   [[nodiscard]] BeamConstants constants() const {
     return {youngs_modulus_Pa * section.area_m2(), shear_modulus_Pa * section.polar_moment_m4(),
-            youngs_modulus_Pa * section.second_moment_m4(), bending_c_self(), bending_c_cross()};
+            youngs_modulus_Pa * section.second_moment_m4(), bending_c_self(), bending_c_cross(),
+            shear_factor(), compression_breaks ? 1.0 : 0.0};
   }
 
   struct Result {
     BeamLoad load;
     BeamDeformation deformation;
-    double energy_J;
+    double energy_J;  ///< U (for the printed law: of its frame-element moments, see above)
+    Vec3 nonconservative_force_on_j_N;  ///< the part of load.force_on_j_N not from U
   };
 
   /// Evaluates one beam from its end positions and current end frames (orientation * rest frame).
@@ -125,9 +149,11 @@ struct BeamLaw {
                                          double theta_th) const;
 };
 
-/// (P5): (max(eps,0)/eps_th)^2 + max(theta_i, theta_j)/theta_th >= 1. Returns the left side.
-inline double breaking_measure(const BeamDeformation& d, double eps_th, double theta_th) {
-  const double stretch = d.strain > 0.0 ? d.strain / eps_th : 0.0;
+/// (P5): (eps_c/eps_th)^2 + max(theta_i, theta_j)/theta_th >= 1, eps_c = eps when compression
+/// breaks (as printed), max(eps, 0) otherwise. Returns the left side.
+inline double breaking_measure(const BeamDeformation& d, double eps_th, double theta_th,
+                               bool compression_breaks = false) {
+  const double stretch = d.strain > 0.0 || compression_breaks ? d.strain / eps_th : 0.0;
   const double angle = d.angle_i_rad > d.angle_j_rad ? d.angle_i_rad : d.angle_j_rad;
   return stretch * stretch + angle / theta_th;
 }
@@ -152,26 +178,28 @@ inline Quat end_frame(const Quat& orientation, const Quat& rest_frame) {
 /// (P5) for a beam whose breaking_verdict (beam_lanes.hpp) is verdict_check_angles: the exact end
 /// angles theta_k = atan2(|n x a_k|, n . a_k).
 inline bool breaks_at_angles(double strain, double sin2_i, double cos_i, double sin2_j, double cos_j,
-                             double eps_th, double theta_th) {
+                             double eps_th, double theta_th, bool compression_breaks) {
   const BeamDeformation d{strain, std::atan2(std::sqrt(sin2_i), cos_i),
                           std::atan2(std::sqrt(sin2_j), cos_j), 0.0};
-  return breaking_measure(d, eps_th, theta_th) >= 1.0;
+  return breaking_measure(d, eps_th, theta_th, compression_breaks) >= 1.0;
 }
 
-/// (P5) for lane l of a batch evaluated by evaluate_batch.
-inline bool lane_breaks(const BeamBatch& batch, int l) {
+/// (P5) for lane l of a batch evaluated by evaluate_batch with constants `c`.
+inline bool lane_breaks(const BeamBatch& batch, int l, const BeamConstants& c) {
   const auto verdict = static_cast<BeamVerdict>(batch.verdict[l]);
   return verdict == verdict_breaks ||
          (verdict == verdict_check_angles &&
           breaks_at_angles(batch.strain[l], batch.sin2_i[l], batch.cos_i[l], batch.sin2_j[l],
-                           batch.cos_j[l], batch.strain_threshold[l], batch.rotation_threshold_rad[l]));
+                           batch.cos_j[l], batch.strain_threshold[l], batch.rotation_threshold_rad[l],
+                           c.compression_breaks != 0.0));
 }
 
 /// Which term of (P5) dominated when a beam broke.
 enum class BreakMode : std::uint8_t { stretching = 0, bending = 1 };
 
-inline BreakMode dominant_break_mode(const BeamDeformation& d, double eps_th, double theta_th) {
-  const double stretch = d.strain > 0.0 ? d.strain / eps_th : 0.0;
+inline BreakMode dominant_break_mode(const BeamDeformation& d, double eps_th, double theta_th,
+                                     bool compression_breaks = false) {
+  const double stretch = d.strain > 0.0 || compression_breaks ? d.strain / eps_th : 0.0;
   const double angle = d.angle_i_rad > d.angle_j_rad ? d.angle_i_rad : d.angle_j_rad;
   return stretch * stretch >= angle / theta_th ? BreakMode::stretching : BreakMode::bending;
 }

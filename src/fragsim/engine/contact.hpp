@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 
 #include "fragsim/engine/vec.hpp"
 
@@ -12,22 +13,36 @@ inline double effective_modulus(double E1, double nu1, double E2, double nu2) {
   return 1.0 / ((1.0 - nu1 * nu1) / E1 + (1.0 - nu2 * nu2) / E2);
 }
 
+/// How the contact damps (SPEC §1.1; the coefficients' units follow the law).
+enum class DampingLaw : std::uint8_t {
+  /// gamma dimensionless, c = gamma sqrt(m_eff k_H) xi^{1/4} (Tsuji et al. 1992): a restitution
+  /// coefficient independent of the impact speed.
+  tsuji = 0,
+  /// gamma in 1/s as the study prints it, c = gamma m_eff: F = -gamma m_eff v_rel (a dashpot
+  /// whose decay time 1/gamma is seconds for the study's 0.25 and 0.05 1/s).
+  viscous = 1,
+};
+
 /// Contact law between two spheres, or a sphere and the plate (R_j = inf, m_j = inf).
 ///   normal elastic  (P1): F_e = k_H xi^{3/2},  k_H = (4/3) E* sqrt(R_eff)
-///   normal damping      : F_d = gamma_n sqrt(m_eff k_H) xi^{1/4} dxi/dt
-///       (Tsuji et al. 1992: gives a restitution coefficient independent of the impact speed)
+///   normal damping      : F_d = gamma_n c dxi/dt,  c from DampingLaw
 ///   total normal force  : F_n = max(F_e + F_d, 0)   (no attraction)
-///   friction            : F_t = -min(gamma_t sqrt(m_eff k_H) xi^{1/4} |v_t|, mu F_n) v_t/|v_t|
+///   friction            : F_t = -min(gamma_t c |v_t|, mu F_n) v_t/|v_t|
 ///       (viscous friction with a Coulomb cap, Pöschel & Schwager 2005, §2.2; no tangential spring,
 ///        so a contact carries no history)
 struct HertzContactLaw {
   double effective_modulus_Pa;  ///< E* (for (P1) between two spheres: E_p/(1-nu_p^2))
-  double damping_normal = 0.0;  ///< gamma_n, dimensionless
-  double damping_tangential = 0.0;  ///< gamma_t, dimensionless
+  double damping_normal = 0.0;  ///< gamma_n: dimensionless (tsuji) or 1/s (viscous)
+  double damping_tangential = 0.0;  ///< gamma_t: dimensionless (tsuji) or 1/s (viscous)
   double friction_coefficient = 0.0;  ///< mu
+  DampingLaw damping_law = DampingLaw::tsuji;
 
   [[nodiscard]] double hertz_stiffness(double radius_eff) const {
     return (4.0 / 3.0) * effective_modulus_Pa * std::sqrt(radius_eff);
+  }
+  /// c of the damping force gamma c v (see DampingLaw), at overlap^{1/4} = quarter_power.
+  [[nodiscard]] double damping_scale(double mass_eff, double k_hertz, double quarter_power) const {
+    return damping_law == DampingLaw::viscous ? mass_eff : std::sqrt(mass_eff * k_hertz) * quarter_power;
   }
   /// Stored elastic energy (2/5) k_H xi^{5/2}.
   [[nodiscard]] double elastic_energy(double radius_eff, double overlap) const {
@@ -67,7 +82,7 @@ inline ContactLoad sphere_contact(const HertzContactLaw& law, const ContactBody&
   const double k_hertz = law.hertz_stiffness(radius_eff);
   const double sqrt_xi = std::sqrt(overlap);
   const double elastic = k_hertz * overlap * sqrt_xi;
-  const double damping_coeff = std::sqrt(mass_eff * k_hertz) * std::sqrt(sqrt_xi);
+  const double damping_coeff = law.damping_scale(mass_eff, k_hertz, std::sqrt(sqrt_xi));
 
   // Contact-point velocities; lever arms reach the middle of the overlap.
   const double arm_i = i.radius - 0.5 * overlap;
@@ -112,7 +127,7 @@ inline ContactLoad plate_contact(const Plate& plate, const ContactBody& i, doubl
   const double k_hertz = plate.law.hertz_stiffness(i.radius);
   const double sqrt_xi = std::sqrt(overlap);
   const double elastic = k_hertz * overlap * sqrt_xi;
-  const double damping_coeff = std::sqrt(i.mass * k_hertz) * std::sqrt(sqrt_xi);
+  const double damping_coeff = plate.law.damping_scale(i.mass, k_hertz, std::sqrt(sqrt_xi));
   const double v_normal = -i.velocity.z();  // approach speed dxi/dt
   double normal = elastic + plate.law.damping_normal * damping_coeff * v_normal;
   if (normal < 0.0) normal = 0.0;

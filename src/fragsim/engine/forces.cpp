@@ -10,6 +10,10 @@ ForceField::ForceField(ForceModel model, const ParticleStore& p, const BeamStore
   build_incidence(p.size(), b);
   beam_loads_.assign(b.size(), BeamLoad{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()});
   sphere_power_W_.assign(p.size(), 0.0);
+  if (model_.beams && !model_.beams->conservative()) {
+    beam_nonconservative_force_N_.assign(b.size(), Vec3::Zero());
+    sphere_nonconservative_power_W_.assign(p.size(), 0.0);
+  }
   if (model_.plate) sphere_plate_force_N_.assign(p.size(), 0.0);
 }
 
@@ -92,6 +96,7 @@ BreakEvent ForceField::break_beam(const ParticleStore& p, BeamStore& b, std::int
                                         end_frame(p.orientation[j], b.rest_frame_j[k]), b.rest_length_m[k]);
   b.intact[k] = 0;
   beam_loads_[k] = BeamLoad{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  if (!beam_nonconservative_force_N_.empty()) beam_nonconservative_force_N_[k] = Vec3::Zero();
   double contact_energy = 0.0;
   if (model_.contacts && !model_.contacts_between_bonded) {
     const double reach = p.radius_m[i] + p.radius_m[j];
@@ -102,7 +107,8 @@ BreakEvent ForceField::break_beam(const ParticleStore& p, BeamStore& b, std::int
   }
   return BreakEvent{time_s, k, 0.5 * (p.position_m[i] + p.position_m[j]), r.deformation.strain,
                     std::max(r.deformation.angle_i_rad, r.deformation.angle_j_rad),
-                    dominant_break_mode(r.deformation, b.strain_threshold[k], b.rotation_threshold_rad[k]),
+                    dominant_break_mode(r.deformation, b.strain_threshold[k], b.rotation_threshold_rad[k],
+                                        model_.beams->compression_breaks),
                     r.energy_J, contact_energy};
 }
 
@@ -116,6 +122,11 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
   if (model_.beams) {
     const BeamConstants constants = model_.beams->constants();
     const bool breaking = model_.breaking;
+    const bool nonconservative = !model_.beams->conservative();
+    if (nonconservative && beam_nonconservative_force_N_.size() != b.size()) {  // law set later
+      beam_nonconservative_force_N_.assign(b.size(), Vec3::Zero());
+      sphere_nonconservative_power_W_.assign(p.size(), 0.0);
+    }
     const std::int64_t n_batches = (n_beams + kBeamBatch - 1) / kBeamBatch;
     std::vector<BreakEvent> found;
 #pragma omp parallel if (n_beams >= kMinParallelLoop)
@@ -133,7 +144,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
         for (int l = 0; l < lanes; ++l) {
           const std::int64_t k = k0 + l;
           if (!b.intact[k]) continue;
-          if (breaking && lane_breaks(batch, l)) {
+          if (breaking && lane_breaks(batch, l, constants)) {
             local.push_back(break_beam(p, b, static_cast<std::int32_t>(k), time_s));
             continue;
           }
@@ -141,6 +152,10 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
           load.force_on_j_N = Vec3(batch.force_on_j[0][l], batch.force_on_j[1][l], batch.force_on_j[2][l]);
           load.torque_on_i_N_m = Vec3(batch.torque_i[0][l], batch.torque_i[1][l], batch.torque_i[2][l]);
           load.torque_on_j_N_m = Vec3(batch.torque_j[0][l], batch.torque_j[1][l], batch.torque_j[2][l]);
+          if (nonconservative)
+            beam_nonconservative_force_N_[k] =
+                Vec3(batch.nonconservative_force_on_j[0][l], batch.nonconservative_force_on_j[1][l],
+                     batch.nonconservative_force_on_j[2][l]);
         }
       }
 #pragma omp critical(fragsim_breaks)
@@ -157,6 +172,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
 
   // Phase 2: per sphere, gather its beams in fixed order, then its contacts, plate and fields.
   std::size_t contacts_seen = 0;
+  const bool nonconservative = model_.beams && !model_.beams->conservative();
 #pragma omp parallel for schedule(static) reduction(+ : contacts_seen) if (n >= kMinParallelLoop)
   for (std::int64_t i = 0; i < n; ++i) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
@@ -171,6 +187,14 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
           f -= load.force_on_j_N;
           t += load.torque_on_i_N_m;
         }
+      }
+      if (nonconservative) {  // the work of the printed law's missing shear
+        Vec3 f_nc = Vec3::Zero();
+        for (std::int32_t e : incident_beams(i)) {
+          if (e & 1) f_nc += beam_nonconservative_force_N_[e >> 1];
+          else f_nc -= beam_nonconservative_force_N_[e >> 1];
+        }
+        sphere_nonconservative_power_W_[i] = f_nc.dot(p.velocity_m_s[i]);
       }
     }
     const ContactBody body_i{p.position_m[i], p.velocity_m_s[i], p.angular_velocity_rad_s[i],
@@ -226,6 +250,10 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
   }
   dissipated_power_W_ = total;
   plate_force_N_ = plate;
+  double nc_power = 0.0;
+  if (nonconservative)
+    for (std::int64_t i = 0; i < n; ++i) nc_power += sphere_nonconservative_power_W_[i];
+  beam_nonconservative_power_W_ = nc_power;
 }
 
 ElasticEnergy ForceField::elastic_energy(const ParticleStore& p, const BeamStore& b) {

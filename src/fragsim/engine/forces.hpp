@@ -63,6 +63,9 @@ class ForceField {
   /// Power dissipated by contact damping and friction at the last compute (W), summed in slot
   /// order so that it does not depend on the thread count.
   [[nodiscard]] double dissipated_power_W() const { return dissipated_power_W_; }
+  /// Power the non-conservative part of a beam law (the printed (P3)) puts into the spheres at
+  /// the last compute (W; 0 for the conservative laws), summed in slot order.
+  [[nodiscard]] double beam_nonconservative_power_W() const { return beam_nonconservative_power_W_; }
   [[nodiscard]] std::size_t contact_count() const { return contact_count_; }
   /// Total force of the plate on the spheres at the last compute (N, along +z), summed in slot order.
   [[nodiscard]] double plate_force_N() const { return plate_force_N_; }
@@ -78,6 +81,7 @@ class ForceField {
   void set_breaking(bool on) { model_.breaking = on; }
   /// For a restored checkpoint: the power of the evaluation the state was saved after.
   void restore_dissipated_power(double power_W) { dissipated_power_W_ = power_W; }
+  void restore_beam_nonconservative_power(double power_W) { beam_nonconservative_power_W_ = power_W; }
   [[nodiscard]] const NeighborList& neighbor_list() const { return neighbors_; }
 
   /// Beams incident to a sphere: entry = 2 * beam + (0 if the sphere is end i, 1 if end j).
@@ -102,10 +106,13 @@ class ForceField {
   std::vector<std::int64_t> incidence_offsets_;
   std::vector<std::int32_t> incidence_;
   std::vector<BeamLoad> beam_loads_;
+  std::vector<Vec3> beam_nonconservative_force_N_;  ///< per beam, on end j; only for such a law
   std::vector<double> sphere_power_W_;
+  std::vector<double> sphere_nonconservative_power_W_;
   std::vector<double> sphere_plate_force_N_;
   double plate_force_N_ = 0.0;
   double dissipated_power_W_ = 0.0;
+  double beam_nonconservative_power_W_ = 0.0;
   std::size_t contact_count_ = 0;
 };
 

@@ -56,6 +56,7 @@ void Simulation::step() {
   }
   if (!forces_current_) evaluate_forces();
   const double power_before = forces_.dissipated_power_W();
+  const double nc_power_before = forces_.beam_nonconservative_power_W();
   std::int64_t bad = -1;  // the integrator checks its result in its last pass
   if (auto* gear = std::get_if<GearPC6>(&integrator_)) {
     if (!gear->initialized()) start_gear();
@@ -72,6 +73,7 @@ void Simulation::step() {
   store_changed_ = false;
   // Trapezoidal rule over the step (the power is known at both ends).
   dissipated_J_ += 0.5 * (power_before + forces_.dissipated_power_W()) * dt;
+  beam_nonconservative_work_J_ += 0.5 * (nc_power_before + forces_.beam_nonconservative_power_W()) * dt;
   time_s_ += dt;
   ++step_index_;
   if (bad >= 0) report_non_finite(particles_, bad, step_index_, time_s_, dt, time_step_.dt_critical_s, "after");
@@ -119,6 +121,8 @@ SimulationState Simulation::capture() const {
   s.step_index = step_index_;
   s.dissipated_J = dissipated_J_;
   s.dissipated_power_W = forces_.dissipated_power_W();
+  s.beam_nonconservative_work_J = beam_nonconservative_work_J_;
+  s.beam_nonconservative_power_W = forces_.beam_nonconservative_power_W();
   s.forces_current = forces_current_;
   s.breaks = breaks_;
   return s;
@@ -144,6 +148,8 @@ void Simulation::restore(const SimulationState& s) {
   step_index_ = s.step_index;
   dissipated_J_ = s.dissipated_J;
   forces_.restore_dissipated_power(s.dissipated_power_W);
+  beam_nonconservative_work_J_ = s.beam_nonconservative_work_J;
+  forces_.restore_beam_nonconservative_power(s.beam_nonconservative_power_W);
   forces_current_ = s.forces_current;
   breaks_ = s.breaks;
 }

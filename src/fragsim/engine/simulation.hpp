@@ -47,6 +47,8 @@ struct SimulationState {
   std::int64_t step_index = 0;
   double dissipated_J = 0.0;
   double dissipated_power_W = 0.0;  ///< at the last force evaluation (trapezoidal rule)
+  double beam_nonconservative_work_J = 0.0;
+  double beam_nonconservative_power_W = 0.0;
   bool forces_current = false;
   std::vector<BreakEvent> breaks;
 };
@@ -76,6 +78,9 @@ class Simulation {
   [[nodiscard]] double time_s() const { return time_s_; }
   [[nodiscard]] std::int64_t step_index() const { return step_index_; }
   [[nodiscard]] double dissipated_J() const { return dissipated_J_; }
+  /// Work done on the spheres by the part of a beam law that derives from no energy (the printed
+  /// (P3)); 0 for conservative laws. Energy balance: kinetic + elastic + dissipated - this = E(0).
+  [[nodiscard]] double beam_nonconservative_work_J() const { return beam_nonconservative_work_J_; }
   [[nodiscard]] const std::vector<BreakEvent>& break_events() const { return breaks_; }
 
   [[nodiscard]] KineticEnergy kinetic_energy() const;
@@ -105,6 +110,7 @@ class Simulation {
   double time_s_ = 0.0;
   std::int64_t step_index_ = 0;
   double dissipated_J_ = 0.0;
+  double beam_nonconservative_work_J_ = 0.0;
   std::vector<BreakEvent> breaks_;
 };
 

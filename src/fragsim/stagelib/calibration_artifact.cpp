@@ -5,10 +5,6 @@
 namespace fragsim::stagelib {
 
 namespace {
-std::string variant_name(BendingVariant v) {
-  return v == BendingVariant::euler_bernoulli ? "euler_bernoulli" : "study_literal";
-}
-
 void write_micro(io::ArtifactWriter& w, const std::string& group, const scenes::MicroParams& m) {
   w.set_attribute(group, "youngs_modulus_Pa", m.beam.youngs_modulus_Pa);
   w.set_attribute(group, "shear_modulus_Pa", m.beam.shear_modulus_Pa);
@@ -16,7 +12,8 @@ void write_micro(io::ArtifactWriter& w, const std::string& group, const scenes::
   w.set_attribute(group, "rotation_threshold_scale_rad", m.rotation_threshold_scale_rad);
   w.set_attribute(group, "weibull_shape", m.weibull_shape);
   w.set_attribute(group, "diameter_m", m.beam.section.diameter_m);
-  w.set_attribute(group, "bending_variant", variant_name(m.beam.variant));
+  w.set_attribute(group, "bending_variant", std::string(bending_variant_name(m.beam.variant)));
+  w.set_attribute(group, "strain_term", std::string(m.beam.compression_breaks ? "squared" : "stretching"));
 }
 
 void write_result(io::ArtifactWriter& w, const std::string& g, const scenes::TensileResult& r) {
@@ -167,13 +164,17 @@ CalibratedMaterial read_calibrated_material(const io::ArtifactReader& r) {
   c.beam.shear_modulus_Pa = r.double_attribute(b, "shear_modulus_Pa");
   c.beam.section.diameter_m = r.double_attribute(b, "diameter_m");
   const std::string variant = r.string_attribute(b, "bending_variant");
-  if (variant == "euler_bernoulli") {
-    c.beam.variant = BendingVariant::euler_bernoulli;
-  } else if (variant == "study_literal") {
-    c.beam.variant = BendingVariant::study_literal;
-  } else {
-    throw io::ArtifactError(r.path().string() + ": beams@bending_variant '" + variant + "' is not known");
-  }
+  bool known = false;
+  for (BendingVariant v : {BendingVariant::euler_bernoulli, BendingVariant::study_literal, BendingVariant::printed})
+    if (variant == bending_variant_name(v)) {
+      c.beam.variant = v;
+      known = true;
+    }
+  if (!known) throw io::ArtifactError(r.path().string() + ": beams@bending_variant '" + variant + "' is not known");
+  const std::string term = r.string_attribute(b, "strain_term");
+  if (term != "squared" && term != "stretching")
+    throw io::ArtifactError(r.path().string() + ": beams@strain_term '" + term + "' is not known");
+  c.beam.compression_breaks = term == "squared";
   const double k = r.double_attribute(b, "weibull_shape");
   c.strain_threshold = {r.double_attribute(b, "strain_threshold_scale"), k};
   c.rotation_threshold_rad = {r.double_attribute(b, "rotation_threshold_scale_rad"), k};

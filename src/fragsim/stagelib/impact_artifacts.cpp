@@ -23,6 +23,7 @@ void write_series(io::ArtifactWriter& w, const scenes::ImpactSeries& s) {
   w.write("series/break_contact_J", Doubles(s.break_contact_J), "J");
   w.write("series/plate_force_N", Doubles(s.plate_force_N), "N");
   w.write("series/broken_count", std::span<const std::int64_t>(s.broken_count), "1");
+  w.write("series/beam_nonconservative_work_J", Doubles(s.beam_nonconservative_work_J), "J");
 }
 
 scenes::ImpactSeries read_series(const io::ArtifactReader& r) {
@@ -37,6 +38,7 @@ scenes::ImpactSeries read_series(const io::ArtifactReader& r) {
   s.break_contact_J = r.read<double>("series/break_contact_J", "J", n);
   s.plate_force_N = r.read<double>("series/plate_force_N", "N", n);
   s.broken_count = r.read<std::int64_t>("series/broken_count", "1", n);
+  s.beam_nonconservative_work_J = r.read<double>("series/beam_nonconservative_work_J", "J", n);
   return s;
 }
 
@@ -152,6 +154,9 @@ void write_impact(const std::filesystem::path& target, const scenes::ImpactRun& 
   w.set_attribute("/", "n_beams", sum.beams);
   w.set_attribute("/", "peak_plate_force_N", sum.peak_plate_force_N);
   w.set_attribute("/", "contact_time_s", measured(sum.contact_time_s));
+  w.set_attribute("/", "pulse_fwhm_s", measured(sum.pulse_fwhm_s));
+  w.set_attribute("/", "dissipated_J", sum.dissipated_J);
+  w.set_attribute("/", "beam_nonconservative_work_J", sum.beam_nonconservative_work_J);
   w.set_attribute("/", "wave_speed_m_s", measured(sum.wave_speed_m_s));
   w.set_attribute("/", "wave_speed_stderr_m_s", measured(sum.wave_speed_stderr_m_s));
   w.set_attribute("/", "wave_points", sum.wave_points);
@@ -194,6 +199,8 @@ void write_impact_checkpoint(const std::filesystem::path& target, const scenes::
   w.set_attribute("state", "step_index", st.step_index);
   w.set_attribute("state", "dissipated_J", st.dissipated_J);
   w.set_attribute("state", "dissipated_power_W", st.dissipated_power_W);
+  w.set_attribute("state", "beam_nonconservative_work_J", st.beam_nonconservative_work_J);
+  w.set_attribute("state", "beam_nonconservative_power_W", st.beam_nonconservative_power_W);
   w.set_attribute("state", "forces_current", static_cast<std::int64_t>(st.forces_current));
   w.set_attribute("state", "first_contact_time_s", s.first_contact_time_s);
   w.set_attribute("state", "released_J", s.released_J);
@@ -233,6 +240,8 @@ scenes::ImpactRunState read_impact_checkpoint(const io::ArtifactReader& r, const
   st.step_index = r.int_attribute("state", "step_index");
   st.dissipated_J = r.double_attribute("state", "dissipated_J");
   st.dissipated_power_W = r.double_attribute("state", "dissipated_power_W");
+  st.beam_nonconservative_work_J = r.double_attribute("state", "beam_nonconservative_work_J");
+  st.beam_nonconservative_power_W = r.double_attribute("state", "beam_nonconservative_power_W");
   st.forces_current = r.int_attribute("state", "forces_current") != 0;
   s.first_contact_time_s = r.double_attribute("state", "first_contact_time_s");
   s.released_J = r.double_attribute("state", "released_J");

@@ -8,13 +8,13 @@ using io::Range;
 
 HertzContactLaw Material::sphere_contact() const {
   return HertzContactLaw{particle_hertz_modulus_Pa / (1.0 - particle_poisson_ratio * particle_poisson_ratio),
-                         damping_normal, damping_tangential, friction_coefficient};
+                         damping_normal, damping_tangential, friction_coefficient, damping_law};
 }
 
 HertzContactLaw Material::plate_contact() const {
   return HertzContactLaw{effective_modulus(particle_hertz_modulus_Pa, particle_poisson_ratio,
                                            plate_modulus_Pa, plate_poisson_ratio),
-                         damping_normal, 0.0, 0.0};
+                         damping_normal, 0.0, 0.0, damping_law};
 }
 
 void read_beams(io::ParamReader& r, Material& m) {
@@ -23,7 +23,11 @@ void read_beams(io::ParamReader& r, Material& m) {
   m.beam.section.diameter_m = r.require<double>("beams.elastic.diameter_m", Range::greater_than(0));
   m.beam.variant = r.choice<BendingVariant>(
       "beams.elastic.bending_variant",
-      {{"euler_bernoulli", BendingVariant::euler_bernoulli}, {"study_literal", BendingVariant::study_literal}});
+      {{"euler_bernoulli", BendingVariant::euler_bernoulli},
+       {"printed", BendingVariant::printed},
+       {"study_literal", BendingVariant::study_literal}});
+  m.beam.compression_breaks =
+      r.choice<bool>("beams.thresholds.strain_term", {{"squared", true}, {"stretching", false}});
   const double k = r.require<double>("beams.thresholds.weibull_shape", Range::greater_than(0));
   m.strain_threshold = {r.require<double>("beams.thresholds.strain_scale", Range::greater_than(0)), k};
   m.rotation_threshold_rad = {
@@ -38,8 +42,17 @@ void read_particles(io::ParamReader& r, Material& m) {
   m.particle_poisson_ratio = r.require<double>("particles.spheres.poisson_ratio", Range::half_open(0, 0.5));
   m.plate_modulus_Pa = r.require<double>("particles.plate.youngs_modulus_Pa", Range::greater_than(0));
   m.plate_poisson_ratio = r.require<double>("particles.plate.poisson_ratio", Range::half_open(0, 0.5));
-  m.damping_normal = r.require<double>("particles.contacts.damping_normal", Range::at_least(0));
-  m.damping_tangential = r.require<double>("particles.contacts.damping_tangential", Range::at_least(0));
+  // The damping law picks its coefficients, whose units differ: 1/s (viscous) or none (Tsuji).
+  m.damping_law = r.choice<DampingLaw>("particles.contacts.damping_law",
+                                       {{"viscous", DampingLaw::viscous}, {"tsuji", DampingLaw::tsuji}});
+  const double viscous_n = r.require<double>("particles.contacts.viscous_normal_1_s", Range::at_least(0));
+  const double viscous_t = r.require<double>("particles.contacts.viscous_tangential_1_s", Range::at_least(0));
+  const double tsuji_n = r.require<double>("particles.contacts.tsuji_normal", Range::at_least(0));
+  const double tsuji_t = r.require<double>("particles.contacts.tsuji_tangential", Range::at_least(0));
+  const bool viscous = m.damping_law == DampingLaw::viscous;
+  m.damping_normal = viscous ? viscous_n : tsuji_n;
+  m.damping_tangential = viscous ? viscous_t : tsuji_t;
+  m.contacts_between_bonded = r.require<bool>("particles.contacts.hertz_between_bonded");
   m.friction_coefficient = r.require<double>("particles.contacts.friction_coefficient", Range::at_least(0));
 }
 

@@ -20,7 +20,9 @@ struct Material {
   double particle_poisson_ratio;     ///< nu_p
   double plate_modulus_Pa;           ///< E_w
   double plate_poisson_ratio;
-  double damping_normal, damping_tangential, friction_coefficient;
+  double damping_normal, damping_tangential, friction_coefficient;  ///< gamma_n, gamma_t in damping_law's units
+  DampingLaw damping_law = DampingLaw::viscous;
+  bool contacts_between_bonded = false;  ///< Hertz (P1) also between spheres joined by an intact beam
 
   /// (P1) between two spheres: E* = E_p / (1 - nu_p^2), with the study's damping and friction.
   [[nodiscard]] HertzContactLaw sphere_contact() const;

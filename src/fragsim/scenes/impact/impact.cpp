@@ -59,6 +59,7 @@ PreparedImpact prepare_impact(BondedSpecimen s, const ImpactMaterial& material, 
   out.model.beams = material.beam;
   out.model.breaking = true;
   out.model.contacts = material.sphere_contact;
+  out.model.contacts_between_bonded = material.contacts_between_bonded;
   out.model.plate = Plate{out.plate_z_m, material.plate_contact};
   out.config.integrator = config.integrator;
   out.config.dt_s = config.dt_s;
@@ -141,6 +142,7 @@ void ImpactRun::record() {
   s.broken_released_J.push_back(state_.released_J);
   s.break_contact_J.push_back(state_.break_contact_J);
   s.plate_force_N.push_back(sim_.step_index() > 0 ? sim_.forces().plate_force_N() : 0.0);
+  s.beam_nonconservative_work_J.push_back(sim_.beam_nonconservative_work_J());
   s.broken_count.push_back(static_cast<std::int64_t>(sim_.break_events().size()));
 }
 
@@ -174,11 +176,28 @@ ImpactSummary ImpactRun::summarize() const {
       break;
     }
   }
-  // Energy balance: kinetic + elastic + dissipated + released by breaking = E(0).
+  out.pulse_fwhm_s = NAN;
+  if (out.peak_plate_force_N > 0.0) {
+    const double half = 0.5 * out.peak_plate_force_N;
+    const auto crossing = [&](std::size_t a, std::size_t b) {  // linear, between samples a and b
+      const double fa = s.plate_force_N[a], fb = s.plate_force_N[b];
+      return s.time_s[a] + (half - fa) / (fb - fa) * (s.time_s[b] - s.time_s[a]);
+    };
+    std::size_t up = 0;
+    while (up < peak && s.plate_force_N[up + 1] < half) ++up;
+    std::size_t down = peak;
+    while (down + 1 < s.plate_force_N.size() && s.plate_force_N[down + 1] >= half) ++down;
+    if (down + 1 < s.plate_force_N.size() && s.plate_force_N[up] < half)
+      out.pulse_fwhm_s = crossing(down, down + 1) - crossing(up, up + 1);
+  }
+  // Energy balance: kinetic + elastic + dissipated + released by breaking - work of a
+  // non-conservative beam law = E(0).
   out.initial_kinetic_J = s.kinetic_J.empty() ? 0.0 : s.kinetic_J[0];
+  out.dissipated_J = sim_.dissipated_J();
+  out.beam_nonconservative_work_J = sim_.beam_nonconservative_work_J();
   const auto total = [&](std::size_t k) {
     return s.kinetic_J[k] + s.beam_elastic_J[k] + s.contact_elastic_J[k] + s.dissipated_J[k] +
-           s.broken_released_J[k] - s.break_contact_J[k];
+           s.broken_released_J[k] - s.break_contact_J[k] - s.beam_nonconservative_work_J[k];
   };
   double worst = 0.0;
   for (std::size_t k = 0; k < s.time_s.size(); ++k) worst = std::max(worst, std::abs(total(k) - total(0)));

@@ -22,6 +22,7 @@ struct ImpactMaterial {
   double macro_youngs_modulus_Pa;  ///< calibrated E of the solid, for the Hertz reference
   double macro_poisson_ratio;
   double plate_modulus_Pa, plate_poisson_ratio;
+  bool contacts_between_bonded = false;  ///< Hertz (P1) between bonded spheres too (SPEC §1.1)
 };
 
 struct ImpactConfig {
@@ -46,6 +47,8 @@ struct ImpactConfig {
 struct ImpactSeries {
   std::vector<double> time_s, kinetic_J, beam_elastic_J, contact_elastic_J, dissipated_J,
       broken_released_J, break_contact_J, plate_force_N;
+  /// Work of a non-conservative beam law on the spheres (Simulation::beam_nonconservative_work_J).
+  std::vector<double> beam_nonconservative_work_J;
   std::vector<std::int64_t> broken_count;
 };
 
@@ -74,12 +77,17 @@ struct ImpactSummary {
   std::size_t broken, beams;
   double peak_plate_force_N;
   double contact_time_s;  ///< first contact until the plate force falls below 1 % of its peak
+  /// Duration of the main force pulse: its full width at half maximum (the first up-crossing of
+  /// half the peak force before the peak to the first down-crossing after it, interpolated).
+  double pulse_fwhm_s;
   double wave_speed_m_s, wave_speed_stderr_m_s;
   std::size_t wave_points;
   /// max |E(t) - E(0)| / E(0) over the series, E = kinetic + beam + contact elastic + dissipated
   /// + released by broken beams - Hertz energy switched on by breaks.
   double energy_balance_max_rel_error;
   double initial_kinetic_J;
+  double dissipated_J;                  ///< by contact damping and friction, at the end
+  double beam_nonconservative_work_J;   ///< done by a non-conservative beam law, at the end
 };
 
 class ImpactRun {

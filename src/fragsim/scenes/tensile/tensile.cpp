@@ -116,7 +116,7 @@ TensileCurve run_tensile(const BondedSpecimen& bar, const BeamLaw& beams, const 
   model.beams = beams;
   model.breaking = true;  // (P5)
   model.contacts = contacts;  // (P1) between unbonded spheres (after cracking)
-  model.contacts_between_bonded = false;
+  model.contacts_between_bonded = cfg.contacts_between_bonded;
 
   TensileCurve c;
   c.gauge_length_m = L0;

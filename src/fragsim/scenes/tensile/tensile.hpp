@@ -42,6 +42,7 @@ struct TensileConfig {
   double stop_fraction = 0.3;   ///< stop once, after the peak, stress < fraction * peak ...
   double max_strain = 0.05;     ///< ... or at this strain
   double record_strain = 1e-4;  ///< strain between records
+  bool contacts_between_bonded = false;  ///< Hertz (P1) between bonded spheres too (SPEC §1.1)
 };
 
 /// One run, sampled every `record_steps` steps (row 0: the unloaded state).
