@@ -50,7 +50,7 @@ export OMP_WAIT_POLICY
 
 # The smoke reproduction (and any SCALE): specimens, calibration, impacts, fragments, fits, every
 # figure and the report.
-all: specimens calibration impacts fit figures $(if $(wildcard pipeline/report.mk),paper)
+all: specimens calibration table1 impacts fit figures $(if $(wildcard pipeline/report.mk),paper)
 
 deps:
 	@pipeline/install-deps.sh
@@ -75,6 +75,7 @@ endif
 
 include pipeline/specimen.mk
 include pipeline/calibrate.mk
+include pipeline/survey.mk
 include pipeline/impact.mk
 include pipeline/analysis.mk
 include pipeline/figures.mk

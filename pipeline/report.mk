@@ -24,7 +24,7 @@ REPORT_DIR := $(DATA)/report
 REPORT_PDF := $(REPORT_DIR)/fragsim_report.pdf
 REPORT_VERIFIED := $(REPORT_DIR)/verified.stamp
 REPORT_LIB := pipeline/report/texlib.py
-REPORT_MACROS := $(addprefix $(REPORT_DIR)/,params.tex calibration.tex impact.tex cost.tex fits.tex)
+REPORT_MACROS := $(addprefix $(REPORT_DIR)/,params.tex calibration.tex impact.tex cost.tex fits.tex table1.tex)
 REPORT_SOURCES := $(wildcard paper/*.tex)
 REPORT_VERIFY_ARTIFACTS = $(FITS) $(CALIBRATION) $(FIG_IMPACT_ARTIFACT) $(SPECIMEN_SPHERE)
 
@@ -56,6 +56,15 @@ $(REPORT_DIR)/cost.tex: $(FITS) $(CALIBRATION) $(SPECIMEN_SPHERE) $(IMPACTS) pip
 
 $(REPORT_DIR)/fits.tex: $(FITS) $(RESULTS_TEX) pipeline/report/fits.py $(REPORT_LIB) | $(REPORT_VERIFIED)
 	$(REPORT_PYTHON) pipeline/report/fits.py --out $@ $(addprefix --fit ,$(FITS)) $(addprefix --results ,$(RESULTS_TEX))
+
+# The run-length table (issue 10): per Weibull shape and speed, the fragments counting only the
+# beams broken by each cut-off of analysis.toml [run_length] (the fragments' /run_length); \input
+# in paper/report.tex's subsection "Run length" (not a macro file), with a Markdown copy for the
+# README. One command writes both (a grouped target).
+REPORT_RUNLENGTH := $(REPORT_DIR)/runlength.tex
+$(REPORT_RUNLENGTH) $(REPORT_DIR)/runlength.md &: $(FRAGMENTS) pipeline/report/runlength.py $(REPORT_LIB) | $(REPORT_VERIFIED)
+	$(REPORT_PYTHON) pipeline/report/runlength.py --out $(REPORT_RUNLENGTH) --markdown $(REPORT_DIR)/runlength.md $(FRAGMENTS) > /dev/null
+REPORT_MACROS += $(REPORT_RUNLENGTH)
 
 $(REPORT_PDF): paper/report.tex $(REPORT_SOURCES) $(REPORT_MACROS) $(RESULTS_TEX) $(REPORT_FIGURES) $(REPORT_VERIFIED)
 	@mkdir -p $(@D)

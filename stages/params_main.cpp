@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
   std::vector<fs::path> params;
   std::optional<fs::path> scale;
   fs::path output;
-  app.add_option("--stage", stage, "pack, bond, calibrate, impact, label or fit")->required();
+  app.add_option("--stage", stage, "pack, bond, calibrate, survey, impact, label or fit")->required();
   app.add_option("--specimen", specimen, "sphere or bar (pack and bond)");
   app.add_option("--params", params, "parameter files, as given to the stage")->required();
   app.add_option("--scale", scale, "scale file, as given to the stage");

@@ -364,6 +364,29 @@ void ParamSet::apply_overrides(const fs::path& file, OverrideScope scope) {
   }
 }
 
+void ParamSet::override_value(std::string_view dotted_key, std::string_view toml_value, std::string_view source) {
+  const std::vector<std::string> path_keys = split_key(dotted_key);
+  if (path_keys.size() < 2 || !impl_->section_files.contains(path_keys.front()))
+    throw ParamError(std::string(source) + ": key '" + std::string(dotted_key) + "': no parameter section '" +
+                     path_keys.front() + "' is loaded (loaded: " + impl_->loaded_sections() + ")");
+  toml::table parsed;
+  try {
+    parsed = toml::parse("value = " + std::string(toml_value));
+  } catch (const toml::parse_error& e) {
+    throw ParamError(std::string(source) + ": '" + std::string(toml_value) + "' is no TOML value for key '" +
+                     std::string(dotted_key) + "'");
+  }
+  toml::table over;
+  toml::table* level = &over;
+  for (std::size_t k = 1; k + 1 < path_keys.size(); ++k) {
+    level->insert_or_assign(path_keys[k], toml::table{});
+    level = level->get(path_keys[k])->as_table();
+  }
+  insert_copy(*level, path_keys.back(), *parsed.get("value"));
+  KeyPath path{path_keys.front()};
+  impl_->merge(*impl_->root.get(path_keys.front())->as_table(), over, path, fs::path(std::string(source)));
+}
+
 std::vector<std::string> ParamSet::sections() const {
   std::vector<std::string> out;
   for (const auto& [section, file] : impl_->section_files) out.push_back(section);

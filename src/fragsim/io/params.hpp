@@ -72,6 +72,11 @@ class ParamSet {
   void apply_overrides(const std::filesystem::path& file,
                        OverrideScope scope = OverrideScope::all_sections);
 
+  /// Overrides one existing key ("beams.elastic.bending_variant") with a value given in TOML
+  /// syntax ("\"printed\"", "true"), for a stage whose command line picks it; `source` (the option)
+  /// is what a message about the key names. Fails like a scale file's override would.
+  void override_value(std::string_view dotted_key, std::string_view toml_value, std::string_view source);
+
   [[nodiscard]] std::vector<std::string> sections() const;
   /// Canonical text of everything loaded (see ParamReader::canonical_text).
   [[nodiscard]] std::string canonical_text() const;

@@ -72,6 +72,9 @@ void write_calibration(const std::filesystem::path& target, const scenes::Calibr
   w.set_attribute("targets", "youngs_modulus_tol_Pa", t.youngs_modulus_tol_Pa);
   w.set_attribute("targets", "strength_Pa", t.strength_Pa);
   w.set_attribute("targets", "strength_tol_Pa", t.strength_tol_Pa);
+  w.set_attribute("targets", "poisson_ratio", t.poisson_ratio);
+  w.set_attribute("targets", "poisson_ratio_tol", t.poisson_ratio_tol);
+  w.set_attribute("targets", "poisson_knob", std::string(t.fit_poisson_ratio ? "beam_diameter" : "none"));
 
   // Iterations table, one row per tensile run of the loop.
   using It = scenes::CalibrationIteration;
@@ -81,6 +84,7 @@ void write_calibration(const std::filesystem::path& target, const scenes::Calibr
   };
   put("beam_youngs_modulus_Pa", [](const It& i) { return i.micro.beam.youngs_modulus_Pa; }, "Pa");
   put("beam_shear_modulus_Pa", [](const It& i) { return i.micro.beam.shear_modulus_Pa; }, "Pa");
+  put("beam_diameter_m", [](const It& i) { return i.micro.beam.section.diameter_m; }, "m");
   put("strain_threshold_scale", [](const It& i) { return i.micro.strain_threshold_scale; }, "1");
   put("rotation_threshold_scale_rad", [](const It& i) { return i.micro.rotation_threshold_scale_rad; }, "rad");
   put("youngs_modulus_Pa", [](const It& i) { return i.result.youngs_modulus_Pa; }, "Pa");

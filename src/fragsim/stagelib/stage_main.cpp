@@ -101,12 +101,13 @@ std::vector<std::string> stage_param_scope(std::string_view stage, std::string_v
   if (stage == "pack") return {"particles", "packing.gas", "packing.compaction", "packing." + v};
   if (stage == "bond")
     return {"particles", "beams", "bonding.delaunay", "bonding.stiffening", "bonding.rest_check", "bonding." + v};
-  if (stage == "calibrate") return {"particles", "beams", "calibrate"};
+  if (stage == "calibrate") return {"particles", "beams", "calibrate.test", "calibrate.analysis", "calibrate.targets", "calibrate.loop"};
+  if (stage == "survey") return {"particles", "beams", "calibrate.test", "calibrate.analysis", "calibrate.survey"};
   if (stage == "impact") return {"particles", "impact.scene", "impact.recording", "impact.wave"};  // not [design]
-  if (stage == "label") return {"analysis.cracks"};
+  if (stage == "label") return {"analysis.cracks", "analysis.run_length"};
   if (stage == "fit") return {"analysis"};
   throw std::invalid_argument("no stage '" + std::string(stage) +
-                              "' (expected pack, bond, calibrate, impact, label or fit)");
+                              "' (expected pack, bond, calibrate, survey, impact, label or fit)");
 }
 
 io::ParamSet load_stage_params(const StageArgs& args) {

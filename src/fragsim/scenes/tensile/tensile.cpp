@@ -265,14 +265,29 @@ BondedSpecimen with_thresholds(const BondedSpecimen& bar, const MicroParams& dra
   return out;
 }
 
+double lattice_stiffness_ratio(double poisson_ratio) { return (1.0 - 4.0 * poisson_ratio) / (1.0 + poisson_ratio); }
+
 MicroParams update_micro(const MicroParams& micro, const TensileResult& m, const CalibrationTargets& t) {
   if (!(m.youngs_modulus_Pa > 0.0) || !(m.strength_Pa > 0.0))
     throw std::runtime_error("calibration: measured E or strength is not positive");
   MicroParams next = micro;
-  const double f_e = t.youngs_modulus_Pa / m.youngs_modulus_Pa;
+  double predicted_E = m.youngs_modulus_Pa;
+  if (t.fit_poisson_ratio) {
+    const double alpha_target = lattice_stiffness_ratio(t.poisson_ratio);
+    if (!(alpha_target > 0.0))
+      throw std::runtime_error("calibration: nu = " + std::to_string(t.poisson_ratio) +
+                               " needs a lattice without shear stiffness (nu >= 1/4): no beam diameter reaches it");
+    const double alpha = std::max(lattice_stiffness_ratio(m.poisson_ratio), 1e-3);
+    const double step = std::clamp(std::sqrt(alpha_target / alpha), 0.5, 2.0);
+    const double alpha_next = alpha * step * step;
+    next.beam.section.diameter_m *= step;
+    const auto shape = [](double a) { return (2.0 + 3.0 * a) / (4.0 + a); };
+    predicted_E *= step * step * shape(alpha_next) / shape(alpha);  // k_axial ~ d^2
+  }
+  const double f_e = t.youngs_modulus_Pa / predicted_E;
   next.beam.youngs_modulus_Pa *= f_e;
   next.beam.shear_modulus_Pa *= f_e;
-  const double predicted = m.strength_Pa * f_e;  // strength ~ E_b at fixed thresholds
+  const double predicted = m.strength_Pa * t.youngs_modulus_Pa / m.youngs_modulus_Pa;  // strength ~ E
   const double f_s = t.strength_Pa / predicted;
   next.strain_threshold_scale *= f_s;
   next.rotation_threshold_scale_rad *= f_s;
@@ -282,12 +297,13 @@ MicroParams update_micro(const MicroParams& micro, const TensileResult& m, const
 namespace {
 std::string iteration_table(const std::vector<CalibrationIteration>& its) {
   std::ostringstream o;
-  o << "  it  E_b[GPa]  eps0      theta0[deg]  E[GPa]   nu      strength[MPa]  eps_f    failed\n";
+  o << "  it  E_b[GPa]  d[mm]    eps0      theta0[deg]  E[GPa]   nu      strength[MPa]  eps_f    failed\n";
   char line[200];
   for (std::size_t k = 0; k < its.size(); ++k) {
     const auto& i = its[k];
-    std::snprintf(line, sizeof line, "  %2zu  %8.4f  %.6f  %11.5f  %7.4f  %6.3f  %13.3f  %.5f  %d\n", k,
-                  i.micro.beam.youngs_modulus_Pa * 1e-9, i.micro.strain_threshold_scale,
+    std::snprintf(line, sizeof line, "  %2zu  %8.4f  %7.5f  %.6f  %11.5f  %7.4f  %6.3f  %13.3f  %.5f  %d\n", k,
+                  i.micro.beam.youngs_modulus_Pa * 1e-9, i.micro.beam.section.diameter_m * 1e3,
+                  i.micro.strain_threshold_scale,
                   i.micro.rotation_threshold_scale_rad * 180.0 / std::numbers::pi, i.result.youngs_modulus_Pa * 1e-9,
                   i.result.poisson_ratio, i.result.strength_Pa * 1e-6, i.result.failure_strain,
                   static_cast<int>(i.result.failed));
@@ -333,7 +349,8 @@ CalibrationResult calibrate(const BondedSpecimen& bar, const MicroParams& start,
     rec.steps = curve.steps;
     rec.within_targets = rec.result.failed &&
                          std::abs(rec.result.youngs_modulus_Pa - t.youngs_modulus_Pa) <= t.youngs_modulus_tol_Pa &&
-                         std::abs(rec.result.strength_Pa - t.strength_Pa) <= t.strength_tol_Pa;
+                         std::abs(rec.result.strength_Pa - t.strength_Pa) <= t.strength_tol_Pa &&
+                         (!t.fit_poisson_ratio || std::abs(rec.result.poisson_ratio - t.poisson_ratio) <= t.poisson_ratio_tol);
     out.iterations.push_back(rec);
     if (on_iteration) on_iteration(rec);
     if (!rec.result.failed) {
@@ -352,10 +369,25 @@ CalibrationResult calibrate(const BondedSpecimen& bar, const MicroParams& start,
   }
   if (!converged) {
     std::ostringstream msg;
-    msg << "calibration did not converge in " << cfg.max_iterations << " iterations to E = "
-        << t.youngs_modulus_Pa * 1e-9 << " +- " << t.youngs_modulus_tol_Pa * 1e-9 << " GPa, strength = "
-        << t.strength_Pa * 1e-6 << " +- " << t.strength_tol_Pa * 1e-6 << " MPa:\n"
-        << iteration_table(out.iterations);
+    // Name each missed target with the closest value any iteration reached.
+    const auto closest = [&](auto value, double target) {
+      double best = value(out.iterations.front().result);
+      for (const auto& it : out.iterations)
+        if (std::abs(value(it.result) - target) < std::abs(best - target)) best = value(it.result);
+      return best;
+    };
+    const auto& last = out.iterations.back().result;
+    msg << "calibration did not converge in " << cfg.max_iterations << " iterations; missed:";
+    if (std::abs(last.youngs_modulus_Pa - t.youngs_modulus_Pa) > t.youngs_modulus_tol_Pa)
+      msg << " E = " << t.youngs_modulus_Pa * 1e-9 << " +- " << t.youngs_modulus_tol_Pa * 1e-9 << " GPa (closest "
+          << closest([](const TensileResult& r) { return r.youngs_modulus_Pa; }, t.youngs_modulus_Pa) * 1e-9 << ");";
+    if (std::abs(last.strength_Pa - t.strength_Pa) > t.strength_tol_Pa)
+      msg << " strength = " << t.strength_Pa * 1e-6 << " +- " << t.strength_tol_Pa * 1e-6 << " MPa (closest "
+          << closest([](const TensileResult& r) { return r.strength_Pa; }, t.strength_Pa) * 1e-6 << ");";
+    if (t.fit_poisson_ratio && std::abs(last.poisson_ratio - t.poisson_ratio) > t.poisson_ratio_tol)
+      msg << " nu = " << t.poisson_ratio << " +- " << t.poisson_ratio_tol << " (closest "
+          << closest([](const TensileResult& r) { return r.poisson_ratio; }, t.poisson_ratio) << ");";
+    msg << "\n" << iteration_table(out.iterations);
     throw CalibrationNotConverged(msg.str());
   }
   out.calibrated = micro;

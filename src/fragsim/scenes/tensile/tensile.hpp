@@ -123,6 +123,8 @@ struct MicroParams {
 struct CalibrationTargets {
   double youngs_modulus_Pa = 7.4e9, youngs_modulus_tol_Pa = 0.5e9;
   double strength_Pa = 110e6, strength_tol_Pa = 10e6;
+  double poisson_ratio = 0.2, poisson_ratio_tol = 0.03;
+  bool fit_poisson_ratio = true;  ///< move the beam diameter to reach nu (update_micro)
 };
 
 struct CalibrationConfig {
@@ -169,11 +171,20 @@ class CalibrationNotConverged : public std::runtime_error {
 /// Throws std::invalid_argument if the Weibull shapes differ.
 BondedSpecimen with_thresholds(const BondedSpecimen& bar, const MicroParams& drawn, const MicroParams& micro);
 
-/// The update rule. E_b, G_b <- * f_E, f_E = E_target/E. At fixed thresholds a linear lattice's
-/// failure strain does not depend on E_b, so strength ~ E_b: predicted sigma' = sigma f_E. (P5) is
-/// a function of lambda/f when eps0, theta0 scale by f and strains/angles by the load lambda, so
+/// The update rule.
+/// nu (when fitted): the beam diameter d sets the ratio alpha of a beam's transverse to axial
+/// stiffness (12EI/L^3 : EA/L ~ (d/L)^2). For a random isotropic lattice of normal and shear
+/// springs nu = (1 - alpha)/(4 + alpha) and E ~ k_axial (2 + 3 alpha)/(4 + alpha) (Bazant et al.
+/// 1990; Kawai 1978): alpha is read off the measured nu, d <- d sqrt(alpha_target/alpha) (a step
+/// at most x2 or /2), and E is predicted at the new d. nu >= 1/4 needs alpha < 0: unreachable.
+/// E: E_b, G_b <- * f_E, f_E = E_target/E_predicted. At fixed thresholds a linear lattice's failure
+/// strain does not depend on E_b, so strength ~ E: predicted sigma' = sigma E_target/E. (P5) is a
+/// function of lambda/f when eps0, theta0 scale by f and strains/angles by the load lambda, so
 /// failure strain and strength scale with f: eps0, theta0 <- * f_s, f_s = sigma_target/sigma'.
 MicroParams update_micro(const MicroParams& micro, const TensileResult& measured, const CalibrationTargets& targets);
+
+/// alpha of the lattice model above for a Poisson ratio (1 - 4 nu)/(1 + nu).
+double lattice_stiffness_ratio(double poisson_ratio);
 
 /// Runs the tensile test from `start` (the scales the bar's thresholds were drawn with), updates,
 /// repeats until E and strength are within their tolerances; then runs the calibrated parameters

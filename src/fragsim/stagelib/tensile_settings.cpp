@@ -1,0 +1,58 @@
+#include "fragsim/stagelib/tensile_settings.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+namespace fragsim::stagelib {
+
+using io::Range;
+
+TensileSettings read_tensile_settings(io::ParamReader& r) {
+  TensileSettings s;
+  scenes::TensileConfig& t = s.test;
+  t.layer_thickness_m = r.require<double>("calibrate.test.layer_thickness_m", Range::greater_than(0));
+  t.integrator = r.choice<IntegratorKind>(
+      "calibrate.test.integrator", {{"verlet", IntegratorKind::velocity_verlet}, {"gear_pc6", IntegratorKind::gear_pc6}});
+  t.dt_fraction = r.require<double>("calibrate.test.dt_fraction", Range::open(0, 1));
+  t.mass_scale = r.require<double>("calibrate.test.mass_scale", Range::greater_than(0));
+  t.affine_start = r.require<bool>("calibrate.test.affine_start");
+  t.stop_fraction = r.require<double>("calibrate.test.stop_fraction", Range::open(0, 1));
+  t.max_strain = r.require<double>("calibrate.test.max_strain", Range::greater_than(0));
+  t.record_strain = r.require<double>("calibrate.test.record_strain", Range::greater_than(0));
+  s.window.lower_fraction = r.require<double>("calibrate.analysis.window_lower_fraction", Range::open(0, 1));
+  s.window.upper_fraction = r.require<double>("calibrate.analysis.window_upper_fraction", Range::open(0, 1));
+  if (!(s.window.upper_fraction > s.window.lower_fraction))
+    throw io::ParamError("calibrate.analysis: window_upper_fraction must exceed window_lower_fraction");
+  s.window.min_points = static_cast<std::size_t>(
+      r.require<std::int64_t>("calibrate.analysis.min_window_points", Range::at_least(3)));
+  return s;
+}
+
+namespace {
+/// A number recorded in an artifact's canonical params_toml ("key = value" lines).
+double recorded_number(const io::ArtifactReader& in, const std::string& key) {
+  std::istringstream text(in.provenance().params_toml);
+  std::string line;
+  const std::string prefix = key + " = ";
+  while (std::getline(text, line))
+    if (line.rfind(prefix, 0) == 0) return std::stod(line.substr(prefix.size()));
+  throw io::ArtifactError(in.path().string() + ": provenance records no '" + key + "'");
+}
+
+void check_drawn_with(const io::ArtifactReader& in, const std::string& key, double expected) {
+  const double recorded = recorded_number(in, key);
+  if (std::abs(recorded - expected) > 1e-12 * std::abs(expected))
+    throw io::ArtifactError(in.path().string() + ": thresholds drawn with " + key + " = " + std::to_string(recorded) +
+                            ", but params give " + std::to_string(expected) + "; rebuild the specimen");
+}
+}  // namespace
+
+void check_thresholds_drawn_with(const io::ArtifactReader& in, const Material& m) {
+  check_drawn_with(in, "beams.thresholds.strain_scale", m.strain_threshold.scale);
+  check_drawn_with(in, "beams.thresholds.rotation_scale_deg", m.rotation_threshold_rad.scale * 180.0 / std::numbers::pi);
+  check_drawn_with(in, "beams.thresholds.weibull_shape", m.strain_threshold.shape);
+}
+
+}  // namespace fragsim::stagelib

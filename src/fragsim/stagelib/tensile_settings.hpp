@@ -1,0 +1,24 @@
+// The tensile test's settings ([calibrate.test], [calibrate.analysis]) as the calibrate and survey
+// stages read them, and the check that a bar's thresholds were drawn with the given scales.
+#pragma once
+
+#include "fragsim/io/artifact.hpp"
+#include "fragsim/io/params.hpp"
+#include "fragsim/scenes/tensile/tensile.hpp"
+#include "fragsim/stagelib/material.hpp"
+
+namespace fragsim::stagelib {
+
+struct TensileSettings {
+  scenes::TensileConfig test;  ///< cross section and rate are the caller's
+  scenes::TensileWindow window;
+};
+
+/// Reads every key of [calibrate.test] but the rates, and [calibrate.analysis].
+TensileSettings read_tensile_settings(io::ParamReader& r);
+
+/// The bar's thresholds (P6) were drawn at bond with the scales and shape of `m`; throws
+/// io::ArtifactError naming the file and the key otherwise ("rebuild the specimen").
+void check_thresholds_drawn_with(const io::ArtifactReader& bar, const Material& m);
+
+}  // namespace fragsim::stagelib

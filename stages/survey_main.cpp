@@ -1,0 +1,75 @@
+// survey: the tensile test on the bar with the study's own micro parameters, uncalibrated, for one
+// model variant (beam law, (P5) strain term, Hertz between bonded spheres) at every rate of
+// [calibrate.survey] (issue 10: which model gives the study's Table 1). Writes the survey artifact.
+#include <cmath>
+#include <cstdio>
+
+#include "fragsim/scenes/tensile/tensile.hpp"
+#include "fragsim/stagelib/material.hpp"
+#include "fragsim/stagelib/specimen_artifacts.hpp"
+#include "fragsim/stagelib/stage_main.hpp"
+#include "fragsim/stagelib/survey_artifact.hpp"
+#include "fragsim/stagelib/tensile_settings.hpp"
+
+using namespace fragsim;
+using io::Range;
+
+int main(int argc, char** argv) {
+  std::string variant, strain_term;
+  int between_bonded = -1;
+  return stagelib::run_stage(
+      "survey", argc, argv,
+      [&](CLI::App& app, stagelib::StageArgs& args) {
+        app.add_option("--in", args.inputs, "bar specimen artifact from bond")->required()->expected(1);
+        app.add_option("--bending-variant", variant, "beam law: euler_bernoulli, printed, study_literal")->required();
+        app.add_option("--strain-term", strain_term, "(P5) first term: squared or stretching")->required();
+        app.add_option("--hertz-between-bonded", between_bonded, "1: Hertz (P1) between bonded spheres too")
+            ->required()
+            ->check(CLI::Range(0, 1));
+      },
+      [&](const stagelib::StageArgs& args) {
+        // The command line picks the variant: it overrides the three keys and is recorded with them.
+        io::ParamSet set = stagelib::load_stage_params(args);
+        set.override_value("beams.elastic.bending_variant", "\"" + variant + "\"", "--bending-variant");
+        set.override_value("beams.thresholds.strain_term", "\"" + strain_term + "\"", "--strain-term");
+        set.override_value("particles.contacts.hertz_between_bonded", between_bonded == 1 ? "true" : "false",
+                           "--hertz-between-bonded");
+        io::ParamReader r(set, stagelib::stage_param_scope("survey"));
+        const stagelib::Material m = stagelib::read_material(r);
+        const stagelib::TensileSettings settings = stagelib::read_tensile_settings(r);
+        const auto rates = r.require<std::vector<double>>("calibrate.survey.strain_rates_1_s", Range::greater_than(0));
+        if (rates.empty()) throw io::ParamError("calibrate.survey.strain_rates_1_s: expected at least one rate");
+        r.finish();
+
+        const io::ArtifactReader in(args.inputs.at(0), stagelib::kSpecimenSchema, stagelib::kSpecimenVersion);
+        if (in.string_attribute("/", "shape") != "bar")
+          throw io::ArtifactError(in.path().string() + ": the tensile test needs the bar specimen, not '" +
+                                  in.string_attribute("/", "shape") + "'");
+        stagelib::check_thresholds_drawn_with(in, m);
+        const BondedSpecimen bar = stagelib::read_specimen(in);
+        scenes::TensileConfig test = settings.test;
+        test.cross_section_m2 = in.double_attribute("/", "shape_x_m") * in.double_attribute("/", "shape_y_m");
+        test.contacts_between_bonded = m.contacts_between_bonded;
+        const scenes::MicroParams micro{m.beam, m.strain_threshold.scale, m.rotation_threshold_rad.scale,
+                                        m.strain_threshold.shape};
+        std::vector<stagelib::SurveyRun> runs;
+        for (double rate : rates) {
+          test.strain_rate_1_s = rate;
+          std::fprintf(stderr, "survey: %s, %s, bonded Hertz %s: rate %g 1/s, %zu spheres\n", variant.c_str(),
+                       strain_term.c_str(), between_bonded ? "on" : "off", rate, bar.particles.size());
+          stagelib::SurveyRun run;
+          run.strain_rate_1_s = rate;
+          run.curve = scenes::run_tensile(bar, micro.beam, m.sphere_contact(), test, stagelib::progress_printer("survey"));
+          run.result = scenes::analyse_tensile(run.curve, settings.window);
+          const auto& x = run.result;
+          std::fprintf(stderr,
+                       "survey: rate %g 1/s: E %.4g GPa, nu %.3f, strength %.4g MPa, failure strain %.5f, "
+                       "linearity %.3f\n",
+                       rate, x.youngs_modulus_Pa * 1e-9, x.poisson_ratio, x.strength_Pa * 1e-6, x.failure_strain,
+                       x.strength_Pa / (x.youngs_modulus_Pa * x.failure_strain));
+          runs.push_back(std::move(run));
+        }
+        stagelib::write_survey(args.output, micro, m.contacts_between_bonded, bar.particles.size(), bar.beams.size(), runs,
+                               stagelib::make_provenance("survey", r, {in.as_input()}, {}));
+      });
+}
