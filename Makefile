@@ -23,17 +23,26 @@ RUN ?=
 THREADS ?= 0
 
 DATA_ROOT ?= data
-DATA := $(DATA_ROOT)/$(SCALE)
+# A model variant (params/variants/<name>.toml, applied after the scale file) gets its own
+# calibration, impacts, fragments, fits, figures and report under $(DATA); the specimens are the
+# scale's, shared by every variant ($(SPECIMENS)): a variant never changes a specimen.
+VARIANT ?=
+VARIANT_FILE := $(if $(VARIANT),params/variants/$(VARIANT).toml)
+SPECIMENS := $(DATA_ROOT)/$(SCALE)
+DATA := $(SPECIMENS)$(if $(VARIANT),/variants/$(VARIANT))
 SCALE_FILE := params/scale/$(SCALE).toml
 BIN := $(BUILD)/stages
-STAGE_FLAGS = --scale $(SCALE_FILE) --threads $(THREADS)
+STAGE_FLAGS = --scale $(SCALE_FILE) $(if $(VARIANT_FILE),--variant $(VARIANT_FILE)) --threads $(THREADS)
+SPECIMEN_FLAGS = --scale $(SCALE_FILE) --threads $(THREADS)
 # Parameter stamps: $(STAMPS)/<stage>.toml holds the canonical text of the parameters a stage
 # reads (fragsim-params, the stage's own scope), rewritten only when that text changes. Stages
 # depend on their stamp, not on the parameter files: a touch, a comment, or a key only another
 # stage reads (the impact design's speeds, say) reruns nothing. `+`: also under make -n/-q, so that
 # a dry run compares the stamps' real timestamps.
 STAMPS := $(DATA)/params
-param_stamp = +@$(BIN)/fragsim-params $(1) $(addprefix --params ,$(2)) --scale $(SCALE_FILE) -o $@
+SPECIMEN_STAMPS := $(SPECIMENS)/params
+param_stamp = +@$(BIN)/fragsim-params $(1) $(addprefix --params ,$(2)) --scale $(SCALE_FILE) $(if $(VARIANT_FILE),--variant $(VARIANT_FILE)) -o $@
+specimen_param_stamp = +@$(BIN)/fragsim-params $(1) $(addprefix --params ,$(2)) --scale $(SCALE_FILE) -o $@
 .PHONY: FORCE
 FORCE:
 
@@ -71,6 +80,11 @@ $(BIN)/fragsim-%: build
 
 ifeq ($(wildcard $(SCALE_FILE)),)
 $(error no scale file $(SCALE_FILE): SCALE must name a file in params/scale/)
+endif
+ifneq ($(VARIANT),)
+ifeq ($(wildcard $(VARIANT_FILE)),)
+$(error no variant file $(VARIANT_FILE): VARIANT must name a file in params/variants/)
+endif
 endif
 
 include pipeline/specimen.mk

@@ -7,7 +7,7 @@ CALIBRATE_PARAMS := params/particles.toml params/beams.toml params/calibrate.tom
 $(STAMPS)/calibrate.toml: $(BIN)/fragsim-params FORCE
 	$(call param_stamp,--stage calibrate,$(CALIBRATE_PARAMS))
 
-$(DATA)/calibration.h5: $(DATA)/specimen_bar.h5 $(BIN)/fragsim-calibrate $(STAMPS)/calibrate.toml
+$(DATA)/calibration.h5: $(SPECIMENS)/specimen_bar.h5 $(BIN)/fragsim-calibrate $(STAMPS)/calibrate.toml
 	$(RUN) $(BIN)/fragsim-calibrate $(addprefix --params ,$(CALIBRATE_PARAMS)) $(STAGE_FLAGS) --in $< -o $@
 
 .PHONY: calibration

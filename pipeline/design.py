@@ -1,26 +1,30 @@
 #!/usr/bin/python3
 """Prints the impact design (speeds, realizations, Weibull shapes) of a scale as make variables.
 
-Usage: design.py params/impact.toml params/scale/<scale>.toml
-Reads [design] of impact.toml and the scale file's impact.design overrides (tomllib, Python 3.11).
+Usage: design.py params/impact.toml params/scale/<scale>.toml [params/variants/<variant>.toml]
+Reads [design] of impact.toml and the impact.design overrides of the scale file, then of the
+variant file (tomllib, Python 3.11).
 """
 import sys
 import tomllib
 
 
 def main() -> int:
-    base_path, scale_path = sys.argv[1], sys.argv[2]
+    base_path, override_paths = sys.argv[1], sys.argv[2:]
     with open(base_path, "rb") as f:
         design = dict(tomllib.load(f)["design"])
-    with open(scale_path, "rb") as f:
-        override = tomllib.load(f).get("impact", {}).get("design", {})
-    for key, value in override.items():
-        if key not in design:
-            print(f"{scale_path}: key 'impact.design.{key}': not a key of {base_path} [design]", file=sys.stderr)
-            return 1
-        design[key] = value
+    origin = {}  # key -> the override file it came from
+    for path in override_paths:
+        with open(path, "rb") as f:
+            override = tomllib.load(f).get("impact", {}).get("design", {})
+        for key, value in override.items():
+            if key not in design:
+                print(f"{path}: key 'impact.design.{key}': not a key of {base_path} [design]", file=sys.stderr)
+                return 1
+            design[key] = value
+            origin[key] = path
     def where(key):  # the file a value came from, for the messages
-        return f"{scale_path}: key 'impact.design.{key}'" if key in override else f"{base_path}: key 'design.{key}'"
+        return f"{origin[key]}: key 'impact.design.{key}'" if key in origin else f"{base_path}: key 'design.{key}'"
 
     for key in ("speeds_m_s", "realizations", "weibull_shapes"):
         if key not in design:

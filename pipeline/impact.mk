@@ -8,8 +8,8 @@
 
 IMPACT_PARAMS := params/particles.toml params/impact.toml
 
-$(DATA)/design.mk: params/impact.toml $(SCALE_FILE) pipeline/design.py | deps $(DATA)
-	@/usr/bin/python3 pipeline/design.py params/impact.toml $(SCALE_FILE) > $@.tmp && mv $@.tmp $@
+$(DATA)/design.mk: params/impact.toml $(SCALE_FILE) $(VARIANT_FILE) pipeline/design.py | deps $(DATA)
+	@/usr/bin/python3 pipeline/design.py params/impact.toml $(SCALE_FILE) $(VARIANT_FILE) > $@.tmp && mv $@.tmp $@
 -include $(DATA)/design.mk
 
 REALIZATION_INDICES = $(shell seq 0 $$(( $(REALIZATIONS) - 1 )))
@@ -22,9 +22,9 @@ $(STAMPS)/impact.toml: $(BIN)/fragsim-params FORCE
 	$(call param_stamp,--stage impact,$(IMPACT_PARAMS))
 
 define IMPACT_RULE
-$(call shape_dir,$(3))/impact/v$(1)/r$(2).h5: $(DATA)/specimen_sphere.h5 $(DATA)/calibration.h5 $(BIN)/fragsim-impact $(STAMPS)/impact.toml
+$(call shape_dir,$(3))/impact/v$(1)/r$(2).h5: $(SPECIMENS)/specimen_sphere.h5 $(DATA)/calibration.h5 $(BIN)/fragsim-impact $(STAMPS)/impact.toml
 	@mkdir -p $$(@D)
-	$(RUN) $(BIN)/fragsim-impact $(addprefix --params ,$(IMPACT_PARAMS)) $(STAGE_FLAGS) --specimen $(DATA)/specimen_sphere.h5 --calibration $(DATA)/calibration.h5 --speed $(1) --realization $(2) --weibull-shape $(3) -o $$@
+	$(RUN) $(BIN)/fragsim-impact $(addprefix --params ,$(IMPACT_PARAMS)) $(STAGE_FLAGS) --specimen $(SPECIMENS)/specimen_sphere.h5 --calibration $(DATA)/calibration.h5 --speed $(1) --realization $(2) --weibull-shape $(3) -o $$@
 IMPACTS_k$(3) += $(call shape_dir,$(3))/impact/v$(1)/r$(2).h5
 IMPACTS += $(call shape_dir,$(3))/impact/v$(1)/r$(2).h5
 endef

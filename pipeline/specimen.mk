@@ -1,21 +1,22 @@
 # Specimens (SPEC §2): pack -> bond, for the impact sphere and the tensile bar.
 # Each rule depends on its executable, the stamp of the parameters it reads and its input artifacts.
+# Under $(SPECIMENS), the scale's folder: shared by every VARIANT (the Makefile), read without it.
 
 PACK_PARAMS := params/particles.toml params/packing.toml
 BOND_PARAMS := params/particles.toml params/beams.toml params/bonding.toml
 
-$(DATA):
+$(DATA) $(SPECIMENS):
 	@mkdir -p $@
 
-$(STAMPS)/pack_%.toml: $(BIN)/fragsim-params FORCE
-	$(call param_stamp,--stage pack --specimen $*,$(PACK_PARAMS))
-$(STAMPS)/bond_%.toml: $(BIN)/fragsim-params FORCE
-	$(call param_stamp,--stage bond --specimen $*,$(BOND_PARAMS))
+$(SPECIMEN_STAMPS)/pack_%.toml: $(BIN)/fragsim-params FORCE
+	$(call specimen_param_stamp,--stage pack --specimen $*,$(PACK_PARAMS))
+$(SPECIMEN_STAMPS)/bond_%.toml: $(BIN)/fragsim-params FORCE
+	$(call specimen_param_stamp,--stage bond --specimen $*,$(BOND_PARAMS))
 
-$(DATA)/agglomerate_%.h5: $(BIN)/fragsim-pack $(STAMPS)/pack_%.toml | $(DATA)
-	$(RUN) $(BIN)/fragsim-pack $(addprefix --params ,$(PACK_PARAMS)) $(STAGE_FLAGS) --specimen $* -o $@
+$(SPECIMENS)/agglomerate_%.h5: $(BIN)/fragsim-pack $(SPECIMEN_STAMPS)/pack_%.toml | $(SPECIMENS)
+	$(RUN) $(BIN)/fragsim-pack $(addprefix --params ,$(PACK_PARAMS)) $(SPECIMEN_FLAGS) --specimen $* -o $@
 
-$(DATA)/specimen_%.h5: $(DATA)/agglomerate_%.h5 $(BIN)/fragsim-bond $(STAMPS)/bond_%.toml
-	$(RUN) $(BIN)/fragsim-bond $(addprefix --params ,$(BOND_PARAMS)) $(STAGE_FLAGS) --specimen $* --in $< -o $@
+$(SPECIMENS)/specimen_%.h5: $(SPECIMENS)/agglomerate_%.h5 $(BIN)/fragsim-bond $(SPECIMEN_STAMPS)/bond_%.toml
+	$(RUN) $(BIN)/fragsim-bond $(addprefix --params ,$(BOND_PARAMS)) $(SPECIMEN_FLAGS) --specimen $* --in $< -o $@
 
-specimens: $(DATA)/specimen_sphere.h5 $(DATA)/specimen_bar.h5
+specimens: $(SPECIMENS)/specimen_sphere.h5 $(SPECIMENS)/specimen_bar.h5

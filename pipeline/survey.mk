@@ -14,7 +14,7 @@ $(STAMPS)/survey.toml: $(BIN)/fragsim-params FORCE
 	$(call param_stamp,--stage survey,$(SURVEY_PARAMS))
 
 define SURVEY_RULE
-$(DATA)/survey/$(1)-$(2)-$(3).h5: $(DATA)/specimen_bar.h5 $(BIN)/fragsim-survey $(STAMPS)/survey.toml
+$(DATA)/survey/$(1)-$(2)-$(3).h5: $(SPECIMENS)/specimen_bar.h5 $(BIN)/fragsim-survey $(STAMPS)/survey.toml
 	@mkdir -p $$(@D)
 	$(RUN) $(BIN)/fragsim-survey $(SURVEY_PARAMS:%=--params %) $(STAGE_FLAGS) --in $$< --bending-variant $(1) --strain-term $(2) --hertz-between-bonded $(3) -o $$@
 SURVEYS += $(DATA)/survey/$(1)-$(2)-$(3).h5

@@ -51,17 +51,18 @@ int main(int argc, char** argv) {
   CLI::App app{"fragsim-params: the parameters a stage reads, as canonical text (the DAG's stamps)"};
   std::string stage, specimen;
   std::vector<fs::path> params;
-  std::optional<fs::path> scale;
+  std::optional<fs::path> scale, variant;
   fs::path output;
   app.add_option("--stage", stage, "pack, bond, calibrate, survey, impact, label or fit")->required();
   app.add_option("--specimen", specimen, "sphere or bar (pack and bond)");
   app.add_option("--params", params, "parameter files, as given to the stage")->required();
   app.add_option("--scale", scale, "scale file, as given to the stage");
+  app.add_option("--variant", variant, "model variant file, as given to the stage");
   app.add_option("-o,--output", output, "the stamp (rewritten only when its text changes)")->required();
   CLI11_PARSE(app, argc, argv);
   try {
-    const fragsim::io::ParamSet set =
-        fragsim::io::load_params(params, scale, fragsim::io::OverrideScope::loaded_sections);
+    fragsim::io::ParamSet set = fragsim::io::load_params(params, scale, fragsim::io::OverrideScope::loaded_sections);
+    if (variant) set.apply_overrides(*variant, fragsim::io::OverrideScope::loaded_sections);
     const std::string text = set.canonical_text(fragsim::stagelib::stage_param_scope(stage, specimen));
     if (file_text(output) != text) write_atomically(output, text);
     return 0;

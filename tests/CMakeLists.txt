@@ -22,6 +22,7 @@ fragsim_test(test_engine_validation
   validation/test_waves.cpp
   validation/test_disorder.cpp
   validation/test_determinism.cpp
+  validation/test_printed_beam.cpp
 )
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/io/CMakeLists.txt)

@@ -28,11 +28,11 @@ constexpr double kE = 6e9;      // E_b (Pa)
 constexpr double kG = 6e9;      // G_b (Pa)
 constexpr double kL = 0.5e-3;   // rest length (m)
 
-BeamLaw study_law(BendingVariant v) { return BeamLaw{kE, kG, BeamSection{kD}, v}; }
-
-const char* name_of(BendingVariant v) {
-  return v == BendingVariant::euler_bernoulli ? "euler_bernoulli" : "study_literal";
+BeamLaw study_law(BendingVariant v, bool compression_breaks = false) {
+  return BeamLaw{kE, kG, BeamSection{kD}, v, compression_breaks};
 }
+
+const char* name_of(BendingVariant v) { return bending_variant_name(v); }
 
 /// Stiffness scales of one beam: EA/L0, EI/L0, GJ/L0 (computed here from the SPEC section formulas,
 /// not from BeamSection, so a wrong section constant is caught by the stiffness test).
@@ -162,8 +162,23 @@ Mat12 frame_element(double L, double c12, double c6, double c4, double c2) {
 /// Θi = phi_i − (v_j − v_i)/L. Hence dM_i/dphi_i = 1.5, dM_i/dphi_j = −0.5, dM_i/dv_i = (1.5−0.5)/L
 /// = 1/L, dV/dv_i = (1+1)/L^2 = 2/L^2: (c12, c6, c4, c2) = (2, 1, 1.5, −0.5).
 std::array<double, 4> bending_coefficients(BendingVariant v) {
-  if (v == BendingVariant::euler_bernoulli) return {12.0, 6.0, 4.0, 2.0};
-  return {2.0, 1.0, 1.5, -0.5};
+  if (v == BendingVariant::study_literal) return {2.0, 1.0, 1.5, -0.5};
+  return {12.0, 6.0, 4.0, 2.0};  // euler_bernoulli, and the moment rows of printed
+}
+
+/// Rest stiffness of each variant for a beam along +x. The printed (P3): end moments of the frame
+/// element, M_i = EI(4Θi+2Θj)/L, M_j = EI(2Θi+4Θj)/L, with the shear Q = 3EI(Θi+Θj)/L^2, half the
+/// frame element's 6EI(Θi+Θj)/L^2: the frame element with the bending part of its four transverse
+/// force rows (v_i, w_i, v_j, w_j) halved, i.e. v-v 6EI/L^3 and v-phi 3EI/L^2 while phi-v stays
+/// 6EI/L^2: not symmetric.
+Mat12 rest_stiffness(BendingVariant v, double L) {
+  const auto c = bending_coefficients(v);
+  Mat12 K = frame_element(L, c[0], c[1], c[2], c[3]);
+  if (v == BendingVariant::printed) {
+    const Mat12 bending = K - frame_element(L, 0.0, 0.0, 0.0, 0.0);
+    for (int row : {1, 2, 7, 8}) K.row(row) -= 0.5 * bending.row(row);
+  }
+  return K;
 }
 
 /// FD error of a stiffness entry, in the energy units of K_hat (see dof_lengths):
@@ -177,22 +192,39 @@ double stiffness_entry_tolerance(double S, double h_hat) {
   return 2.0 * (h_hat * h_hat / 6.0 * 100.0 * S + 8.0 * kEps * S / h_hat);
 }
 
+/// The laws that derive from U (loads = -dU/du exactly).
 constexpr BendingVariant kVariants[2] = {BendingVariant::euler_bernoulli,
                                          BendingVariant::study_literal};
+/// ... and the printed (P3), whose force is -dU/dx plus BeamLaw::Result::nonconservative_force_on_j_N.
+constexpr BendingVariant kAllVariants[3] = {BendingVariant::euler_bernoulli, BendingVariant::study_literal,
+                                            BendingVariant::printed};
 
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
-// Loads are the exact derivatives of energy_J: central finite differences, both variants.
+// Loads are the exact derivatives of energy_J: central finite differences, every variant. For the
+// printed (P3) the torques are -dU/drotation and the force is -dU/dx plus the reported
+// non-conservative part (minus half the bending shear; exactly zero for the laws from U).
 TEST(BeamLaw, LoadsAreMinusEnergyGradient) {
   std::mt19937_64 rng(20240611);
-  for (BendingVariant variant : kVariants) {
+  for (BendingVariant variant : kAllVariants) {
     const BeamLaw law = study_law(variant);
     double worst_force_ratio = 0.0, worst_torque_ratio = 0.0, worst_rel_force = 0.0,
-           worst_rel_torque = 0.0;
+           worst_rel_torque = 0.0, nc_share = 0.0;
     for (int trial = 0; trial < 40; ++trial) {
       const Config c = random_config(rng);
       const auto r = eval(law, c);
+      // The part of the force that derives from U.
+      const Vec3 f_u = r.load.force_on_j_N - r.nonconservative_force_on_j_N;
+      if (law.conservative()) {
+        EXPECT_EQ(r.nonconservative_force_on_j_N, Vec3::Zero()) << name_of(variant);
+      } else {
+        // Across the chord (a shear): |n . F_nc| is rounding of the projection, 8 eps |F_nc|.
+        const Vec3 n = (c.xj - c.xi).normalized();
+        EXPECT_LE(std::abs(n.dot(r.nonconservative_force_on_j_N)),
+                  8.0 * kEps * r.nonconservative_force_on_j_N.norm());
+        nc_share = std::max(nc_share, r.nonconservative_force_on_j_N.norm() / r.load.force_on_j_N.norm());
+      }
       const Scales s = scales(c.L0);
       const double len = (c.xj - c.xi).norm();
       const double x_max = std::max(c.xi.norm(), c.xj.norm()) + len;
@@ -210,7 +242,7 @@ TEST(BeamLaw, LoadsAreMinusEnergyGradient) {
       const double M3x = 2.0 * s.k_axial / len + 150.0 * s.k_bend / std::pow(len, 3) +
                          2.0 * s.k_torsion / std::pow(len, 3);
       const double M3phi = 40.0 * s.k_bend + 2.0 * s.k_torsion;
-      const double f_norm = r.load.force_on_j_N.norm();
+      const double f_norm = f_u.norm();
       const double tol_f =
           2.0 * (hx * hx / 6.0 * M3x + dU / hx + kEps * x_max / hx * f_norm);
       const double tol_t = 2.0 * (hphi * hphi / 6.0 * M3phi + dU / hphi);
@@ -238,8 +270,8 @@ TEST(BeamLaw, LoadsAreMinusEnergyGradient) {
         m.fj = quat_from_rotation_vector(-hphi * e) * c.fj;
         const double tj = -(eval(law, p).energy_J - eval(law, m).energy_J) / (2.0 * hphi);
 
-        const double ef_j = std::abs(fj - r.load.force_on_j_N[k]);
-        const double ef_i = std::abs(fi + r.load.force_on_j_N[k]);
+        const double ef_j = std::abs(fj - f_u[k]);
+        const double ef_i = std::abs(fi + f_u[k]);
         const double et_i = std::abs(ti - r.load.torque_on_i_N_m[k]);
         const double et_j = std::abs(tj - r.load.torque_on_j_N_m[k]);
         EXPECT_LE(ef_j, tol_f) << name_of(variant) << " trial " << trial << " F_j[" << k << "]";
@@ -256,15 +288,15 @@ TEST(BeamLaw, LoadsAreMinusEnergyGradient) {
       }
     }
     std::printf("[beam FD gradient %s] max |err|/tol: force %.2e, torque %.2e; "
-                "max |err|/|load|: force %.2e, torque %.2e\n",
+                "max |err|/|load|: force %.2e, torque %.2e; max |F_nc|/|F| = %.3f\n",
                 name_of(variant), worst_force_ratio, worst_torque_ratio, worst_rel_force,
-                worst_rel_torque);
+                worst_rel_torque, nc_share);
   }
 }
 
 // Newton's third law holds by construction (BeamLoad stores one force); the angular momentum
 // balance tau_i + tau_j + x_i x F_i + x_j x F_j = 0 follows from the rotation invariance of U and
-// must hold to rounding.
+// must hold to rounding. (Not for the printed (P3): BeamLaw.PrintedNetTorqueIsMinusThreeEIbOverL.)
 TEST(BeamLaw, AngularMomentumBalance) {
   std::mt19937_64 rng(7);
   for (BendingVariant variant : kVariants) {
@@ -298,11 +330,12 @@ TEST(BeamLaw, AngularMomentumBalance) {
 
 // Swapping the ends (i <-> j, with each frame turned by pi about its body z axis so that its x axis
 // again points along the new chord j -> i) describes the same beam: the energy is unchanged and the
-// loads are mirrored (force on the new j is the old force on i, torques exchanged).
+// loads are mirrored (force on the new j is the old force on i, torques exchanged), the printed
+// law's non-conservative part too.
 TEST(BeamLaw, SwappingEndsMirrorsLoads) {
   std::mt19937_64 rng(11);
   const Quat flip(0.0, 0.0, 0.0, 1.0);  // pi about body z: x -> -x, y -> -y
-  for (BendingVariant variant : kVariants) {
+  for (BendingVariant variant : kAllVariants) {
     const BeamLaw law = study_law(variant);
     double worst = 0.0;
     for (int trial = 0; trial < 100; ++trial) {
@@ -318,6 +351,8 @@ TEST(BeamLaw, SwappingEndsMirrorsLoads) {
       const double ef = (b.load.force_on_j_N + a.load.force_on_j_N).norm();
       const double eti = (b.load.torque_on_i_N_m - a.load.torque_on_j_N_m).norm();
       const double etj = (b.load.torque_on_j_N_m - a.load.torque_on_i_N_m).norm();
+      const double enc = (b.nonconservative_force_on_j_N + a.nonconservative_force_on_j_N).norm();
+      EXPECT_LE(enc, 64.0 * kEps * f_scale) << name_of(variant) << " trial " << trial;
       EXPECT_LE(ef, 64.0 * kEps * f_scale) << name_of(variant) << " trial " << trial;
       EXPECT_LE(eti, 64.0 * kEps * t_scale) << name_of(variant) << " trial " << trial;
       EXPECT_LE(etj, 64.0 * kEps * t_scale) << name_of(variant) << " trial " << trial;
@@ -336,7 +371,7 @@ TEST(BeamLaw, SwappingEndsMirrorsLoads) {
 TEST(BeamLaw, RigidMotions) {
   std::mt19937_64 rng(13);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (BendingVariant variant : kVariants) {
+  for (BendingVariant variant : kAllVariants) {
     const BeamLaw law = study_law(variant);
     double worst_rest_f = 0.0, worst_rest_t = 0.0, worst_rot = 0.0;
     for (int trial = 0; trial < 100; ++trial) {
@@ -370,6 +405,7 @@ TEST(BeamLaw, RigidMotions) {
       for (const Config& c : {rest, moved(rest)}) {
         const auto r = eval(law, c);
         EXPECT_LE(r.load.force_on_j_N.norm(), tol_rest_f) << name_of(variant) << " trial " << trial;
+        EXPECT_LE(r.nonconservative_force_on_j_N.norm(), tol_rest_f) << name_of(variant);
         EXPECT_LE(r.load.torque_on_i_N_m.norm(), tol_rest_t) << name_of(variant);
         EXPECT_LE(r.load.torque_on_j_N_m.norm(), tol_rest_t) << name_of(variant);
         EXPECT_LE(r.energy_J, tol_rest_t * b_round);
@@ -387,6 +423,8 @@ TEST(BeamLaw, RigidMotions) {
       const double ef = (b.load.force_on_j_N - Rm * a.load.force_on_j_N).norm();
       const double eti = (b.load.torque_on_i_N_m - Rm * a.load.torque_on_i_N_m).norm();
       const double etj = (b.load.torque_on_j_N_m - Rm * a.load.torque_on_j_N_m).norm();
+      const double enc = (b.nonconservative_force_on_j_N - Rm * a.nonconservative_force_on_j_N).norm();
+      EXPECT_LE(enc, 64.0 * kEps * x_scale * f_scale) << name_of(variant) << " trial " << trial;
       EXPECT_LE(ef, 64.0 * kEps * x_scale * f_scale) << name_of(variant) << " trial " << trial;
       EXPECT_LE(eti, 64.0 * kEps * x_scale * t_scale) << name_of(variant) << " trial " << trial;
       EXPECT_LE(etj, 64.0 * kEps * x_scale * t_scale) << name_of(variant) << " trial " << trial;
@@ -400,8 +438,9 @@ TEST(BeamLaw, RigidMotions) {
 }
 
 // At the rest state the tangent stiffness is the 3D frame element of VALIDATION.md (EA/L, GJ/L,
-// 12EI/L^3, 6EI/L^2, 4EI/L, 2EI/L) for the Euler–Bernoulli variant and the literal-(P3) matrix for
-// the other, for a beam along x and for a beam in a random orientation (K rotated).
+// 12EI/L^3, 6EI/L^2, 4EI/L, 2EI/L) for the Euler–Bernoulli variant, the literal-(P3) matrix for
+// study_literal and the half-shear frame element for printed (rest_stiffness), for a beam along x
+// and for a beam in a random orientation (K rotated).
 TEST(BeamLaw, RestStiffnessIsFrameElement) {
   std::mt19937_64 rng(17);
   const double h_hat = 1e-5;
@@ -409,10 +448,9 @@ TEST(BeamLaw, RestStiffnessIsFrameElement) {
   const Scales s = scales(kL);
   const double S = s.k_axial * kL * kL;
   const double tol = stiffness_entry_tolerance(S, h_hat);
-  for (BendingVariant variant : kVariants) {
+  for (BendingVariant variant : kAllVariants) {
     const BeamLaw law = study_law(variant);
-    const auto c = bending_coefficients(variant);
-    const Mat12 expected_local = frame_element(kL, c[0], c[1], c[2], c[3]);
+    const Mat12 expected_local = rest_stiffness(variant, kL);
     for (int orientation = 0; orientation < 4; ++orientation) {
       Config rest;
       rest.L0 = kL;
@@ -437,14 +475,32 @@ TEST(BeamLaw, RestStiffnessIsFrameElement) {
         // The named entries, for the record (units EI/L^3 etc.).
         const double EI = s.k_bend * kL;
         std::printf("[beam stiffness %s] EA/L: %.9f (x EA/L), GJ/L: %.9f, v-v: %.9f EI/L^3, v-phi: "
-                    "%.9f EI/L^2, phi-phi: %.9f EI/L, phi_i-phi_j: %.9f EI/L, w-phi_y: %.9f EI/L^2; "
-                    "max |err|/tol = %.2e\n",
+                    "%.9f EI/L^2, phi-v: %.9f EI/L^2, phi-phi: %.9f EI/L, phi_i-phi_j: %.9f EI/L, "
+                    "w-phi_y: %.9f EI/L^2; max |err|/tol = %.2e\n",
                     name_of(variant), K(0, 0) / s.k_axial, K(3, 3) / s.k_torsion,
-                    K(1, 1) * kL * kL * kL / EI, K(1, 5) * kL * kL / EI, K(5, 5) * kL / EI,
-                    K(5, 11) * kL / EI, K(2, 4) * kL * kL / EI, worst / tol);
+                    K(1, 1) * kL * kL * kL / EI, K(1, 5) * kL * kL / EI, K(5, 1) * kL * kL / EI,
+                    K(5, 5) * kL / EI, K(5, 11) * kL / EI, K(2, 4) * kL * kL / EI, worst / tol);
+        const Mat12 K_hat = K.cwiseProduct(l * l.transpose());
+        // Rigid motions load no variant: K r = 0 for the three translations and the three
+        // rotations about x_i = 0. In scaled units (r_hat = r / l, entries <= 1), each entry of
+        // l o (K r) = K_hat r_hat sums 12 entries of K_hat's FD error: <= 12 tol.
+        for (int d = 0; d < 3; ++d) {
+          const Vec3 e = Vec3::Unit(d);
+          Vec12 translation, rotation;
+          translation << e, Vec3::Zero(), e, Vec3::Zero();
+          rotation << Vec3::Zero(), e, e.cross(rest.xj) / kL, e;  // already scaled
+          EXPECT_LE((K_hat * translation).cwiseAbs().maxCoeff(), 12.0 * tol) << name_of(variant);
+          EXPECT_LE((K_hat * rotation).cwiseAbs().maxCoeff(), 12.0 * tol) << name_of(variant);
+        }
+        if (!law.conservative()) {
+          // Not symmetric: v-phi 3 EI/L^2 against phi-v 6 EI/L^2 (in K_hat units EI/L: 3 vs 6).
+          EXPECT_NEAR(K_hat(1, 5) / EI * kL, 3.0, tol / EI * kL) << name_of(variant);
+          EXPECT_NEAR(K_hat(5, 1) / EI * kL, 6.0, tol / EI * kL) << name_of(variant);
+          EXPECT_GT((K_hat - K_hat.transpose()).cwiseAbs().maxCoeff(), 1e3 * tol);
+          continue;
+        }
         // Symmetric, and exactly six zero modes (three translations, three rotations): the six
         // smallest |eigenvalues| of K_hat are at FD-error level, the seventh is a real stiffness.
-        const Mat12 K_hat = K.cwiseProduct(l * l.transpose());
         EXPECT_LE((K_hat - K_hat.transpose()).cwiseAbs().maxCoeff(), 2.0 * tol);
         Eigen::SelfAdjointEigenSolver<Mat12> es(0.5 * (K_hat + K_hat.transpose()));
         Eigen::VectorXd ev = es.eigenvalues().cwiseAbs();
@@ -461,6 +517,9 @@ TEST(BeamLaw, RestStiffnessIsFrameElement) {
 //   Frame element: delta = F L^3/(3EI), theta = F L^2/(2EI) (VALIDATION.md, cantilever).
 //   Literal: U = (EI/L)(0.75(Θi²+Θj²) − 0.5 Θi Θj); the free tip rotation gives Θj = Θi/3 and
 //   U = (2/3)(EI/L)(δ/L)², so δ = 3 F L^3/(4EI) = (9/4) δ_EB, θ = δ/L − δ/(3L) = F L^2/(2EI).
+//   Printed (rest_stiffness): tip rows EI [6/L^3, −3/L^2; −6/L^2, 4/L] (v, φ) = (F, 0) give
+//   φ = 1.5 δ/L and 1.5 EI δ/L^3 = F: δ = 2 F L^3/(3EI) = 2 δ_EB, θ = F L^2/EI = 2 θ_EB (the clamp
+//   takes the moment the beam does not balance).
 TEST(BeamLaw, StudyLiteralVariantDiffersFromFrameElement) {
   const Scales s = scales(kL);
   const double EI = s.k_bend * kL;
@@ -474,9 +533,9 @@ TEST(BeamLaw, StudyLiteralVariantDiffersFromFrameElement) {
   rest.xj = Vec3(kL, 0, 0);
   rest.fi = rest.fj = Quat::Identity();
   const double F = 1e-3;  // N along +y at the tip
-  double delta[2], theta[2];
-  for (int v = 0; v < 2; ++v) {
-    const BeamLaw law = study_law(kVariants[v]);
+  double delta[3], theta[3];
+  for (int v = 0; v < 3; ++v) {
+    const BeamLaw law = study_law(kAllVariants[v]);
     const Mat12 K = fd_stiffness(law, rest, h_hat);
     const Eigen::Matrix<double, 6, 6> Kjj = K.block<6, 6>(6, 6);
     Eigen::Matrix<double, 6, 1> f = Eigen::Matrix<double, 6, 1>::Zero();
@@ -485,53 +544,65 @@ TEST(BeamLaw, StudyLiteralVariantDiffersFromFrameElement) {
     delta[v] = u[1];
     theta[v] = u[5];
     // Error of the solution from the FD error of K: |du|/|u| <= ||K_hat^-1||_2 ||dK_hat||_F with
-    // ||dK_hat||_F <= 6 entry_tol (6x6 block); factor 2.
+    // ||dK_hat||_F <= 6 entry_tol (6x6 block); factor 2. ||K_hat^-1||_2 = 1/sigma_min (the printed
+    // K is not symmetric).
     const Eigen::Matrix<double, 6, 1> lj = l.segment<6>(6);
     const Eigen::Matrix<double, 6, 6> Kjj_hat = Kjj.cwiseProduct(lj * lj.transpose());
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(
-        0.5 * (Kjj_hat + Kjj_hat.transpose()), Eigen::EigenvaluesOnly);
-    const double inv_norm = 1.0 / es.eigenvalues().cwiseAbs().minCoeff();
+    // sigma_min^2 = smallest eigenvalue of K_hat^T K_hat.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(Kjj_hat.transpose() * Kjj_hat,
+                                                                   Eigen::EigenvaluesOnly);
+    const double inv_norm = 1.0 / std::sqrt(es.eigenvalues().minCoeff());
     const double rel_tol = 2.0 * inv_norm * 6.0 * entry_tol;
     const double delta_eb = F * kL * kL * kL / (3.0 * EI);
     const double theta_eb = F * kL * kL / (2.0 * EI);
-    const double delta_expected = v == 0 ? delta_eb : 2.25 * delta_eb;
-    EXPECT_NEAR(delta[v] / delta_expected, 1.0, rel_tol) << name_of(kVariants[v]);
-    EXPECT_NEAR(theta[v] / theta_eb, 1.0, rel_tol) << name_of(kVariants[v]);
+    const double delta_factor[3] = {1.0, 2.25, 2.0}, theta_factor[3] = {1.0, 1.0, 2.0};
+    EXPECT_NEAR(delta[v] / (delta_factor[v] * delta_eb), 1.0, rel_tol) << name_of(kAllVariants[v]);
+    EXPECT_NEAR(theta[v] / (theta_factor[v] * theta_eb), 1.0, rel_tol) << name_of(kAllVariants[v]);
     // No axial, out-of-plane or twist response to a y force.
     for (int k : {0, 2, 3, 4}) EXPECT_LE(std::abs(u[k]) / l[6 + k], rel_tol * delta_eb / kL);
     std::printf("[cantilever %s] tip deflection %.6e m = %.9f x FL^3/(3EI); tip rotation %.9f x "
                 "FL^2/(2EI) (tol %.1e)\n",
-                name_of(kVariants[v]), delta[v], delta[v] / delta_eb, theta[v] / theta_eb, rel_tol);
+                name_of(kAllVariants[v]), delta[v], delta[v] / delta_eb, theta[v] / theta_eb, rel_tol);
   }
   EXPECT_NEAR(delta[1] / delta[0], 9.0 / 4.0, 1e-6);
-  std::printf("[cantilever] literal / frame-element tip deflection = %.9f (9/4 = 2.25)\n",
-              delta[1] / delta[0]);
+  EXPECT_NEAR(delta[2] / delta[0], 2.0, 1e-6);
+  std::printf("[cantilever] literal / frame-element tip deflection = %.9f (9/4 = 2.25), printed / "
+              "frame element = %.9f (2)\n",
+              delta[1] / delta[0], delta[2] / delta[0]);
 
   // End moments from a pure rotation theta of end i about z (chord and end j fixed), with the
   // nonlinear law: tau_i = -(EI/L)(2 c_s) sin(theta) cos(theta), tau_j = -(EI/L) c_c sin(theta),
-  // i.e. coefficients (4, 2) for the frame element and (1.5, -0.5) for the literal form, to
-  // relative O(theta^2) plus rounding eps/theta (b = n x a has absolute rounding eps).
+  // i.e. coefficients (4, 2) for the frame element and the printed law, (1.5, -0.5) for the
+  // literal form, to relative O(theta^2) plus rounding eps/theta (b = n x a has absolute rounding
+  // eps).
   const double th = 1e-4;
   const double tol = 2.0 * (th * th + 16.0 * kEps / th);
-  const double expected[2][2] = {{4.0, 2.0}, {1.5, -0.5}};
-  for (int v = 0; v < 2; ++v) {
-    const BeamLaw law = study_law(kVariants[v]);
+  const double expected[3][2] = {{4.0, 2.0}, {1.5, -0.5}, {4.0, 2.0}};
+  for (int v = 0; v < 3; ++v) {
+    const BendingVariant variant = kAllVariants[v];
+    const BeamLaw law = study_law(variant);
     Config c = rest;
     c.fi = quat_from_rotation_vector(Vec3(0, 0, th));
     const auto r = law.evaluate(c.xi, c.xj, c.fi, c.fj, c.L0);
     const double m_i = -r.load.torque_on_i_N_m.z() / (EI * th / kL);
     const double m_j = -r.load.torque_on_j_N_m.z() / (EI * th / kL);
-    EXPECT_NEAR(m_i, expected[v][0], tol * std::abs(expected[v][0])) << name_of(kVariants[v]);
-    EXPECT_NEAR(m_j, expected[v][1], tol * std::abs(expected[v][1])) << name_of(kVariants[v]);
-    // The shear force on j balances the end moments: F_y L = -(tau_i + tau_j)_z (moment balance
-    // about j), i.e. (c4 + c2) EI theta / L^2: 6 (frame element) vs 1 (literal).
+    EXPECT_NEAR(m_i, expected[v][0], tol * std::abs(expected[v][0])) << name_of(variant);
+    EXPECT_NEAR(m_j, expected[v][1], tol * std::abs(expected[v][1])) << name_of(variant);
+    // The laws from U: the shear force on j balances the end moments, F_y L = -(tau_i + tau_j)_z
+    // (moment balance about j), i.e. (c4 + c2) EI theta / L^2: 6 (frame element) vs 1 (literal).
+    // The printed law: half of that, 3, and a net torque -3 EI theta / L about z.
+    const double shear_factor = law.conservative() ? 1.0 : 0.5;
     const double shear = r.load.force_on_j_N.y() / (EI * th / (kL * kL));
-    EXPECT_NEAR(shear, expected[v][0] + expected[v][1],
+    EXPECT_NEAR(shear, shear_factor * (expected[v][0] + expected[v][1]),
                 tol * (std::abs(expected[v][0]) + std::abs(expected[v][1])))
-        << name_of(kVariants[v]);
+        << name_of(variant);
+    const double net = (r.load.torque_on_i_N_m.z() + r.load.torque_on_j_N_m.z() + kL * r.load.force_on_j_N.y()) /
+                       (EI * th / kL);
+    EXPECT_NEAR(net, law.conservative() ? 0.0 : -3.0, tol * (std::abs(expected[v][0]) + std::abs(expected[v][1])))
+        << name_of(variant);
     std::printf("[end moments %s] M_i = %.9f EI theta/L, M_j = %.9f EI theta/L, shear on j = %.9f "
-                "EI theta/L^2\n",
-                name_of(kVariants[v]), m_i, m_j, shear);
+                "EI theta/L^2, net torque %.9f EI theta/L\n",
+                name_of(variant), m_i, m_j, shear, net);
   }
 }
 
@@ -571,4 +642,130 @@ TEST(BeamLaw, DeformationMeasures) {
   EXPECT_LE((twist_only.load.torque_on_j_N_m - twist_only.load.torque_on_j_N_m.dot(n) * n).norm(),
             1e-12 * t_exp);
   EXPECT_LE(twist_only.load.force_on_j_N.norm(), 1e-9 * t_exp / kL);
+}
+
+// The printed (P3) derives from no energy: its net torque on the beam, tau_i + tau_j +
+// (x_j - x_i) x F_j, is (x_j - x_i) x F_nc (the part from U has none, AngularMomentumBalance) and,
+// with F_nc = (1/2)(n x ... ) the shear left out and n . B_k = 0 (B_k = dU/db_k is a combination
+// of b_i, b_j, both normal to n), exactly
+//   N = -(EI/2L0) [cos th_i (4 b_i + 2 b_j) + cos th_j (4 b_j + 2 b_i)],  b_k = n x a_k,
+// i.e. -3 EI (b_i + b_j)/L0 to first order, with |error| <= (EI/4L0)(th_i^2 |4b_i+2b_j| +
+// th_j^2 |4b_j+2b_i|) (1 - cos th <= th^2/2). Random configurations as above (end rotations up to
+// 0.1 rad, strain up to 3 %, half of them far from the origin).
+TEST(BeamLaw, PrintedNetTorqueIsMinusThreeEIbOverL) {
+  std::mt19937_64 rng(23);
+  const BeamLaw law = study_law(BendingVariant::printed);
+  double worst_closed = 0.0, worst_first = 0.0, worst_lever = 0.0, largest_rel = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    Config c = random_config(rng);
+    if (trial % 2) {
+      const Vec3 shift = 20.0 * kL * random_unit(rng);
+      c.xi += shift;
+      c.xj += shift;
+    }
+    const auto r = eval(law, c);
+    const Vec3 r_ij = c.xj - c.xi;
+    const Vec3 N = r.load.torque_on_i_N_m + r.load.torque_on_j_N_m + r_ij.cross(r.load.force_on_j_N);
+    const Vec3 n = r_ij.normalized();
+    const Vec3 ai = rotated_x_axis(c.fi), aj = rotated_x_axis(c.fj);
+    const Vec3 bi = n.cross(ai), bj = n.cross(aj);
+    const double k_b = scales(c.L0).k_bend;
+    const Vec3 closed = -0.5 * k_b * (n.dot(ai) * (4.0 * bi + 2.0 * bj) + n.dot(aj) * (4.0 * bj + 2.0 * bi));
+    const Vec3 first = -3.0 * k_b * (bi + bj);
+    const double th_i = r.deformation.angle_i_rad, th_j = r.deformation.angle_j_rad;
+    const double first_bound =
+        0.25 * k_b * (th_i * th_i * (4.0 * bi + 2.0 * bj).norm() + th_j * th_j * (4.0 * bj + 2.0 * bi).norm());
+    // Rounding: as AngularMomentumBalance (64 eps of the terms' scale).
+    const Scales s = scales(c.L0);
+    const double scale = r.load.torque_on_i_N_m.norm() + r.load.torque_on_j_N_m.norm() +
+                         r_ij.norm() * r.load.force_on_j_N.norm() + 0.2 * (6.0 * s.k_bend + s.k_torsion);
+    const double rounding = 64.0 * kEps * scale;
+    EXPECT_LE((N - closed).norm(), rounding) << "trial " << trial;
+    EXPECT_LE((N - r_ij.cross(r.nonconservative_force_on_j_N)).norm(), rounding) << "trial " << trial;
+    EXPECT_LE((N - first).norm(), first_bound + rounding) << "trial " << trial;
+    // Not a rounding effect: comparable to the bending moments.
+    EXPECT_GT(N.norm(), 1e6 * rounding) << "trial " << trial;
+    worst_closed = std::max(worst_closed, (N - closed).norm() / (kEps * scale));
+    worst_lever = std::max(worst_lever, (N - r_ij.cross(r.nonconservative_force_on_j_N)).norm() / (kEps * scale));
+    worst_first = std::max(worst_first, (N - first).norm() / (first_bound + rounding));
+    largest_rel = std::max(largest_rel, N.norm() / std::max(r.load.torque_on_i_N_m.norm(), r.load.torque_on_j_N_m.norm()));
+  }
+  std::printf("[printed net torque] 200 random beams: |N - closed form| <= %.1f eps x scale, |N - r x F_nc| "
+              "<= %.1f eps x scale, |N + 3EI(b_i+b_j)/L0| <= %.6f x its O(theta^2) bound; max |N|/max|tau| = %.3f\n",
+              worst_closed, worst_lever, worst_first, largest_rel);
+
+  // One beam bent symmetrically (both ends by theta about z, the s-mode): frame element N = 0,
+  // printed N_z = -6 EI theta / L0 (b_i = b_j = theta e_z) to O(theta^3).
+  const double th = 1e-3;
+  Config c;
+  c.L0 = kL;
+  c.xi = Vec3::Zero();
+  c.xj = Vec3(kL, 0, 0);
+  c.fi = c.fj = quat_from_rotation_vector(Vec3(0, 0, th));
+  for (BendingVariant v : kAllVariants) {
+    const auto r = eval(study_law(v), c);
+    const double Nz = (r.load.torque_on_i_N_m + r.load.torque_on_j_N_m + c.xj.cross(r.load.force_on_j_N)).z() /
+                      (scales(kL).k_bend * th);
+    const double expected = v == BendingVariant::printed ? -6.0 : 0.0;
+    EXPECT_NEAR(Nz, expected, 6.0 * th * th + 1e-9) << name_of(v);
+    std::printf("[net torque, both ends bent by %.0e rad] %s: N_z = %.9f EI theta/L\n", th, name_of(v), Nz);
+  }
+}
+
+// (P5) as printed counts compression: (eps/eps_th)^2 for eps < 0 too (BeamLaw::compression_breaks);
+// the stretching-only reading uses max(eps, 0). breaking_measure directly, then evaluate_step
+// (the hot loop's verdict and, where the bound does not decide, the exact angles).
+TEST(BeamLaw, CompressionBreaksAsPrinted) {
+  // breaking_measure on hand-made deformations (exact in binary: 0.25, 0.5 and their squares).
+  const double eps_th = 0.02, theta_th = 0.05;
+  const BeamDeformation half_compressed{-0.5 * eps_th, 0.25 * theta_th, 0.0, 0.0};
+  EXPECT_EQ(breaking_measure(half_compressed, eps_th, theta_th, true), 0.25 + 0.25);
+  EXPECT_EQ(breaking_measure(half_compressed, eps_th, theta_th, false), 0.25);
+  EXPECT_EQ(breaking_measure(half_compressed, eps_th, theta_th), 0.25);  // default: stretching only
+  const BeamDeformation half_stretched{0.5 * eps_th, 0.25 * theta_th, 0.0, 0.0};
+  EXPECT_EQ(breaking_measure(half_stretched, eps_th, theta_th, true), 0.5);
+  EXPECT_EQ(breaking_measure(half_stretched, eps_th, theta_th, false), 0.5);
+  const BeamDeformation crushed{-eps_th, 0.0, 0.0, 0.0};
+  EXPECT_EQ(dominant_break_mode(crushed, eps_th, theta_th, true), BreakMode::stretching);
+
+  // A straight beam along a random chord, shortened: end frames on the chord (no bending).
+  const Vec3 n = Vec3(2, -1, 3).normalized();
+  const Quat chord = Quat::FromTwoVectors(Vec3::UnitX(), n);
+  const Vec3 xi(1e-4, 2e-4, -3e-4);
+  for (BendingVariant v : kAllVariants) {
+    const BeamLaw as_printed = study_law(v, true), stretching_only = study_law(v, false);
+    // eps_th is set to -eps of the beam as the law computes it, so eps/eps_th = -1 exactly and
+    // (eps/eps_th)^2 = 1: the printed reading breaks at the threshold, the other is far from it.
+    const Vec3 xj_short = xi + kL * (1.0 - 0.015) * n;
+    const double eps = as_printed.evaluate(xi, xj_short, chord, chord, kL).deformation.strain;
+    ASSERT_LT(eps, 0.0);
+    const double th_far = 0.1;  // rad, the beam is straight: the angle term is ~0
+    EXPECT_TRUE(as_printed.evaluate_step(xi, xj_short, chord, chord, kL, -eps, th_far).breaks) << name_of(v);
+    EXPECT_FALSE(stretching_only.evaluate_step(xi, xj_short, chord, chord, kL, -eps, th_far).breaks) << name_of(v);
+    // Just inside the threshold neither breaks; stretched to it, both do.
+    EXPECT_FALSE(as_printed.evaluate_step(xi, xj_short, chord, chord, kL, -eps * (1.0 + 1e-9), th_far).breaks);
+    const Vec3 xj_long = xi + kL * (1.0 + 0.015) * n;
+    const double eps_long = as_printed.evaluate(xi, xj_long, chord, chord, kL).deformation.strain;
+    EXPECT_TRUE(as_printed.evaluate_step(xi, xj_long, chord, chord, kL, eps_long, th_far).breaks);
+    EXPECT_TRUE(stretching_only.evaluate_step(xi, xj_long, chord, chord, kL, eps_long, th_far).breaks);
+
+    // Compression and bending together, where only the exact angles decide (verdict_check_angles):
+    // eps = -0.9 eps_th gives 0.81, end i bent by theta = 0.19 theta_th (1 + 1e-6): the printed
+    // reading sums to 1 + 2e-7 and breaks, the other has 0.19 and holds. The margin 2e-7 is far
+    // above the rounding of eps/eps_th (a few eps).
+    const Vec3 axis = n.cross(Vec3::UnitZ()).normalized();
+    const Quat bent = quat_from_rotation_vector(0.01 * axis) * chord;
+    const auto r = as_printed.evaluate(xi, xj_short, bent, chord, kL);
+    const double eps_th_mix = -r.deformation.strain / 0.9;
+    const double theta_th_mix = r.deformation.angle_i_rad / (0.19 * (1.0 + 1e-6));
+    EXPECT_NEAR(breaking_measure(r.deformation, eps_th_mix, theta_th_mix, true), 1.0 + 0.19e-6, 1e-12);
+    EXPECT_TRUE(as_printed.evaluate_step(xi, xj_short, bent, chord, kL, eps_th_mix, theta_th_mix).breaks)
+        << name_of(v);
+    EXPECT_FALSE(stretching_only.evaluate_step(xi, xj_short, bent, chord, kL, eps_th_mix, theta_th_mix).breaks)
+        << name_of(v);
+    // theta_th 1e-5 larger (measure 1 - 1.7e-6): the printed reading holds too.
+    EXPECT_FALSE(as_printed.evaluate_step(xi, xj_short, bent, chord, kL, eps_th_mix, theta_th_mix * 1.00001).breaks);
+  }
+  std::printf("[P5 compression] a beam at eps = -eps_th breaks with compression_breaks, holds without; "
+              "at eps = -0.9 eps_th it breaks with an end angle of 0.19 theta_th as printed\n");
 }

@@ -13,6 +13,8 @@ ForceField::ForceField(ForceModel model, const ParticleStore& p, const BeamStore
   if (model_.beams && !model_.beams->conservative()) {
     beam_nonconservative_force_N_.assign(b.size(), Vec3::Zero());
     sphere_nonconservative_power_W_.assign(p.size(), 0.0);
+    sphere_nonconservative_power_previous_W_.assign(p.size(), 0.0);
+    sphere_nonconservative_force_N_.assign(p.size(), Vec3::Zero());
   }
   if (model_.plate) sphere_plate_force_N_.assign(p.size(), 0.0);
 }
@@ -126,6 +128,8 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
     if (nonconservative && beam_nonconservative_force_N_.size() != b.size()) {  // law set later
       beam_nonconservative_force_N_.assign(b.size(), Vec3::Zero());
       sphere_nonconservative_power_W_.assign(p.size(), 0.0);
+      sphere_nonconservative_power_previous_W_.assign(p.size(), 0.0);
+      sphere_nonconservative_force_N_.assign(p.size(), Vec3::Zero());
     }
     const std::int64_t n_batches = (n_beams + kBeamBatch - 1) / kBeamBatch;
     std::vector<BreakEvent> found;
@@ -195,6 +199,8 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
           else f_nc -= beam_nonconservative_force_N_[e >> 1];
         }
         sphere_nonconservative_power_W_[i] = f_nc.dot(p.velocity_m_s[i]);
+        sphere_nonconservative_power_previous_W_[i] = sphere_nonconservative_force_N_[i].dot(p.velocity_m_s[i]);
+        sphere_nonconservative_force_N_[i] = f_nc;
       }
     }
     const ContactBody body_i{p.position_m[i], p.velocity_m_s[i], p.angular_velocity_rad_s[i],
@@ -250,10 +256,14 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
   }
   dissipated_power_W_ = total;
   plate_force_N_ = plate;
-  double nc_power = 0.0;
+  double nc_power = 0.0, nc_power_previous = 0.0;
   if (nonconservative)
-    for (std::int64_t i = 0; i < n; ++i) nc_power += sphere_nonconservative_power_W_[i];
+    for (std::int64_t i = 0; i < n; ++i) {
+      nc_power += sphere_nonconservative_power_W_[i];
+      nc_power_previous += sphere_nonconservative_power_previous_W_[i];
+    }
   beam_nonconservative_power_W_ = nc_power;
+  beam_nonconservative_power_previous_W_ = nc_power_previous;
 }
 
 ElasticEnergy ForceField::elastic_energy(const ParticleStore& p, const BeamStore& b) {

@@ -64,8 +64,14 @@ class ForceField {
   /// order so that it does not depend on the thread count.
   [[nodiscard]] double dissipated_power_W() const { return dissipated_power_W_; }
   /// Power the non-conservative part of a beam law (the printed (P3)) puts into the spheres at
-  /// the last compute (W; 0 for the conservative laws), summed in slot order.
+  /// the last compute (W; 0 for the conservative laws), summed in slot order: its forces there
+  /// times the velocities the store holds then.
   [[nodiscard]] double beam_nonconservative_power_W() const { return beam_nonconservative_power_W_; }
+  /// The same velocities times the non-conservative forces of the compute before: with Verlet's
+  /// half-step velocities, (this + the above) dt / 2 is the work over the step's displacement.
+  [[nodiscard]] double beam_nonconservative_power_previous_forces_W() const {
+    return beam_nonconservative_power_previous_W_;
+  }
   [[nodiscard]] std::size_t contact_count() const { return contact_count_; }
   /// Total force of the plate on the spheres at the last compute (N, along +z), summed in slot order.
   [[nodiscard]] double plate_force_N() const { return plate_force_N_; }
@@ -108,11 +114,12 @@ class ForceField {
   std::vector<BeamLoad> beam_loads_;
   std::vector<Vec3> beam_nonconservative_force_N_;  ///< per beam, on end j; only for such a law
   std::vector<double> sphere_power_W_;
-  std::vector<double> sphere_nonconservative_power_W_;
+  std::vector<double> sphere_nonconservative_power_W_, sphere_nonconservative_power_previous_W_;
+  std::vector<Vec3> sphere_nonconservative_force_N_;  ///< per sphere, at the last compute
   std::vector<double> sphere_plate_force_N_;
   double plate_force_N_ = 0.0;
   double dissipated_power_W_ = 0.0;
-  double beam_nonconservative_power_W_ = 0.0;
+  double beam_nonconservative_power_W_ = 0.0, beam_nonconservative_power_previous_W_ = 0.0;
   std::size_t contact_count_ = 0;
 };
 

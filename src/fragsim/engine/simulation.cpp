@@ -73,7 +73,14 @@ void Simulation::step() {
   store_changed_ = false;
   // Trapezoidal rule over the step (the power is known at both ends).
   dissipated_J_ += 0.5 * (power_before + forces_.dissipated_power_W()) * dt;
-  beam_nonconservative_work_J_ += 0.5 * (nc_power_before + forces_.beam_nonconservative_power_W()) * dt;
+  // The non-conservative beam work, (F_k + F_k+1)/2 . (x_k+1 - x_k): Verlet's force field sees the
+  // half-step velocity, (x_k+1 - x_k)/dt itself; Gear's predicted v_k+1, so the trapezoid over the
+  // step's end velocities (first order with Verlet's: tests/validation/test_printed_beam).
+  if (std::holds_alternative<VelocityVerlet>(integrator_))
+    beam_nonconservative_work_J_ +=
+        0.5 * (forces_.beam_nonconservative_power_previous_forces_W() + forces_.beam_nonconservative_power_W()) * dt;
+  else
+    beam_nonconservative_work_J_ += 0.5 * (nc_power_before + forces_.beam_nonconservative_power_W()) * dt;
   time_s_ += dt;
   ++step_index_;
   if (bad >= 0) report_non_finite(particles_, bad, step_index_, time_s_, dt, time_step_.dt_critical_s, "after");
@@ -152,6 +159,18 @@ void Simulation::restore(const SimulationState& s) {
   forces_.restore_beam_nonconservative_power(s.beam_nonconservative_power_W);
   forces_current_ = s.forces_current;
   breaks_ = s.breaks;
+  // A non-conservative law's work over the next step needs this state's forces in the field: the
+  // same evaluation as when the state was saved (breaking off: its breaks are in `intact`).
+  if (forces_current_ && forces_.model().beams && !forces_.model().beams->conservative()) {
+    const bool breaking = forces_.model().breaking;
+    forces_.set_breaking(false);
+    forces_.compute(particles_, beams_, time_s_, nullptr);
+    forces_.set_breaking(breaking);
+    particles_.force_N = s.particles.force_N;  // equal bits; kept as saved
+    particles_.torque_N_m = s.particles.torque_N_m;
+    forces_.restore_dissipated_power(s.dissipated_power_W);
+    forces_.restore_beam_nonconservative_power(s.beam_nonconservative_power_W);
+  }
 }
 
 KineticEnergy Simulation::kinetic_energy() const {

@@ -71,6 +71,8 @@ int run_stage(const std::string& stage, int argc, char** argv,
   StageArgs args;
   app.add_option("--params", args.params, "base parameter file (repeatable)")->required()->check(CLI::ExistingFile);
   app.add_option("--scale", args.scale, "scale file overriding counts and sizes")->check(CLI::ExistingFile);
+  app.add_option("--variant", args.variant, "model variant file (params/variants/), applied after the scale")
+      ->check(CLI::ExistingFile);
   app.add_option("--out,-o", args.output, "artifact to write")->required();
   app.add_option("--threads", args.threads, "OpenMP threads (0: default)")->check(CLI::NonNegativeNumber);
   if (extra) extra(app, args);
@@ -111,7 +113,9 @@ std::vector<std::string> stage_param_scope(std::string_view stage, std::string_v
 }
 
 io::ParamSet load_stage_params(const StageArgs& args) {
-  return io::load_params(args.params, args.scale, io::OverrideScope::loaded_sections);
+  io::ParamSet set = io::load_params(args.params, args.scale, io::OverrideScope::loaded_sections);
+  if (args.variant) set.apply_overrides(*args.variant, io::OverrideScope::loaded_sections);
+  return set;
 }
 
 io::Provenance make_provenance(const std::string& stage, const io::ParamReader& params,

@@ -18,6 +18,7 @@ namespace fragsim::stagelib {
 struct StageArgs {
   std::vector<std::filesystem::path> params;  ///< base files, each its own section
   std::optional<std::filesystem::path> scale;  ///< counts and sizes override
+  std::optional<std::filesystem::path> variant;  ///< model variant override, after the scale
   std::vector<std::filesystem::path> inputs;   ///< input artifacts
   std::filesystem::path output;
   int threads = 0;  ///< OpenMP threads (0: OMP_NUM_THREADS or all cores)
