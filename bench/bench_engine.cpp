@@ -30,7 +30,9 @@ BondedSpecimen study_sized_block(double jitter = 0.01) {
   return s;
 }
 
-BeamLaw study_beam() { return BeamLaw{6e9, 6e9, BeamSection{kDiameter}}; }
+BeamLaw study_beam(BendingVariant law = BendingVariant::euler_bernoulli) {
+  return BeamLaw{6e9, 6e9, BeamSection{kDiameter}, law};
+}
 HertzContactLaw study_contact() { return HertzContactLaw{3e9 / (1 - 0.04), 0.25, 0.05, 1.0}; }
 
 void BM_BeamEvaluation(benchmark::State& state) {
@@ -89,19 +91,26 @@ void BM_BeamBatchKernel(benchmark::State& state) {
 }
 BENCHMARK(BM_BeamBatchKernel)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
-/// Beam phase of the force field alone (evaluate + breaking check + per-sphere gather).
+/// Beam phase of the force field alone (evaluate + breaking check + per-sphere gather), per beam
+/// law (second argument: BendingVariant; the printed law adds its non-conservative work).
 void BM_BeamForces(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(0)));
   BondedSpecimen s = study_sized_block();
   ForceModel model;
-  model.beams = study_beam();
+  const auto law = static_cast<BendingVariant>(state.range(1));
+  model.beams = study_beam(law);
   ForceField field(model, s.particles, s.beams, 0.05e-3);
   for (auto _ : state) field.compute(s.particles, s.beams, 0.0, nullptr);
+  state.SetLabel(bending_variant_name(law));
   state.counters["threads"] = static_cast<double>(state.range(0));
   state.counters["ns_per_beam"] = benchmark::Counter(
       static_cast<double>(s.beams.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_BeamForces)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BeamForces)
+    ->ArgsProduct({{1, 2},
+                   {static_cast<int>(BendingVariant::euler_bernoulli), static_cast<int>(BendingVariant::printed),
+                    static_cast<int>(BendingVariant::study_literal)}})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 /// Hertz contacts alone on the same block compressed by 2 %: every nearest-neighbour pair of an
 /// unbonded packing overlaps (12 contacts per sphere).

@@ -16,7 +16,7 @@
 #    undefined reference all fail the build.
 
 CALIBRATION ?= $(DATA)/calibration.h5
-SPECIMEN_SPHERE ?= $(DATA)/specimen_sphere.h5
+SPECIMEN_SPHERE ?= $(SPECIMENS)/specimen_sphere.h5
 REPORT_PYTHON ?= /usr/bin/python3 -B
 LATEXMK ?= latexmk
 
@@ -25,6 +25,8 @@ REPORT_PDF := $(REPORT_DIR)/fragsim_report.pdf
 REPORT_VERIFIED := $(REPORT_DIR)/verified.stamp
 REPORT_LIB := pipeline/report/texlib.py
 REPORT_MACROS := $(addprefix $(REPORT_DIR)/,params.tex calibration.tex impact.tex cost.tex fits.tex table1.tex)
+# The model variants' impact table, when `make variants` has made it (pipeline/survey.mk).
+REPORT_MACROS += $(wildcard $(REPORT_DIR)/variants.tex)
 REPORT_SOURCES := $(wildcard paper/*.tex)
 REPORT_VERIFY_ARTIFACTS = $(FITS) $(CALIBRATION) $(FIG_IMPACT_ARTIFACT) $(SPECIMEN_SPHERE)
 

@@ -28,3 +28,17 @@ $(DATA)/table1.md $(DATA)/report/table1.tex &: $(SURVEYS) pipeline/report/table1
 .PHONY: survey table1
 survey: $(SURVEYS)
 table1: $(DATA)/table1.md $(DATA)/report/table1.tex
+
+# Impact observables per model variant (issue 10 item 5): every params/variants/*.toml (or
+# VARIANTS=...) runs its own calibration, the impacts of its [impact.design] and their fragments
+# (a recursive make with VARIANT=<name>, so each is the ordinary DAG); the table reads them all.
+VARIANTS ?= $(basename $(notdir $(wildcard params/variants/*.toml)))
+VARIANT_TABLE := $(SPECIMENS)/variants.md
+.PHONY: variants $(VARIANTS:%=variant-%)
+$(VARIANTS:%=variant-%): variant-%:
+	+$(MAKE) --no-print-directory SCALE=$(SCALE) VARIANT=$* DATA_ROOT=$(DATA_ROOT) THREADS=$(THREADS) fragments
+variants: $(VARIANTS:%=variant-%)
+	@mkdir -p $(SPECIMENS)/report
+	/usr/bin/python3 -B pipeline/report/variants.py --markdown $(VARIANT_TABLE) --tex $(SPECIMENS)/report/variants.tex \
+	  $(VARIANTS:%=$(SPECIMENS)/variants/%)
+	@cat $(VARIANT_TABLE)

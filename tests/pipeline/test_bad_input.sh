@@ -85,6 +85,33 @@ sed -i 's/^diameter_m = .*/diameter_m = 0.0/' "$P/beams.toml"
 bad "out of range (bond): elastic.diameter_m = 0 in beams.toml" 1 "$P/beams.toml|elastic.diameter_m" bond \
   $(bond_args bar "$TMP/good.h5")
 
+# Model variants (issue 10): an unknown name fails naming the file and the key.
+fresh_params
+sed -i 's/^bending_variant = .*/bending_variant = "printd"/' "$P/beams.toml"
+bad "unknown beam law: elastic.bending_variant = \"printd\"" 1 "$P/beams.toml|elastic.bending_variant|printed" bond \
+  $(bond_args bar "$TMP/good.h5")
+fresh_params
+sed -i 's/^strain_term = .*/strain_term = "cubed"/' "$P/beams.toml"
+bad "unknown (P5) reading: thresholds.strain_term = \"cubed\"" 1 "$P/beams.toml|thresholds.strain_term|squared" bond \
+  $(bond_args bar "$TMP/good.h5")
+fresh_params
+sed -i 's/^damping_law = .*/damping_law = "tsujii"/' "$P/particles.toml"
+bad "unknown damping law: contacts.damping_law = \"tsujii\"" 1 "$P/particles.toml|contacts.damping_law|viscous" bond \
+  $(bond_args bar "$TMP/good.h5")
+fresh_params
+sed -i 's/^hertz_between_bonded = .*/hertz_between_bonded = "yes"/' "$P/particles.toml"
+bad "wrong type: contacts.hertz_between_bonded = \"yes\"" 1 "$P/particles.toml|contacts.hertz_between_bonded" bond \
+  $(bond_args bar "$TMP/good.h5")
+fresh_params
+printf '[beams.elastic]\nbending_varient = "printed"\n' > "$P/variant.toml"
+bad "a variant file's key that overrides nothing" 1 "$P/variant.toml|bending_varient" bond \
+  $(bond_args bar "$TMP/good.h5") --variant "$P/variant.toml"
+
+fresh_params
+bad "survey: unknown --bending-variant" 1 "--bending-variant|beams.elastic.bending_variant|printed" survey \
+  --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/calibrate.toml" --scale "$P/scale/tiny.toml" \
+  --in "$TMP/good.h5" --bending-variant printd --strain-term squared --hertz-between-bonded 0
+
 # fragsim-params (the DAG's parameter stamps): a file it cannot read is named, and no stamp is left.
 fresh_params
 line=$(grep -n '^steps = ' "$P/packing.toml" | head -1 | cut -d: -f1)

@@ -62,15 +62,17 @@ check("provenance: stage calibrate, input = the bar specimen by its content hash
 check("converged flag set", int(f.attrs["converged"]) == 1)
 
 # Targets of SPEC §3, independent of params/calibrate.toml.
-E_T, E_TOL, S_T, S_TOL = 7.4e9, 0.5e9, 110e6, 10e6
+E_T, E_TOL, S_T, S_TOL, NU_T, NU_TOL = 7.4e9, 0.5e9, 110e6, 10e6, 0.2, 0.03
 t = f["targets"].attrs
 check("recorded targets are SPEC §3's", (t["youngs_modulus_Pa"], t["youngs_modulus_tol_Pa"], t["strength_Pa"],
-      t["strength_tol_Pa"]) == (E_T, E_TOL, S_T, S_TOL))
+      t["strength_tol_Pa"], t["poisson_ratio"], t["poisson_ratio_tol"]) == (E_T, E_TOL, S_T, S_TOL, NU_T, NU_TOL)
+      and t["poisson_knob"] == "beam_diameter")
 m = f["macroscopic"].attrs
 print(f"   E = {m['youngs_modulus_Pa']/1e9:.4f} +- {m['youngs_modulus_se_Pa']/1e9:.4f} GPa, nu = {m['poisson_ratio']:.4f}"
       f" +- {m['poisson_ratio_se']:.4f}, strength = {m['strength_Pa']/1e6:.2f} MPa, eps_f = {m['failure_strain']:.5f}")
 check("E within 7.4 +- 0.5 GPa", abs(m["youngs_modulus_Pa"] - E_T) <= E_TOL)
 check("strength within 110 +- 10 MPa", abs(m["strength_Pa"] - S_T) <= S_TOL)
+check("nu within 0.20 +- 0.03", abs(m["poisson_ratio"] - NU_T) <= NU_TOL)
 check("the bar failed (curve fell below the stop fraction after its peak)", int(m["failed"]) == 1)
 check("uncertainties positive and finite", all(0 < m[k] < math.inf for k in
       ("youngs_modulus_se_Pa", "poisson_ratio_se", "strength_se_Pa", "failure_strain_se")))
@@ -80,6 +82,7 @@ n = int(f.attrs["n_iterations"])
 E, S = it["youngs_modulus_Pa"][()], it["strength_Pa"][()]
 Eb, Gb = it["beam_youngs_modulus_Pa"][()], it["beam_shear_modulus_Pa"][()]
 e0, th0 = it["strain_threshold_scale"][()], it["rotation_threshold_scale_rad"][()]
+d, nu = it["beam_diameter_m"][()], it["poisson_ratio"][()]
 within = it["within_targets"][()]
 check(f"iterations table: {n} rows in every column", n >= 1 and all(it[k].shape == (n,) for k in it))
 check("only the last iteration is within the targets", within[-1] == 1 and not within[:-1].any())
@@ -90,18 +93,25 @@ ia = it.attrs
 check("initial deviations recorded", abs(ia["initial_youngs_modulus_rel_deviation"] - (E[0]/E_T - 1)) < 1e-12
       and abs(ia["initial_strength_rel_deviation"] - (S[0]/S_T - 1)) < 1e-12)
 ok_rule = True
+def alpha_of(v):  # lattice model of tensile.hpp: nu = (1 - alpha)/(4 + alpha)
+    return (1 - 4 * v) / (1 + v)
+def shape(a):
+    return (2 + 3 * a) / (4 + a)
 for k in range(n - 1):
-    fe = E_T / E[k]
-    fs = S_T / (S[k] * fe)
+    a = max(alpha_of(nu[k]), 1e-3)
+    step = min(max(math.sqrt(alpha_of(NU_T) / a), 0.5), 2.0)
+    fe = E_T / (E[k] * step**2 * shape(a * step**2) / shape(a))
+    fs = S_T / (S[k] * E_T / E[k])
+    ok_rule &= math.isclose(d[k+1], d[k]*step, rel_tol=1e-12)
     ok_rule &= math.isclose(Eb[k+1], Eb[k]*fe, rel_tol=1e-12) and math.isclose(Gb[k+1], Gb[k]*fe, rel_tol=1e-12)
     ok_rule &= math.isclose(e0[k+1], e0[k]*fs, rel_tol=1e-12) and math.isclose(th0[k+1], th0[k]*fs, rel_tol=1e-12)
-check("update rule: E_b, G_b *= E_t/E; eps0, theta0 *= sigma_t/(sigma E_t/E)", ok_rule)
+check("update rule: d *= sqrt(alpha_t/alpha(nu)); E_b, G_b *= E_t/E(d'); eps0, theta0 *= sigma_t/(sigma E_t/E)", ok_rule)
 check("last row = macroscopic figures", E[-1] == m["youngs_modulus_Pa"] and S[-1] == m["strength_Pa"])
 b = f["beams"].attrs
 check("calibrated /beams = last iteration's micro parameters",
       (b["youngs_modulus_Pa"], b["shear_modulus_Pa"], b["strain_threshold_scale"], b["rotation_threshold_scale_rad"])
-      == (Eb[-1], Gb[-1], e0[-1], th0[-1]) and b["weibull_shape"] == 3.0 and b["diameter_m"] == 5e-4
-      and b["bending_variant"] == "euler_bernoulli")
+      == (Eb[-1], Gb[-1], e0[-1], th0[-1]) and b["weibull_shape"] == 3.0 and b["diameter_m"] == d[-1]
+      and d[0] == 5e-4 and b["bending_variant"] == "printed" and b["strain_term"] == "squared")
 
 # Curves and the quasi-static check.
 nr = int(f["curves"].attrs["n_rates"])

@@ -74,8 +74,8 @@ edit_case params/beams.toml 's/^strain_scale = 0.02 /strain_scale = 0.021 /' \
 edit_case params/packing.toml 's/^acceleration_m_s2 = 2.0e4/acceleration_m_s2 = 2.1e4/' \
   "edit packing.compaction.acceleration_m_s2" "$ALL" "$FOUR"
 edit_case params/packing.toml 's/^seed = 12/seed = 13/' "edit packing.bar.seed" "bond bar,pack bar" agglomerate_bar,specimen_bar
-edit_case params/particles.toml 's/^damping_tangential = 0.05/damping_tangential = 0.06/' \
-  "edit particles.contacts.damping_tangential" "$ALL" "$FOUR"
+edit_case params/particles.toml 's/^viscous_tangential_1_s = 0.05/viscous_tangential_1_s = 0.06/' \
+  "edit particles.contacts.viscous_tangential_1_s" "$ALL" "$FOUR"
 edit_case params/scale/tiny.toml 's/^gas.steps = 1000/gas.steps = 1100/' "edit the tiny scale's packing.gas.steps" "$ALL" "$FOUR"
 rm -rf "$W/params" && cp -rp "$TMP/params.orig" "$W/params"  # the parameters the serial make used
 

@@ -181,7 +181,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
   for (std::int64_t i = 0; i < n; ++i) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     double power = 0.0;
-    if (model_.beams) {
+    if (model_.beams && !nonconservative) {
       for (std::int32_t e : incident_beams(i)) {
         const BeamLoad& load = beam_loads_[e >> 1];
         if (e & 1) {
@@ -192,12 +192,21 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
           t += load.torque_on_i_N_m;
         }
       }
-      if (nonconservative) {  // the work of the printed law's missing shear
-        Vec3 f_nc = Vec3::Zero();
-        for (std::int32_t e : incident_beams(i)) {
-          if (e & 1) f_nc += beam_nonconservative_force_N_[e >> 1];
-          else f_nc -= beam_nonconservative_force_N_[e >> 1];
+    } else if (model_.beams) {  // the same, with the force of the printed law's missing shear
+      Vec3 f_nc = Vec3::Zero();
+      for (std::int32_t e : incident_beams(i)) {
+        const BeamLoad& load = beam_loads_[e >> 1];
+        if (e & 1) {
+          f += load.force_on_j_N;
+          t += load.torque_on_j_N_m;
+          f_nc += beam_nonconservative_force_N_[e >> 1];
+        } else {
+          f -= load.force_on_j_N;
+          t += load.torque_on_i_N_m;
+          f_nc -= beam_nonconservative_force_N_[e >> 1];
         }
+      }
+      {  // its power, with this and the previous evaluation's forces (Simulation::step)
         sphere_nonconservative_power_W_[i] = f_nc.dot(p.velocity_m_s[i]);
         sphere_nonconservative_power_previous_W_[i] = sphere_nonconservative_force_N_[i].dot(p.velocity_m_s[i]);
         sphere_nonconservative_force_N_[i] = f_nc;
