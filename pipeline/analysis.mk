@@ -1,7 +1,8 @@
 # Analysis (SPEC §5.8–5.10, issue 5): `label` turns every impact into a fragments artifact, `fit`
 # takes those of one Weibull shape to its fit artifact and LaTeX macros. $(IMPACTS), $(SHAPES)
 # and shape_dir come from pipeline/impact.mk. `label` reads params/analysis.toml [cracks] (the
-# g(theta) rules; the fragments themselves have no parameters), `fit` the rest of it.
+# g(theta) rules) and [run_length] (the cut-off times of /run_length; the fragments themselves
+# have no parameters), `fit` all of it.
 
 ANALYSIS_PARAMS := params/analysis.toml
 fragments_of = $(patsubst $(call shape_dir,$(1))/impact/%,$(call shape_dir,$(1))/fragments/%,$(IMPACTS_k$(1)))

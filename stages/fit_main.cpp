@@ -142,6 +142,7 @@ int main(int argc, char** argv) {
         io::ParamReader r(set, stagelib::stage_param_scope("fit"));
         const analysis::AnalysisConfig c = read_config(r);
         const stagelib::CracksParams cracks_params = stagelib::read_cracks_params(r);  // label's section
+        (void)stagelib::read_run_length_params(r);  // label's too: checked here, used by label only
         r.finish();
         const std::string our_cracks = cracks_lines(r.canonical_text());
 

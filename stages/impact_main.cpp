@@ -62,6 +62,8 @@ int main(int argc, char** argv) {
                                                 {{"verlet", IntegratorKind::velocity_verlet}, {"gear_pc6", IntegratorKind::gear_pc6}});
         c.dt_s = r.require<double>("impact.scene.dt_s", Range::greater_than(0));
         c.quiet_time_s = r.require<double>("impact.scene.quiet_time_s", Range::greater_than(0));
+        const double quiet_contact_times =
+            r.require<double>("impact.scene.quiet_contact_times", Range::at_least(0));
         c.max_time_s = r.require<double>("impact.scene.max_time_s", Range::greater_than(0));
         c.initial_gap_m = r.require<double>("impact.scene.initial_gap_m", Range::at_least(0));
         c.series_interval_steps = r.require<std::int64_t>("impact.recording.series_interval_steps", Range::at_least(1));
@@ -87,7 +89,20 @@ int main(int argc, char** argv) {
                                    cal.macro_poisson_ratio, m.plate_modulus_Pa, m.plate_poisson_ratio,
                                    m.contacts_between_bonded};
         c.specimen_diameter_m = spec_in.double_attribute("/", "shape_x_m");  // the carving diameter D
-        scenes::ImpactRun run(stagelib::read_specimen(spec_in), mat, c);
+        BondedSpecimen specimen = stagelib::read_specimen(spec_in);
+        if (quiet_contact_times > 0.0) {
+          // The quiet time in Hertz contact times of the calibrated sphere on the plate at v_i:
+          // t_c = 2.943 delta_max / v (VALIDATION.md), delta_max = (5 m v^2 / (4 k_H))^(2/5).
+          double mass = 0.0;
+          for (double mi : specimen.particles.mass_kg) mass += mi;
+          const HertzContactLaw solid{effective_modulus(cal.macro_youngs_modulus_Pa, cal.macro_poisson_ratio,
+                                                        m.plate_modulus_Pa, m.plate_poisson_ratio)};
+          const double k_hertz = solid.hertz_stiffness(0.5 * c.specimen_diameter_m);
+          c.quiet_time_s = quiet_contact_times * 2.943275 * hertz_max_overlap(k_hertz, mass, speed) / speed;
+          std::fprintf(stderr, "impact: quiet time %g Hertz contact times = %.3g us\n", quiet_contact_times,
+                       c.quiet_time_s * 1e6);
+        }
+        scenes::ImpactRun run(std::move(specimen), mat, c);
 
         io::Provenance prov = stagelib::make_provenance(
             "impact", r, {spec_in.as_input(), cal_in.as_input()},

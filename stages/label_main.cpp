@@ -1,12 +1,17 @@
 // label: the fragments of one impact (SPEC §5, last paragraph; §5.8): connected components of the
 // spheres joined by intact beams, their masses, sizes, centres, velocities, initial centroids, and
 // the impact's summary; and its meridional cracks (SPEC §5.4): g(theta) of the broken beams about
-// the load axis at several times and the crack spacing. Reads an impact artifact, writes a
-// fragments artifact (+ XDMF sidecar). Parameters: the [cracks] section of params/analysis.toml
-// (scope "analysis.cracks"); the fragments themselves have none.
+// the load axis at several times and the crack spacing; and the fragment summary against the
+// cut-off time (the run length, issue 10): only the beams broken by each cut-off, from the impact's
+// break events. Reads an impact artifact, writes a fragments artifact (+ XDMF sidecar). Parameters:
+// the [cracks] and [run_length] sections of params/analysis.toml (scopes "analysis.cracks",
+// "analysis.run_length"); the fragments themselves have none.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include "fragsim/analysis/cracks.hpp"
 #include "fragsim/analysis/fragments.hpp"
@@ -73,6 +78,59 @@ stagelib::CracksRecord cracks_record(const analysis::CrackAnalysis& a, const sta
   return c;
 }
 
+/// /run_length: the cut-offs t_fc + f t_c (f of [run_length] times_contact_times) and the end of the
+/// run (its end time or the last break, whichever is later, as for /cracks). A cut-off needs t_fc and
+/// t_c measured (else its row is undefined, -1); one at or after the end gets the end's values.
+stagelib::RunLengthRecord run_length(const stagelib::ImpactOutcome& o, const stagelib::RunLengthParams& p) {
+  stagelib::RunLengthRecord r;
+  const double t_fc = o.first_contact_time_s, t_c = o.contact_time_s;
+  double end = o.end_time_s;
+  for (double t : o.break_time_s) end = std::max(end, t);
+  const bool measured = t_fc >= 0.0 && t_c > 0.0;
+  r.first_contact_time_s = t_fc;
+  r.contact_time_s = t_c;
+  r.end_time_s = end;
+  std::vector<double> times;  // the defined rows' times, the end last
+  for (double f : p.times_contact_times) {
+    const double t = measured ? t_fc + f * t_c : -1.0;
+    r.cutoff_contact_times.push_back(measured ? f : -1.0);
+    r.time_s.push_back(t);
+    r.time_after_contact_s.push_back(measured ? f * t_c : -1.0);
+    r.defined.push_back(measured ? 1 : 0);
+    r.after_end.push_back(measured && t >= end ? 1 : 0);
+    if (measured) times.push_back(std::min(t, end));
+  }
+  r.cutoff_contact_times.push_back(measured ? (end - t_fc) / t_c : -1.0);
+  r.time_s.push_back(end);
+  r.time_after_contact_s.push_back(t_fc >= 0.0 ? end - t_fc : -1.0);
+  r.defined.push_back(1);
+  r.after_end.push_back(1);
+  times.push_back(end);
+  const std::vector<analysis::FragmentsAtTime> at = analysis::fragments_at_times(
+      {o.mass_kg, o.initial_position_m, o.final_position_m, o.final_velocity_m_s, o.end_i, o.end_j, o.intact},
+      o.break_time_s, o.break_beam, times);
+  std::size_t next = 0;
+  for (std::size_t k = 0; k < r.time_s.size(); ++k) {
+    if (!r.defined[k]) {
+      r.n_breaks.push_back(-1);
+      r.n_fragments.push_back(-1);
+      r.n_singletons.push_back(-1);
+      r.largest.push_back(-1.0);
+      r.second.push_back(-1.0);
+      r.m2_over_m1.push_back(-1.0);
+      continue;
+    }
+    const analysis::FragmentsAtTime& a = at[next++];
+    r.n_breaks.push_back(a.n_breaks);
+    r.n_fragments.push_back(a.summary.n_fragments);
+    r.n_singletons.push_back(a.summary.n_singletons);
+    r.largest.push_back(a.summary.largest);
+    r.second.push_back(a.summary.second);
+    r.m2_over_m1.push_back(a.summary.m2_over_m1);
+  }
+  return r;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -85,6 +143,7 @@ int main(int argc, char** argv) {
         const io::ParamSet set = stagelib::load_stage_params(args);
         io::ParamReader r(set, stagelib::stage_param_scope("label"));
         const stagelib::CracksParams cp = stagelib::read_cracks_params(r);
+        const stagelib::RunLengthParams rp = stagelib::read_run_length_params(r);
         r.finish();
         const io::ArtifactReader in(args.inputs.at(0), stagelib::kImpactSchema, stagelib::kImpactVersion);
         const stagelib::ImpactOutcome o = stagelib::read_impact_outcome(in);
@@ -126,6 +185,7 @@ int main(int argc, char** argv) {
         f.moment_2 = s.moment_2;
         f.m2_over_m1 = s.m2_over_m1;
         f.cracks = cracks_record(cracks, cp, o);
+        f.run_length = run_length(o, rp);
         std::fprintf(stderr,
                      "label: v = %g m/s: %zu spheres, %lld of %lld beams intact, %lld fragments (%lld singletons), "
                      "largest %.4f, second %.4f, M2/M1 %.4g\n",
@@ -139,6 +199,20 @@ int main(int argc, char** argv) {
                      static_cast<long long>(cracks.pairs.back().n), o.break_time_s.size(), 1e3 * cracks.exclusion_radius_m,
                      1e3 * cracks.exclusion_height_m, e.cracks, f.cracks.status.c_str(),
                      e.spacing_rad * 180.0 / std::numbers::pi);
+        {
+          const stagelib::RunLengthRecord& rl = f.run_length;
+          std::string line;
+          char buf[96];
+          for (std::size_t k = 0; k < rl.time_s.size(); ++k) {
+            if (!rl.defined[k]) continue;
+            const bool last = k + 1 == rl.time_s.size();
+            std::snprintf(buf, sizeof buf, "%s%.3g us%s: %.4f/%lld", line.empty() ? "" : ", ",
+                          1e6 * rl.time_after_contact_s[k], last ? " (end)" : rl.after_end[k] ? " (after the end)" : "",
+                          rl.largest[k], static_cast<long long>(rl.n_fragments[k]));
+            line += buf;
+          }
+          std::fprintf(stderr, "label: run length (after first contact: largest/fragments): %s\n", line.c_str());
+        }
         stagelib::write_fragments(args.output, f, stagelib::make_provenance("label", r, {in.as_input()}, {}));
       });
 }

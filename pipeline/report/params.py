@@ -55,7 +55,8 @@ def main():
         cal.attr(b0, "shear_modulus_Pa") * GPA)
     rest = spec.dataset("beams/rest_length_m")
     row("beams", "mean length", "$L$", "L", float(np.mean(rest)) * MM if rest.size else float("nan"), "mm", "specimen")
-    row("beams", "diameter", "$d$", "BeamDiameter", cal.attr(b, "diameter_m") * MM, "mm", "calibration")
+    row("beams", "diameter", "$d$", "BeamDiameter", cal.attr(b, "diameter_m") * MM, "mm", "calibration",
+        cal.attr(b0, "diameter_m") * MM)
     row("beams", "strain threshold scale", "$\\varepsilon_0$", "EpsZero", cal.attr(b, "strain_threshold_scale"), "",
         "calibration", cal.attr(b0, "strain_threshold_scale"))
     row("beams", "bending threshold scale", "$\\theta_0$", "ThetaZero", cal.attr(b, "rotation_threshold_scale_rad") * DEG,
@@ -64,7 +65,9 @@ def main():
     m.define("fsParShapeCalibration", t.plain(float(cal.attr(b, "weibull_shape"))))
     row("beams", "Weibull shape" + ("s (scans)" if len(shapes) > 1 else ""), "$k$", "K",
         ", ".join(t.plain(k) for k in shapes), "", "fit chain" if fits else "calibration", formatted=True)
-    row("beams", "bending law", "", "BendingVariant", t.tex_text(t.text(cal.attr(b, "bending_variant"))), "",
+    row("beams", "beam law", "", "BendingVariant", t.tex_text(t.text(cal.attr(b, "bending_variant"))), "",
+        "calibration", formatted=True)
+    row("beams", "(P5) strain term", "", "StrainTerm", t.tex_text(t.text(cal.attr(b, "strain_term"))), "",
         "calibration", formatted=True)
 
     row("spheres", "Hertz modulus", "$E_p$", "Ep", imp.param("particles.spheres.hertz_modulus_Pa") * GPA, "GPa", "impact")
@@ -75,9 +78,15 @@ def main():
     row("plate", "Young's modulus", "$E_w$", "Ew", imp.param("particles.plate.youngs_modulus_Pa") * GPA, "GPa", "impact")
     row("plate", "Poisson's ratio", "$\\nu_w$", "NuW", imp.param("particles.plate.poisson_ratio"), "", "impact")
     row("contacts", "friction coefficient", "$\\mu$", "Mu", imp.param("particles.contacts.friction_coefficient"), "", "impact")
-    row("contacts", "normal damping", "$\\gamma_n$", "GammaN", imp.param("particles.contacts.damping_normal"), "", "impact")
-    row("contacts", "tangential damping", "$\\gamma_t$", "GammaT", imp.param("particles.contacts.damping_tangential"), "",
+    law = imp.param("particles.contacts.damping_law")
+    row("contacts", "damping law", "", "DampingLaw", t.tex_text(law), "", "impact", formatted=True)
+    key, unit = ("viscous_{}_1_s", "s$^{-1}$") if law == "viscous" else ("tsuji_{}", "")
+    row("contacts", "normal damping", "$\\gamma_n$", "GammaN", imp.param("particles.contacts." + key.format("normal")), unit,
         "impact")
+    row("contacts", "tangential damping", "$\\gamma_t$", "GammaT",
+        imp.param("particles.contacts." + key.format("tangential")), unit, "impact")
+    row("contacts", "Hertz between bonded spheres", "", "HertzBonded",
+        "yes" if imp.param("particles.contacts.hertz_between_bonded") else "no", "", "impact", formatted=True)
 
     row("system", "time step, impact", "$\\Delta t$", "Dt", imp.attr("/", "dt_s") * 1e9, "ns", "impact")
     row("system", "critical step, impact", "", "DtCritical", imp.attr("/", "dt_critical_s") * 1e9, "ns", "impact")

@@ -4,7 +4,9 @@
 # labelling recomputed here from the impact's intact beams; particle counts add to N, masses to
 # M_tot; per-fragment sums; summary and M2/M1 of SPEC §5.8), units, content hash and sidecar; its
 # /cracks group (SPEC §5.4) recomputed from the impact's breaks (exclusions, times, exact pair
-# counts by angular separation, g, mode powers, the spacing rule); the fit artifact (inputs,
+# counts by angular separation, g, mode powers, the spacing rule); its /run_length group (the
+# fragments counting only the beams broken by each cut-off, recomputed from the impact's break
+# events; the run-length table of pipeline/report/runlength.py on a scan); the fit artifact (inputs,
 # regimes, F(m) a probability density, statuses, the crack spacing over realizations); the macro
 # file parses and holds every macro docs/artifacts.md lists; --macro-prefix prefixes every name
 # (and LaTeX loads both files side by side, when pdflatex is there), a bad prefix is refused; a
@@ -76,9 +78,9 @@ def check_cracks(check, name, imp, f):
            (l.split(' = ', 1) for l in f['provenance'].attrs['params_toml'].splitlines())}
     keys = ['times_contact_times', 'axis_exclusion_fraction', 'plate_exclusion_fraction', 'theta_bins',
             'min_breaks', 'peak_smoothing_deg', 'peak_prominence']
-    check(sorted(prm) == sorted('analysis.cracks.' + k for k in keys)
+    check(sorted(prm) == sorted(['analysis.cracks.' + k for k in keys] + ['analysis.run_length.times_contact_times'])
           and all(prm['analysis.cracks.' + k] == C[k] for k in keys if k != 'times_contact_times'),
-          f'{name}: @params_toml holds the [cracks] keys, as /cracks records them')
+          f'{name}: @params_toml holds the [cracks] keys, as /cracks records them, and [run_length]')
     x0, r, m = imp['initial/position_m'][()], imp['particles/radius_m'][()], imp['particles/mass_kg'][()]
     axis = (m[:, None] * x0).sum(axis=0) / m.sum()
     plate = imp.attrs['plate_z_m']
@@ -136,6 +138,61 @@ def check_cracks(check, name, imp, f):
           f'{name}: {status}, {C["n_cracks"]} cracks at {[round(math.degrees(a)) for a in want_az]} deg, '
           f'spacing {math.degrees(C["spacing_rad"]):.4g} deg (the end row)')
     return int(C['n_cracks']), float(C['spacing_rad'])
+
+def check_run_length(check, name, imp, f):
+    """/run_length recomputed: the fragments of the beams not broken by each cut-off (docs/artifacts.md)."""
+    R, A = f['run_length'], f['run_length'].attrs
+    fs = tomllib.loads(f['provenance'].attrs['params_toml'])['analysis']['run_length']['times_contact_times']
+    t_fc, t_c, end = imp.attrs['first_contact_time_s'], imp.attrs['contact_time_s'], imp.attrs['end_time_s']
+    bt, bb = imp['breaks/time_s'][()], imp['breaks/beam'][()]
+    end = max([end] + list(bt))
+    measured = t_fc >= 0 and t_c > 0
+    ei, ej, fin = imp['beams/end_i'][()], imp['beams/end_j'][()], imp['beams/intact'][()]
+    mass = imp['particles/mass_kg'][()]
+    n = len(mass)
+    check(len(set(bb.tolist())) == len(bb) and not fin[bb].any(),
+          f'{name}: every break event is of a distinct beam, broken at the end ({len(bb)} of {int((fin == 0).sum())} broken)')
+    def summary(t):
+        intact = fin.copy()
+        intact[bb[bt > t]] = 1
+        parent = list(range(n))
+        def root(x):
+            while parent[x] != x:
+                parent[x] = parent[parent[x]]
+                x = parent[x]
+            return x
+        for i, j, ok in zip(ei, ej, intact):
+            if ok:
+                parent[root(i)] = root(j)
+        comp = {}
+        for k in range(n):
+            comp[root(k)] = comp.get(root(k), 0.0) + mass[k]
+        m = np.sort(np.array(list(comp.values())) / mass.sum())[::-1]
+        M1, M2 = m[1:].sum(), (m[1:] ** 2).sum()
+        return int((bt <= t).sum()), len(m), m[0], m[1] if len(m) > 1 else 0.0, M2 / M1 if M1 > 0 else 0.0
+    rows = [(x, t_fc + x * t_c) for x in fs] if measured else [(-1.0, -1.0)] * len(fs)
+    rows.append(((end - t_fc) / t_c if measured else -1.0, end))
+    ok = len(R['time_s']) == len(rows) and A['n_cutoffs'] == len(fs) and A['end_time_s'] == end
+    bad = []
+    for k, (x, t) in enumerate(rows if ok else []):
+        last = k == len(rows) - 1
+        good = math.isclose(R['cutoff_contact_times'][k], x, rel_tol=1e-12) and math.isclose(R['time_s'][k], t, rel_tol=1e-14)
+        good &= R['defined'][k] == (1 if measured or last else 0)
+        if R['defined'][k]:
+            b, nf, m1, m2, mm = summary(min(t, end))
+            good &= R['after_end'][k] == (1 if t >= end else 0)
+            good &= (R['n_breaks'][k], R['n_fragments'][k]) == (b, nf) and math.isclose(R['largest'][k], m1, rel_tol=1e-12)
+            good &= math.isclose(R['second'][k], m2, rel_tol=1e-12, abs_tol=1e-15)
+            good &= math.isclose(R['m2_over_m1'][k], mm, rel_tol=1e-10, abs_tol=1e-15)
+        else:
+            good &= R['largest'][k] == -1 and R['n_fragments'][k] == -1
+        if not good:
+            bad.append(k)
+    fa = f.attrs
+    ok &= not bad and R['n_fragments'][-1] == fa['n_fragments'] and R['largest'][-1] == fa['largest_mass_fraction']
+    check(ok, f'{name}: /run_length at {fs} t_c and the end recomputed from the breaks (bad rows {bad}): '
+              f'largest {list(np.round(R["largest"][()], 4))}, fragments {list(R["n_fragments"][()])}, '
+              f'after the end {list(R["after_end"][()])}')
 PYEOF
 cat > "$TMP/checks.py" << 'PYEOF'
 import glob, math, os, re, sys
@@ -144,7 +201,7 @@ sys.path.insert(0, os.path.dirname(sys.argv[1]))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import artifact_checks as ac
 from artifact_checks import check
-from cracks_ref import check_cracks
+from cracks_ref import check_cracks, check_run_length
 
 data = sys.argv[2]
 impacts = sorted(glob.glob(f'{data}/impact/v*/r*.h5'))
@@ -155,7 +212,7 @@ check(len(impacts) >= 1 and [p.replace('/impact/', '/fragments/') for p in impac
 def generic(path, schema, stage, sidecar):
     name = os.path.relpath(path, data)
     with h5py.File(path, 'r') as f:
-        want_version = {'fragsim.fragments': 2, 'fragsim.fit': 2}.get(schema, 1)
+        want_version = {'fragsim.fragments': 3, 'fragsim.fit': 2}.get(schema, 1)
         check(f.attrs['fragsim_schema'] == schema and f.attrs['fragsim_schema_version'] == want_version,
               f'{name}: schema {f.attrs["fragsim_schema"]} v{f.attrs["fragsim_schema_version"]}')
         check(f['provenance'].attrs['stage'] == stage, f'{name}: @stage = {f["provenance"].attrs["stage"]}')
@@ -228,6 +285,7 @@ for ip, fp in zip(impacts, frags):
         check(A['n_singletons'] == int((counts == 1).sum()) and A['n_intact_beams'] == int(imp['beams/intact'][()].sum()),
               f'{name}: {A["n_singletons"]} singletons, {A["n_intact_beams"]} intact beams')
         crack_of[(A['speed_m_s'], A['realization_seed'])] = check_cracks(check, name, imp, f)
+        check_run_length(check, name, imp, f)
 
 fit = f'{data}/fit.h5'
 generic(fit, 'fragsim.fit', 'fit', False)
@@ -354,6 +412,8 @@ fit_case "edit analysis.bootstrap.resamples (fit reads it, label does not): fit 
   's/^resamples = 1000/resamples = 900/' fit
 fit_case "edit analysis.cracks.theta_bins (label's section): label and fit rerun, nothing upstream" \
   's/^theta_bins = 36 /theta_bins = 30 /' fit,label
+fit_case "edit analysis.run_length.times_contact_times (label's section): label and fit rerun, nothing upstream" \
+  's/^times_contact_times = \[0.5, 1.0, 2.0, 4.0\]/times_contact_times = [0.5, 1.0, 3.0]/' fit,label
 
 echo "-- a second realization in the design (the tiny scale's [impact] design.realizations 1 -> 2):"
 echo "   make impacts runs the new impact only"
@@ -416,7 +476,7 @@ expect "fit --macro-prefix Wk" quiet "${FIT[@]}" "${ins[@]}" --macro-prefix Wk -
 cat > "$TMP/scan.py" << 'PYEOF'
 import math, re, sys, h5py, numpy as np
 from artifact_checks import check, done
-from cracks_ref import check_cracks
+from cracks_ref import check_cracks, check_run_length
 a, b = h5py.File(sys.argv[1] + '/fit.h5', 'r'), h5py.File(sys.argv[1] + '/fit_rev.h5', 'r')
 diff = []
 def walk(name, o):
@@ -459,6 +519,7 @@ for v in (10, 160, 240):
     for r in (0, 1):
         with h5py.File(f'{sys.argv[1]}/impact_v{v}_r{r}.h5', 'r') as imp, h5py.File(f'{sys.argv[1]}/frag_v{v}_r{r}.h5', 'r') as f:
             crack[(v, f.attrs['realization_seed'])] = check_cracks(check, f'frag_v{v}_r{r}', imp, f)
+            check_run_length(check, f'frag_v{v}_r{r}', imp, f)
 tex = open(sys.argv[1] + '/results.tex').read()
 for i, v in enumerate((10, 160, 240)):
     sp = [crack[k][1] for k in sorted(crack) if k[0] == v and crack[k][1] > 0]
@@ -492,6 +553,61 @@ else
   echo "  FAIL: the scan's fit"
   FAILS=$((FAILS + 1))
 fi
+
+echo "-- the run-length table (pipeline/report/runlength.py) on the scan"
+RL=("$PY" -B "$W/pipeline/report/runlength.py")
+scan_frags=()
+for v in 10 160 240; do for r in 0 1; do scan_frags+=("$S/frag_v${v}_r$r.h5"); done; done
+expect "runlength.py on the six fragments artifacts" quiet "${RL[@]}" --out "$S/runlength.tex" --markdown "$S/runlength.md" \
+  "${scan_frags[@]}"
+cat > "$TMP/runlength_check.py" << 'PYEOF'
+import math, sys, h5py, numpy as np
+from artifact_checks import check, done
+sys.path.insert(0, sys.argv[2])
+import texlib as t
+import runlength
+S = sys.argv[1]
+md = [l for l in open(S + '/runlength.md').read().splitlines() if l.startswith('|')]
+tex = open(S + '/runlength.tex').read()
+cut = [0.5, 1.0, 2.0, 4.0]
+check(len(md) == 2 + 3 * 5 and md[0].split('|')[4:-1] == [f' {t.plain(c)} t_c ' for c in cut] + [' end '],
+      f'runlength.md: a header, columns per cut-off and the end, 5 rows per speed ({len(md)} lines)')
+check(tex.count('\\begin{table}') == 1 and '\\label{tab:runlength}' in tex and tex.count('\\addlinespace') == 2,
+      'runlength.tex: one table float (one Weibull shape), tab:runlength, three speed groups')
+bad = []
+for i, v in enumerate((10, 160, 240)):
+    fs = [h5py.File(f'{S}/frag_v{v}_r{r}.h5', 'r') for r in (0, 1)]
+    for row, (name, kind) in enumerate((('time_after_contact_s', 'time'), ('largest', 'fraction'), ('second', 'fraction'),
+                                        ('n_fragments', 'count'), ('n_breaks', 'count'))):
+        cells = [c.strip() for c in md[2 + 5 * i + row].split('|')[4:-1]]
+        for k in range(len(cut) + 1):
+            ok = [f for f in fs if f['run_length/defined'][k]]  # (undefined rows: contact time not measured)
+            x = np.array([f['run_length/' + name][k] * (1e6 if name.endswith('_s') else 1.0) for f in ok])
+            se = float(x.std(ddof=1) / math.sqrt(len(x))) if len(x) > 1 else None
+            # (its number format; the mean and se here)
+            want = runlength.cell_text(float(x.mean()), se, kind)[1] if len(x) else 'n/a'
+            late = k < len(cut) and any(f['run_length/after_end'][k] for f in ok)
+            want += ('†' if late else '') + (f' ({len(ok)})' if len(ok) < len(fs) else '')
+            if cells[k] != want:
+                bad.append((v, name, k, cells[k], want))
+check(not bad, f'runlength.md: every cell the mean +- standard error of the two realizations (bad: {bad[:3]})')
+done()
+PYEOF
+if PYTHONPATH="$(dirname "$CHECKS")" "$PY" "$TMP/runlength_check.py" "$S" "$W/pipeline/report" > "$TMP/runlength.log" 2>&1; then
+  sed 's/^/  /' "$TMP/runlength.log"
+else
+  sed 's/^/  /' "$TMP/runlength.log"
+  echo "  FAIL: the run-length table"
+  FAILS=$((FAILS + 1))
+fi
+mkdir -p "$S/other_cutoffs"
+sed 's/^times_contact_times = \[0.5, 1.0, 2.0, 4.0\]/times_contact_times = [1.0]/' "$S/analysis.toml" > "$S/other_cutoffs/analysis.toml"
+expect "label with other [run_length] cut-offs ([1.0])" quiet "$STAGES/fragsim-label" \
+  --params "$S/other_cutoffs/analysis.toml" --in "$S/impact_v160_r0.h5" -o "$S/frag_cutoffs.h5"
+rc=0
+"${RL[@]}" --out "$S/bad_rl.tex" "$S/frag_v160_r1.h5" "$S/frag_cutoffs.h5" > "$TMP/rl_bad.log" 2>&1 || rc=$?
+expect "runlength.py refuses fragments labelled with other cut-offs (exit $rc: $(grep -m1 error "$TMP/rl_bad.log" | cut -c1-120))" \
+  bash -c "[ $rc != 0 ] && [ ! -e '$S/bad_rl.tex' ] && grep -q 'same parameters' '$TMP/rl_bad.log'"
 
 # LaTeX takes both macro files side by side (no clash), and their values print.
 if command -v pdflatex > /dev/null; then
@@ -545,6 +661,10 @@ mkdir -p "$S/bad_smoothing" "$S/other_cracks"
 sed 's/^peak_smoothing_deg = .*/peak_smoothing_deg = 0.0/' "$S/analysis.toml" > "$S/bad_smoothing/analysis.toml"
 refused "label with cracks.peak_smoothing_deg = 0" "$S/bad.h5" "peak_smoothing_deg" \
   "$STAGES/fragsim-label" --params "$S/bad_smoothing/analysis.toml" --in "$S/impact_v160_r0.h5" -o "$S/bad.h5"
+mkdir -p "$S/bad_cutoffs"
+sed 's/^times_contact_times = \[0.5, 1.0, 2.0, 4.0\]/times_contact_times = [2.0, 1.0]/' "$S/analysis.toml" > "$S/bad_cutoffs/analysis.toml"
+refused "label with run_length.times_contact_times = [2.0, 1.0]" "$S/bad.h5" "run_length.times_contact_times" \
+  "$STAGES/fragsim-label" --params "$S/bad_cutoffs/analysis.toml" --in "$S/impact_v160_r0.h5" -o "$S/bad.h5"
 sed 's/^theta_bins = .*/theta_bins = 18/' "$S/analysis.toml" > "$S/other_cracks/analysis.toml"
 expect "label with other [cracks] (theta_bins = 18)" quiet "$STAGES/fragsim-label" --params "$S/other_cracks/analysis.toml" \
   --in "$S/impact_v160_r0.h5" -o "$S/frag_other.h5"

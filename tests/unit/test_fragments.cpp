@@ -1,5 +1,6 @@
 // Fragment labelling (SPEC §5, last paragraph) on hand-built beam graphs, the per-fragment
-// properties, and the moments M_k with the largest fragment excluded (SPEC §5.8).
+// properties, the moments M_k with the largest fragment excluded (SPEC §5.8), and the summary
+// against the cut-off time from break events (fragments_at_times, the run length).
 #include <gtest/gtest.h>
 
 #include <boost/graph/adjacency_list.hpp>
@@ -39,6 +40,11 @@ struct Scene {
     intact.push_back(ok ? 1 : 0);
   }
   [[nodiscard]] Labelling label() const { return label_fragments({mass, initial, final, velocity, end_i, end_j, intact}); }
+  [[nodiscard]] std::vector<FragmentsAtTime> at(const std::vector<double>& break_time,
+                                                const std::vector<std::int32_t>& break_beam,
+                                                const std::vector<double>& times) const {
+    return fragments_at_times({mass, initial, final, velocity, end_i, end_j, intact}, break_time, break_beam, times);
+  }
 };
 
 /// The partition as sets of spheres, independent of the numbering.
@@ -235,4 +241,119 @@ TEST(Fragments, RefusesBadInput) {
   EXPECT_THROW(z.label(), std::invalid_argument);
   Scene e(0);
   EXPECT_THROW(e.label(), std::invalid_argument);
+}
+
+TEST(RunLength, ChainBreakingAtKnownTimes) {
+  // Spheres 0-1-2-3-4 of masses 1..5 (15 kg) in a chain; beams 0 (0-1), 1 (1-2), 2 (2-3), 3 (3-4).
+  // Beam 1 breaks at 1 us, beam 2 at 2 us, beam 0 at 3 us (events out of time order); beam 3
+  // holds. At the end: {0}, {1}, {2}, {3, 4}.
+  Scene s(5, {1.0, 2.0, 3.0, 4.0, 5.0});
+  s.beam(0, 1, false);
+  s.beam(1, 2, false);
+  s.beam(2, 3, false);
+  s.beam(3, 4, true);
+  const std::vector<double> when = {2e-6, 1e-6, 3e-6};
+  const std::vector<std::int32_t> beam = {2, 1, 0};
+  // Cut-offs before any break, at a break (counted: time <= t), between breaks, after the last,
+  // not in order.
+  const std::vector<double> cut = {0.5e-6, 1e-6, 2.5e-6, 10e-6, 0.0};
+  const auto at = s.at(when, beam, cut);
+  ASSERT_EQ(at.size(), cut.size());
+  struct Want {
+    std::int64_t breaks, fragments, singletons;
+    double largest, second;
+  };
+  const Want want[] = {
+      {0, 1, 0, 1.0, 0.0},                // whole
+      {1, 2, 0, 12.0 / 15, 3.0 / 15},     // {0,1} 3 kg | {2,3,4} 12 kg
+      {2, 3, 1, 9.0 / 15, 3.0 / 15},      // {0,1} 3 | {2} 3 | {3,4} 9
+      {3, 4, 3, 9.0 / 15, 3.0 / 15},      // {0} 1 | {1} 2 | {2} 3 | {3,4} 9
+      {0, 1, 0, 1.0, 0.0},                // t = 0: whole
+  };
+  for (std::size_t k = 0; k < cut.size(); ++k) {
+    SCOPED_TRACE("cut-off " + std::to_string(cut[k]));
+    EXPECT_EQ(at[k].time_s, cut[k]);
+    EXPECT_EQ(at[k].n_breaks, want[k].breaks);
+    EXPECT_EQ(at[k].summary.n_fragments, want[k].fragments);
+    EXPECT_EQ(at[k].summary.n_singletons, want[k].singletons);
+    EXPECT_DOUBLE_EQ(at[k].summary.largest, want[k].largest);
+    EXPECT_DOUBLE_EQ(at[k].summary.second, want[k].second);
+  }
+  // M2/M1 at 2.5 us: others 3/15, 3/15 -> M1 = 6/15, M2 = 18/225, M2/M1 = 0.2.
+  EXPECT_DOUBLE_EQ(at[2].summary.m2_over_m1, 0.2);
+  // After the last break: the end's own labelling, exactly.
+  const FragmentSummary end = s.label().summary;
+  EXPECT_EQ(at[3].summary.n_fragments, end.n_fragments);
+  EXPECT_EQ(at[3].summary.largest, end.largest);
+  EXPECT_EQ(at[3].summary.second, end.second);
+  EXPECT_EQ(at[3].summary.m2_over_m1, end.m2_over_m1);
+  // The end state itself is not changed.
+  EXPECT_EQ(s.intact, (std::vector<std::uint8_t>{0, 0, 0, 1}));
+}
+
+TEST(RunLength, BeamBrokenWithoutEventIsBrokenFromTheStart) {
+  // 0-1-2 with beam 0 broken at the end but no break event (e.g. broken in the specimen), beam 1
+  // breaking at 5 us: before it, {0} | {1, 2}.
+  Scene s(3);
+  s.beam(0, 1, false);
+  s.beam(1, 2, false);
+  const auto at = s.at({5e-6}, {1}, {1e-6, 5e-6});
+  EXPECT_EQ(at[0].summary.n_fragments, 2);
+  EXPECT_DOUBLE_EQ(at[0].summary.largest, 2.0 / 3);
+  EXPECT_EQ(at[1].summary.n_fragments, 3);
+  EXPECT_EQ(at[1].n_breaks, 1);
+  EXPECT_TRUE(s.at({}, {}, {}).empty());
+}
+
+TEST(RunLength, MatchesBoostGraphAtEveryCutoff) {
+  // Random graphs, random break times: at each cut-off, the component count of the graph of the
+  // beams not broken by then (Boost.Graph).
+  Rng rng(777);
+  for (int trial = 0; trial < 20; ++trial) {
+    const std::size_t n = 30 + static_cast<std::size_t>(rng.uniform() * 100);
+    const std::size_t m = static_cast<std::size_t>(rng.uniform() * 2.0 * static_cast<double>(n));
+    Scene s(n);
+    std::vector<double> when;
+    std::vector<std::int32_t> beam;
+    std::vector<double> broke(m, -1.0);  // -1: intact at the end
+    for (std::size_t b = 0; b < m; ++b) {
+      const auto i = static_cast<int>(rng.uniform() * static_cast<double>(n));
+      const auto j = static_cast<int>(rng.uniform() * static_cast<double>(n));
+      const bool breaks = rng.uniform() < 0.5;
+      s.beam(i, j, !breaks);
+      if (breaks) {
+        broke[b] = rng.uniform();
+        when.push_back(broke[b]);
+        beam.push_back(static_cast<std::int32_t>(b));
+      }
+    }
+    const std::vector<double> cut = {0.1, 0.3, 0.6, 0.9, 1.0};
+    const auto at = s.at(when, beam, cut);
+    for (std::size_t c = 0; c < cut.size(); ++c) {
+      boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS> g(n);
+      std::int64_t breaks = 0;
+      for (std::size_t b = 0; b < m; ++b) {
+        if (broke[b] >= 0.0 && broke[b] <= cut[c]) {
+          ++breaks;
+          continue;
+        }
+        boost::add_edge(static_cast<std::size_t>(s.end_i[b]), static_cast<std::size_t>(s.end_j[b]), g);
+      }
+      std::vector<int> component(n);
+      const int count = boost::connected_components(g, component.data());
+      EXPECT_EQ(at[c].summary.n_fragments, count) << "trial " << trial << " cut-off " << cut[c];
+      EXPECT_EQ(at[c].n_breaks, breaks);
+    }
+    EXPECT_EQ(at.back().summary.n_fragments, s.label().summary.n_fragments);
+  }
+}
+
+TEST(RunLength, RefusesInconsistentBreaks) {
+  Scene s(3);
+  s.beam(0, 1, false);
+  s.beam(1, 2, true);
+  EXPECT_THROW(s.at({1e-6}, {1}, {0.0}), std::invalid_argument);         // beam 1 is intact at the end
+  EXPECT_THROW(s.at({1e-6, 2e-6}, {0, 0}, {0.0}), std::invalid_argument);  // beam 0 breaks twice
+  EXPECT_THROW(s.at({1e-6}, {2}, {0.0}), std::invalid_argument);         // no beam 2
+  EXPECT_THROW(s.at({1e-6}, {}, {0.0}), std::invalid_argument);          // lengths differ
 }

@@ -125,4 +125,42 @@ Labelling label_fragments(const ImpactState& st) {
   return out;
 }
 
+std::vector<FragmentsAtTime> fragments_at_times(const ImpactState& end, std::span<const double> break_time_s,
+                                                std::span<const std::int32_t> break_beam,
+                                                std::span<const double> times_s) {
+  const std::size_t m = end.intact.size();
+  if (break_time_s.size() != break_beam.size())
+    throw std::invalid_argument("fragments_at_times: break times and beams of different lengths");
+  // The beams intact before the first break: those intact at the end and those that broke.
+  std::vector<std::uint8_t> before(end.intact.begin(), end.intact.end());
+  for (std::size_t k = 0; k < break_beam.size(); ++k) {
+    const std::int32_t b = break_beam[k];
+    if (b < 0 || static_cast<std::size_t>(b) >= m)
+      throw std::invalid_argument("fragments_at_times: break " + std::to_string(k) + " of beam " + std::to_string(b) +
+                                  " outside [0, " + std::to_string(m) + ")");
+    if (end.intact[static_cast<std::size_t>(b)])
+      throw std::invalid_argument("fragments_at_times: break " + std::to_string(k) + ": beam " + std::to_string(b) +
+                                  " is intact at the end");
+    if (before[static_cast<std::size_t>(b)])
+      throw std::invalid_argument("fragments_at_times: beam " + std::to_string(b) + " breaks twice");
+    before[static_cast<std::size_t>(b)] = 1;
+  }
+  std::vector<FragmentsAtTime> out;
+  out.reserve(times_s.size());
+  std::vector<std::uint8_t> intact(m);
+  for (const double t : times_s) {
+    intact = before;
+    std::int64_t broken = 0;
+    for (std::size_t k = 0; k < break_beam.size(); ++k)
+      if (break_time_s[k] <= t) {
+        intact[static_cast<std::size_t>(break_beam[k])] = 0;
+        ++broken;
+      }
+    ImpactState at = end;
+    at.intact = intact;
+    out.push_back({t, broken, label_fragments(at).summary});
+  }
+  return out;
+}
+
 }  // namespace fragsim::analysis

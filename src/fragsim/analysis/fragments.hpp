@@ -1,6 +1,7 @@
 // Fragments of one impact (SPEC §5, last paragraph; §5.8): the connected components of the spheres
 // joined by intact beams, a sphere without an intact beam being a fragment of its own, and the
-// per-impact moments of the fragment masses.
+// per-impact moments of the fragment masses; and the same summary as it stood at earlier times,
+// from the impact's break events (the run length: what the stop rule cuts off).
 #pragma once
 
 #include <cstddef>
@@ -67,6 +68,24 @@ struct Labelling {
 
 /// Labels the fragments of an impact and computes their properties and the summary.
 Labelling label_fragments(const ImpactState& state);
+
+/// The fragments as they stood at time `time_s`: the components of the beams not broken by then.
+struct FragmentsAtTime {
+  double time_s = 0.0;
+  std::int64_t n_breaks = 0;  ///< break events with time <= time_s
+  FragmentSummary summary;    ///< of label_fragments on the beams intact at time_s
+};
+
+/// The fragment summary at each time of `times_s` (any order; rows in that order), from the
+/// end state `end` and the run's break events (`break_time_s`, `break_beam`: beam rows, any order):
+/// a beam is intact at t when it is intact at the end or breaks after t (time > t). So a beam broken
+/// at the end without a break event counts as broken from the start, and a time at or after the
+/// last break gives the end's own labelling. Each time is labelled by label_fragments (the same
+/// components, masses and summary). Throws std::invalid_argument for break arrays of different
+/// lengths, a break of a beam outside [0, M), one intact at the end, or one beam broken twice.
+std::vector<FragmentsAtTime> fragments_at_times(const ImpactState& end, std::span<const double> break_time_s,
+                                                std::span<const std::int32_t> break_beam,
+                                                std::span<const double> times_s);
 
 /// M_k = sum_i m_i^k - m_max^k (SPEC §5.8: the largest excluded). Empty input: 0.
 double moment_excluding_largest(std::span<const double> mass_fractions, int k);

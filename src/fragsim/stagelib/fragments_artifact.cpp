@@ -99,7 +99,66 @@ CracksRecord read_cracks(const io::ArtifactReader& r) {
                             std::to_string(c.estimate_cracks) + ") does not match its last time row");
   return c;
 }
+void write_run_length(io::ArtifactWriter& w, const RunLengthRecord& r) {
+  const std::size_t n = r.time_s.size();
+  if (n == 0 || r.cutoff_contact_times.size() != n || r.time_after_contact_s.size() != n || r.defined.size() != n ||
+      r.after_end.size() != n || r.n_breaks.size() != n || r.n_fragments.size() != n || r.n_singletons.size() != n ||
+      r.largest.size() != n || r.second.size() != n || r.m2_over_m1.size() != n)
+    throw std::invalid_argument("write_fragments: /run_length tables of different lengths (or none)");
+  w.write("run_length/cutoff_contact_times", Doubles(r.cutoff_contact_times), "1");
+  w.write("run_length/time_s", Doubles(r.time_s), "s");
+  w.write("run_length/time_after_contact_s", Doubles(r.time_after_contact_s), "s");
+  w.write("run_length/defined", std::span<const std::uint8_t>(r.defined), "1");
+  w.write("run_length/after_end", std::span<const std::uint8_t>(r.after_end), "1");
+  w.write("run_length/n_breaks", Ints(r.n_breaks), "1");
+  w.write("run_length/n_fragments", Ints(r.n_fragments), "1");
+  w.write("run_length/n_singletons", Ints(r.n_singletons), "1");
+  w.write("run_length/largest", Doubles(r.largest), "1");
+  w.write("run_length/second", Doubles(r.second), "1");
+  w.write("run_length/m2_over_m1", Doubles(r.m2_over_m1), "1");
+  const std::string k = "run_length";
+  w.set_attribute(k, "first_contact_time_s", r.first_contact_time_s);
+  w.set_attribute(k, "contact_time_s", r.contact_time_s);
+  w.set_attribute(k, "end_time_s", r.end_time_s);
+  w.set_attribute(k, "n_cutoffs", static_cast<std::int64_t>(n - 1));
+}
+
+RunLengthRecord read_run_length(const io::ArtifactReader& r) {
+  RunLengthRecord o;
+  o.time_s = r.read<double>("run_length/time_s", "s");
+  const std::size_t n = o.time_s.size();
+  o.cutoff_contact_times = r.read<double>("run_length/cutoff_contact_times", "1", n);
+  o.time_after_contact_s = r.read<double>("run_length/time_after_contact_s", "s", n);
+  o.defined = r.read<std::uint8_t>("run_length/defined", "1", n);
+  o.after_end = r.read<std::uint8_t>("run_length/after_end", "1", n);
+  o.n_breaks = r.read<std::int64_t>("run_length/n_breaks", "1", n);
+  o.n_fragments = r.read<std::int64_t>("run_length/n_fragments", "1", n);
+  o.n_singletons = r.read<std::int64_t>("run_length/n_singletons", "1", n);
+  o.largest = r.read<double>("run_length/largest", "1", n);
+  o.second = r.read<double>("run_length/second", "1", n);
+  o.m2_over_m1 = r.read<double>("run_length/m2_over_m1", "1", n);
+  const std::string k = "run_length";
+  o.first_contact_time_s = r.double_attribute(k, "first_contact_time_s");
+  o.contact_time_s = r.double_attribute(k, "contact_time_s");
+  o.end_time_s = r.double_attribute(k, "end_time_s");
+  const std::int64_t cutoffs = r.int_attribute(k, "n_cutoffs");
+  if (n == 0 || cutoffs != static_cast<std::int64_t>(n) - 1 || !o.defined.back())
+    throw io::ArtifactError(r.path().string() + ": /run_length: " + std::to_string(n) + " rows, @n_cutoffs " +
+                            std::to_string(cutoffs) + " (expected the cut-offs and a defined end row)");
+  return o;
+}
 }  // namespace
+
+RunLengthParams read_run_length_params(io::ParamReader& r) {
+  RunLengthParams p;
+  const std::string key = "analysis.run_length.times_contact_times";
+  p.times_contact_times = r.require<std::vector<double>>(key, Range::greater_than(0.0));
+  for (std::size_t i = 1; i < p.times_contact_times.size(); ++i)
+    if (!(p.times_contact_times[i] > p.times_contact_times[i - 1]))
+      r.reject(key, "ascending multiples of the contact time",
+               num(p.times_contact_times[i - 1]) + " then " + num(p.times_contact_times[i]));
+  return p;
+}
 
 CracksParams read_cracks_params(io::ParamReader& r) {
   CracksParams p;
@@ -155,6 +214,7 @@ ImpactOutcome read_impact_outcome(const io::ArtifactReader& r) {
   o.realization_seed = r.int_attribute("/", "realization_seed");
   o.end_reason = r.string_attribute("/", "end_reason");
   o.break_time_s = r.read<double>("breaks/time_s", "s");
+  o.break_beam = r.read<std::int32_t>("breaks/beam", "1", o.break_time_s.size());
   o.break_midpoint_m = r.read_vec3("breaks/midpoint_m", "m", o.break_time_s.size());
   o.first_contact_time_s = r.double_attribute("/", "first_contact_time_s");
   o.contact_time_s = r.double_attribute("/", "contact_time_s");
@@ -196,6 +256,7 @@ void write_fragments(const std::filesystem::path& target, const FragmentsRecord&
   w.set_attribute("/", "moment_2", f.moment_2);
   w.set_attribute("/", "m2_over_m1", f.m2_over_m1);
   write_cracks(w, f.cracks);
+  write_run_length(w, f.run_length);
   w.commit();
   io::write_xdmf_sidecar(target, {{"final", "particles/position_m", {"particles/fragment", "particles/radius_m", "particles/id"}, {}},
                                   {"initial", "particles/initial_position_m", {"particles/fragment", "particles/radius_m"}, {}}});
@@ -232,6 +293,7 @@ FragmentsRecord read_fragments(const io::ArtifactReader& r) {
   f.moment_2 = r.double_attribute("/", "moment_2");
   f.m2_over_m1 = r.double_attribute("/", "m2_over_m1");
   f.cracks = read_cracks(r);
+  f.run_length = read_run_length(r);
   if (f.n_fragments != static_cast<std::int64_t>(k))
     throw io::ArtifactError(r.path().string() + ": @n_fragments = " + std::to_string(f.n_fragments) + " but " +
                             std::to_string(k) + " rows in /fragments");

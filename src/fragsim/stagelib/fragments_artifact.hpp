@@ -1,5 +1,6 @@
-// Schema "fragsim.fragments" v2: the fragments of one impact (SPEC §5, last paragraph; §5.8) and
-// its meridional cracks (§5.4, group /cracks), written by `label`, read by `fit`. Layout in
+// Schema "fragsim.fragments" v3: the fragments of one impact (SPEC §5, last paragraph; §5.8), its
+// meridional cracks (§5.4, group /cracks) and the fragment summary against the cut-off time
+// (group /run_length), written by `label`, read by `fit`. Layout in
 // docs/artifacts.md. Plain structs: the artifact code does not depend on the analysis library.
 #pragma once
 
@@ -14,7 +15,7 @@
 namespace fragsim::stagelib {
 
 inline constexpr const char* kFragmentsSchema = "fragsim.fragments";
-inline constexpr std::int64_t kFragmentsVersion = 2;  // 2: /cracks
+inline constexpr std::int64_t kFragmentsVersion = 3;  // 2: /cracks; 3: /run_length
 
 /// What `label` reads of an impact artifact (fragsim.impact v1).
 struct ImpactOutcome {
@@ -28,6 +29,7 @@ struct ImpactOutcome {
   std::string end_reason;
   // the break events (/breaks) and the times that place them (-1: not measured)
   std::vector<double> break_time_s;
+  std::vector<std::int32_t> break_beam;  ///< rows of /beams
   std::vector<Vec3> break_midpoint_m;
   double first_contact_time_s = -1.0, contact_time_s = -1.0, end_time_s = 0.0, plate_z_m = 0.0;
 };
@@ -78,6 +80,30 @@ struct CracksRecord {
   std::vector<double> crack_azimuth_rad, crack_prominence;
 };
 
+/// The [run_length] section of params/analysis.toml (keys "analysis.run_length.*"; docs/artifacts.md,
+/// fragsim.fragments, /run_length): the cut-off times as ascending multiples of the impact's contact
+/// time after first contact (may be empty: the end of the run only). Read by `label`, which uses it,
+/// and by `fit`, which checks every key of the file.
+struct RunLengthParams {
+  std::vector<double> times_contact_times;
+};
+RunLengthParams read_run_length_params(io::ParamReader& reader);
+
+/// The /run_length group: the fragment summary with only the beams broken by each cut-off time,
+/// one row per cut-off of RunLengthParams (in order) and a last row for the end of the run.
+struct RunLengthRecord {
+  // attributes: the impact's times (-1: not measured) and the end used (max of end, last break)
+  double first_contact_time_s = -1.0, contact_time_s = -1.0, end_time_s = 0.0;
+  // per row (K cut-offs, then the end)
+  std::vector<double> cutoff_contact_times;  ///< the multiple f (end row: (end - t_fc)/t_c); -1 undefined
+  std::vector<double> time_s;                ///< t_fc + f t_c (end row: the end); -1 undefined
+  std::vector<double> time_after_contact_s;  ///< time_s - t_fc; -1 undefined
+  std::vector<std::uint8_t> defined;         ///< 0: t_fc or t_c not measured (statistics -1)
+  std::vector<std::uint8_t> after_end;       ///< 1: the cut-off is at or after the end (end's values)
+  std::vector<std::int64_t> n_breaks, n_fragments, n_singletons;
+  std::vector<double> largest, second, m2_over_m1;
+};
+
 struct FragmentsRecord {
   double speed_m_s = 0.0;
   std::int64_t realization_seed = 0;
@@ -97,6 +123,7 @@ struct FragmentsRecord {
   std::int64_t n_fragments = 0, n_singletons = 0;
   double largest = 0.0, second = 0.0, moment_1 = 0.0, moment_2 = 0.0, m2_over_m1 = 0.0;
   CracksRecord cracks;  ///< SPEC §5.4
+  RunLengthRecord run_length;  ///< issue 10, run length
 };
 
 /// Writes the artifact and its XDMF sidecar (final and initial positions with the fragment id).

@@ -147,6 +147,7 @@ void write_impact(const std::filesystem::path& target, const scenes::ImpactRun& 
   w.set_attribute("/", "wave_threshold_m_s2", run.wave_threshold_m_s2());
   w.set_attribute("/", "specimen_diameter_m", run.diameter_m());  // D: wave-fit height limit, bar speed
   w.set_attribute("/", "end_reason", sum.end_reason);
+  w.set_attribute("/", "quiet_time_s", c.quiet_time_s);  // as resolved (quiet_contact_times)
   w.set_attribute("/", "end_time_s", sum.end_time_s);
   w.set_attribute("/", "steps", sum.steps);
   w.set_attribute("/", "first_contact_time_s", sum.first_contact_time_s);
