@@ -69,6 +69,7 @@ def main():
           "failure strain (%) | linearity | broken at peak (%) | score |",
           "|---|---|---|---|---|---|---|---|---|---|---|"]
     tex = ["% Table 1 from the study's micro parameters (pipeline/report/table1.py; do not edit).",
+           "\\newcommand{\\fsTableOneTable}{%",
            "\\begin{tabular}{lllrrrrrrrr}", "\\toprule",
            "beam law & (P5) term & bonded & rate & $E$ (GPa) & $\\nu$ & $\\sigma_c$ (MPa) & "
            "$\\varepsilon_f$ (\\%) & lin. & broken (\\%) & score \\\\", "\\midrule"]
@@ -83,7 +84,7 @@ def main():
             tex.append(f"{LAW_NAMES.get(r['law'], t.tex_text(r['law']))} & {r['term']} & "
                        f"{'on' if r['bonded'] else 'off'} & {r['rate']:g} & {r['E']:.2f} & {r['nu']:.3f} & "
                        f"{r['strength']:.1f} & {r['eps_f']:.2f} & {r['linearity']:.2f} & {r['broken']:.1f} & {s} \\\\")
-    tex += ["\\bottomrule", "\\end{tabular}", ""]
+    tex += ["\\bottomrule", "\\end{tabular}}", ""]
     best = ranked[0]
     md += ["", f"Closest to Table 1: {best['law']}, {best['term']}, bonded Hertz {'on' if best['bonded'] else 'off'} "
                f"(score {score(best):.2f})."]
