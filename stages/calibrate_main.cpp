@@ -49,11 +49,7 @@ int main(int argc, char** argv) {
         cfg.quasi_static_tolerance = r.require<double>("calibrate.loop.quasi_static_tolerance", Range::greater_than(0));
         r.finish();
 
-        const io::ArtifactReader in(args.inputs.at(0), stagelib::kSpecimenSchema, stagelib::kSpecimenVersion);
-        if (in.string_attribute("/", "shape") != "bar")
-          throw io::ArtifactError(in.path().string() + ": the tensile test needs the bar specimen, not '" +
-                                  in.string_attribute("/", "shape") + "'");
-        stagelib::check_thresholds_drawn_with(in, m);
+        const io::ArtifactReader in = stagelib::open_tensile_bar(args.inputs.at(0), m);
         const BondedSpecimen bar = stagelib::read_specimen(in);
         stagelib::CalibrationRecord rec;
         rec.bar_size_x_m = in.double_attribute("/", "shape_x_m");

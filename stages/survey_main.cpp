@@ -41,11 +41,7 @@ int main(int argc, char** argv) {
         if (rates.empty()) throw io::ParamError("calibrate.survey.strain_rates_1_s: expected at least one rate");
         r.finish();
 
-        const io::ArtifactReader in(args.inputs.at(0), stagelib::kSpecimenSchema, stagelib::kSpecimenVersion);
-        if (in.string_attribute("/", "shape") != "bar")
-          throw io::ArtifactError(in.path().string() + ": the tensile test needs the bar specimen, not '" +
-                                  in.string_attribute("/", "shape") + "'");
-        stagelib::check_thresholds_drawn_with(in, m);
+        const io::ArtifactReader in = stagelib::open_tensile_bar(args.inputs.at(0), m);
         const BondedSpecimen bar = stagelib::read_specimen(in);
         scenes::TensileConfig test = settings.test;
         test.cross_section_m2 = in.double_attribute("/", "shape_x_m") * in.double_attribute("/", "shape_y_m");

@@ -188,24 +188,8 @@ def main():
     m.write(args.out)
     text = "\n".join(md)
     if args.markdown:
-        write_text(args.markdown, text + "\n")
+        t.write_text(args.markdown, text + "\n")
     print(text)
-
-
-def write_text(path, text):
-    """Atomically, as t.Macros.write."""
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    tmp = f"{path}.tmp.{os.getpid()}"
-    try:
-        with open(tmp, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
 
 
 if __name__ == "__main__":

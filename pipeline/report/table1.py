@@ -92,10 +92,7 @@ def main():
                f"bonded Hertz {'on' if best['bonded'] else 'off'}}}")
     tex.append(f"\\newcommand{{\\fsTableOneBars}}{{{n_particles}}}")
     for path, lines in ((args.markdown, md), (args.tex, tex)):
-        tmp = path + ".tmp"
-        with open(tmp, "w") as f:
-            f.write("\n".join(lines) + "\n")
-        os.replace(tmp, path)
+        t.write_text(path, "\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":

@@ -103,10 +103,7 @@ def main():
                    + " \\\\")
     tex += ["\\bottomrule", "\\end{tabular}", ""]
     for path, lines in ((args.markdown, md), (args.tex, tex)):
-        tmp = path + ".tmp"
-        with open(tmp, "w") as f:
-            f.write("\n".join(lines) + "\n")
-        os.replace(tmp, path)
+        t.write_text(path, "\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":

@@ -1,5 +1,7 @@
 #include "fragsim/stagelib/tensile_settings.hpp"
 
+#include "fragsim/stagelib/specimen_artifacts.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -49,10 +51,15 @@ void check_drawn_with(const io::ArtifactReader& in, const std::string& key, doub
 }
 }  // namespace
 
-void check_thresholds_drawn_with(const io::ArtifactReader& in, const Material& m) {
+io::ArtifactReader open_tensile_bar(const std::filesystem::path& path, const Material& m) {
+  io::ArtifactReader in(path, kSpecimenSchema, kSpecimenVersion);
+  if (in.string_attribute("/", "shape") != "bar")
+    throw io::ArtifactError(in.path().string() + ": the tensile test needs the bar specimen, not '" +
+                            in.string_attribute("/", "shape") + "'");
   check_drawn_with(in, "beams.thresholds.strain_scale", m.strain_threshold.scale);
   check_drawn_with(in, "beams.thresholds.rotation_scale_deg", m.rotation_threshold_rad.scale * 180.0 / std::numbers::pi);
   check_drawn_with(in, "beams.thresholds.weibull_shape", m.strain_threshold.shape);
+  return in;
 }
 
 }  // namespace fragsim::stagelib

@@ -17,8 +17,9 @@ struct TensileSettings {
 /// Reads every key of [calibrate.test] but the rates, and [calibrate.analysis].
 TensileSettings read_tensile_settings(io::ParamReader& r);
 
-/// The bar's thresholds (P6) were drawn at bond with the scales and shape of `m`; throws
-/// io::ArtifactError naming the file and the key otherwise ("rebuild the specimen").
-void check_thresholds_drawn_with(const io::ArtifactReader& bar, const Material& m);
+/// Opens the bar specimen for the tensile test: a specimen artifact of shape "bar" whose
+/// thresholds (P6) were drawn at bond with the scales and shape of `m`; throws io::ArtifactError
+/// naming the file (and the key) otherwise ("rebuild the specimen").
+io::ArtifactReader open_tensile_bar(const std::filesystem::path& path, const Material& m);
 
 }  // namespace fragsim::stagelib
