@@ -45,6 +45,13 @@ def fmt(m, se, digits):
     return f"{m:.{digits}f} ± {se:.{digits}f}" if math.isfinite(se) else f"{m:.{digits}f}"
 
 
+def fmt_sig(m, se):
+    """Three significant digits (energies spanning 1e-5 to 60 % of E0)."""
+    if not math.isfinite(m):
+        return "n/a"
+    return f"{m:.3g} ± {se:.2g}" if math.isfinite(se) else f"{m:.3g}"
+
+
 def variant_rows(folder):
     name = os.path.basename(os.path.normpath(folder))
     cal = t.Artifact(os.path.join(folder, "calibration.h5"), "fragsim.calibration")
@@ -54,6 +61,8 @@ def variant_rows(folder):
     for v in speeds:
         tag = f"v{v:g}"
         impacts = sorted(glob.glob(os.path.join(folder, "impact", tag, "r*.h5")))
+        if not impacts:
+            continue
         cols = {k: [] for k in ("t1", "fwhm", "wave", "broken", "m1", "nfrag", "diss", "nc", "balance")}
         for path in impacts:
             a = t.Artifact(path, "fragsim.impact")
@@ -97,7 +106,7 @@ def main():
            "fragments & dissipated (\\%) & n.c. work (\\%) \\\\", "\\midrule"]
     for r in rows:
         cells = [fmt(*r["t1"][:2], 1), fmt(*r["fwhm"][:2], 1), fmt(*r["wave"][:2], 0), fmt(*r["broken"][:2], 1),
-                 fmt(*r["m1"][:2], 3), fmt(*r["nfrag"][:2], 0), fmt(*r["diss"][:2], 2), fmt(*r["nc"][:2], 2)]
+                 fmt(*r["m1"][:2], 3), fmt(*r["nfrag"][:2], 0), fmt_sig(*r["diss"][:2]), fmt_sig(*r["nc"][:2])]
         md.append(f"| {r['variant']} | {r['speed']:g} | {r['n']} | " + " | ".join(cells) + f" | {r['balance_max']:.1e} |")
         tex.append(f"{r['variant']} & {r['speed']:g} & {r['n']} & " + " & ".join(c.replace('±', '$\\pm$') for c in cells)
                    + " \\\\")
