@@ -5,7 +5,7 @@
 PACK_PARAMS := params/particles.toml params/packing.toml
 BOND_PARAMS := params/particles.toml params/beams.toml params/bonding.toml
 
-$(DATA) $(SPECIMENS):
+$(sort $(DATA) $(SPECIMENS)):
 	@mkdir -p $@
 
 $(SPECIMEN_STAMPS)/pack_%.toml: $(BIN)/fragsim-params FORCE
