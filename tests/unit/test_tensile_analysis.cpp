@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include "fragsim/scenes/tensile/tensile.hpp"
 
@@ -150,14 +151,62 @@ TEST(UpdateMicro, ReachesTargetsOfAScalingModel) {
     r.strength_Pa = 0.7 * r.youngs_modulus_Pa * r.failure_strain;  // some pre-peak damage
     return r;
   };
-  const CalibrationTargets t;
+  CalibrationTargets t;
+  t.fit_poisson_ratio = false;  // nu: the next test
   const MicroParams next = update_micro(micro, measure(micro), t);
+  EXPECT_EQ(next.beam.section.diameter_m, micro.beam.section.diameter_m);
   EXPECT_NEAR(next.beam.shear_modulus_Pa / next.beam.youngs_modulus_Pa, 1.0, 1e-12);
   EXPECT_NEAR(next.rotation_threshold_scale_rad / next.strain_threshold_scale,
               micro.rotation_threshold_scale_rad / micro.strain_threshold_scale, 1e-12);
   const TensileResult after = measure(next);
   EXPECT_NEAR(after.youngs_modulus_Pa, t.youngs_modulus_Pa, 1e-3 * t.youngs_modulus_Pa);
   EXPECT_NEAR(after.strength_Pa, t.strength_Pa, 1e-3 * t.strength_Pa);
+}
+
+// A lattice that follows the update's own model (tensile.hpp): alpha = alpha0 (d/d0)^2,
+// nu = (1 - alpha)/(4 + alpha), E = c E_b d^2 (2 + 3 alpha)/(4 + alpha). One update from a start
+// within the x2 step reaches E, nu and the strength exactly (to rounding); a start further away
+// takes the clamped step and gets closer.
+TEST(UpdateMicro, FitsPoissonRatioThroughTheBeamDiameter) {
+  const double d0 = 0.5e-3, alpha0 = 0.375;  // the printed law's alpha at d = L
+  auto measure = [&](const MicroParams& m) {
+    const double a = alpha0 * std::pow(m.beam.section.diameter_m / d0, 2);
+    TensileResult r;
+    r.poisson_ratio = (1.0 - a) / (4.0 + a);
+    r.youngs_modulus_Pa = 0.4 * m.beam.youngs_modulus_Pa * std::pow(m.beam.section.diameter_m / d0, 2) *
+                          (2.0 + 3.0 * a) / (4.0 + a);
+    r.failure_strain = 0.6 * m.strain_threshold_scale;
+    r.strength_Pa = 0.8 * r.youngs_modulus_Pa * r.failure_strain;
+    return r;
+  };
+  const CalibrationTargets t;
+  EXPECT_NEAR(lattice_stiffness_ratio((1.0 - alpha0) / (4.0 + alpha0)), alpha0, 1e-14);
+  const MicroParams start{BeamLaw{6e9, 6e9, BeamSection{d0}, BendingVariant::printed}, 0.02, 0.05, 3.0};
+  const MicroParams next = update_micro(start, measure(start), t);
+  const TensileResult after = measure(next);
+  EXPECT_NEAR(after.poisson_ratio, t.poisson_ratio, 1e-12);
+  EXPECT_NEAR(after.youngs_modulus_Pa, t.youngs_modulus_Pa, 1e-9 * t.youngs_modulus_Pa);
+  EXPECT_NEAR(after.strength_Pa, t.strength_Pa, 1e-9 * t.strength_Pa);
+  EXPECT_LT(next.beam.section.diameter_m, d0);  // a higher nu needs thinner beams
+  // The frame element's alpha (0.75 at d = L) needs d / 2.12: the first step is clamped at 1/2.
+  const auto frame = [&](const MicroParams& m) {
+    TensileResult r = measure(m);
+    const double a = 0.75 * std::pow(m.beam.section.diameter_m / d0, 2);
+    r.poisson_ratio = (1.0 - a) / (4.0 + a);
+    return r;
+  };
+  const MicroParams clamped = update_micro(start, frame(start), t);
+  EXPECT_DOUBLE_EQ(clamped.beam.section.diameter_m, 0.5 * d0);
+  EXPECT_LT(std::abs(frame(clamped).poisson_ratio - t.poisson_ratio), std::abs(frame(start).poisson_ratio - t.poisson_ratio));
+  // nu >= 1/4 needs a lattice without shear stiffness: refused at once, naming nu.
+  CalibrationTargets unreachable;
+  unreachable.poisson_ratio = 0.3;
+  try {
+    (void)update_micro(start, measure(start), unreachable);
+    ADD_FAILURE() << "nu = 0.3 accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("nu = 0.3"), std::string::npos) << e.what();
+  }
 }
 
 TEST(WithThresholds, ScalesEveryDrawnThreshold) {
