@@ -34,10 +34,13 @@ table1: $(DATA)/table1.md $(DATA)/report/table1.tex
 # (a recursive make with VARIANT=<name>, so each is the ordinary DAG); the table reads them all.
 VARIANTS ?= $(basename $(notdir $(wildcard params/variants/*.toml)))
 VARIANT_TABLE := $(SPECIMENS)/variants.md
-.PHONY: variants $(VARIANTS:%=variant-%)
-$(VARIANTS:%=variant-%): variant-%:
-	+$(MAKE) --no-print-directory SCALE=$(SCALE) VARIANT=$* DATA_ROOT=$(DATA_ROOT) THREADS=$(THREADS) fragments
-variants: $(VARIANTS:%=variant-%)
+# One variant after the other (each sub-make builds the code first: two at once would race in the
+# build folder); the impacts of one variant run in parallel under make -jN.
+.PHONY: variants
+variants:
+	+@for v in $(VARIANTS); do \
+	  $(MAKE) --no-print-directory SCALE=$(SCALE) VARIANT=$$v DATA_ROOT=$(DATA_ROOT) THREADS=$(THREADS) fragments || exit 1; \
+	done
 	@mkdir -p $(SPECIMENS)/report
 	/usr/bin/python3 -B pipeline/report/variants.py --markdown $(VARIANT_TABLE) --tex $(SPECIMENS)/report/variants.tex \
 	  $(VARIANTS:%=$(SPECIMENS)/variants/%)
