@@ -45,6 +45,10 @@ int main(int argc, char** argv) {
         g.poisson_ratio = r.require<double>("calibrate.targets.poisson_ratio", Range::open(-1, 0.5));
         g.poisson_ratio_tol = r.require<double>("calibrate.targets.poisson_ratio_tol", Range::greater_than(0));
         g.fit_poisson_ratio = r.choice<bool>("calibrate.loop.poisson_knob", {{"beam_diameter", true}, {"none", false}});
+        if (g.fit_poisson_ratio && !(scenes::lattice_stiffness_ratio(g.poisson_ratio) > 0.0))
+          throw io::ParamError("calibrate.targets.poisson_ratio: " + std::to_string(g.poisson_ratio) +
+                               " >= 1/4 needs a lattice without shear stiffness: the beam diameter "
+                               "(calibrate.loop.poisson_knob) cannot reach it");
         cfg.max_iterations = static_cast<int>(r.require<std::int64_t>("calibrate.loop.max_iterations", Range::at_least(1)));
         cfg.quasi_static_tolerance = r.require<double>("calibrate.loop.quasi_static_tolerance", Range::greater_than(0));
         r.finish();

@@ -12,7 +12,7 @@ not measured). Each panel shows the spheres of the slab at their initial positio
 discs of their true size) and the beams broken up to that time whose midpoint lies in the slab,
 as dots at the beam's midpoint in the same initial configuration (the damage mapped onto the
 material it broke; the specimen has moved and deformed by up to v_i t since), coloured by the
-break mode (P5: blue stretching dominated, red bending dominated). The panel title gives the
+break mode (P5: blue stretching dominated, red bending dominated, green compression dominated). The panel title gives the
 time, the broken beams in the slab and in the whole specimen.
 """
 import numpy as np
@@ -23,7 +23,7 @@ from common import (MM, US, cut_coords, discs, in_slab, letter, load_axis, open_
 
 FRACTIONS = (0.2, 0.3, 0.4, 0.5)  # of the contact time
 SLAB_DIAMETERS = 3.0              # slab thickness in mean sphere diameters
-MODE_COLOURS = ("#1f77b4", "#d62728")
+MODE_COLOURS = ("#1f77b4", "#d62728", "#2ca02c")  # stretching, bending, compression dominated
 MODE_NAMES = ("stretching", "bending")
 
 
@@ -76,7 +76,7 @@ def main():
         done = (bt - t_fc) <= t_rel
         discs(ax, s_xz, sdiam, "#e6e6e6", edgecolors="#bdbdbd", lw=0.3)
         sel = done & b_in
-        for m in (0, 1):
+        for m in (0, 1, 2):
             s = sel & (bmode == m)
             if s.any():
                 ax.scatter(b_xz[s, 0], b_xz[s, 1], s=4.0, lw=0, c=MODE_COLOURS[m], zorder=3, rasterized=True)

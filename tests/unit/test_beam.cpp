@@ -726,7 +726,10 @@ TEST(BeamLaw, CompressionBreaksAsPrinted) {
   EXPECT_EQ(breaking_measure(half_stretched, eps_th, theta_th, true), 0.5);
   EXPECT_EQ(breaking_measure(half_stretched, eps_th, theta_th, false), 0.5);
   const BeamDeformation crushed{-eps_th, 0.0, 0.0, 0.0};
-  EXPECT_EQ(dominant_break_mode(crushed, eps_th, theta_th, true), BreakMode::stretching);
+  EXPECT_EQ(dominant_break_mode(crushed, eps_th, theta_th, true), BreakMode::compression);
+  EXPECT_EQ(dominant_break_mode(crushed, eps_th, theta_th, false), BreakMode::stretching);  // no term: the old label
+  const BeamDeformation stretched{eps_th, 0.0, 0.0, 0.0};
+  EXPECT_EQ(dominant_break_mode(stretched, eps_th, theta_th, true), BreakMode::stretching);
 
   // A straight beam along a random chord, shortened: end frames on the chord (no bending).
   const Vec3 n = Vec3(2, -1, 3).normalized();

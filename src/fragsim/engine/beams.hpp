@@ -195,13 +195,15 @@ inline bool lane_breaks(const BeamBatch& batch, int l, const BeamConstants& c) {
 }
 
 /// Which term of (P5) dominated when a beam broke.
-enum class BreakMode : std::uint8_t { stretching = 0, bending = 1 };
+/// compression: the (P5) strain term dominated with eps < 0 (only when compression breaks).
+enum class BreakMode : std::uint8_t { stretching = 0, bending = 1, compression = 2 };
 
 inline BreakMode dominant_break_mode(const BeamDeformation& d, double eps_th, double theta_th,
                                      bool compression_breaks = false) {
   const double stretch = d.strain > 0.0 || compression_breaks ? d.strain / eps_th : 0.0;
   const double angle = d.angle_i_rad > d.angle_j_rad ? d.angle_i_rad : d.angle_j_rad;
-  return stretch * stretch >= angle / theta_th ? BreakMode::stretching : BreakMode::bending;
+  if (stretch * stretch < angle / theta_th) return BreakMode::bending;
+  return d.strain < 0.0 && compression_breaks ? BreakMode::compression : BreakMode::stretching;
 }
 
 }  // namespace fragsim

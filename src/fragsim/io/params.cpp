@@ -366,7 +366,9 @@ void ParamSet::apply_overrides(const fs::path& file, OverrideScope scope) {
 
 void ParamSet::override_value(std::string_view dotted_key, std::string_view toml_value, std::string_view source) {
   const std::vector<std::string> path_keys = split_key(dotted_key);
-  if (path_keys.size() < 2 || !impl_->section_files.contains(path_keys.front()))
+  if (path_keys.size() < 2)
+    throw ParamError(std::string(source) + ": '" + std::string(dotted_key) + "' names no key of a section");
+  if (!impl_->section_files.contains(path_keys.front()))
     throw ParamError(std::string(source) + ": key '" + std::string(dotted_key) + "': no parameter section '" +
                      path_keys.front() + "' is loaded (loaded: " + impl_->loaded_sections() + ")");
   toml::table parsed;

@@ -62,7 +62,7 @@ void write_breaks(io::ArtifactWriter& w, const std::string& group, const std::ve
   w.write(group + "/midpoint_m", Vec3s(mid), "m");
   w.write(group + "/strain", Doubles(strain), "1");
   w.write(group + "/angle_rad", Doubles(angle), "rad");
-  w.write(group + "/mode", std::span<const std::uint8_t>(mode), "1");  // 0 stretching, 1 bending
+  w.write(group + "/mode", std::span<const std::uint8_t>(mode), "1");  // 0 stretching, 1 bending, 2 compression
   w.write(group + "/released_energy_J", Doubles(energy), "J");
   w.write(group + "/contact_energy_J", Doubles(contact), "J");
 }
@@ -75,6 +75,10 @@ std::vector<BreakEvent> read_breaks(const io::ArtifactReader& r, const std::stri
   const auto strain = r.read<double>(group + "/strain", "1", n);
   const auto angle = r.read<double>(group + "/angle_rad", "rad", n);
   const auto mode = r.read<std::uint8_t>(group + "/mode", "1", n);
+  for (std::size_t k = 0; k < n; ++k)
+    if (mode[k] > static_cast<std::uint8_t>(BreakMode::compression))
+      throw io::ArtifactError(r.path().string() + ": " + group + "/mode[" + std::to_string(k) + "] = " +
+                              std::to_string(mode[k]) + " is no break mode (0, 1 or 2)");
   const auto energy = r.read<double>(group + "/released_energy_J", "J", n);
   const auto contact = r.read<double>(group + "/contact_energy_J", "J", n);
   std::vector<BreakEvent> out(n);
