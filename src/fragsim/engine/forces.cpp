@@ -10,12 +10,6 @@ ForceField::ForceField(ForceModel model, const ParticleStore& p, const BeamStore
   build_incidence(p.size(), b);
   beam_loads_.assign(b.size(), BeamLoad{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()});
   sphere_power_W_.assign(p.size(), 0.0);
-  if (model_.beams && !model_.beams->conservative()) {
-    beam_nonconservative_force_N_.assign(b.size(), Vec3::Zero());
-    sphere_nonconservative_power_W_.assign(p.size(), 0.0);
-    sphere_nonconservative_power_previous_W_.assign(p.size(), 0.0);
-    sphere_nonconservative_force_N_.assign(p.size(), Vec3::Zero());
-  }
   if (model_.plate) sphere_plate_force_N_.assign(p.size(), 0.0);
 }
 
@@ -55,6 +49,22 @@ void ForceField::refresh_neighbors(const ParticleStore& p, const BeamStore& b) {
     const auto list = neighbors_.neighbors(i);
     const std::size_t first = static_cast<std::size_t>(list.data() - neighbors_.neighbors(0).data());
     for (std::size_t k = 0; k < list.size(); ++k) neighbor_beam_[first + k] = beam_between(i, list[k], b);
+  }
+}
+
+template <bool kNonconservative>
+void ForceField::gather_beam_loads(std::int64_t i, Vec3& f, Vec3& t, Vec3& f_nc) const {
+  for (std::int32_t e : incident_beams(i)) {
+    const BeamLoad& load = beam_loads_[e >> 1];
+    if (e & 1) {
+      f += load.force_on_j_N;
+      t += load.torque_on_j_N_m;
+      if constexpr (kNonconservative) f_nc += beam_nonconservative_force_N_[e >> 1];
+    } else {
+      f -= load.force_on_j_N;
+      t += load.torque_on_i_N_m;
+      if constexpr (kNonconservative) f_nc -= beam_nonconservative_force_N_[e >> 1];
+    }
   }
 }
 
@@ -125,7 +135,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
     const BeamConstants constants = model_.beams->constants();
     const bool breaking = model_.breaking;
     const bool nonconservative = !model_.beams->conservative();
-    if (nonconservative && beam_nonconservative_force_N_.size() != b.size()) {  // law set later
+    if (nonconservative && beam_nonconservative_force_N_.size() != b.size()) {  // the first evaluation
       beam_nonconservative_force_N_.assign(b.size(), Vec3::Zero());
       sphere_nonconservative_power_W_.assign(p.size(), 0.0);
       sphere_nonconservative_power_previous_W_.assign(p.size(), 0.0);
@@ -182,35 +192,16 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     double power = 0.0;
     if (model_.beams && !nonconservative) {
-      for (std::int32_t e : incident_beams(i)) {
-        const BeamLoad& load = beam_loads_[e >> 1];
-        if (e & 1) {
-          f += load.force_on_j_N;
-          t += load.torque_on_j_N_m;
-        } else {
-          f -= load.force_on_j_N;
-          t += load.torque_on_i_N_m;
-        }
-      }
-    } else if (model_.beams) {  // the same, with the force of the printed law's missing shear
+      Vec3 unused;
+      gather_beam_loads<false>(i, f, t, unused);
+    } else if (model_.beams) {
+      // The printed law's missing shear: its power with this and the previous evaluation's
+      // forces (Simulation::step picks the pair its integrator needs).
       Vec3 f_nc = Vec3::Zero();
-      for (std::int32_t e : incident_beams(i)) {
-        const BeamLoad& load = beam_loads_[e >> 1];
-        if (e & 1) {
-          f += load.force_on_j_N;
-          t += load.torque_on_j_N_m;
-          f_nc += beam_nonconservative_force_N_[e >> 1];
-        } else {
-          f -= load.force_on_j_N;
-          t += load.torque_on_i_N_m;
-          f_nc -= beam_nonconservative_force_N_[e >> 1];
-        }
-      }
-      {  // its power, with this and the previous evaluation's forces (Simulation::step)
-        sphere_nonconservative_power_W_[i] = f_nc.dot(p.velocity_m_s[i]);
-        sphere_nonconservative_power_previous_W_[i] = sphere_nonconservative_force_N_[i].dot(p.velocity_m_s[i]);
-        sphere_nonconservative_force_N_[i] = f_nc;
-      }
+      gather_beam_loads<true>(i, f, t, f_nc);
+      sphere_nonconservative_power_W_[i] = f_nc.dot(p.velocity_m_s[i]);
+      sphere_nonconservative_power_previous_W_[i] = sphere_nonconservative_force_N_[i].dot(p.velocity_m_s[i]);
+      sphere_nonconservative_force_N_[i] = f_nc;
     }
     const ContactBody body_i{p.position_m[i], p.velocity_m_s[i], p.angular_velocity_rad_s[i],
                              p.radius_m[i], p.mass_kg[i]};

@@ -104,6 +104,10 @@ class ForceField {
   BreakEvent break_beam(const ParticleStore& p, BeamStore& b, std::int32_t k, double time_s);
   /// Rebuilds the neighbour list when needed, and with it the beam joining each listed pair.
   void refresh_neighbors(const ParticleStore& p, const BeamStore& b);
+  /// Sums sphere i's beam loads into f, t (fixed incidence order); with kNonconservative also the
+  /// non-conservative part of its beams' forces into f_nc.
+  template <bool kNonconservative>
+  void gather_beam_loads(std::int64_t i, Vec3& f, Vec3& t, Vec3& f_nc) const;
 
   ForceModel model_;
   NeighborList neighbors_;
