@@ -38,12 +38,7 @@ int main(int argc, char** argv) {
         cfg.window = settings.window;
         t.contacts_between_bonded = m.contacts_between_bonded;
         auto& g = cfg.targets;
-        g.youngs_modulus_Pa = r.require<double>("calibrate.targets.youngs_modulus_Pa", Range::greater_than(0));
-        g.youngs_modulus_tol_Pa = r.require<double>("calibrate.targets.youngs_modulus_tol_Pa", Range::greater_than(0));
-        g.strength_Pa = r.require<double>("calibrate.targets.strength_Pa", Range::greater_than(0));
-        g.strength_tol_Pa = r.require<double>("calibrate.targets.strength_tol_Pa", Range::greater_than(0));
-        g.poisson_ratio = r.require<double>("calibrate.targets.poisson_ratio", Range::open(-1, 0.5));
-        g.poisson_ratio_tol = r.require<double>("calibrate.targets.poisson_ratio_tol", Range::greater_than(0));
+        stagelib::read_calibration_targets(r, g);
         g.fit_poisson_ratio = r.choice<bool>("calibrate.loop.poisson_knob", {{"beam_diameter", true}, {"none", false}});
         if (g.fit_poisson_ratio && !(scenes::lattice_stiffness_ratio(g.poisson_ratio) > 0.0))
           throw io::ParamError("calibrate.targets.poisson_ratio: " + std::to_string(g.poisson_ratio) +

@@ -37,6 +37,8 @@ int main(int argc, char** argv) {
         io::ParamReader r(set, stagelib::stage_param_scope("survey"));
         const stagelib::Material m = stagelib::read_material(r);
         const stagelib::TensileSettings settings = stagelib::read_tensile_settings(r);
+        scenes::CalibrationTargets targets;  // what the table scores against
+        stagelib::read_calibration_targets(r, targets);
         const auto rates = r.require<std::vector<double>>("calibrate.survey.strain_rates_1_s", Range::greater_than(0));
         if (rates.empty()) throw io::ParamError("calibrate.survey.strain_rates_1_s: expected at least one rate");
         r.finish();
@@ -62,10 +64,10 @@ int main(int argc, char** argv) {
                        "survey: rate %g 1/s: E %.4g GPa, nu %.3f, strength %.4g MPa, failure strain %.5f, "
                        "linearity %.3f\n",
                        rate, x.youngs_modulus_Pa * 1e-9, x.poisson_ratio, x.strength_Pa * 1e-6, x.failure_strain,
-                       x.strength_Pa / (x.youngs_modulus_Pa * x.failure_strain));
+                       x.linearity());
           runs.push_back(std::move(run));
         }
-        stagelib::write_survey(args.output, micro, m.contacts_between_bonded, bar.particles.size(), bar.beams.size(), runs,
+        stagelib::write_survey(args.output, micro, m.contacts_between_bonded, targets, bar.particles.size(), bar.beams.size(), runs,
                                stagelib::make_provenance("survey", r, {in.as_input()}, {}));
       });
 }

@@ -4,9 +4,9 @@
 
 One row per (beam law, (P5) strain term, Hertz between bonded spheres, strain rate): E (GPa), nu,
 strength (MPa), failure strain (%), linearity = strength / (E x failure strain) (1: linear up to the
-peak), broken beams at the peak (% of all), and the distance to the study's targets (E 7.4 GPa,
-nu 0.2, strength 110 MPa, failure strain 1.9 %) in units of their tolerances (0.5 GPa, 0.03,
-10 MPa, 0.2 %): the score is the root mean square of those four, at the slowest rate.
+peak), broken beams at the peak (% of all), and the distance to the targets the survey recorded
+(/targets: calibrate.toml [targets], SPEC §3) in units of their tolerances: the score is the root
+mean square of the four (E, nu, strength, failure strain), at the slowest rate.
 Errors are the least-squares standard errors of one bar (no bar-to-bar scatter).
 """
 import argparse
@@ -17,7 +17,9 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import texlib as t  # noqa: E402
 
-TARGETS = (("E", 7.4, 0.5), ("nu", 0.20, 0.03), ("strength", 110.0, 10.0), ("eps_f", 1.9, 0.2))
+# (row key, /targets attribute, scale to the row's unit, unit)
+TARGET_KEYS = (("E", "youngs_modulus_Pa", 1e-9, "GPa"), ("nu", "poisson_ratio", 1.0, ""),
+               ("strength", "strength_Pa", 1e-6, "MPa"), ("eps_f", "failure_strain", 100.0, "%"))
 LAW_NAMES = {"euler_bernoulli": "frame element", "printed": "printed (P3)", "study_literal": "study\\_literal"}
 
 
@@ -30,6 +32,12 @@ def rows_of(path):
     d = {k: a.dataset("rates/" + k) for k in ("strain_rate_1_s", "youngs_modulus_Pa", "youngs_modulus_se_Pa",
                                               "poisson_ratio", "poisson_ratio_se", "strength_Pa", "failure_strain",
                                               "linearity", "broken_beams_at_peak")}
+    targets = tuple((key, a.attr("targets", name) * s, a.attr("targets", name.replace("_Pa", "") + "_tol" +
+                                                               ("_Pa" if name.endswith("_Pa") else "")) * s)
+                    for key, name, s, _ in TARGET_KEYS)
+    micro = (a.attr("/", "beam_youngs_modulus_Pa") * 1e-9, a.attr("/", "beam_shear_modulus_Pa") * 1e-9,
+             a.attr("/", "beam_diameter_m") * 1e3, a.attr("/", "strain_threshold_scale"),
+             math.degrees(a.attr("/", "rotation_threshold_scale_rad")))
     out = []
     for k in range(len(d["strain_rate_1_s"])):
         out.append(dict(law=law, term=term, bonded=bonded, rate=float(d["strain_rate_1_s"][k]),
@@ -38,12 +46,12 @@ def rows_of(path):
                         strength=d["strength_Pa"][k] * 1e-6, eps_f=d["failure_strain"][k] * 100.0,
                         linearity=float(d["linearity"][k]),
                         broken=100.0 * d["broken_beams_at_peak"][k] / n_beams,
-                        n_particles=int(a.attr("/", "n_particles"))))
+                        n_particles=int(a.attr("/", "n_particles")), targets=targets, micro=micro))
     return out
 
 
 def score(r):
-    return math.sqrt(sum(((r[k] - v) / tol) ** 2 for k, v, tol in TARGETS) / len(TARGETS))
+    return math.sqrt(sum(((r[k] - v) / tol) ** 2 for k, v, tol in r["targets"]) / len(r["targets"]))
 
 
 def main():
@@ -60,11 +68,16 @@ def main():
             slowest[key] = r
     ranked = sorted(slowest.values(), key=score)
     n_particles = rows[0]["n_particles"]
+    for r in rows:
+        if r["targets"] != rows[0]["targets"] or r["micro"] != rows[0]["micro"]:
+            t.fail(f"the surveys differ in their micro parameters or targets ({r['law']}, {r['term']})")
+    eb, gb, d_mm, eps0, theta0 = rows[0]["micro"]
+    goals = ", ".join(f"{k} = {v:g} +- {tol:g}{(' ' + u) if u else ''}"
+                      for (k, v, tol), (_, _, _, u) in zip(rows[0]["targets"], TARGET_KEYS))
 
-    md = [f"Bar of {n_particles} spheres, study's micro parameters (E_b = G_b = 6 GPa, d = 0.5 mm, eps0 = 0.02, "
-          "theta0 = 3 deg), uncalibrated. Study: E = 7.4 +- 0.5 GPa, nu = 0.2, strength 110 MPa, failure strain "
-          "about 1.9 %, linear to abrupt failure. Score: rms distance to the four targets in units of "
-          "0.5 GPa, 0.03, 10 MPa, 0.2 % at the slowest rate (0 = all met).", "",
+    md = [f"Bar of {n_particles} spheres, micro parameters E_b = {eb:g} GPa, G_b = {gb:g} GPa, d = {d_mm:g} mm, "
+          f"eps0 = {eps0:g}, theta0 = {theta0:g} deg, uncalibrated. Targets: {goals}. Score: rms distance "
+          "to the four targets in units of their tolerances at the slowest rate (0 = all met).", "",
           "| beam law | (P5) strain term | Hertz bonded | rate (1/s) | E (GPa) | nu | strength (MPa) | "
           "failure strain (%) | linearity | broken at peak (%) | score |",
           "|---|---|---|---|---|---|---|---|---|---|---|"]

@@ -74,6 +74,8 @@ void write_calibration(const std::filesystem::path& target, const scenes::Calibr
   w.set_attribute("targets", "strength_tol_Pa", t.strength_tol_Pa);
   w.set_attribute("targets", "poisson_ratio", t.poisson_ratio);
   w.set_attribute("targets", "poisson_ratio_tol", t.poisson_ratio_tol);
+  w.set_attribute("targets", "failure_strain", t.failure_strain);
+  w.set_attribute("targets", "failure_strain_tol", t.failure_strain_tol);
   w.set_attribute("targets", "poisson_knob", std::string(t.fit_poisson_ratio ? "beam_diameter" : "none"));
 
   // Iterations table, one row per tensile run of the loop.

@@ -104,7 +104,8 @@ std::vector<std::string> stage_param_scope(std::string_view stage, std::string_v
   if (stage == "bond")
     return {"particles", "beams", "bonding.delaunay", "bonding.stiffening", "bonding.rest_check", "bonding." + v};
   if (stage == "calibrate") return {"particles", "beams", "calibrate.test", "calibrate.analysis", "calibrate.targets", "calibrate.loop"};
-  if (stage == "survey") return {"particles", "beams", "calibrate.test", "calibrate.analysis", "calibrate.survey"};
+  if (stage == "survey")
+    return {"particles", "beams", "calibrate.test", "calibrate.analysis", "calibrate.targets", "calibrate.survey"};
   if (stage == "impact") return {"particles", "impact.scene", "impact.recording", "impact.wave"};  // not [design]
   if (stage == "label") return {"analysis.cracks", "analysis.run_length"};
   if (stage == "fit") return {"analysis"};

@@ -5,7 +5,7 @@
 namespace fragsim::stagelib {
 
 void write_survey(const std::filesystem::path& target, const scenes::MicroParams& micro, bool contacts_between_bonded,
-                  std::size_t n_particles, std::size_t n_beams, const std::vector<SurveyRun>& runs, io::Provenance provenance) {
+                  const scenes::CalibrationTargets& targets, std::size_t n_particles, std::size_t n_beams, const std::vector<SurveyRun>& runs, io::Provenance provenance) {
   provenance.schema_name = kSurveySchema;
   provenance.schema_version = kSurveyVersion;
   io::ArtifactWriter w(target, provenance);
@@ -20,6 +20,14 @@ void write_survey(const std::filesystem::path& target, const scenes::MicroParams
   w.set_attribute("/", "weibull_shape", micro.weibull_shape);
   w.set_attribute("/", "n_particles", n_particles);
   w.set_attribute("/", "n_beams", n_beams);
+  w.set_attribute("targets", "youngs_modulus_Pa", targets.youngs_modulus_Pa);
+  w.set_attribute("targets", "youngs_modulus_tol_Pa", targets.youngs_modulus_tol_Pa);
+  w.set_attribute("targets", "poisson_ratio", targets.poisson_ratio);
+  w.set_attribute("targets", "poisson_ratio_tol", targets.poisson_ratio_tol);
+  w.set_attribute("targets", "strength_Pa", targets.strength_Pa);
+  w.set_attribute("targets", "strength_tol_Pa", targets.strength_tol_Pa);
+  w.set_attribute("targets", "failure_strain", targets.failure_strain);
+  w.set_attribute("targets", "failure_strain_tol", targets.failure_strain_tol);
   std::vector<double> rate, E, E_se, nu, nu_se, strength, eps_f, linearity, broken_at_peak, intercept, dt;
   std::vector<std::int64_t> steps, failed;
   for (const SurveyRun& run : runs) {
@@ -31,8 +39,7 @@ void write_survey(const std::filesystem::path& target, const scenes::MicroParams
     nu_se.push_back(x.poisson_ratio_se);
     strength.push_back(x.strength_Pa);
     eps_f.push_back(x.failure_strain);
-    // 1 when the curve is linear up to its peak: strength = E x failure strain.
-    linearity.push_back(x.strength_Pa / (x.youngs_modulus_Pa * x.failure_strain));
+    linearity.push_back(x.linearity());
     broken_at_peak.push_back(static_cast<double>(run.curve.broken_beams.at(x.peak)));
     intercept.push_back(x.stress_intercept_Pa);
     dt.push_back(run.curve.dt_s);

@@ -23,6 +23,6 @@ struct SurveyRun {
 /// /rates/* (one row per rate: E, nu, strength, failure strain, linearity, broken fraction at
 /// the peak), /curves/r<k>/* (strain, stress, lateral strain, broken beams) and the variant.
 void write_survey(const std::filesystem::path& target, const scenes::MicroParams& micro, bool contacts_between_bonded,
-                  std::size_t n_particles, std::size_t n_beams, const std::vector<SurveyRun>& runs, io::Provenance provenance);
+                  const scenes::CalibrationTargets& targets, std::size_t n_particles, std::size_t n_beams, const std::vector<SurveyRun>& runs, io::Provenance provenance);
 
 }  // namespace fragsim::stagelib

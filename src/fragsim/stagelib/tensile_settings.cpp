@@ -32,6 +32,17 @@ TensileSettings read_tensile_settings(io::ParamReader& r) {
   return s;
 }
 
+void read_calibration_targets(io::ParamReader& r, scenes::CalibrationTargets& g) {
+  g.youngs_modulus_Pa = r.require<double>("calibrate.targets.youngs_modulus_Pa", Range::greater_than(0));
+  g.youngs_modulus_tol_Pa = r.require<double>("calibrate.targets.youngs_modulus_tol_Pa", Range::greater_than(0));
+  g.strength_Pa = r.require<double>("calibrate.targets.strength_Pa", Range::greater_than(0));
+  g.strength_tol_Pa = r.require<double>("calibrate.targets.strength_tol_Pa", Range::greater_than(0));
+  g.poisson_ratio = r.require<double>("calibrate.targets.poisson_ratio", Range::open(-1, 0.5));
+  g.poisson_ratio_tol = r.require<double>("calibrate.targets.poisson_ratio_tol", Range::greater_than(0));
+  g.failure_strain = r.require<double>("calibrate.targets.failure_strain", Range::greater_than(0));
+  g.failure_strain_tol = r.require<double>("calibrate.targets.failure_strain_tol", Range::greater_than(0));
+}
+
 namespace {
 /// A number recorded in an artifact's canonical params_toml ("key = value" lines).
 double recorded_number(const io::ArtifactReader& in, const std::string& key) {

@@ -17,6 +17,9 @@ struct TensileSettings {
 /// Reads every key of [calibrate.test] but the rates, and [calibrate.analysis].
 TensileSettings read_tensile_settings(io::ParamReader& r);
 
+/// Reads [calibrate.targets] (SPEC §3); `fit_poisson_ratio` is the loop's and left as given.
+void read_calibration_targets(io::ParamReader& r, scenes::CalibrationTargets& targets);
+
 /// Opens the bar specimen for the tensile test: a specimen artifact of shape "bar" whose
 /// thresholds (P6) were drawn at bond with the scales and shape of `m`; throws io::ArtifactError
 /// naming the file (and the key) otherwise ("rebuild the specimen").

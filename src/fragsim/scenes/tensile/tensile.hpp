@@ -104,6 +104,9 @@ struct TensileResult {
   std::size_t peak = 0, window_points = 0;
   std::vector<std::uint8_t> in_window;  ///< per record: used by the E and nu fits
   bool failed = false;  ///< the curve fell below the stop fraction after its peak
+  /// strength / (E x failure strain): 1 for a curve linear up to its peak (SPEC §3: "linear up to
+  /// abrupt brittle failure").
+  [[nodiscard]] double linearity() const { return strength_Pa / (youngs_modulus_Pa * failure_strain); }
 };
 
 /// E, nu, strength and failure strain (SPEC §5.1). Throws std::runtime_error when the window
@@ -124,6 +127,7 @@ struct CalibrationTargets {
   double youngs_modulus_Pa = 7.4e9, youngs_modulus_tol_Pa = 0.5e9;
   double strength_Pa = 110e6, strength_tol_Pa = 10e6;
   double poisson_ratio = 0.2, poisson_ratio_tol = 0.03;
+  double failure_strain = 0.019, failure_strain_tol = 0.002;  ///< reported against, not fitted
   bool fit_poisson_ratio = true;  ///< move the beam diameter to reach nu (update_micro)
 };
 
