@@ -91,14 +91,14 @@ int main(int argc, char** argv) {
         c.specimen_diameter_m = spec_in.double_attribute("/", "shape_x_m");  // the carving diameter D
         BondedSpecimen specimen = stagelib::read_specimen(spec_in);
         if (quiet_contact_times > 0.0) {
-          // The quiet time in Hertz contact times of the calibrated sphere on the plate at v_i:
-          // t_c = 2.943 delta_max / v (VALIDATION.md), delta_max = (5 m v^2 / (4 k_H))^(2/5).
+          // The quiet time in Hertz contact times of the calibrated sphere on the plate at v_i.
           double mass = 0.0;
           for (double mi : specimen.particles.mass_kg) mass += mi;
-          const HertzContactLaw solid{effective_modulus(cal.macro_youngs_modulus_Pa, cal.macro_poisson_ratio,
-                                                        m.plate_modulus_Pa, m.plate_poisson_ratio)};
-          const double k_hertz = solid.hertz_stiffness(0.5 * c.specimen_diameter_m);
-          c.quiet_time_s = quiet_contact_times * 2.943275 * hertz_max_overlap(k_hertz, mass, speed) / speed;
+          c.quiet_time_s = quiet_contact_times * scenes::hertz_contact_time_closed_form_s(
+                                                     {mass, 0.5 * c.specimen_diameter_m,
+                                                      effective_modulus(cal.macro_youngs_modulus_Pa, cal.macro_poisson_ratio,
+                                                                        m.plate_modulus_Pa, m.plate_poisson_ratio),
+                                                      speed});
           std::fprintf(stderr, "impact: quiet time %g Hertz contact times = %.3g us\n", quiet_contact_times,
                        c.quiet_time_s * 1e6);
         }

@@ -145,4 +145,23 @@ check "an unstable dt is refused (exit $rc)" test "$rc" -eq 1
 check "the message names dt and the critical step" grep -q "exceeds the critical step" bad.log
 check "no target" test ! -e bad.h5
 
+echo "== the quiet time in Hertz contact times (a variant file)"
+cat > quiet.toml <<'TOML'
+[impact]
+scene.quiet_contact_times = 0.5
+TOML
+rc=0; impact quiet.h5 --variant quiet.toml 2>quiet.log || rc=$?
+check "a run with quiet_contact_times = 0.5 ends (exit $rc)" test "$rc" -eq 0
+check "its quiet time is 0.5 Hertz contact times, and the stop rule used it" "$PY" - quiet.h5 <<'PYEOF'
+import sys, h5py
+f = h5py.File(sys.argv[1], "r"); a = f.attrs
+q, tc = a["quiet_time_s"], a["hertz_contact_time_closed_form_s"]
+breaks = f["breaks/time_s"][()]
+last = max(a["first_contact_time_s"], breaks.max() if breaks.size else 0.0)
+quiet_end = a["end_time_s"] - last >= q * (1 - 1e-9) and a["end_time_s"] - last < q + 2 * a["dt_s"]
+print(f"    quiet {q*1e6:.3f} us = {q/tc:.12f} t_c; end {a['end_time_s']*1e6:.2f} us ({a['end_reason'].decode() if isinstance(a['end_reason'], bytes) else a['end_reason']}), last activity {last*1e6:.2f} us")
+reason = a["end_reason"].decode() if isinstance(a["end_reason"], bytes) else a["end_reason"]
+sys.exit(0 if abs(q / tc - 0.5) < 1e-12 and (reason == "max_time" or quiet_end) else 1)
+PYEOF
+
 if [ "$FAILS" -eq 0 ]; then echo "PASS: impact"; else echo "FAIL: impact ($FAILS checks)"; exit 1; fi

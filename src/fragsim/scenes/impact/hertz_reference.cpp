@@ -37,13 +37,22 @@ void check(int flag, const char* what) {
 }
 }  // namespace
 
+double hertz_max_approach_m(const HertzSphereOnPlate& s) {
+  const double k = (4.0 / 3.0) * s.effective_modulus_Pa * std::sqrt(s.radius_m);
+  return std::pow(5.0 * s.mass_kg * s.speed_m_s * s.speed_m_s / (4.0 * k), 0.4);
+}
+
+double hertz_contact_time_closed_form_s(const HertzSphereOnPlate& s) {
+  return 2.943275 * hertz_max_approach_m(s) / s.speed_m_s;
+}
+
 HertzReference integrate_hertz_reference(const HertzSphereOnPlate& s,
                                          const std::vector<double>& sample_times_s) {
   const double k = (4.0 / 3.0) * s.effective_modulus_Pa * std::sqrt(s.radius_m);
   OdeData data{k / s.mass_kg};
   HertzReference out;
-  out.max_approach_m = std::pow(5.0 * s.mass_kg * s.speed_m_s * s.speed_m_s / (4.0 * k), 0.4);
-  out.contact_time_closed_form_s = 2.943275 * out.max_approach_m / s.speed_m_s;
+  out.max_approach_m = hertz_max_approach_m(s);
+  out.contact_time_closed_form_s = hertz_contact_time_closed_form_s(s);
 
   SUNContext ctx = nullptr;
   check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");

@@ -24,6 +24,10 @@ struct HertzReference {
 
 /// Integrates from first contact to rebound; samples at `sample_times_s` (relative to contact,
 /// within [0, contact time]; later samples read zero energy).
+/// The closed form: x_max = (5 M v^2 / (4 k_H))^(2/5), t_c = 2.943275 x_max / v (VALIDATION.md).
+double hertz_max_approach_m(const HertzSphereOnPlate& s);
+double hertz_contact_time_closed_form_s(const HertzSphereOnPlate& s);
+
 HertzReference integrate_hertz_reference(const HertzSphereOnPlate& s,
                                          const std::vector<double>& sample_times_s);
 
