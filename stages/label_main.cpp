@@ -1,11 +1,13 @@
 // label: the fragments of one impact (SPEC §5, last paragraph; §5.8): connected components of the
 // spheres joined by intact beams, their masses, sizes, centres, velocities, initial centroids, and
 // the impact's summary; and its meridional cracks (SPEC §5.4): g(theta) of the broken beams about
-// the load axis at several times and the crack spacing; and the fragment summary against the
-// cut-off time (the run length, issue 10): only the beams broken by each cut-off, from the impact's
-// break events. Reads an impact artifact, writes a fragments artifact (+ XDMF sidecar). Parameters:
-// the [cracks] and [run_length] sections of params/analysis.toml (scopes "analysis.cracks",
-// "analysis.run_length"); the fragments themselves have none.
+// the load axis at several times, the crack count per time, the crack onset and the spacing at the
+// onset and at the end; the first diffuse damage (SPEC §5.3, issue 15): the centroid of the first
+// breaks; and the fragment summary against the cut-off time (the run length, issue 10): only the
+// beams broken by each cut-off, from the impact's break events. Reads an impact artifact, writes a
+// fragments artifact (+ XDMF sidecar, animating the impact's snapshots by fragment id). Parameters:
+// the [cracks], [first_damage] and [run_length] sections of params/analysis.toml (scopes
+// "analysis.cracks", "analysis.first_damage", "analysis.run_length"); the fragments have none.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +16,7 @@
 #include <vector>
 
 #include "fragsim/analysis/cracks.hpp"
+#include "fragsim/analysis/first_damage.hpp"
 #include "fragsim/analysis/fragments.hpp"
 #include "fragsim/stagelib/fragments_artifact.hpp"
 #include "fragsim/stagelib/impact_artifacts.hpp"
@@ -32,6 +35,7 @@ analysis::CrackConfig crack_config(const stagelib::CracksParams& p) {
   c.min_breaks = p.min_breaks;
   c.peak_smoothing_deg = p.peak_smoothing_deg;
   c.peak_prominence = p.peak_prominence;
+  c.onset_min_cracks = static_cast<int>(p.onset_min_cracks);
   return c;
 }
 
@@ -75,7 +79,46 @@ stagelib::CracksRecord cracks_record(const analysis::CrackAnalysis& a, const sta
     c.crack_azimuth_rad = a.profile.back().crack_azimuth_rad;
     c.crack_prominence = a.profile.back().crack_prominence;
   }
+  c.onset_status = a.onset_row >= 0 ? "ok" : "no_onset";
+  c.onset_row = a.onset_row;
+  if (a.onset_row >= 0) {
+    const auto k = static_cast<std::size_t>(a.onset_row);
+    c.onset_time_s = a.time_s[k];
+    if (o.first_contact_time_s >= 0.0) c.onset_time_after_contact_s = a.time_s[k] - o.first_contact_time_s;
+    if (o.first_contact_time_s >= 0.0 && o.contact_time_s > 0.0)
+      c.onset_contact_times = c.onset_time_after_contact_s / o.contact_time_s;
+    c.onset_cracks = a.spacing[k].cracks;
+    c.onset_spacing_rad = a.spacing[k].spacing_rad;
+  }
   return c;
+}
+
+stagelib::FirstDamageRecord first_damage_record(const stagelib::ImpactOutcome& o, const stagelib::FirstDamageParams& p) {
+  const analysis::FirstDamage d = analysis::locate_first_damage(
+      {o.mass_kg, o.initial_position_m, o.break_time_s, o.break_midpoint_m, o.first_contact_time_s, o.plate_z_m,
+       o.diameter_m},
+      {p.break_fraction, p.min_breaks});
+  stagelib::FirstDamageRecord r;
+  r.params = p;
+  r.status = std::string(analysis::to_string(d.status));
+  r.axis_x_m = d.axis_x_m;
+  r.axis_y_m = d.axis_y_m;
+  r.plate_z_m = o.plate_z_m;
+  r.diameter_m = o.diameter_m;
+  r.first_contact_time_s = o.first_contact_time_s;
+  r.n_breaks = d.n_breaks;
+  r.first_break = d.first_break;
+  r.centroid_m = d.centroid_m;
+  r.height_m = d.height_m;
+  r.height_diameters = d.height_diameters;
+  r.radial_offset_m = d.radial_offset_m;
+  r.radial_offset_diameters = d.radial_offset_diameters;
+  r.radial_spread_m = d.radial_spread_m;
+  r.radial_spread_diameters = d.radial_spread_diameters;
+  r.time_s = d.time_s;
+  r.time_after_contact_s = d.time_after_contact_s;
+  r.mean_time_after_contact_s = d.mean_time_after_contact_s;
+  return r;
 }
 
 /// /run_length: the cut-offs t_fc + f t_c (f of [run_length] times_contact_times) and the end of the
@@ -186,6 +229,7 @@ int main(int argc, char** argv) {
         f.m2_over_m1 = s.m2_over_m1;
         f.cracks = cracks_record(cracks, cp, o);
         f.run_length = run_length(o, rp);
+        f.first_damage = first_damage_record(o, cp.first_damage);
         std::fprintf(stderr,
                      "label: v = %g m/s: %zu spheres, %lld of %lld beams intact, %lld fragments (%lld singletons), "
                      "largest %.4f, second %.4f, M2/M1 %.4g\n",
@@ -199,6 +243,19 @@ int main(int argc, char** argv) {
                      static_cast<long long>(cracks.pairs.back().n), o.break_time_s.size(), 1e3 * cracks.exclusion_radius_m,
                      1e3 * cracks.exclusion_height_m, e.cracks, f.cracks.status.c_str(),
                      e.spacing_rad * 180.0 / std::numbers::pi);
+        if (f.cracks.onset_status == "ok")
+          std::fprintf(stderr, "label: crack onset: %.3g us after first contact (%.3g t_c), %lld cracks, spacing %.4g deg\n",
+                       1e6 * f.cracks.onset_time_after_contact_s, f.cracks.onset_contact_times,
+                       static_cast<long long>(f.cracks.onset_cracks), f.cracks.onset_spacing_rad * 180.0 / std::numbers::pi);
+        else
+          std::fprintf(stderr, "label: crack onset: none (never %lld cracks)\n", static_cast<long long>(cp.onset_min_cracks));
+        if (f.first_damage.status == "ok")
+          std::fprintf(stderr,
+                       "label: first damage (first %zu of %lld breaks): %.3g D above the plate, %.3g D off the axis "
+                       "(spread %.3g D), by %.3g us after first contact\n",
+                       f.first_damage.first_break.size(), static_cast<long long>(f.first_damage.n_breaks),
+                       f.first_damage.height_diameters, f.first_damage.radial_offset_diameters,
+                       f.first_damage.radial_spread_diameters, 1e6 * f.first_damage.time_after_contact_s);
         {
           const stagelib::RunLengthRecord& rl = f.run_length;
           std::string line;
@@ -213,6 +270,7 @@ int main(int argc, char** argv) {
           }
           std::fprintf(stderr, "label: run length (after first contact: largest/fragments): %s\n", line.c_str());
         }
-        stagelib::write_fragments(args.output, f, stagelib::make_provenance("label", r, {in.as_input()}, {}));
+        stagelib::write_fragments(args.output, f, stagelib::make_provenance("label", r, {in.as_input()}, {}),
+                                  {args.inputs.at(0), o.snapshot_time_s});
       });
 }

@@ -41,3 +41,14 @@ set_tests_properties(pipeline_dag pipeline_make_dryrun PROPERTIES RUN_SERIAL TRU
 fragsim_pipeline_test(make_build_error test_make_build_error.sh 120)
 # 6. fragsim-verify on a pack -> bond chain: passes intact; replaced, truncated, missing and modified files fail naming the file (~10 s)
 fragsim_pipeline_test(verify test_verify.sh 180)
+# 7. the XDMF sidecar checker (issue 15) on synthetic sidecars, good and broken (~1 s); it checks
+# every sidecar the pipeline makes in test_smoke.sh (specimens), test_impact.sh and
+# test_label_fit.sh (every sidecar under the scratch DATA_ROOT: specimens, impacts, fragments)
+add_test(NAME pipeline_xdmf_checker COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_xdmf.py --self-test)
+set_tests_properties(pipeline_xdmf_checker PROPERTIES TIMEOUT 60 LABELS pipeline)
+# 7. the DAG under a real Slurm scheduler (issue 13): installs Debian's Slurm (install-deps.sh
+# --slurm), starts a single-node Slurm of its own; make -j4 RUN="srun -n1 -c1" gives the local
+# run's content hashes; an impact cancelled with scancel resumes from its checkpoint (~1-2 min,
+# ~15 s more the first time, for the packages). Skips only when Slurm cannot be installed.
+fragsim_pipeline_test(slurm test_slurm.sh 1200)
+set_tests_properties(pipeline_slurm PROPERTIES LABELS "pipeline;slurm")

@@ -25,7 +25,6 @@ import re
 import struct
 import sys
 import tomllib
-import xml.etree.ElementTree as ET
 
 import h5py
 import numpy as np
@@ -229,53 +228,22 @@ def check_generic(path, schema, stage, documented_units=None, documented=True):
     check_xdmf(path, shapes, dtypes)
 
 
-XDMF_TYPES = {'f': ('Float', 8), 'i8': ('Int', 8), 'i4': ('Int', 4), 'u1': ('UChar', 1)}
-
-
-def check_xdmf(path, shapes, dtypes):
+def check_xdmf(path, shapes=None, dtypes=None):
+    """The artifact's sidecar against every HDF5 file it references (check_xdmf.py, issue 15): each
+    dataset exists with the stated dimensions and type (`shapes`, `dtypes`: unused, kept for the
+    callers; the files themselves are read)."""
+    if os.path.dirname(os.path.abspath(__file__)) not in sys.path:
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import check_xdmf
     name = os.path.basename(path)
     sidecar = os.path.splitext(path)[0] + '.xmf'
     if not check(os.path.isfile(sidecar), f'{name}: XDMF sidecar {os.path.basename(sidecar)} exists'):
         return
-    try:
-        root = ET.parse(sidecar).getroot()
-    except ET.ParseError as e:
-        check(False, f'{name}: sidecar is well-formed XML ({e})')
-        return
-    items = root.findall('.//DataItem')
-    problems = []
-    referenced = set()
-    for item in items:
-        text = (item.text or '').strip()
-        file_part, _, ds = text.partition(':')
-        if item.get('Format') != 'HDF' or file_part != name:
-            problems.append(f'{text}: not Format=HDF of {name}')
-            continue
-        ds = ds.lstrip('/')
-        referenced.add(ds)
-        if ds not in shapes:
-            problems.append(f'{text}: no such dataset')
-            continue
-        dims = tuple(int(x) for x in item.get('Dimensions', '').split())
-        if dims != shapes[ds]:
-            problems.append(f'{ds}: Dimensions {dims} != {shapes[ds]}')
-        dt = dtypes[ds]
-        key = 'f' if dt.kind == 'f' else f'{dt.kind}{dt.itemsize}'
-        if XDMF_TYPES.get(key) != (item.get('NumberType'), int(item.get('Precision', 0))):
-            problems.append(f'{ds}: NumberType/Precision {item.get("NumberType")}/{item.get("Precision")}')
-    for grid in root.findall('.//Grid'):
-        topo = grid.find('Topology')
-        geo = grid.find('Geometry/DataItem')
-        if topo is None or geo is None:
-            problems.append(f'grid {grid.get("Name")}: no Topology or Geometry')
-            continue
-        ds = (geo.text or '').strip().partition(':')[2].lstrip('/')
-        n = int(topo.get('NumberOfElements', -1))
-        if ds in shapes and n != shapes[ds][0]:
-            problems.append(f'grid {grid.get("Name")}: NumberOfElements {n} != {shapes[ds][0]}')
-    check(len(items) > 0 and not problems,
-          f'{name}: sidecar references {len(items)} existing datasets with matching shapes and types '
-          f'({sorted(referenced)}; problems: {problems})')
+    n, referenced, problems = check_xdmf.check_sidecar(sidecar)
+    files = {k: sorted(set(v)) for k, v in referenced.items()}
+    check(n > 0 and not problems,
+          f'{name}: sidecar references {n} existing datasets with matching shapes and types '
+          f'({files}; problems: {problems})')
 
 
 def read_params(f):

@@ -77,10 +77,14 @@ def check_cracks(check, name, imp, f):
     prm = {k: tomllib.loads('v = ' + v)['v'] for k, v in
            (l.split(' = ', 1) for l in f['provenance'].attrs['params_toml'].splitlines())}
     keys = ['times_contact_times', 'axis_exclusion_fraction', 'plate_exclusion_fraction', 'theta_bins',
-            'min_breaks', 'peak_smoothing_deg', 'peak_prominence']
-    check(sorted(prm) == sorted(['analysis.cracks.' + k for k in keys] + ['analysis.run_length.times_contact_times'])
-          and all(prm['analysis.cracks.' + k] == C[k] for k in keys if k != 'times_contact_times'),
-          f'{name}: @params_toml holds the [cracks] keys, as /cracks records them, and [run_length]')
+            'min_breaks', 'peak_smoothing_deg', 'peak_prominence', 'onset_min_cracks']
+    D = f['first_damage'].attrs
+    check(sorted(prm) == sorted(['analysis.cracks.' + k for k in keys] + ['analysis.run_length.times_contact_times',
+                                 'analysis.first_damage.break_fraction', 'analysis.first_damage.min_breaks'])
+          and all(prm['analysis.cracks.' + k] == C[k] for k in keys if k != 'times_contact_times')
+          and all(prm['analysis.first_damage.' + k] == D[k] for k in ('break_fraction', 'min_breaks')),
+          f'{name}: @params_toml holds the [cracks] keys, as /cracks records them, [first_damage] as /first_damage '
+          f'records them, and [run_length]')
     x0, r, m = imp['initial/position_m'][()], imp['particles/radius_m'][()], imp['particles/mass_kg'][()]
     axis = (m[:, None] * x0).sum(axis=0) / m.sum()
     plate = imp.attrs['plate_z_m']
@@ -137,7 +141,46 @@ def check_cracks(check, name, imp, f):
           and np.allclose(c['crack_prominence'][()], end_prom if want_az else [], rtol=1e-9),
           f'{name}: {status}, {C["n_cracks"]} cracks at {[round(math.degrees(a)) for a in want_az]} deg, '
           f'spacing {math.degrees(C["spacing_rad"]):.4g} deg (the end row)')
+    # the crack onset (issue 15): the first row with at least onset_min_cracks cracks
+    rows = [k for k in range(len(times)) if c['n_azimuths'][k] >= C['min_breaks'] and c['n_cracks'][k] >= C['onset_min_cracks']]
+    if rows:
+        k = rows[0]
+        ok = (C['onset_status'] == 'ok' and C['onset_row'] == k and C['onset_time_s'] == times[k]
+              and C['onset_n_cracks'] == c['n_cracks'][k] and C['onset_spacing_rad'] == c['spacing_rad'][k]
+              and math.isclose(C['onset_time_after_contact_s'], times[k] - t_fc if t_fc >= 0 else -1.0, rel_tol=1e-12)
+              and math.isclose(C['onset_contact_times'], (times[k] - t_fc) / t_c if t_fc >= 0 and t_c > 0 else -1.0,
+                               rel_tol=1e-12))
+    else:
+        ok = C['onset_status'] == 'no_onset' and C['onset_row'] == -1 and C['onset_time_s'] == -1
+    check(ok, f'{name}: crack onset {C["onset_status"]} at row {C["onset_row"]} '
+              f'({C["onset_time_after_contact_s"] * 1e6:.3g} us after first contact, {C["onset_n_cracks"]} cracks)')
+    check_first_damage(check, name, imp, f, axis, plate)
     return int(C['n_cracks']), float(C['spacing_rad'])
+
+def check_first_damage(check, name, imp, f, axis, plate):
+    """/first_damage recomputed from the impact's break events (docs/artifacts.md)."""
+    D = f['first_damage'].attrs
+    bt, bx = imp['breaks/time_s'][()], imp['breaks/midpoint_m'][()].reshape(-1, 3)
+    diameter, t_fc = imp.attrs['specimen_diameter_m'], imp.attrs['first_contact_time_s']
+    B = len(bt)
+    if B < D['min_breaks']:
+        check(D['status'] == 'too_few_breaks' and len(f['first_damage/break']) == 0,
+              f'{name}: first damage not located ({B} breaks < {D["min_breaks"]})')
+        return
+    k = min(B, max(math.ceil(D['break_fraction'] * B), D['min_breaks']))
+    first = np.argsort(bt, kind='stable')[:k]
+    cen = bx[first].mean(axis=0)
+    h = (cen[2] - plate) / diameter
+    rho = math.hypot(cen[0] - axis[0], cen[1] - axis[1]) / diameter
+    spread = math.sqrt(((bx[first, 0] - axis[0]) ** 2 + (bx[first, 1] - axis[1]) ** 2).mean()) / diameter
+    t = bt[first[-1]] - t_fc if t_fc >= 0 else -1.0
+    check(D['status'] == 'ok' and np.array_equal(f['first_damage/break'][()], first) and D['n_first'] == k
+          and D['n_breaks'] == B and math.isclose(D['height_diameters'], h, rel_tol=1e-9, abs_tol=1e-12)
+          and math.isclose(D['radial_offset_diameters'], rho, rel_tol=1e-9, abs_tol=1e-12)
+          and math.isclose(D['radial_spread_diameters'], spread, rel_tol=1e-9, abs_tol=1e-12)
+          and math.isclose(D['time_after_contact_s'], t, rel_tol=1e-12) and D['diameter_m'] == diameter,
+          f'{name}: first damage, the first {k} of {B} breaks: {h:.3g} D above the plate, {rho:.3g} D off the axis '
+          f'(spread {spread:.3g} D), {t * 1e6:.3g} us after first contact')
 
 def check_run_length(check, name, imp, f):
     """/run_length recomputed: the fragments of the beams not broken by each cut-off (docs/artifacts.md)."""
@@ -212,7 +255,7 @@ check(len(impacts) >= 1 and [p.replace('/impact/', '/fragments/') for p in impac
 def generic(path, schema, stage, sidecar):
     name = os.path.relpath(path, data)
     with h5py.File(path, 'r') as f:
-        want_version = {'fragsim.fragments': 3, 'fragsim.fit': 2}.get(schema, 1)
+        want_version = {'fragsim.fragments': 4, 'fragsim.fit': 2}.get(schema, 1)
         check(f.attrs['fragsim_schema'] == schema and f.attrs['fragsim_schema_version'] == want_version,
               f'{name}: schema {f.attrs["fragsim_schema"]} v{f.attrs["fragsim_schema_version"]}')
         check(f['provenance'].attrs['stage'] == stage, f'{name}: @stage = {f["provenance"].attrs["stage"]}')
@@ -375,6 +418,22 @@ missing = [(k, w) for w in wheres for k in keys if (k, w) not in per]
 check(not missing, f'results.tex: {len(keys)} \\fsv keys for each of {wheres} (missing {missing[:5]})')
 extra = sorted({k for k, _ in per} - set(keys))
 check(not extra, f'results.tex: no undocumented \\fsv keys ({extra})')
+# every XDMF sidecar under DATA_ROOT against the HDF5 files it references (issue 15): the
+# fragments' temporal collection takes the impact's snapshots from the impact artifact
+import check_xdmf
+sidecars = check_xdmf.find_sidecars([data])
+bad = {s: check_xdmf.check_sidecar(s)[2] for s in sidecars}
+bad = {os.path.relpath(s, data): p for s, p in bad.items() if p}
+check(len(sidecars) >= 2 * len(impacts) and not bad,
+      f'{len(sidecars)} XDMF sidecars under DATA_ROOT reference existing datasets of the stated dimensions and type '
+      f'(failing: {bad})')
+with open(os.path.splitext(frags[0])[0] + '.xmf') as x, h5py.File(impacts[0], 'r') as imp:
+    text = x.read()
+    n_snap = int(imp.attrs['n_snapshots'])
+    check(n_snap == 0 or (text.count('<Time Value=') == n_snap and 'CollectionType="Temporal"' in text
+                          and '../../impact/' in text and 'acceleration_m_s2' in text and 'particles/fragment' in text),
+          f'{os.path.relpath(frags[0], data)}: sidecar animates the impact\'s {n_snap} snapshots (positions, velocities, '
+          f'|a| from the impact, fragment id from the fragments)')
 ac.done()
 PYEOF
 if "$PY" "$TMP/checks.py" "$CHECKS" "$DATA" > "$TMP/checks.log" 2>&1; then

@@ -318,6 +318,54 @@ TEST(CrackSpacing, TimesAreContactTimesAfterFirstContactThenTheEnd) {
   EXPECT_EQ(analyze_cracks(s.input(-1.0, 4e-6, 3e-5), CrackConfig{}).time_s, std::vector<double>{3e-5});
 }
 
+// Cracks over time (issue 15): uniform damage first, meridional cracks from a known time on. The
+// crack count per recorded time is 0 before it and n from the first recorded time after it: the
+// onset, with the spacing 2 pi / n there and at the end.
+TEST(CrackOnset, IsTheFirstRecordedTimeWithCracks) {
+  Rng rng(16);  // (uniform azimuths show a spurious crack in ~1.4 % of rows; seed 15 has one at 1 us)
+  Scene s;
+  // 0-3 us: 400 breaks at uniform azimuths (no crack); 3.2-3.8 us: 1500 on 5 planes
+  for (int j = 0; j < 400; ++j)
+    s.add_break(2.0 * kPi * rng.uniform(), s.R * (0.3 + 0.7 * rng.uniform()), 0.0, 3e-6 * rng.uniform());
+  for (int j = 0; j < 1500; ++j) {
+    const int k = static_cast<int>(rng.uniform() * 5) % 5;
+    s.add_break(0.4 + 2.0 * kPi * k / 5 + 2.0 * kDeg * normal(rng), s.R * (0.3 + 0.7 * rng.uniform()),
+                s.R * (1.6 * rng.uniform() - 0.6), 3.2e-6 + 0.6e-6 * rng.uniform());
+  }
+  // first contact at 0, t_c = 4 us: times 1, 2, 4, 8 us and the end, 30 us
+  const CrackAnalysis a = analyze_cracks(s.input(0.0, 4e-6, 3e-5), CrackConfig{});
+  ASSERT_EQ(a.time_s.size(), 5u);
+  const std::vector<int> want_cracks{0, 0, 5, 5, 5};
+  for (std::size_t k = 0; k < want_cracks.size(); ++k) {
+    EXPECT_EQ(a.spacing[k].cracks, want_cracks[k]) << "row " << k << ", t = " << a.time_s[k];
+    EXPECT_EQ(a.spacing[k].status, k < 2 ? SpacingStatus::no_crack : SpacingStatus::ok) << k;
+  }
+  EXPECT_EQ(a.onset_row, 2);
+  EXPECT_NEAR(a.time_s[2], 4e-6, 1e-18);
+  EXPECT_NEAR(a.spacing[static_cast<std::size_t>(a.onset_row)].spacing_rad, 2.0 * kPi / 5, 1e-12);
+  EXPECT_NEAR(a.estimate().spacing_rad, 2.0 * kPi / 5, 1e-12);
+  // more cracks than ever stand out: no onset; a single crack suffices with onset_min_cracks = 1
+  CrackConfig six;
+  six.onset_min_cracks = 6;
+  EXPECT_EQ(analyze_cracks(s.input(0.0, 4e-6, 3e-5), six).onset_row, -1);
+  CrackConfig bad;
+  bad.onset_min_cracks = 0;
+  EXPECT_THROW((void)analyze_cracks(s.input(0.0, 4e-6, 3e-5), bad), std::invalid_argument);
+}
+
+TEST(CrackOnset, SkipsRowsWithTooFewBreaks) {
+  using S = SpacingStatus;
+  // (a row with too few breaks never counts, whatever its peaks)
+  const std::vector<SpacingEstimate> rows{{S::too_few_breaks, 0, 0.0}, {S::single_crack, 1, 0.0},
+                                          {S::ok, 3, 2.0 * kPi / 3}, {S::ok, 4, kPi / 2}};
+  EXPECT_EQ(crack_onset_row(rows, 1), 1);
+  EXPECT_EQ(crack_onset_row(rows, 2), 2);
+  EXPECT_EQ(crack_onset_row(rows, 4), 3);
+  EXPECT_EQ(crack_onset_row(rows, 5), -1);
+  EXPECT_EQ(crack_onset_row({}, 2), -1);
+  EXPECT_THROW((void)crack_onset_row(rows, 0), std::invalid_argument);
+}
+
 TEST(CrackSpacing, SummaryOverRealizationsSkipsUndefinedOnes) {
   const std::vector<std::int64_t> cracks{3, 0, 4, 1};  // the 0 and the single crack are undefined
   const std::vector<double> spacing{2.0 * kPi / 3, 0.0, 2.0 * kPi / 4, 0.0};

@@ -22,6 +22,7 @@ void check_config(const CrackConfig& c) {
   if (!(c.plate_exclusion_fraction >= 0.0 && c.plate_exclusion_fraction < 1.0))
     bad("plate_exclusion_fraction must be in [0, 1)");
   if (c.min_breaks < 2) bad("min_breaks must be >= 2");
+  if (c.onset_min_cracks < 1) bad("onset_min_cracks must be >= 1");
   for (std::size_t k = 0; k < c.times_contact_times.size(); ++k)
     if (!(c.times_contact_times[k] > 0.0) || !std::isfinite(c.times_contact_times[k]) ||
         (k > 0 && !(c.times_contact_times[k] > c.times_contact_times[k - 1])))
@@ -189,15 +190,9 @@ CrackAnalysis analyze_cracks(const CrackInput& in, const CrackConfig& config) {
   if (in.break_time_s.size() != in.break_midpoint_m.size())
     throw std::invalid_argument("analyze_cracks: one time per break midpoint expected");
   CrackAnalysis a;
-  double mass = 0.0, cx = 0.0, cy = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    mass += in.mass_kg[i];
-    cx += in.mass_kg[i] * in.initial_position_m[i].x();
-    cy += in.mass_kg[i] * in.initial_position_m[i].y();
-  }
-  if (!(mass > 0.0)) throw std::invalid_argument("analyze_cracks: total mass must be > 0");
-  a.axis_x_m = cx / mass;
-  a.axis_y_m = cy / mass;
+  const LoadAxis axis = load_axis(in.mass_kg, in.initial_position_m);
+  a.axis_x_m = axis.x_m;
+  a.axis_y_m = axis.y_m;
   double top = -INFINITY;
   for (std::size_t i = 0; i < n; ++i) {
     const double rho = std::hypot(in.initial_position_m[i].x() - a.axis_x_m, in.initial_position_m[i].y() - a.axis_y_m);
@@ -243,7 +238,29 @@ CrackAnalysis analyze_cracks(const CrackInput& in, const CrackConfig& config) {
     a.profile.push_back(azimuth_profile(kept, config.peak_smoothing_deg, config.peak_prominence));
     a.spacing.push_back(crack_spacing(a.profile.back(), static_cast<std::int64_t>(kept.size()), config));
   }
+  a.onset_row = crack_onset_row(a.spacing, config.onset_min_cracks);
   return a;
+}
+
+std::ptrdiff_t crack_onset_row(std::span<const SpacingEstimate> spacing, int min_cracks) {
+  if (min_cracks < 1) throw std::invalid_argument("crack_onset_row: min_cracks must be >= 1");
+  for (std::size_t k = 0; k < spacing.size(); ++k)
+    if (spacing[k].status != SpacingStatus::too_few_breaks && spacing[k].cracks >= min_cracks)
+      return static_cast<std::ptrdiff_t>(k);
+  return -1;
+}
+
+LoadAxis load_axis(std::span<const double> mass_kg, std::span<const Vec3> initial_position_m) {
+  if (mass_kg.size() != initial_position_m.size())
+    throw std::invalid_argument("load_axis: one initial position per mass expected");
+  double mass = 0.0, cx = 0.0, cy = 0.0;
+  for (std::size_t i = 0; i < mass_kg.size(); ++i) {
+    mass += mass_kg[i];
+    cx += mass_kg[i] * initial_position_m[i].x();
+    cy += mass_kg[i] * initial_position_m[i].y();
+  }
+  if (!(mass > 0.0)) throw std::invalid_argument("load_axis: total mass must be > 0");
+  return {cx / mass, cy / mass};
 }
 
 SpacingSummary summarize_spacing(std::span<const std::int64_t> cracks, std::span<const double> spacing_rad) {

@@ -34,8 +34,17 @@
 // spacing, is 2 pi / n, however irregular the cracks are. Cracks closer than about 2.5 smoothing
 // widths (~20 degrees) merge into one peak, so the rule resolves up to ~18 cracks. Fewer than `min_breaks` kept azimuths:
 // "too_few_breaks"; one crack: "single_crack"; none: "no_crack" (spacing undefined in all three).
+//
+// Cracks over time (issue 15, the study's reading of g(theta) "at several times"): the rule above
+// is applied at every recorded time (only the breaks up to it), giving the crack count per time.
+// The crack onset is the first recorded time, in ascending order, at which at least
+// `onset_min_cracks` peaks stand above the null band by the prominence rule (with at least
+// `min_breaks` kept azimuths); its resolution is that of `times_contact_times` (the onset lies
+// between the previous recorded time and it). None by the end: no onset ("no_onset"). The spacing
+// at the onset is that row's 2 pi / n (defined when n >= 2), the spacing at the end the end row's.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <string_view>
@@ -56,6 +65,7 @@ struct CrackConfig {
   std::int64_t min_breaks = 50;            ///< fewer kept azimuths: too_few_breaks
   double peak_smoothing_deg = 7.5;         ///< kernel of the azimuthal profile
   double peak_prominence = 6.0;            ///< of a crack, in null standard errors of the profile
+  int onset_min_cracks = 2;                ///< the onset: the first time with at least this many cracks
 };
 
 /// Bins of the azimuthal profile around the circle (1 degree each).
@@ -128,7 +138,12 @@ struct CrackAnalysis {
   std::vector<SpacingEstimate> spacing;
   /// The impact's estimate: the end row's (the final crack pattern).
   [[nodiscard]] const SpacingEstimate& estimate() const { return spacing.back(); }
+  /// The crack onset: the first row with at least onset_min_cracks cracks; -1: none.
+  std::ptrdiff_t onset_row = -1;
 };
+/// The first row of `spacing` (ascending times) with at least `min_cracks` cracks (status not
+/// too_few_breaks); -1 when there is none.
+std::ptrdiff_t crack_onset_row(std::span<const SpacingEstimate> spacing, int min_cracks);
 CrackAnalysis analyze_cracks(const CrackInput& input, const CrackConfig& config);
 
 /// The spacing over the realizations of a speed: mean and standard error of 2 pi / n and of n
@@ -138,5 +153,12 @@ struct SpacingSummary {
   MeanSe spacing_rad, cracks;
 };
 SpacingSummary summarize_spacing(std::span<const std::int64_t> cracks, std::span<const double> spacing_rad);
+
+/// The load axis (SPEC §5.4): the vertical line through the centre of mass of the initial
+/// configuration; its x and y.
+struct LoadAxis {
+  double x_m = 0.0, y_m = 0.0;
+};
+LoadAxis load_axis(std::span<const double> mass_kg, std::span<const Vec3> initial_position_m);
 
 }  // namespace fragsim::analysis

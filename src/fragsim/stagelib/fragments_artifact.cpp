@@ -55,6 +55,14 @@ void write_cracks(io::ArtifactWriter& w, const CracksRecord& c) {
   w.set_attribute(k, "first_contact_time_s", c.first_contact_time_s);
   w.set_attribute(k, "contact_time_s", c.contact_time_s);
   write_cracks_settings(w, k, c.params);
+  w.set_attribute(k, "onset_min_cracks", c.params.onset_min_cracks);
+  w.set_attribute(k, "onset_status", c.onset_status);
+  w.set_attribute(k, "onset_row", c.onset_row);
+  w.set_attribute(k, "onset_time_s", c.onset_time_s);
+  w.set_attribute(k, "onset_time_after_contact_s", c.onset_time_after_contact_s);
+  w.set_attribute(k, "onset_contact_times", c.onset_contact_times);
+  w.set_attribute(k, "onset_n_cracks", c.onset_cracks);
+  w.set_attribute(k, "onset_spacing_rad", c.onset_spacing_rad);
 }
 
 CracksRecord read_cracks(const io::ArtifactReader& r) {
@@ -91,6 +99,22 @@ CracksRecord read_cracks(const io::ArtifactReader& r) {
   c.first_contact_time_s = r.double_attribute(k, "first_contact_time_s");
   c.contact_time_s = r.double_attribute(k, "contact_time_s");
   c.params = read_cracks_settings(r, k);
+  c.params.onset_min_cracks = r.int_attribute(k, "onset_min_cracks");
+  c.onset_status = r.string_attribute(k, "onset_status");
+  c.onset_row = r.int_attribute(k, "onset_row");
+  c.onset_time_s = r.double_attribute(k, "onset_time_s");
+  c.onset_time_after_contact_s = r.double_attribute(k, "onset_time_after_contact_s");
+  c.onset_contact_times = r.double_attribute(k, "onset_contact_times");
+  c.onset_cracks = r.int_attribute(k, "onset_n_cracks");
+  c.onset_spacing_rad = r.double_attribute(k, "onset_spacing_rad");
+  const bool onset = c.onset_status == "ok";
+  if ((!onset && c.onset_status != "no_onset") || onset != (c.onset_row >= 0) ||
+      c.onset_row >= static_cast<std::int64_t>(c.time_s.size()) ||
+      (onset && (c.onset_time_s != c.time_s[static_cast<std::size_t>(c.onset_row)] ||
+                 c.onset_cracks != c.n_cracks[static_cast<std::size_t>(c.onset_row)] ||
+                 c.onset_spacing_rad != c.spacing_rad[static_cast<std::size_t>(c.onset_row)])))
+    throw io::ArtifactError(r.path().string() + ": /cracks: onset (@onset_status '" + c.onset_status + "', @onset_row " +
+                            std::to_string(c.onset_row) + ") does not match its time rows");
   const bool ok = c.status == "ok";
   if (t == 0 || (!ok && c.status != "too_few_breaks" && c.status != "single_crack" && c.status != "no_crack") ||
       ok != (c.estimate_spacing_rad > 0.0) || c.estimate_cracks != c.n_cracks.back() ||
@@ -99,6 +123,67 @@ CracksRecord read_cracks(const io::ArtifactReader& r) {
                             std::to_string(c.estimate_cracks) + ") does not match its last time row");
   return c;
 }
+void write_first_damage(io::ArtifactWriter& w, const FirstDamageRecord& d) {
+  w.write("first_damage/break", Ints(d.first_break), "1");
+  const std::string k = "first_damage";
+  w.set_attribute(k, "status", d.status);
+  w.set_attribute(k, "break_fraction", d.params.break_fraction);
+  w.set_attribute(k, "min_breaks", d.params.min_breaks);
+  w.set_attribute(k, "n_breaks", d.n_breaks);
+  w.set_attribute(k, "n_first", static_cast<std::int64_t>(d.first_break.size()));
+  w.set_attribute(k, "axis_x_m", d.axis_x_m);
+  w.set_attribute(k, "axis_y_m", d.axis_y_m);
+  w.set_attribute(k, "plate_z_m", d.plate_z_m);
+  w.set_attribute(k, "diameter_m", d.diameter_m);
+  w.set_attribute(k, "first_contact_time_s", d.first_contact_time_s);
+  w.set_attribute(k, "centroid_x_m", d.centroid_m.x());
+  w.set_attribute(k, "centroid_y_m", d.centroid_m.y());
+  w.set_attribute(k, "centroid_z_m", d.centroid_m.z());
+  w.set_attribute(k, "height_m", d.height_m);
+  w.set_attribute(k, "height_diameters", d.height_diameters);
+  w.set_attribute(k, "radial_offset_m", d.radial_offset_m);
+  w.set_attribute(k, "radial_offset_diameters", d.radial_offset_diameters);
+  w.set_attribute(k, "radial_spread_m", d.radial_spread_m);
+  w.set_attribute(k, "radial_spread_diameters", d.radial_spread_diameters);
+  w.set_attribute(k, "time_s", d.time_s);
+  w.set_attribute(k, "time_after_contact_s", d.time_after_contact_s);
+  w.set_attribute(k, "mean_time_after_contact_s", d.mean_time_after_contact_s);
+}
+
+FirstDamageRecord read_first_damage(const io::ArtifactReader& r) {
+  FirstDamageRecord d;
+  d.first_break = r.read<std::int64_t>("first_damage/break", "1");
+  const std::string k = "first_damage";
+  d.status = r.string_attribute(k, "status");
+  d.params.break_fraction = r.double_attribute(k, "break_fraction");
+  d.params.min_breaks = r.int_attribute(k, "min_breaks");
+  d.n_breaks = r.int_attribute(k, "n_breaks");
+  const std::int64_t n_first = r.int_attribute(k, "n_first");
+  d.axis_x_m = r.double_attribute(k, "axis_x_m");
+  d.axis_y_m = r.double_attribute(k, "axis_y_m");
+  d.plate_z_m = r.double_attribute(k, "plate_z_m");
+  d.diameter_m = r.double_attribute(k, "diameter_m");
+  d.first_contact_time_s = r.double_attribute(k, "first_contact_time_s");
+  d.centroid_m = Vec3(r.double_attribute(k, "centroid_x_m"), r.double_attribute(k, "centroid_y_m"),
+                      r.double_attribute(k, "centroid_z_m"));
+  d.height_m = r.double_attribute(k, "height_m");
+  d.height_diameters = r.double_attribute(k, "height_diameters");
+  d.radial_offset_m = r.double_attribute(k, "radial_offset_m");
+  d.radial_offset_diameters = r.double_attribute(k, "radial_offset_diameters");
+  d.radial_spread_m = r.double_attribute(k, "radial_spread_m");
+  d.radial_spread_diameters = r.double_attribute(k, "radial_spread_diameters");
+  d.time_s = r.double_attribute(k, "time_s");
+  d.time_after_contact_s = r.double_attribute(k, "time_after_contact_s");
+  d.mean_time_after_contact_s = r.double_attribute(k, "mean_time_after_contact_s");
+  const bool ok = d.status == "ok";
+  if ((!ok && d.status != "too_few_breaks") || n_first != static_cast<std::int64_t>(d.first_break.size()) ||
+      ok != (n_first > 0) || n_first > d.n_breaks)
+    throw io::ArtifactError(r.path().string() + ": /first_damage: @status '" + d.status + "' with " +
+                            std::to_string(d.first_break.size()) + " first breaks (@n_first " + std::to_string(n_first) +
+                            ", @n_breaks " + std::to_string(d.n_breaks) + ")");
+  return d;
+}
+
 void write_run_length(io::ArtifactWriter& w, const RunLengthRecord& r) {
   const std::size_t n = r.time_s.size();
   if (n == 0 || r.cutoff_contact_times.size() != n || r.time_after_contact_s.size() != n || r.defined.size() != n ||
@@ -174,6 +259,10 @@ CracksParams read_cracks_params(io::ParamReader& r) {
   p.min_breaks = r.require<std::int64_t>(k + "min_breaks", Range::at_least(2));
   p.peak_smoothing_deg = r.require<double>(k + "peak_smoothing_deg", Range{0.0, 90.0, false, true});
   p.peak_prominence = r.require<double>(k + "peak_prominence", Range::greater_than(0.0));
+  p.onset_min_cracks = r.require<std::int64_t>(k + "onset_min_cracks", Range::closed(1, 360));
+  const std::string d = "analysis.first_damage.";
+  p.first_damage.break_fraction = r.require<double>(d + "break_fraction", Range{0.0, 1.0, false, true});
+  p.first_damage.min_breaks = r.require<std::int64_t>(d + "min_breaks", Range::at_least(1));
   return p;
 }
 
@@ -220,10 +309,18 @@ ImpactOutcome read_impact_outcome(const io::ArtifactReader& r) {
   o.contact_time_s = r.double_attribute("/", "contact_time_s");
   o.end_time_s = r.double_attribute("/", "end_time_s");
   o.plate_z_m = r.double_attribute("/", "plate_z_m");
+  o.diameter_m = r.double_attribute("/", "specimen_diameter_m");
+  const std::int64_t snapshots = r.int_attribute("/", "n_snapshots");
+  for (std::int64_t k = 0; k < snapshots; ++k) {
+    char group[32];
+    std::snprintf(group, sizeof group, "snapshots/%04lld", static_cast<long long>(k));
+    o.snapshot_time_s.push_back(r.double_attribute(group, "time_s"));
+  }
   return o;
 }
 
-void write_fragments(const std::filesystem::path& target, const FragmentsRecord& f, io::Provenance provenance) {
+void write_fragments(const std::filesystem::path& target, const FragmentsRecord& f, io::Provenance provenance,
+                     const FragmentsSidecar& sidecar) {
   provenance.schema_name = kFragmentsSchema;
   provenance.schema_version = kFragmentsVersion;
   io::ArtifactWriter w(target, provenance);
@@ -257,9 +354,21 @@ void write_fragments(const std::filesystem::path& target, const FragmentsRecord&
   w.set_attribute("/", "m2_over_m1", f.m2_over_m1);
   write_cracks(w, f.cracks);
   write_run_length(w, f.run_length);
+  write_first_damage(w, f.first_damage);
   w.commit();
-  io::write_xdmf_sidecar(target, {{"final", "particles/position_m", {"particles/fragment", "particles/radius_m", "particles/id"}, {}},
-                                  {"initial", "particles/initial_position_m", {"particles/fragment", "particles/radius_m"}, {}}});
+  // The impact's snapshots with this artifact's fragment ids (the rows of both /particles agree).
+  io::XdmfTimeSeries snapshots{"snapshots", {}, sidecar.impact, {"particles/fragment", "particles/radius_m"}};
+  if (!sidecar.impact.empty())
+    for (std::size_t k = 0; k < sidecar.snapshot_time_s.size(); ++k) {
+      char group[32];
+      std::snprintf(group, sizeof group, "snapshots/%04zu", k);
+      const std::string g(group);
+      snapshots.steps.push_back({g, g + "/position_m", {g + "/velocity_m_s", g + "/acceleration_m_s2"}, sidecar.snapshot_time_s[k]});
+    }
+  io::write_xdmf_sidecar(target,
+                         {{"final", "particles/position_m", {"particles/fragment", "particles/radius_m", "particles/id"}, {}},
+                          {"initial", "particles/initial_position_m", {"particles/fragment", "particles/radius_m"}, {}}},
+                         {snapshots});
 }
 
 FragmentsRecord read_fragments(const io::ArtifactReader& r) {
@@ -294,6 +403,7 @@ FragmentsRecord read_fragments(const io::ArtifactReader& r) {
   f.m2_over_m1 = r.double_attribute("/", "m2_over_m1");
   f.cracks = read_cracks(r);
   f.run_length = read_run_length(r);
+  f.first_damage = read_first_damage(r);
   if (f.n_fragments != static_cast<std::int64_t>(k))
     throw io::ArtifactError(r.path().string() + ": @n_fragments = " + std::to_string(f.n_fragments) + " but " +
                             std::to_string(k) + " rows in /fragments");

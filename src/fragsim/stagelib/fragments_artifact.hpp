@@ -1,6 +1,7 @@
-// Schema "fragsim.fragments" v3: the fragments of one impact (SPEC §5, last paragraph; §5.8), its
-// meridional cracks (§5.4, group /cracks) and the fragment summary against the cut-off time
-// (group /run_length), written by `label`, read by `fit`. Layout in
+// Schema "fragsim.fragments" v4: the fragments of one impact (SPEC §5, last paragraph; §5.8), its
+// meridional cracks (§5.4, group /cracks, with the crack onset), its first diffuse damage (§5.3,
+// group /first_damage) and the fragment summary against the cut-off time (group /run_length),
+// written by `label`, read by `fit`. Layout in
 // docs/artifacts.md. Plain structs: the artifact code does not depend on the analysis library.
 #pragma once
 
@@ -15,7 +16,7 @@
 namespace fragsim::stagelib {
 
 inline constexpr const char* kFragmentsSchema = "fragsim.fragments";
-inline constexpr std::int64_t kFragmentsVersion = 3;  // 2: /cracks; 3: /run_length
+inline constexpr std::int64_t kFragmentsVersion = 4;  // 2: /cracks; 3: /run_length; 4: crack onset, /first_damage
 
 /// What `label` reads of an impact artifact (fragsim.impact v1).
 struct ImpactOutcome {
@@ -32,22 +33,35 @@ struct ImpactOutcome {
   std::vector<std::int32_t> break_beam;  ///< rows of /beams
   std::vector<Vec3> break_midpoint_m;
   double first_contact_time_s = -1.0, contact_time_s = -1.0, end_time_s = 0.0, plate_z_m = 0.0;
+  double diameter_m = 0.0;  ///< D, the specimen's (@specimen_diameter_m)
+  std::vector<double> snapshot_time_s;  ///< of /snapshots/NNNN (realization 0 only, by default)
 };
 ImpactOutcome read_impact_outcome(const io::ArtifactReader& impact);
 
+/// The [first_damage] section of params/analysis.toml (keys "analysis.first_damage.*";
+/// docs/artifacts.md, fragsim.fragments, /first_damage): which breaks are the first.
+struct FirstDamageParams {
+  double break_fraction = 0.0;
+  std::int64_t min_breaks = 0;
+};
+
 /// The [cracks] section of params/analysis.toml (keys "analysis.cracks.*"; docs/artifacts.md,
-/// fragsim.fragments, /cracks). Read by `label`, which uses it, and by `fit`, which reads the
-/// whole file (so that every key is checked) and requires its inputs to have been labelled with
-/// the same values.
+/// fragsim.fragments, /cracks), and the [first_damage] section with it (the other rule `label`
+/// applies to the same break events). Read by `label`, which uses them, and by `fit`, which reads
+/// the whole file (so that every key is checked) and requires its inputs to have been labelled
+/// with the same [cracks] values.
 struct CracksParams {
   std::vector<double> times_contact_times;
   double axis_exclusion_fraction = 0.0, plate_exclusion_fraction = 0.0;
   std::int64_t theta_bins = 0, min_breaks = 0;
   double peak_smoothing_deg = 0.0, peak_prominence = 0.0;
+  std::int64_t onset_min_cracks = 0;
+  FirstDamageParams first_damage;  ///< [first_damage]
 };
 CracksParams read_cracks_params(io::ParamReader& reader);
 /// The scalar settings of CracksParams as attributes of `group` (the fragments' /cracks and the
-/// fit's /cracks record the same ones), and back (times_contact_times is left empty).
+/// fit's /cracks record the same ones), and back (times_contact_times, onset_min_cracks and
+/// first_damage are left out: the fragments' /cracks and /first_damage record them).
 void write_cracks_settings(io::ArtifactWriter& w, const std::string& group, const CracksParams& p);
 CracksParams read_cracks_settings(const io::ArtifactReader& r, const std::string& group);
 
@@ -78,6 +92,28 @@ struct CracksRecord {
   std::int64_t estimate_cracks = 0;
   double estimate_spacing_rad = 0.0;
   std::vector<double> crack_azimuth_rad, crack_prominence;
+  // the crack onset (issue 15): the first time row with at least onset_min_cracks cracks
+  std::string onset_status;                 ///< ok, no_onset
+  std::int64_t onset_row = -1;              ///< row of the per-time tables; -1: no onset
+  double onset_time_s = -1.0;               ///< -1: no onset
+  double onset_time_after_contact_s = -1.0; ///< -1: no onset or never touched
+  double onset_contact_times = -1.0;        ///< (onset - t_fc) / t_c; -1: not measured
+  std::int64_t onset_cracks = 0;
+  double onset_spacing_rad = 0.0;           ///< 0: undefined (n < 2 or no onset)
+};
+
+/// The /first_damage group (SPEC §5.3, issue 15): the centroid of the first breaks
+/// (analysis/first_damage.hpp).
+struct FirstDamageRecord {
+  FirstDamageParams params;
+  std::string status;  ///< ok, too_few_breaks
+  double axis_x_m = 0.0, axis_y_m = 0.0, plate_z_m = 0.0, diameter_m = 0.0, first_contact_time_s = -1.0;
+  std::int64_t n_breaks = 0;
+  std::vector<std::int64_t> first_break;  ///< (k) rows of the impact's /breaks
+  Vec3 centroid_m{0.0, 0.0, 0.0};
+  double height_m = 0.0, height_diameters = 0.0, radial_offset_m = 0.0, radial_offset_diameters = 0.0;
+  double radial_spread_m = 0.0, radial_spread_diameters = 0.0;
+  double time_s = -1.0, time_after_contact_s = -1.0, mean_time_after_contact_s = -1.0;
 };
 
 /// The [run_length] section of params/analysis.toml (keys "analysis.run_length.*"; docs/artifacts.md,
@@ -123,11 +159,23 @@ struct FragmentsRecord {
   std::int64_t n_fragments = 0, n_singletons = 0;
   double largest = 0.0, second = 0.0, moment_1 = 0.0, moment_2 = 0.0, m2_over_m1 = 0.0;
   CracksRecord cracks;  ///< SPEC §5.4
+  FirstDamageRecord first_damage;  ///< SPEC §5.3
   RunLengthRecord run_length;  ///< issue 10, run length
 };
 
-/// Writes the artifact and its XDMF sidecar (final and initial positions with the fragment id).
-void write_fragments(const std::filesystem::path& target, const FragmentsRecord& record, io::Provenance provenance);
+/// What the fragments' XDMF sidecar takes from the impact artifact they were labelled from: its
+/// snapshots (issue 15), referenced in that file (by a path relative to the sidecar's folder).
+struct FragmentsSidecar {
+  std::filesystem::path impact;          ///< empty: no snapshots in the sidecar
+  std::vector<double> snapshot_time_s;   ///< of the impact's /snapshots/NNNN
+};
+
+/// Writes the artifact and its XDMF sidecar: final and initial positions with the fragment id
+/// and, when `sidecar` names the impact, its snapshots as a temporal collection "snapshots"
+/// (positions, velocities, |a| from the impact; each sphere's final fragment id and radius from
+/// this artifact), so that ParaView animates the impact coloured by final fragment.
+void write_fragments(const std::filesystem::path& target, const FragmentsRecord& record, io::Provenance provenance,
+                     const FragmentsSidecar& sidecar = {});
 FragmentsRecord read_fragments(const io::ArtifactReader& reader);
 
 }  // namespace fragsim::stagelib

@@ -173,7 +173,15 @@ void write_impact(const std::filesystem::path& target, const scenes::ImpactRun& 
   w.commit();
   std::vector<io::XdmfPointSet> sets{{"final", "final/position_m", {"final/velocity_m_s", "particles/radius_m"}, {}},
                                      {"breaks", "breaks/midpoint_m", {"breaks/time_s", "breaks/mode"}, {}}};
-  io::write_xdmf_sidecar(target, sets);
+  // the snapshots as a temporal collection (issue 15); the fragments' sidecar adds fragment ids
+  io::XdmfTimeSeries snapshots{"snapshots", {}, {}, {"particles/radius_m"}};
+  for (std::size_t k = 0; k < run.snapshots().size(); ++k) {
+    char group[32];
+    std::snprintf(group, sizeof group, "snapshots/%04zu", k);
+    const std::string g(group);
+    snapshots.steps.push_back({g, g + "/position_m", {g + "/velocity_m_s", g + "/acceleration_m_s2"}, run.snapshots()[k].time_s});
+  }
+  io::write_xdmf_sidecar(target, sets, {snapshots});
 }
 
 void write_impact_checkpoint(const std::filesystem::path& target, const scenes::ImpactRunState& s,

@@ -107,7 +107,7 @@ std::vector<std::string> stage_param_scope(std::string_view stage, std::string_v
   if (stage == "survey")
     return {"particles", "beams", "calibrate.test", "calibrate.analysis", "calibrate.targets", "calibrate.survey"};
   if (stage == "impact") return {"particles", "impact.scene", "impact.recording", "impact.wave"};  // not [design]
-  if (stage == "label") return {"analysis.cracks", "analysis.run_length"};
+  if (stage == "label") return {"analysis.cracks", "analysis.first_damage", "analysis.run_length"};
   if (stage == "fit") return {"analysis"};
   throw std::invalid_argument("no stage '" + std::string(stage) +
                               "' (expected pack, bond, calibrate, survey, impact, label or fit)");

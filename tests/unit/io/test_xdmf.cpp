@@ -30,13 +30,14 @@ std::size_t count(const std::string& text, const std::string& part) {
 }
 
 /// Specimen-like artifact: 3 particles with radius and fragment id, 2 broken-beam midpoints.
-fs::path write_points(const TempDir& dir, std::size_t broken = 2) {
+fs::path write_points(const TempDir& dir, std::size_t broken = 2, const std::string& name = "specimen.h5") {
   Provenance p;
   p.schema_name = "fragsim.specimen";
   p.schema_version = 1;
   p.stage = "label";
   p.code_version = "test";
-  const auto file = dir / "specimen.h5";
+  const auto file = dir / name;
+  fs::create_directories(file.parent_path());
   ArtifactWriter writer(file, p);
   writer.write("particles/position_m", std::vector<Vec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, "m");
   writer.write("particles/radius_m", std::vector<double>{0.5, 0.5, 0.475}, "m");
@@ -97,6 +98,41 @@ TEST(Xdmf, TimesMakeATemporalCollection) {
   EXPECT_TRUE(Contains(xml, "<Time Value=\"0\"/>"));
   EXPECT_TRUE(Contains(xml, "<Time Value=\"2.5e-06\"/>"));
   EXPECT_EQ(count(xml, "<Grid "), 3U);
+}
+
+// Issue 15: static point sets beside a temporal collection whose steps take positions and some
+// fields from another artifact (the impact's snapshots), named relative to the sidecar's folder.
+TEST(Xdmf, SeriesBesideStaticSetsWithAnExternalFile) {
+  TempDir dir;
+  const auto mine = write_points(dir, 2, "fragments/v100/r0.h5");
+  const auto other = write_points(dir, 2, "impact/v100/r0.h5");
+  XdmfTimeSeries series{"snapshots", {}, other, {"particles/fragment"}};
+  for (double t : {1e-6, 2e-6}) series.steps.push_back({"s", "particles/position_m", {"particles/velocity_m_s"}, t});
+  const std::string xml = read_text(write_xdmf_sidecar(
+      mine, {{"final", "particles/position_m", {"particles/radius_m"}, {}}}, {series, XdmfTimeSeries{"none", {}, {}, {}}}));
+  EXPECT_EQ(count(xml, "CollectionType=\"Temporal\""), 1U);  // the empty series is left out
+  EXPECT_FALSE(Contains(xml, "Name=\"none\""));
+  EXPECT_EQ(count(xml, "<Grid "), 4U);  // final, the collection, two steps
+  EXPECT_EQ(count(xml, ">../../impact/v100/r0.h5:/particles/position_m<"), 2U);
+  EXPECT_EQ(count(xml, ">../../impact/v100/r0.h5:/particles/velocity_m_s<"), 2U);
+  EXPECT_EQ(count(xml, ">r0.h5:/particles/fragment<"), 2U);
+  EXPECT_EQ(count(xml, ">r0.h5:/particles/radius_m<"), 1U);
+  EXPECT_TRUE(Contains(xml, "<Time Value=\"2e-06\"/>"));
+  // a step without a time, times out of order, a timed static set: refused
+  XdmfTimeSeries untimed{"u", {{"s", "particles/position_m", {}, {}}}, {}, {}};
+  EXPECT_TRUE(Contains(error_message<ArtifactError>([&] { (void)write_xdmf_sidecar(mine, {}, {untimed}); }),
+                       "needs a time per step"));
+  XdmfTimeSeries backwards{"b", {{"s", "particles/position_m", {}, 2.0}, {"s", "particles/position_m", {}, 1.0}}, {}, {}};
+  EXPECT_TRUE(Contains(error_message<ArtifactError>([&] { (void)write_xdmf_sidecar(mine, {}, {backwards}); }),
+                       "ascending"));
+  EXPECT_TRUE(Contains(error_message<ArtifactError>([&] {
+                         (void)write_xdmf_sidecar(mine, {{"t", "particles/position_m", {}, 1.0}}, {});
+                       }),
+                       "has a time"));
+  // an artifact field with another row count than the other file's positions
+  XdmfTimeSeries mismatched{"m", {{"s", "beams/broken_midpoint_m", {}, 1.0}}, other, {"particles/fragment"}};
+  EXPECT_TRUE(Contains(error_message<ArtifactError>([&] { (void)write_xdmf_sidecar(mine, {}, {mismatched}); }),
+                       "field '/particles/fragment' has 3 rows"));
 }
 
 TEST(Xdmf, EmptyPointSetsAreLeftOut) {
