@@ -51,8 +51,7 @@ int main(int argc, char** argv) {
         const io::ArtifactReader in(args.inputs.at(0), stagelib::kAgglomerateSchema, stagelib::kAgglomerateVersion);
         stagelib::Agglomerate agg = stagelib::read_agglomerate(in);
         const auto progress = stagelib::progress_printer("bond");
-        const auto compaction_field = in.double_attribute("/", "compaction_acceleration_m_s2");
-        stiff.initial_field_m_s2 = compaction_field;
+        stiff.initial_field = agg.compaction_field;
 
         stagelib::SpecimenRecord rec;
         rec.shape = shape;
@@ -60,7 +59,7 @@ int main(int argc, char** argv) {
         BeamStore beams = specimen::delaunay_beams(agg.particles, max_length_factor, &rec.delaunay);
         std::fprintf(stderr, "bond: %zu Delaunay edges, %zu dropped by the length rule, %zu beams\n",
                      rec.delaunay.finite_edges, rec.delaunay.dropped_long, beams.size());
-        rec.stiffening = specimen::stiffen_and_relax(agg.particles, beams, m.sphere_contact(), agg.centre_m, stiff, progress);
+        rec.stiffening = specimen::stiffen_and_relax(agg.particles, beams, m.sphere_contact(), stiff, progress);
 
         const Vec3 centre = specimen::centre_of_mass(agg.particles);
         BondedSpecimen s = specimen::carve(agg.particles, beams, [&](const Vec3& x) {

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
         gas.skin_diameters = r.require<double>("packing.gas.skin_diameters", Range::greater_than(0));
         specimen::CompactionPhase c;
         c.acceleration_m_s2 = r.require<double>("packing.compaction.acceleration_m_s2", Range::greater_than(0));
+        c.core_radius_diameters = r.require<double>("packing.compaction.core_radius_diameters", Range::at_least(0));
         c.damping_normal = r.require<double>("packing.compaction.damping_normal", Range::at_least(0));
         c.friction_coefficient = r.require<double>("packing.compaction.friction_coefficient", Range::at_least(0));
         c.drag_rate_1_s = r.require<double>("packing.compaction.drag_rate_1_s", Range::at_least(0));

@@ -9,6 +9,7 @@ fragsim_test(test_engine_unit
   unit/test_beam.cpp
   unit/test_beam_lanes.cpp
   unit/test_contact.cpp
+  unit/test_fields.cpp
   unit/test_neighbors.cpp
   unit/test_timestep.cpp
 )

@@ -231,11 +231,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
       power += c.dissipated_power_W;
       sphere_plate_force_N_[i] = c.force_on_i_N.z();
     }
-    if (model_.central_field) {
-      const Vec3 to_centre = model_.central_field->centre_m - p.position_m[i];
-      const double d = to_centre.norm();
-      if (d > 0.0) f += (p.mass_kg[i] * model_.central_field->acceleration_m_s2 / d) * to_centre;
-    }
+    if (model_.central_field) f += p.mass_kg[i] * model_.central_field->acceleration_at(p.position_m[i]);
     if (model_.drag_rate_1_s > 0.0) {
       f -= (model_.drag_rate_1_s * p.mass_kg[i]) * p.velocity_m_s[i];
       t -= (model_.drag_rate_1_s * p.inertia_kg_m2[i]) * p.angular_velocity_rad_s[i];

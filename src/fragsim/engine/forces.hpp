@@ -13,9 +13,20 @@
 namespace fragsim {
 
 /// Constant-magnitude acceleration towards a centre (SPEC §2.2 compaction field).
+/// Centripetal field of SPEC §2.2: magnitude acceleration_m_s2 towards centre_m, falling linearly
+/// to zero inside core_radius_m (a constant magnitude flips direction as a sphere crosses the
+/// centre, and the caged central spheres then never come to rest).
 struct CentralField {
   Vec3 centre_m = Vec3::Zero();
   double acceleration_m_s2 = 0.0;
+  double core_radius_m = 0.0;
+  /// Acceleration of a sphere at `position_m`.
+  [[nodiscard]] Vec3 acceleration_at(const Vec3& position_m) const {
+    const Vec3 to_centre = centre_m - position_m;
+    const double d = to_centre.norm();
+    if (d <= 0.0) return Vec3::Zero();
+    return (acceleration_m_s2 / std::max(d, core_radius_m)) * to_centre;
+  }
 };
 
 /// Which interactions run. A scene sets only those it needs ("each scene computes only the

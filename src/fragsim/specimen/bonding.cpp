@@ -54,14 +54,14 @@ BeamStore delaunay_beams(const ParticleStore& p, double max_length_factor, Delau
 }
 
 StiffeningResult stiffen_and_relax(ParticleStore& p, BeamStore& b, const HertzContactLaw& contact,
-                                   const Vec3& centre, const StiffeningPhase& phase,
+                                   const StiffeningPhase& phase,
                                    const ProgressFn& progress) {
   ForceModel model;
   model.beams = phase.final_law;
   model.breaking = false;
   model.contacts = contact;
   model.drag_rate_1_s = phase.drag_rate_1_s;
-  if (phase.initial_field_m_s2 > 0.0) model.central_field = CentralField{centre, phase.initial_field_m_s2};
+  if (phase.initial_field.acceleration_m_s2 > 0.0) model.central_field = phase.initial_field;
   SimulationConfig cfg;
   cfg.dt_s = verlet_dt(p, b, model, phase.dt_fraction);  // valid for the stiffest (final) law
   Simulation sim(std::move(p), std::move(b), model, cfg);
@@ -74,8 +74,11 @@ StiffeningResult stiffen_and_relax(ParticleStore& p, BeamStore& b, const HertzCo
       law.youngs_modulus_Pa *= f;
       law.shear_modulus_Pa *= f;
       sim.forces().set_beam_law(law);
-      if (phase.initial_field_m_s2 > 0.0)
-        sim.forces().set_central_field(CentralField{centre, phase.initial_field_m_s2 * (1.0 - t)});
+      if (phase.initial_field.acceleration_m_s2 > 0.0) {
+        CentralField field = phase.initial_field;
+        field.acceleration_m_s2 *= 1.0 - t;
+        sim.forces().set_central_field(field);
+      }
     }
     sim.step();
     if (progress && s % 100 == 0) progress("stiffen+relax", s, total);

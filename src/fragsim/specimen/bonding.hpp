@@ -29,7 +29,7 @@ struct StiffeningPhase {
   double initial_modulus_fraction = 0.01;  ///< beam moduli start at this fraction of final ...
   std::int64_t ramp_steps = 20000;  ///< ... and rise linearly while the field falls linearly to 0
   std::int64_t relax_steps = 20000;  ///< then relax with the field off
-  double initial_field_m_s2 = 0.0;   ///< the compaction field at the start of the ramp
+  CentralField initial_field;  ///< the compaction field at the start of the ramp (none: 0 m/s^2)
   double drag_rate_1_s = 2e4;
   double dt_fraction = 0.5;  ///< of the critical Verlet step of the final beam law
 };
@@ -42,7 +42,7 @@ struct StiffeningResult {
 /// Raises the beam moduli while lowering the centripetal field, relaxes, then resets every
 /// beam's rest length and rest frames to the relaxed state and zeroes all velocities (SPEC §2.3).
 StiffeningResult stiffen_and_relax(ParticleStore& p, BeamStore& b, const HertzContactLaw& contact,
-                                   const Vec3& centre, const StiffeningPhase& phase,
+                                   const StiffeningPhase& phase,
                                    const ProgressFn& progress);
 
 /// Keeps the spheres whose centre satisfies `inside` and the beams between two kept spheres;

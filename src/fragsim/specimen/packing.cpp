@@ -62,7 +62,8 @@ PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPha
   PackingResult out;
   out.box_length_m = box;
   out.centre_m = Vec3::Constant(0.5 * box);
-  out.compaction_field_m_s2 = compaction.acceleration_m_s2;
+  out.compaction_field = CentralField{out.centre_m, compaction.acceleration_m_s2,
+                                      compaction.core_radius_diameters * mix.diameter_large_m};
 
   // Gas: elastic, frictionless contacts in a periodic box.
   {
@@ -91,10 +92,12 @@ PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPha
     model.contacts = HertzContactLaw{contact_modulus_Pa, compaction.damping_normal, 0.0,
                                      compaction.friction_coefficient};
     if (compaction.friction_coefficient > 0.0) model.contacts->damping_tangential = compaction.damping_normal;
-    model.central_field = CentralField{out.centre_m, compaction.acceleration_m_s2};
+    model.central_field = out.compaction_field;
     model.drag_rate_1_s = compaction.drag_rate_1_s;
-    // Fastest infall: free fall over half the box; plus the static overlap under the field.
-    const double infall = std::sqrt(compaction.acceleration_m_s2 * box);
+    // Fastest infall: free fall over half the box, or the drag's terminal speed a / rate if
+    // slower (from rest, the speed stays below it).
+    double infall = std::sqrt(compaction.acceleration_m_s2 * box);
+    if (compaction.drag_rate_1_s > 0.0) infall = std::min(infall, compaction.acceleration_m_s2 / compaction.drag_rate_1_s);
     const double overlap = collision_overlap(p, contact_modulus_Pa, 2.0 * infall);
     SimulationConfig cfg;
     cfg.dt_s = chosen_dt(p, model, overlap, compaction.dt_fraction);

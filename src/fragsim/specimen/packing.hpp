@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "fragsim/engine/contact.hpp"
+#include "fragsim/engine/forces.hpp"
 #include "fragsim/engine/particles.hpp"
 
 namespace fragsim::specimen {
@@ -30,7 +31,8 @@ struct GasPhase {
 };
 
 struct CompactionPhase {
-  double acceleration_m_s2 = 2e4;  ///< centripetal field
+  double acceleration_m_s2 = 2e4;  ///< centripetal field ...
+  double core_radius_diameters = 1.0;  ///< ... falling linearly to 0 inside this radius / D1
   double damping_normal = 0.5;     ///< gamma_n during compaction
   double friction_coefficient = 0.0;  ///< frictionless compaction packs densest
   double drag_rate_1_s = 2e3;      ///< background dissipation
@@ -44,7 +46,7 @@ struct CompactionPhase {
 struct PackingResult {
   ParticleStore particles;   ///< at rest (velocities zeroed), not bonded
   Vec3 centre_m;             ///< the field's centre (box centre)
-  double compaction_field_m_s2;  ///< the field the agglomerate settled under (bond lowers it)
+  CentralField compaction_field;  ///< the field the agglomerate settled under (bond lowers it)
   double box_length_m;
   double dt_gas_s, dt_compaction_s;
   std::int64_t gas_steps, compaction_steps;

@@ -45,7 +45,8 @@ void write_agglomerate(const std::filesystem::path& target, const specimen::Pack
   w.set_attribute("/", "centre_y_m", packing.centre_m.y());
   w.set_attribute("/", "centre_z_m", packing.centre_m.z());
   w.set_attribute("/", "box_length_m", packing.box_length_m);
-  w.set_attribute("/", "compaction_acceleration_m_s2", packing.compaction_field_m_s2);
+  w.set_attribute("/", "compaction_acceleration_m_s2", packing.compaction_field.acceleration_m_s2);
+  w.set_attribute("/", "compaction_core_radius_m", packing.compaction_field.core_radius_m);
   w.set_attribute("/", "dt_gas_s", packing.dt_gas_s);
   w.set_attribute("/", "dt_compaction_s", packing.dt_compaction_s);
   w.set_attribute("/", "gas_steps", packing.gas_steps);
@@ -62,6 +63,8 @@ Agglomerate read_agglomerate(const io::ArtifactReader& r) {
   a.particles = read_particles(r);
   a.centre_m = Vec3(r.double_attribute("/", "centre_x_m"), r.double_attribute("/", "centre_y_m"),
                     r.double_attribute("/", "centre_z_m"));
+  a.compaction_field = CentralField{a.centre_m, r.double_attribute("/", "compaction_acceleration_m_s2"),
+                                    r.double_attribute("/", "compaction_core_radius_m")};
   return a;
 }
 

@@ -11,7 +11,7 @@
 namespace fragsim::stagelib {
 
 inline constexpr const char* kAgglomerateSchema = "fragsim.agglomerate";
-inline constexpr std::int64_t kAgglomerateVersion = 1;
+inline constexpr std::int64_t kAgglomerateVersion = 2;  // 2: compaction_core_radius_m
 inline constexpr const char* kSpecimenSchema = "fragsim.specimen";
 inline constexpr std::int64_t kSpecimenVersion = 1;
 
@@ -23,6 +23,7 @@ void write_agglomerate(const std::filesystem::path& target, const specimen::Pack
 struct Agglomerate {
   ParticleStore particles;
   Vec3 centre_m;
+  CentralField compaction_field;  ///< the field it settled under, centred on centre_m
 };
 Agglomerate read_agglomerate(const io::ArtifactReader& reader);
 
