@@ -20,12 +20,18 @@ $(call fragments_of,$(1)): $(call shape_dir,$(1))/fragments/%.h5: $(call shape_d
 endef
 $(foreach k,$(SHAPES),$(eval $(call LABEL_RULE,$(k))))
 
+# The design's speed of the two-part fit (TWO_PART_SPEED from design.mk, issue 15; empty: none)
+# reaches fit as --two-part-speed; its stamp, rewritten only when it changes, reruns the fits.
+two_part_flag = $(if $(TWO_PART_SPEED),--two-part-speed $(TWO_PART_SPEED))
+$(STAMPS)/fit_two_part_speed.txt: FORCE
+	+@mkdir -p $(@D); echo '$(TWO_PART_SPEED)' | cmp -s - $@ 2>/dev/null || echo '$(TWO_PART_SPEED)' > $@
+
 # One fit per shape; one command writes both files (a grouped target). The second shape's macros
 # carry the prefix `alt` (\altvth, \altfsv{...}{...}) so that the report can read both.
 macro_prefix = $(if $(filter $(1),$(PRIMARY_SHAPE)),,--macro-prefix alt)
 define FIT_RULE
-$(call shape_dir,$(1))/fit.h5 $(call shape_dir,$(1))/results.tex &: $(call fragments_of,$(1)) $(BIN)/fragsim-fit $(STAMPS)/fit.toml
-	$(RUN) $(BIN)/fragsim-fit --params $(ANALYSIS_PARAMS) $(STAGE_FLAGS) $$(addprefix --in ,$(call fragments_of,$(1))) $(call macro_prefix,$(1)) --macros $(call shape_dir,$(1))/results.tex -o $(call shape_dir,$(1))/fit.h5
+$(call shape_dir,$(1))/fit.h5 $(call shape_dir,$(1))/results.tex &: $(call fragments_of,$(1)) $(BIN)/fragsim-fit $(STAMPS)/fit.toml $(STAMPS)/fit_two_part_speed.txt
+	$(RUN) $(BIN)/fragsim-fit --params $(ANALYSIS_PARAMS) $(STAGE_FLAGS) $$(addprefix --in ,$(call fragments_of,$(1))) $(call macro_prefix,$(1)) $$(two_part_flag) --macros $(call shape_dir,$(1))/results.tex -o $(call shape_dir,$(1))/fit.h5
 endef
 $(foreach k,$(SHAPES),$(eval $(call FIT_RULE,$(k))))
 

@@ -1,7 +1,9 @@
 // fit: statistics and fits over the realizations of each speed and across speeds (SPEC §5.8–5.10):
 // regimes (largest, second-largest, M2/M1) with standard errors, v_th with a bootstrap interval,
 // F(m) on logarithmic bins with the power-law fit and MLE, Q3(s) with its Weibull fit, the
-// combined fit of §5.10; the meridional crack spacing over realizations (§5.4). Reads fragments
+// combined fit of §5.10; beside them the study's own definitions (issue 15): v_onset and the peaks
+// of m_2 and M2/M1, Q3's Weibull over the large fragments, the two-part fit of F(m) (quoted at the
+// design's --two-part-speed); the meridional crack spacing over realizations (§5.4). Reads fragments
 // artifacts, writes the fit artifact and the LaTeX macros (names prefixed with --macro-prefix).
 #include <algorithm>
 #include <cstdio>
@@ -52,6 +54,7 @@ analysis::AnalysisConfig read_config(io::ParamReader& r) {
   c.rule = r.choice<analysis::ThresholdRule>("analysis.regimes.vth_rule", {{"m2m1_peak", analysis::ThresholdRule::m2m1_peak},
                                                                            {"largest_level", analysis::ThresholdRule::largest_level}});
   c.largest_level = r.require<double>("analysis.regimes.largest_level", Range::open(0.0, 1.0));
+  c.onset_level = r.require<double>("analysis.regimes.onset_level", Range::open(0.0, 1.0));
   c.bins_per_decade = static_cast<int>(r.require<std::int64_t>("analysis.bins.per_decade", Range::closed(1, 100)));
   c.range_min_particles = r.require<double>("analysis.power_law.min_particles", Range::greater_than(0.0));
   c.range_max_mass = r.require<double>("analysis.power_law.max_mass", Range{0.0, 1.0, false, true});
@@ -72,6 +75,16 @@ analysis::AnalysisConfig read_config(io::ParamReader& r) {
       limits(r, "analysis.q3.s_c_limits", std::nullopt, Range::greater_than(0.0));  // s_c starts from the data
   std::tie(c.q3_limits.k_s_min, c.q3_limits.k_s_max) =
       limits(r, "analysis.q3.k_s_limits", c.q3_shape_start, Range::greater_than(0.0));
+  {
+    const auto v = r.require<std::vector<double>>("analysis.q3.large_size_range", Range{0.0, 1.0, false, true});
+    if (v.size() != 2 || !(v[0] < v[1]))
+      bad_key("analysis.q3.large_size_range", "expected [lower, upper] sizes with 0 < lower < upper <= 1");
+    c.q3_large_size_lo = v[0];
+    c.q3_large_size_hi = v[1];
+  }
+  c.two_part_split_mass = r.require<double>("analysis.two_part.split_mass", Range::open(0.0, 1.0));
+  c.two_part_min_particles = r.require<double>("analysis.two_part.min_particles", Range::greater_than(0.0));
+  c.two_part_min_large_fragments = r.require<std::int64_t>("analysis.two_part.min_large_fragments", Range::at_least(3));
   c.max_iterations = static_cast<int>(r.require<std::int64_t>("analysis.solver.max_iterations", Range::closed(1, 100000)));
   c.bootstrap_resamples = r.require<std::int64_t>("analysis.bootstrap.resamples", Range::closed(0, 1000000));
   c.bootstrap_seed = static_cast<std::uint64_t>(r.require<std::int64_t>("analysis.bootstrap.seed", Range::at_least(0)));
@@ -114,9 +127,14 @@ struct ImpactCracks {
   double spacing_rad = 0.0;  ///< 0: undefined
 };
 
+/// A speed of the scan as recorded under `name` (the rule, or the study's definition).
+stagelib::ThresholdRecord speed_record(const std::string& name, const analysis::ScanSpeed& t) {
+  return {name, std::string(analysis::to_string(t.estimate.status)), t.estimate.speed_m_s, t.bootstrapped,
+          t.boot.lo, t.boot.hi, t.boot.se, t.boot_valid, t.boot_resamples};
+}
+
 stagelib::ThresholdRecord threshold(const analysis::ThresholdResult& t) {
-  return {std::string(analysis::to_string(t.rule)), std::string(analysis::to_string(t.estimate.status)),
-          t.estimate.speed_m_s, t.bootstrapped, t.boot.lo, t.boot.hi, t.boot.se, t.boot_valid, t.boot_resamples};
+  return speed_record(std::string(analysis::to_string(t.rule)), t);
 }
 
 }  // namespace
@@ -124,6 +142,7 @@ stagelib::ThresholdRecord threshold(const analysis::ThresholdResult& t) {
 int main(int argc, char** argv) {
   std::filesystem::path macros;
   std::string macro_prefix;
+  double two_part_speed_m_s = 0.0;
   return stagelib::run_stage(
       "fit", argc, argv,
       [&](CLI::App& app, stagelib::StageArgs& args) {
@@ -131,6 +150,10 @@ int main(int argc, char** argv) {
         app.add_option("--macros", macros, "LaTeX macro file to write (results.tex)");
         app.add_option("--macro-prefix", macro_prefix,
                        "letters prepended to every macro name the macro file defines (default none)");
+        app.add_option("--two-part-speed", two_part_speed_m_s,
+                       "the scan speed (m/s) whose two-part fit the macros quote as {twopart} (impact.toml "
+                       "[design] two_part_speed_m_s; default none)")
+            ->check(CLI::PositiveNumber);
       },
       [&](const stagelib::StageArgs& args) {
         if (!stagelib::valid_macro_prefix(macro_prefix))
@@ -168,6 +191,14 @@ int main(int argc, char** argv) {
           inputs.push_back(in.as_input());
         }
         const analysis::StudyAnalysis a = analysis::analyze_study(impacts, c);
+        if (two_part_speed_m_s > 0.0 &&
+            std::none_of(a.velocities.begin(), a.velocities.end(),
+                         [&](const analysis::VelocityAnalysis& v) { return v.speed_m_s == two_part_speed_m_s; })) {
+          std::string speeds;
+          for (const auto& v : a.velocities) speeds += (speeds.empty() ? "" : ", ") + num(v.speed_m_s);
+          throw std::invalid_argument("--two-part-speed " + num(two_part_speed_m_s) +
+                                      ": not a speed of the scan (" + speeds + ")");
+        }
 
         stagelib::FitRecord rec;
         rec.n_particles = impacts.front().n_particles;
@@ -180,6 +211,14 @@ int main(int argc, char** argv) {
         rec.range_min_particles = c.range_min_particles;
         rec.range_max_mass = c.range_max_mass;
         rec.combined_min_particles = c.combined_min_particles;
+        rec.onset_level = c.onset_level;
+        rec.q3_large_size_lo = c.q3_large_size_lo;
+        rec.q3_large_size_hi = c.q3_large_size_hi;
+        rec.two_part_split_mass = c.two_part_split_mass;
+        rec.two_part_split_edge = a.two_part_split_edge;
+        rec.two_part_min_particles = c.two_part_min_particles;
+        rec.two_part_min_large_fragments = c.two_part_min_large_fragments;
+        rec.two_part_speed_m_s = two_part_speed_m_s;
         std::sort(impacts.begin(), impacts.end(), [](const auto& x, const auto& y) {
           return x.speed_m_s != y.speed_m_s ? x.speed_m_s < y.speed_m_s : x.realization_seed < y.realization_seed;
         });
@@ -248,22 +287,32 @@ int main(int argc, char** argv) {
           d.q3_size = v.q3.size;
           d.q3 = v.q3.q3;
           d.q3_mid = v.q3.mid;
-          d.fits = {{"power_law", entry(v.power_law)}, {"power_law_mle", entry(v.power_law_mle)},
-                    {"q3_weibull", entry(v.q3_weibull)}, {"combined", entry(v.combined)}};
+          d.fits = {{"power_law", entry(v.power_law)},   {"power_law_mle", entry(v.power_law_mle)},
+                    {"q3_weibull", entry(v.q3_weibull)}, {"combined", entry(v.combined)},
+                    {"q3_weibull_large", entry(v.q3_weibull_large)}, {"two_part", entry(v.two_part)}};
           rec.distributions.push_back(std::move(d));
           if (rec.bin_centre.empty()) rec.bin_centre = v.histogram.centre;
           std::fprintf(stderr,
                        "fit: v = %g m/s: %lld realizations (%lld in one piece), largest %.4f +- %.4f, second %.4f, "
-                       "M2/M1 %.4g; fits: power law %s, MLE %s, Q3 %s, combined %s\n",
+                       "M2/M1 %.4g; fits: power law %s, MLE %s, Q3 %s, combined %s, Q3 large %s, two-part %s\n",
                        v.speed_m_s, static_cast<long long>(g.n_realizations), static_cast<long long>(g.n_not_fragmented),
                        g.largest.mean, g.largest.se, g.second.mean, g.m2_over_m1.mean,
                        std::string(analysis::to_string(v.power_law.status)).c_str(),
                        std::string(analysis::to_string(v.power_law_mle.status)).c_str(),
                        std::string(analysis::to_string(v.q3_weibull.status)).c_str(),
-                       std::string(analysis::to_string(v.combined.status)).c_str());
+                       std::string(analysis::to_string(v.combined.status)).c_str(),
+                       std::string(analysis::to_string(v.q3_weibull_large.status)).c_str(),
+                       std::string(analysis::to_string(v.two_part.status)).c_str());
         }
         rec.threshold = threshold(a.threshold);
         rec.threshold_other = threshold(a.threshold_other);
+        rec.onset = speed_record("onset", a.definitions.onset);
+        rec.second_peak = speed_record("second_peak", a.definitions.second_peak);
+        rec.m2m1_peak = speed_record("m2m1_peak", a.definitions.m2m1_peak);
+        for (const stagelib::ThresholdRecord* t : {&rec.onset, &rec.second_peak, &rec.m2m1_peak})
+          std::fprintf(stderr, "fit: study's %s = %g m/s (%s), bootstrap [%g, %g] from %lld of %lld replicates\n",
+                       t->rule.c_str(), t->speed_m_s, t->status.c_str(), t->boot_lo, t->boot_hi,
+                       static_cast<long long>(t->boot_valid), static_cast<long long>(t->boot_resamples));
         std::fprintf(stderr, "fit: v_th (%s) = %g m/s (%s), bootstrap [%g, %g] from %lld of %lld replicates\n",
                      rec.threshold.rule.c_str(), rec.threshold.speed_m_s, rec.threshold.status.c_str(),
                      rec.threshold.boot_lo, rec.threshold.boot_hi, static_cast<long long>(rec.threshold.boot_valid),

@@ -255,7 +255,7 @@ check(len(impacts) >= 1 and [p.replace('/impact/', '/fragments/') for p in impac
 def generic(path, schema, stage, sidecar):
     name = os.path.relpath(path, data)
     with h5py.File(path, 'r') as f:
-        want_version = {'fragsim.fragments': 4, 'fragsim.fit': 2}.get(schema, 1)
+        want_version = {'fragsim.fragments': 4, 'fragsim.fit': 3}.get(schema, 1)
         check(f.attrs['fragsim_schema'] == schema and f.attrs['fragsim_schema_version'] == want_version,
               f'{name}: schema {f.attrs["fragsim_schema"]} v{f.attrs["fragsim_schema_version"]}')
         check(f['provenance'].attrs['stage'] == stage, f'{name}: @stage = {f["provenance"].attrs["stage"]}')
@@ -354,7 +354,7 @@ with h5py.File(fit, 'r') as f:
         check(int(g['counts'][()].sum()) == g.attrs['n_fragments'] and math.isclose((dens * np.diff(edges)).sum(), 1.0, rel_tol=1e-12),
               f'v{v:g}: {g.attrs["n_fragments"]} fragments; F(m) integrates to 1')
         check(g['q3'][()][-1] == 1.0 and np.all(np.diff(g['q3'][()]) > 0), f'v{v:g}: Q3 rises to 1')
-        for fitname in ('power_law', 'power_law_mle', 'q3_weibull', 'combined'):
+        for fitname in ('power_law', 'power_law_mle', 'q3_weibull', 'combined', 'q3_weibull_large', 'two_part'):
             a = g[fitname].attrs
             params = [p for p in a['parameters'].split(',') if p]
             ok = a['status'] in ('ok', 'not_fragmented', 'insufficient_data', 'failed', 'out_of_limits')
@@ -364,6 +364,14 @@ with h5py.File(fit, 'r') as f:
     for rule in ('m2m1_peak', 'largest_level'):
         a = f[f'threshold/{rule}'].attrs
         check(a['status'] in ('ok', 'at_lower_edge', 'at_upper_edge', 'undefined'), f'threshold/{rule}: {a["status"]}, {a["speed_m_s"]:g} m/s')
+    # the study's definitions (issue 15): the M2/M1 peak is v_th's rule, the same number
+    for name in ('onset', 'second_peak', 'm2m1_peak'):
+        a = f[f'threshold_definitions/{name}'].attrs
+        check(a['status'] in ('ok', 'at_lower_edge', 'at_upper_edge', 'undefined'), f'threshold_definitions/{name}: {a["status"]}')
+    check(f['threshold_definitions/m2m1_peak'].attrs['speed_m_s'] == f['threshold/m2m1_peak'].attrs['speed_m_s'],
+          'threshold_definitions/m2m1_peak is threshold/m2m1_peak')
+    check(f.attrs['two_part_speed_m_s'] == float(re.search(r'TWO_PART_SPEED := (.*)', design).group(1) or 0),
+          f'fit.h5: @two_part_speed_m_s = {f.attrs["two_part_speed_m_s"]:g}, the design\'s TWO_PART_SPEED')
     keys = sorted(crack_of)
     check(list(f['realizations/n_cracks'][()]) == [crack_of[k][0] for k in keys]
           and list(f['realizations/crack_spacing_rad'][()]) == [crack_of[k][1] for k in keys],
@@ -377,7 +385,7 @@ with h5py.File(fit, 'r') as f:
 # The macro file: every line a comment, \newcommand{\name}{...} or the \csname form of \fsv.
 tex = open(f'{data}/results.tex').read()
 glob_re = re.compile(r'^\\newcommand\{\\([A-Za-z]+)\}\{(.*)\}$')
-fsv_re = re.compile(r'^\\expandafter\\newcommand\\csname fsv@([A-Za-z]+)@([0-9.]+|near)\\endcsname\{(.*)\}$')
+fsv_re = re.compile(r'^\\expandafter\\newcommand\\csname fsv@([A-Za-z]+)@([0-9.]+|near|twopart)\\endcsname\{(.*)\}$')
 balanced = lambda s: s.count('{') == s.count('}') and all(s[:k].count('{') >= s[:k].count('}') for k in range(len(s) + 1))
 globals_, per, bad = {}, {}, []
 for line in tex.splitlines():
@@ -396,8 +404,10 @@ want_globals = ['fsScale', 'fsParticles', 'fsImpacts', 'fsNSpeeds', 'fsSpeeds', 
                 'fsBootstrapMinRealizations',
                 'fsConfidence', 'fsBinsPerDecade', 'fsLargestLevel', 'fsRangeMinParticles', 'fsRangeMaxMass',
                 'fsCombinedMinParticles', 'fsSpeedNearVth', 'fsCrackMinBreaks', 'fsCrackSmoothing', 'fsCrackProminence',
-                'fsCrackAxisExclusion', 'fsCrackPlateExclusion', 'fsCrackBinWidth']
-for t in ('vth', 'vthAlt'):
+                'fsCrackAxisExclusion', 'fsCrackPlateExclusion', 'fsCrackBinWidth',
+                'fsOnsetLevel', 'fsQthreeLargeLo', 'fsQthreeLargeHi', 'fsTwoPartSplit', 'fsTwoPartSplitEdge',
+                'fsTwoPartMinParticles', 'fsTwoPartMinLarge', 'fsTwoPartSpeed']
+for t in ('vth', 'vthAlt', 'vOnset', 'vPeakSecond', 'vPeakMM'):
     want_globals += [t + s for s in ('', 'Rule', 'Status', 'Edge', 'Low', 'High', 'Se', 'BootValid')]
 missing = [k for k in want_globals if k not in globals_]
 check(not missing, f'results.tex: every documented global macro ({len(want_globals)}; missing {missing})')
@@ -409,11 +419,12 @@ keys = ['speed', 'realizations', 'notFragmented', 'belowLevel', 'fragments', 'cr
 for q in ('largest', 'second', 'mm', 'nFragments', 'crackSpacing', 'crackCount'):
     keys += [q, q + 'Se', q + 'PM']
 for prefix, params in (('pl', ['Tau', 'Amplitude']), ('mle', ['Tau']), ('qthree', ['Sc', 'Ks']),
-                       ('comb', ['Tau', 'Mo', 'Ml', 'Kl', 'Amplitude', 'WeibullWeight'])):
-    keys += [prefix + s for s in ('Status', 'RangeLo', 'RangeHi', 'Points', 'BootValid')]
+                       ('comb', ['Tau', 'Mo', 'Ml', 'Kl', 'Amplitude', 'WeibullWeight']), ('qthreeLarge', ['Sc', 'Ks']),
+                       ('tp', ['Tau', 'Mo', 'Ml', 'Kl', 'Amplitude', 'WeibullWeight'])):
+    keys += [prefix + s for s in ('Status', 'RangeLo', 'RangeHi', 'Points', 'BootValid')] + (['tpSplit'] if prefix == 'tp' else [])
     for p in params:
         keys += [prefix + p + s for s in ('', 'Se', 'PM', 'BootSe', 'BootLo', 'BootHi')]
-wheres = [f'{v:g}' for v in want] + ['near']
+wheres = [f'{v:g}' for v in want] + ['near', 'twopart']
 missing = [(k, w) for w in wheres for k in keys if (k, w) not in per]
 check(not missing, f'results.tex: {len(keys)} \\fsv keys for each of {wheres} (missing {missing[:5]})')
 extra = sorted({k for k, _ in per} - set(keys))
@@ -558,7 +569,7 @@ check(nf[2] == 0 and a['regimes/largest_mean'][2] < a['regimes/largest_mean'][0]
       f'v240: fragmented; largest {a["regimes/largest_mean"][2]:.3f} < {a["regimes/largest_mean"][0]:.3f} at v10')
 oks = []
 for v in (160, 240):
-    for n in ('power_law', 'power_law_mle', 'q3_weibull', 'combined'):
+    for n in ('power_law', 'power_law_mle', 'q3_weibull', 'combined', 'q3_weibull_large', 'two_part'):
         at = a[f'distributions/v{v}/{n}'].attrs
         if at['status'] == 'ok':
             params = at['parameters'].split(',')
@@ -601,7 +612,7 @@ check(defined and all(d.startswith('Wk') for d in defined), f'results_Wk.tex: al
 body = lambda t: [l for l in t.splitlines() if not l.startswith('%')]
 strip = [l.replace('\\newcommand{\\Wk', '\\newcommand{\\').replace('csname Wkfsv@', 'csname fsv@') for l in body(pref)]
 check(strip == body(plain), 'results_Wk.tex is results.tex with the prefix (and nothing else) added')
-line_re = re.compile(r'^(\\newcommand\{\\Wk[A-Za-z]+\}(\[2\])?\{.*\}|\\expandafter\\newcommand\\csname Wkfsv@[A-Za-z]+@([0-9.]+|near)\\endcsname\{.*\})$')
+line_re = re.compile(r'^(\\newcommand\{\\Wk[A-Za-z]+\}(\[2\])?\{.*\}|\\expandafter\\newcommand\\csname Wkfsv@[A-Za-z]+@([0-9.]+|near|twopart)\\endcsname\{.*\})$')
 check(all(line_re.match(l) for l in body(pref)), 'results_Wk.tex: every line a \\newcommand of a Wk name')
 done()
 PYEOF
@@ -711,6 +722,16 @@ refused "fit with m_o_start outside m_o_limits" "$S/bad.h5" "m_o_limits" \
 sed 's/^vth_rule = .*/vth_rule = "median"/' "$S/analysis.toml" > "$S/bad_rule/analysis.toml"
 refused "fit with an unknown vth_rule" "$S/bad.h5" "vth_rule" \
   "$STAGES/fragsim-fit" --params "$S/bad_rule/analysis.toml" --in "$S/frag_v160_r0.h5" -o "$S/bad.h5"
+# the study's definitions (issue 15): range-checked, the file and key named; a two-part speed not in the scan
+for bad in 's/^onset_level = .*/onset_level = 1.0/:regimes.onset_level' 's/^split_mass = .*/split_mass = 0.0/:two_part.split_mass' \
+           's/^large_size_range = .*/large_size_range = [0.5, 0.3]/:q3.large_size_range'; do
+  mkdir -p "$S/bad_${bad##*:}"
+  sed "${bad%%:*}" "$S/analysis.toml" > "$S/bad_${bad##*:}/analysis.toml"
+  refused "fit with ${bad##*:} out of range" "$S/bad.h5" "bad_${bad##*:}/analysis.toml.*${bad##*:}" \
+    "$STAGES/fragsim-fit" --params "$S/bad_${bad##*:}/analysis.toml" --in "$S/frag_v160_r0.h5" -o "$S/bad.h5"
+done
+refused "fit with --two-part-speed 170, not a speed of the scan" "$S/bad.h5" "two-part-speed 170" \
+  "${FIT[@]}" --in "$S/frag_v160_r0.h5" --two-part-speed 170 -o "$S/bad.h5"
 for prefix in k3 a_b "W k"; do
   refused "fit with --macro-prefix '$prefix'" "$S/bad.tex" "macro-prefix" \
     "${FIT[@]}" --in "$S/frag_v160_r0.h5" --macro-prefix "$prefix" --macros "$S/bad.tex" -o "$S/bad.h5"

@@ -467,3 +467,319 @@ TEST(Study, DeterministicAndIndependentOfInputOrder) {
   in.back().n_particles = 999;
   EXPECT_THROW(analyze_study(in, c), std::invalid_argument);
 }
+
+// ---- the study's definitions (issue 15) -----------------------------------------------------
+
+namespace {
+double normal(Rng& rng) {  // Box–Muller
+  const double u = 1.0 - rng.uniform(), v = rng.uniform();
+  return std::sqrt(-2.0 * std::log(u)) * std::cos(2.0 * std::numbers::pi * v);
+}
+const std::vector<double> kScan{80, 90, 100, 110, 120, 130, 140, 160};
+/// The study's curves of a synthetic scan: m_1 linear, 0.9 at 104 m/s (slope -0.0025 per m/s);
+/// m_2 a parabola peaking at 117.5 m/s.
+double onset_m1(double v) { return 0.9 - 0.0025 * (v - 104.0); }
+double peak_m2(double v) { return 0.1 - 2e-5 * (v - 117.5) * (v - 117.5); }
+}  // namespace
+
+TEST(StudyThreshold, LevelCrossingAndPeakOnKnownCurves) {
+  std::vector<double> m1, m2, mm;
+  for (double v : kScan) {
+    m1.push_back(onset_m1(v));
+    m2.push_back(peak_m2(v));
+    mm.push_back(0.02 - 1e-6 * (v - 131.0) * (v - 131.0));
+  }
+  // Linear m_1: the interpolated crossing is exact; a parabola: the vertex through three of its
+  // points is exact.
+  const ThresholdEstimate onset = level_crossing_speed(kScan, m1, 0.9);
+  EXPECT_EQ(onset.status, ThresholdStatus::ok);
+  EXPECT_NEAR(onset.speed_m_s, 104.0, 1e-9);
+  const ThresholdEstimate level = level_crossing_speed(kScan, m1, 0.8);  // another level: 144 m/s
+  EXPECT_NEAR(level.speed_m_s, 144.0, 1e-9);
+  EXPECT_NEAR(peak_speed(kScan, m2).speed_m_s, 117.5, 1e-9);
+  EXPECT_NEAR(peak_speed(kScan, mm).speed_m_s, 131.0, 1e-9);  // between unequal steps (130, 140)
+  // The level-0.5 rule of v_th is the same crossing at another level.
+  EXPECT_EQ(threshold_velocity(kScan, m1, mm, ThresholdRule::largest_level, 0.8).speed_m_s, level.speed_m_s);
+  EXPECT_EQ(threshold_velocity(kScan, m1, mm, ThresholdRule::m2m1_peak, 0.5).speed_m_s, peak_speed(kScan, mm).speed_m_s);
+  // Edges: above the level at every speed; below it already at the first; a rising curve.
+  EXPECT_EQ(level_crossing_speed(kScan, m1, 0.5).status, ThresholdStatus::at_upper_edge);
+  EXPECT_EQ(level_crossing_speed(kScan, m1, 0.99).status, ThresholdStatus::at_lower_edge);
+  EXPECT_EQ(peak_speed(kScan, kScan).status, ThresholdStatus::at_upper_edge);
+  EXPECT_THROW(peak_speed(kScan, std::vector<double>{1.0}), std::invalid_argument);
+}
+
+namespace {
+/// An impact of the synthetic scan: largest m1, second m2, the rest singletons of 1/N (N = 1000).
+ImpactFragments two_fragment_impact(double v, std::uint64_t seed, double m1, double m2) {
+  return impact(v, seed, {m1, m2});
+}
+}  // namespace
+
+TEST(StudyThreshold, AnalyzeStudyFindsTheKnownOnsetAndPeaks) {
+  AnalysisConfig c;
+  c.bootstrap_resamples = 200;
+  // Identical realizations: the means are the curves, the estimates exact, the bootstrap intervals
+  // of zero width at them.
+  std::vector<ImpactFragments> in;
+  for (double v : kScan)
+    for (std::uint64_t r = 0; r < 5; ++r) in.push_back(two_fragment_impact(v, r, onset_m1(v), peak_m2(v)));
+  const StudyAnalysis a = analyze_study(in, c);
+  const ThresholdDefinitions& d = a.definitions;
+  ASSERT_EQ(d.onset.estimate.status, ThresholdStatus::ok);
+  EXPECT_NEAR(d.onset.estimate.speed_m_s, 104.0, 1e-9);
+  ASSERT_EQ(d.second_peak.estimate.status, ThresholdStatus::ok);
+  EXPECT_NEAR(d.second_peak.estimate.speed_m_s, 117.5, 1e-9);
+  // M2/M1's own peak is the rule of v_th (the default m2m1_peak): the same number, same interval.
+  EXPECT_EQ(d.m2m1_peak.estimate.speed_m_s, a.threshold.estimate.speed_m_s);
+  for (const ScanSpeed* s : {&d.onset, &d.second_peak, &d.m2m1_peak}) {
+    ASSERT_TRUE(s->bootstrapped);
+    EXPECT_EQ(s->boot_valid, 200);
+    EXPECT_NEAR(s->boot.lo, s->estimate.speed_m_s, 1e-9);
+    EXPECT_NEAR(s->boot.hi, s->estimate.speed_m_s, 1e-9);
+  }
+  // Another level moves only the onset; the level-0.5 rule (\vthAlt) is untouched by it.
+  AnalysisConfig c8 = c;
+  c8.onset_level = 0.8;
+  const StudyAnalysis b = analyze_study(in, c8);
+  EXPECT_NEAR(b.definitions.onset.estimate.speed_m_s, 144.0, 1e-9);
+  EXPECT_EQ(b.threshold_other.estimate.speed_m_s, a.threshold_other.estimate.speed_m_s);
+  EXPECT_EQ(b.definitions.second_peak.estimate.speed_m_s, a.definitions.second_peak.estimate.speed_m_s);
+}
+
+TEST(StudyThreshold, OnsetWithinItsSamplingErrorAndBootstrapCalibrated) {
+  // R = 36 realizations per speed (the study's), m_1 = onset_m1(v) + N(0, 0.01): the mean at a
+  // speed has se s = 0.01/6. The crossing between 100 and 110 m/s, v = 100 + 10 (a - L)/(a - b)
+  // with a = 0.91, b = 0.885 the true means there, has the linearised se
+  // s * 10 sqrt((L - b)^2 + (a - L)^2) / (a - b)^2 = 0.48 m/s. Over 40 scans the estimates must
+  // be unbiased within 3 se of their mean, their sd within 25 % of 0.48 (40 draws know an sd to
+  // ~11 %), and the bootstrap se of a scan within a factor 1.5 of it.
+  const int R = 36, scans = 40;
+  const double a = onset_m1(100), b = onset_m1(110), L = 0.9, s = 0.01 / 6.0;
+  const double predicted = s * 10.0 * std::hypot(L - b, a - L) / ((a - b) * (a - b));
+  ASSERT_NEAR(predicted, 0.48, 0.005);
+  AnalysisConfig c;
+  c.bootstrap_resamples = 200;
+  Rng rng(15);
+  Coverage onset;
+  double boot_se_sum = 0.0;
+  for (int k = 0; k < scans; ++k) {
+    std::vector<ImpactFragments> in;
+    for (double v : kScan)
+      for (int r = 0; r < R; ++r)
+        in.push_back(two_fragment_impact(v, static_cast<std::uint64_t>(r), onset_m1(v) + 0.01 * normal(rng), peak_m2(v)));
+    const ScanSpeed o = analyze_study(in, c).definitions.onset;
+    ASSERT_EQ(o.estimate.status, ThresholdStatus::ok);
+    ASSERT_TRUE(o.bootstrapped);
+    onset.add(o.estimate.speed_m_s, o.boot.lo, o.boot.hi, 104.0);
+    boot_se_sum += o.boot.se;
+  }
+  report("v_onset (bootstrap 68 %)", onset, 104.0);
+  std::printf("  v_onset: predicted se %.3f m/s, mean bootstrap se %.3f\n", predicted, boot_se_sum / scans);
+  EXPECT_TRUE(onset.unbiased(104.0));
+  EXPECT_NEAR(onset.sd(), predicted, 0.25 * predicted);
+  EXPECT_NEAR(boot_se_sum / scans, predicted, 0.5 * predicted);
+}
+
+TEST(StudyQ3, LargeFragmentFitRecoversTheWeibullOfTheLargeSizes) {
+  // Exact data: Q3 = 1 - exp(-(s/0.5)^3) at every size above s = 0.2924 and anything below it
+  // (here a straight line to Q3(0.2924)). The large-fragment fit recovers s_c and k_s to solver
+  // precision; the whole-curve fit, pulled by the small sizes, does not.
+  const double sc = 0.5, ks = 3.0, lo = 0.2924;
+  const auto W = [&](double s) { return 1.0 - std::exp(-std::pow(s / sc, ks)); };
+  Q3Curve q;
+  for (int j = 1; j <= 60; ++j) {
+    const double s = 0.02 * j;  // 0.02 ... 1.2
+    q.size.push_back(s);
+    q.mid.push_back(s >= lo ? W(s) : W(lo) * s / lo);
+    q.q3.push_back(q.mid.back());
+  }
+  const FitResult large = fit_q3_weibull(q, 1.0, 500, {0.001, 2.0, 0.3, 30.0}, lo, 2.0);
+  ASSERT_EQ(large.status, FitStatus::ok) << large.note;
+  EXPECT_NEAR(large.param("s_c").value, sc, 1e-7);
+  EXPECT_NEAR(large.param("k_s").value, ks, 1e-6);
+  EXPECT_NEAR(large.range_lo, 0.3, 1e-12);  // the first size in the range
+  EXPECT_NEAR(large.objective, 0.0, 1e-14);
+  const FitResult whole = fit_q3_weibull(q, 1.0, 500, {0.001, 2.0, 0.3, 30.0});
+  ASSERT_EQ(whole.status, FitStatus::ok);
+  EXPECT_GT(std::abs(whole.param("k_s").value - ks), 0.1);
+  // Fewer than 4 sizes in the range: refused.
+  EXPECT_EQ(fit_q3_weibull(q, 1.0, 500, {}, 1.15, 1.2).status, FitStatus::insufficient_data);  // 3 sizes
+}
+
+TEST(StudyQ3, LargeFragmentFitUnbiasedOnSampledFragments) {
+  // 40 draws of a Q3 that is the Weibull (s_c = 0.5, k_s = 3) above s = 0.2924 in expectation
+  // and not below: 2000 large fragments of unit mass with sizes from the Weibull above 0.2924, and
+  // 8000 small ones, sizes uniform on (0.02, 0.2924), carrying together the Weibull's mass below
+  // it, W(0.2924) = 17.7 % (as in fragment data: most fragments small, most mass large). The
+  // large-fragment fit's mean is within 3 se of the truth; the whole-curve fit, whose points are
+  // mostly the small fragments', is biased by more than 10 se.
+  const double sc = 0.5, ks = 3.0, lo = 0.2924;
+  const double W_lo = 1.0 - std::exp(-std::pow(lo / sc, ks));
+  const int n_large = 2000, n_small = 8000;
+  const double small_weight = n_large * W_lo / (1.0 - W_lo) / n_small;
+  Rng rng(16);
+  Coverage large_k, large_s, whole_k;
+  for (int d = 0; d < 40; ++d) {
+    std::vector<std::vector<double>> s(1), w(1);
+    for (int k = 0; k < n_large; ++k) {
+      double x = 0.0;
+      do x = weibull(rng, sc, ks);
+      while (x < lo);
+      s[0].push_back(x);
+      w[0].push_back(1.0);
+    }
+    for (int k = 0; k < n_small; ++k) {
+      s[0].push_back(0.02 + (lo - 0.02) * rng.uniform());
+      w[0].push_back(small_weight);
+    }
+    const Q3Curve q = q3_curve(s, w);
+    const Q3Limits lim{0.001, 2.0, 0.3, 30.0};
+    const FitResult large = fit_q3_weibull(q, 1.0, 500, lim, lo, 2.0);
+    const FitResult whole = fit_q3_weibull(q, 1.0, 500, lim);
+    ASSERT_EQ(large.status, FitStatus::ok) << large.note;
+    ASSERT_EQ(whole.status, FitStatus::ok) << whole.note;
+    large_k.add(large.param("k_s").value, 0, 0, ks);
+    large_s.add(large.param("s_c").value, 0, 0, sc);
+    whole_k.add(whole.param("k_s").value, 0, 0, ks);
+  }
+  report("Q3 large-fragment k_s", large_k, ks);
+  report("Q3 large-fragment s_c", large_s, sc);
+  report("Q3 whole-curve k_s", whole_k, ks);
+  EXPECT_TRUE(large_k.unbiased(ks));
+  EXPECT_TRUE(large_s.unbiased(sc));
+  EXPECT_GT(std::abs(whole_k.mean() - ks), 10.0 * whole_k.sd() / std::sqrt(40.0));
+}
+
+namespace {
+/// The two-part law of the tests: below e_s (the bin edge nearest 1/40) m^-1.6 exp(-m/0.01)
+/// from 1e-3, above it the Weibull density (m_l = 0.3, k_l = 3); 70 % of N fragments below.
+constexpr double kTau = 1.6, kMo = 0.01, kMl = 0.3, kKl = 3.0, kSmallFraction = 0.7;
+double two_part_sample(Rng& rng, double es) {
+  if (rng.uniform() < kSmallFraction) {
+    for (;;) {
+      const double m = power_law_cutoff(rng, kTau, kMo, 1e-3);
+      if (m < es) return m;
+    }
+  }
+  for (;;) {
+    const double m = weibull(rng, kMl, kKl);
+    if (m >= es && m <= 1.0) return m;
+  }
+}
+}  // namespace
+
+TEST(TwoPart, SplitsAtTheNearestBinEdgeAndRecoversExactData) {
+  const std::vector<double> edges = log_bin_edges(1e-3, 1.0, 5);
+  const double es = split_edge(edges, 1.0 / 40.0);
+  EXPECT_NEAR(es, std::pow(10.0, -1.6), 1e-15);
+  EXPECT_EQ(split_edge(edges, 0.03), es);
+  EXPECT_NEAR(split_edge(edges, 0.035), std::pow(10.0, -1.4), 1e-15);
+  // Expected counts of the two-part law for N = 1e10 (rounded to integers: relative 1e-10), on
+  // 20 bins per decade (the fit's 4-point Gauss–Legendre integral over a bin is then exact to
+  // ~1e-7 in the Weibull tail, against ~1 % over 5-per-decade bins there), so the fit must
+  // return the law's parameters to ~1e-5.
+  const std::vector<double> fine = log_bin_edges(1e-3, 1.0, 20);
+  ASSERT_EQ(split_edge(fine, 1.0 / 40.0), es);
+  const double N = 1e10, A_norm = [&] {  // normalisations: 70 % of N below e_s, 30 % above
+    double small = 0.0;
+    for (int q = 0; q < 200000; ++q) {  // integral of m^-tau exp(-m/m_o) on [1e-3, e_s], midpoint in ln m
+      const double lm = std::log(1e-3) + (q + 0.5) * std::log(es / 1e-3) / 200000;
+      const double m = std::exp(lm);
+      small += std::pow(m, -kTau) * std::exp(-m / kMo) * m * std::log(es / 1e-3) / 200000;
+    }
+    return kSmallFraction / small;
+  }();
+  const double W_in = std::exp(-std::pow(es / kMl, kKl)) - std::exp(-std::pow(1.0 / kMl, kKl));
+  const double w = (1.0 - kSmallFraction) / W_in;
+  BinnedCounts counts{fine, std::vector<std::int64_t>(fine.size() - 1, 0), static_cast<std::int64_t>(N)};
+  for (std::size_t k = 0; k + 1 < fine.size(); ++k) {
+    double mu = 0.0;
+    const double a = fine[k], b = fine[k + 1];
+    if (b <= es * (1 + 1e-12)) {
+      for (int q = 0; q < 20000; ++q) {
+        const double lm = std::log(a) + (q + 0.5) * std::log(b / a) / 20000;
+        const double m = std::exp(lm);
+        mu += A_norm * std::pow(m, -kTau) * std::exp(-m / kMo) * m * std::log(b / a) / 20000;
+      }
+    } else {
+      mu = w * (std::exp(-std::pow(a / kMl, kKl)) - std::exp(-std::pow(b / kMl, kKl)));
+    }
+    counts.counts[k] = std::llround(N * mu);
+  }
+  const FitResult f = fit_two_part(counts, 1e-3, 1.0 / 40.0, 20, 10, CombinedStart{}, CombinedLimits{}, 500);
+  ASSERT_EQ(f.status, FitStatus::ok) << f.note;
+  EXPECT_EQ(f.range_split, es);
+  EXPECT_NEAR(f.param("tau").value, kTau, 1e-5);
+  EXPECT_NEAR(f.param("m_o").value / kMo, 1.0, 1e-5);
+  EXPECT_NEAR(f.param("m_l").value / kMl, 1.0, 1e-5);
+  EXPECT_NEAR(f.param("k_l").value / kKl, 1.0, 1e-5);
+  EXPECT_NEAR(f.param("weibull_weight").value / w, 1.0, 1e-5);
+  EXPECT_NEAR(f.param("amplitude").value / A_norm, 1.0, 1e-5);
+  EXPECT_EQ(f.dof, f.n_points - 6);
+  // The density is the cut-off power law below e_s and the Weibull density above.
+  EXPECT_NEAR(two_part_density(f, 0.005) / (A_norm * std::pow(0.005, -kTau) * std::exp(-0.5)), 1.0, 1e-4);
+  const double m = 0.2;
+  EXPECT_NEAR(two_part_density(f, m) / (w * kKl / kMl * std::pow(m / kMl, kKl - 1) * std::exp(-std::pow(m / kMl, kKl))),
+              1.0, 1e-4);
+}
+
+TEST(TwoPart, RecoversParametersWithCalibratedErrors) {
+  // N = 4000 fragments of the two-part law per draw, 200 draws: the Fisher se of tau, m_o, m_l
+  // and k_l cover the truth in 60–76 % of the draws (the test's header) and tau, m_l are unbiased.
+  const std::vector<double> edges = log_bin_edges(1e-3, 1.0, 5);
+  const double es = split_edge(edges, 1.0 / 40.0);
+  Rng rng(17);
+  Coverage c_tau, c_mo, c_ml, c_kl;
+  int ok = 0;
+  for (int d = 0; d < kDraws; ++d) {
+    std::vector<double> m;
+    for (int k = 0; k < 4000; ++k) m.push_back(two_part_sample(rng, es));
+    const FitResult f = fit_two_part(bin(m, edges), 1e-3, 1.0 / 40.0, 20, 10, CombinedStart{}, CombinedLimits{}, 500);
+    if (f.status != FitStatus::ok) continue;
+    ++ok;
+    const auto add = [&](Coverage& c, const char* name, double truth) {
+      const Estimate& e = f.param(name);
+      c.add(e.value, e.value - e.se, e.value + e.se, truth);
+    };
+    add(c_tau, "tau", kTau);
+    add(c_mo, "m_o", kMo);
+    add(c_ml, "m_l", kMl);
+    add(c_kl, "k_l", kKl);
+  }
+  std::printf("  two-part fits ok: %d of %d\n", ok, kDraws);
+  report("two-part tau (Fisher se)", c_tau, kTau);
+  report("two-part m_o (Fisher se)", c_mo, kMo);
+  report("two-part m_l (Fisher se)", c_ml, kMl);
+  report("two-part k_l (Fisher se)", c_kl, kKl);
+  EXPECT_GE(ok, kDraws * 98 / 100);
+  for (const Coverage* c : {&c_tau, &c_mo, &c_ml, &c_kl}) {
+    EXPECT_GE(c->fraction(), kCoverLo);
+    EXPECT_LE(c->fraction(), kCoverHi);
+  }
+  EXPECT_TRUE(c_tau.unbiased(kTau));
+  EXPECT_TRUE(c_ml.unbiased(kMl));
+}
+
+TEST(TwoPart, RefusesTooFewLargeFragmentsAndJudgesLimits) {
+  const std::vector<double> edges = log_bin_edges(1e-3, 1.0, 5);
+  const double es = split_edge(edges, 1.0 / 40.0);
+  Rng rng(18);
+  std::vector<double> m;
+  for (int k = 0; k < 4000; ++k) m.push_back(two_part_sample(rng, es));
+  const FitResult f = fit_two_part(bin(m, edges), 1e-3, 1.0 / 40.0, 20, 10, {}, {}, 500);
+  ASSERT_EQ(f.status, FitStatus::ok) << f.note;
+  // The same data judged with k_l limited to [10, 30]: out_of_limits, the values kept.
+  CombinedLimits lim;
+  lim.k_l_min = 10.0;
+  const FitResult g = fit_two_part(bin(m, edges), 1e-3, 1.0 / 40.0, 20, 10, {}, lim, 500);
+  EXPECT_EQ(g.status, FitStatus::out_of_limits);
+  EXPECT_EQ(g.param("k_l").value, f.param("k_l").value);
+  // Only small fragments: the part above the split refused, named in the note.
+  std::vector<double> small;
+  for (double x : m)
+    if (x < es) small.push_back(x);
+  const FitResult h = fit_two_part(bin(small, edges), 1e-3, 1.0 / 40.0, 20, 10, {}, {}, 500);
+  EXPECT_EQ(h.status, FitStatus::insufficient_data);
+  EXPECT_NE(h.note.find("above the split"), std::string::npos) << h.note;
+  EXPECT_FALSE(h.has_values());
+}

@@ -492,14 +492,163 @@ FitResult fit_combined(const BinnedCounts& d, double lo, std::int64_t min_fragme
   return r;
 }
 
+// ---- the study's two-part fit (SPEC §5.10, issue 15) -----------------------------------------
+
+namespace {
+/// Small masses, x = (ln A, tau, ln m_o): A m^-tau exp(-m/m_o).
+double cutoff_power_law_F(double m, const double* x, double* g) {
+  const double lm = std::log(m), mo = std::exp(x[2]);
+  const double f = std::exp(x[0] - x[1] * lm - m / mo);
+  if (g) {
+    g[0] = f;
+    g[1] = -lm * f;
+    g[2] = f * m / mo;
+  }
+  return f;
+}
+/// Large masses, x = (ln w, ln m_l, ln k_l): w (k_l/m_l)(m/m_l)^(k_l-1) exp(-(m/m_l)^k_l).
+double weibull_density_F(double m, const double* x, double* g) {
+  const double k = std::exp(x[2]);
+  const double lr = std::log(m) - x[1];
+  const double z = std::exp(k * lr);
+  const double f = std::exp(x[0] + x[2] - x[1] + (k - 1.0) * lr - z);
+  if (g) {
+    g[0] = f;
+    g[1] = f * k * (z - 1.0);
+    g[2] = f * (1.0 + k * lr * (1.0 - z));
+  }
+  return f;
+}
+
+/// Fragments and non-empty bins in [first, last).
+std::pair<std::int64_t, std::int64_t> occupancy(const BinnedCounts& d, std::size_t first, std::size_t last) {
+  std::int64_t in = 0, nonempty = 0;
+  for (std::size_t k = first; k < last; ++k) {
+    in += d.counts[k];
+    nonempty += d.counts[k] > 0;
+  }
+  return {in, nonempty};
+}
+
+/// x[0] (the log amplitude) set so that the model reproduces the n fragments in [first, last).
+void match_count(const BinnedCounts& d, std::size_t first, std::size_t last, const Density& F, std::size_t p,
+                 std::vector<double>& x, std::int64_t n) {
+  std::vector<double> g(p);
+  x[0] = 0.0;
+  double mu = 0.0;
+  for (std::size_t k = first; k < last; ++k)
+    mu += bin_expectation(F, p, x.data(), d.edges[k], d.edges[k + 1], static_cast<double>(d.n_total), g.data());
+  x[0] = std::log(std::max<double>(static_cast<double>(n), 1.0) / std::max(mu, 1e-300));
+}
+}  // namespace
+
+double split_edge(std::span<const double> edges, double split_mass) {
+  if (edges.empty() || !(split_mass > 0.0)) throw std::invalid_argument("split_edge: no edges or split mass <= 0");
+  double best = edges.front();
+  for (double e : edges)
+    if (std::abs(std::log(e / split_mass)) < std::abs(std::log(best / split_mass))) best = e;
+  return best;
+}
+
+FitResult fit_two_part(const BinnedCounts& d, double lo, double split_mass, std::int64_t min_small,
+                       std::int64_t min_large, const CombinedStart& st, const CombinedLimits& lim, int max_iterations,
+                       bool single_start) {
+  const double es = split_edge(d.edges, split_mass);
+  const auto [s_first, s_last] = bins_within(d.edges, lo, es);
+  const auto [l_first, l_last] = bins_within(d.edges, es, 1.0);
+  const auto [s_in, s_nonempty] = occupancy(d, s_first, s_last);
+  const auto [l_in, l_nonempty] = occupancy(d, l_first, l_last);
+  const double rlo = s_last > s_first ? d.edges[s_first] : lo;
+  const auto refuse = [&](FitStatus status, std::string note) {
+    FitResult r = refused(status, std::move(note), rlo, 1.0);
+    r.range_split = es;
+    return r;
+  };
+  const auto need = [](const char* part, std::size_t bins, std::int64_t nonempty, std::int64_t in, std::int64_t min) {
+    return std::string(part) + ": " + std::to_string(bins) + " bins, " + std::to_string(nonempty) + " non-empty, " +
+           std::to_string(in) + " fragments (need 4, 3, " + std::to_string(min) + ")";
+  };
+  if (s_last - s_first < 4 || s_nonempty < 3 || s_in < min_small)
+    return refuse(FitStatus::insufficient_data, need("below the split", s_last - s_first, s_nonempty, s_in, min_small));
+  if (l_last - l_first < 4 || l_nonempty < 3 || l_in < min_large)
+    return refuse(FitStatus::insufficient_data, need("above the split", l_last - l_first, l_nonempty, l_in, min_large));
+
+  // Small masses: from m_o and (unless single_start) 0.1 m_o and 10 m_o, the least deviance kept.
+  const Density small_F = cutoff_power_law_F;
+  std::vector<double> starts{st.m_o};
+  if (!single_start) starts = {st.m_o, 0.1 * st.m_o, 10.0 * st.m_o};
+  BinnedSolution small;
+  std::string notes;
+  for (double mo : starts) {
+    std::vector<double> x0{0.0, st.tau, std::log(mo)};
+    match_count(d, s_first, s_last, small_F, 3, x0, s_in);
+    BinnedSolution s = fit_binned(d, s_first, s_last, small_F, 3, x0, max_iterations);
+    if (!s.ok) {
+      notes += (notes.empty() ? "" : "; ") + s.note;
+      continue;
+    }
+    if (!small.ok || s.deviance < small.deviance) small = std::move(s);
+  }
+  if (!small.ok) return refuse(FitStatus::failed, "below the split: " + notes);
+  // Large masses: the Weibull density.
+  const Density large_F = weibull_density_F;
+  std::vector<double> x0{0.0, std::log(st.m_l), std::log(st.k_l)};
+  match_count(d, l_first, l_last, large_F, 3, x0, l_in);
+  const BinnedSolution large = fit_binned(d, l_first, l_last, large_F, 3, x0, max_iterations);
+  if (!large.ok) return refuse(FitStatus::failed, "above the split: " + large.note);
+
+  FitResult r;
+  r.range_lo = rlo;
+  r.range_hi = d.edges[l_last];
+  r.range_split = es;
+  r.n_points = static_cast<std::int64_t>((s_last - s_first) + (l_last - l_first));
+  r.n_fragments = s_in + l_in;
+  r.dof = r.n_points - 6;
+  r.objective = small.deviance + large.deviance;
+  const auto& a = small.x;
+  const auto& b = large.x;
+  const double A = std::exp(a[0]), mo = std::exp(a[2]), w = std::exp(b[0]), ml = std::exp(b[1]), k = std::exp(b[2]);
+  const Eigen::MatrixXd &ca = small.cov, &cb = large.cov;
+  r.params = {{"tau", a[1], sd(ca, 1)},   {"m_o", mo, mo * sd(ca, 2)},    {"m_l", ml, ml * sd(cb, 1)},
+              {"k_l", k, k * sd(cb, 2)}, {"amplitude", A, A * sd(ca, 0)}, {"weibull_weight", w, w * sd(cb, 0)}};
+  const auto inside = [](double v, double lower, double upper) { return v >= lower && v <= upper; };
+  if (inside(a[1], lim.tau_min, lim.tau_max) && inside(mo, lim.m_o_min, lim.m_o_max) &&
+      inside(ml, lim.m_l_min, lim.m_l_max) && inside(k, lim.k_l_min, lim.k_l_max)) {
+    r.status = FitStatus::ok;
+  } else {
+    r.status = FitStatus::out_of_limits;
+    r.note = "a parameter outside the limits of params/analysis.toml [combined]";
+  }
+  return r;
+}
+
+double two_part_density(const FitResult& fit, double m) {
+  if (m < fit.range_split) {
+    const double x[3] = {std::log(fit.param("amplitude").value), fit.param("tau").value, std::log(fit.param("m_o").value)};
+    return cutoff_power_law_F(m, x, nullptr);
+  }
+  const double x[3] = {std::log(fit.param("weibull_weight").value), std::log(fit.param("m_l").value),
+                       std::log(fit.param("k_l").value)};
+  return weibull_density_F(m, x, nullptr);
+}
+
 // ---- Q3 Weibull ------------------------------------------------------------------------------
 
-FitResult fit_q3_weibull(const Q3Curve& c, double shape_start, int max_iterations, const Q3Limits& lim) {
-  const std::size_t n = c.size.size();
-  const double lo = n ? c.size.front() : 0.0, hi = n ? c.size.back() : 0.0;
-  if (n < 4) return refused(FitStatus::insufficient_data, std::to_string(n) + " distinct sizes, need 4", lo, hi);
+FitResult fit_q3_weibull(const Q3Curve& c, double shape_start, int max_iterations, const Q3Limits& lim,
+                         double size_lo, double size_hi) {
+  std::vector<double> size, mid;  // the points in [size_lo, size_hi]
+  for (std::size_t j = 0; j < c.size.size(); ++j)
+    if (c.size[j] >= size_lo && c.size[j] <= size_hi) {
+      size.push_back(c.size[j]);
+      mid.push_back(c.mid[j]);
+    }
+  const std::size_t n = size.size();
+  const double lo = n ? size.front() : size_lo, hi = n ? size.back() : size_hi;
+  if (n < 4)
+    return refused(FitStatus::insufficient_data, std::to_string(n) + " distinct sizes in [" + std::to_string(size_lo) +
+                       ", " + std::to_string(size_hi) + "], need 4", lo, hi);
   double sc0 = c.size.back();
-  for (std::size_t j = 0; j < n; ++j)
+  for (std::size_t j = 0; j < c.size.size(); ++j)
     if (c.q3[j] >= 1.0 - std::exp(-1.0)) {
       sc0 = c.size[j];
       break;
@@ -508,10 +657,10 @@ FitResult fit_q3_weibull(const Q3Curve& c, double shape_start, int max_iteration
   Problem P{n, 2, [&](const double* x, double* f, double* J) {
               const double k = std::exp(x[1]);
               for (std::size_t j = 0; j < n; ++j) {
-                const double lr = std::log(c.size[j]) - x[0];
+                const double lr = std::log(size[j]) - x[0];
                 const double z = std::exp(k * lr);
                 const double e = std::exp(-z);
-                f[j] = (1.0 - e) - c.mid[j];
+                f[j] = (1.0 - e) - mid[j];
                 if (J) {
                   J[2 * j] = -e * k * z;
                   J[2 * j + 1] = e * z * k * lr;
@@ -586,7 +735,11 @@ void bootstrap_fits(std::span<FitResult* const> targets, std::size_t n_units, st
 namespace {
 
 struct VelocityFits {
-  FitResult power_law, power_law_mle, q3_weibull, combined;
+  FitResult power_law, power_law_mle, q3_weibull, combined, q3_weibull_large, two_part;
+  /// In this order: the bootstrap's targets and its replicates' fits.
+  std::vector<FitResult*> all() {
+    return {&power_law, &power_law_mle, &q3_weibull, &combined, &q3_weibull_large, &two_part};
+  }
 };
 
 struct Pooled {
@@ -613,8 +766,7 @@ VelocityFits fit_velocity(const Pooled& p, std::span<const double> edges, double
   const double lo = c.range_min_particles / n_particles, hi = c.range_max_mass;
   if (p.n_multi == 0) {
     const std::string note = "no realization broke into two or more fragments";
-    for (FitResult* r : {&f.power_law, &f.power_law_mle, &f.q3_weibull, &f.combined})
-      *r = refused(FitStatus::not_fragmented, note);
+    for (FitResult* r : f.all()) *r = refused(FitStatus::not_fragmented, note);
     return f;
   }
   const MassHistogram h = mass_histogram(p.masses, edges);
@@ -629,7 +781,11 @@ VelocityFits fit_velocity(const Pooled& p, std::span<const double> edges, double
   for (const auto& m : p.masses) all.insert(all.end(), m.begin(), m.end());
   f.power_law_mle = power_law_mle(all, mlo, mhi, c.min_fragments);
   const double k0 = has(start, &VelocityFits::q3_weibull) ? start->q3_weibull.param("k_s").value : c.q3_shape_start;
-  f.q3_weibull = fit_q3_weibull(q3_curve(p.sizes, p.masses), k0, c.max_iterations, c.q3_limits);
+  const Q3Curve q3 = q3_curve(p.sizes, p.masses);
+  f.q3_weibull = fit_q3_weibull(q3, k0, c.max_iterations, c.q3_limits);
+  const double kl0 =
+      has(start, &VelocityFits::q3_weibull_large) ? start->q3_weibull_large.param("k_s").value : c.q3_shape_start;
+  f.q3_weibull_large = fit_q3_weibull(q3, kl0, c.max_iterations, c.q3_limits, c.q3_large_size_lo, c.q3_large_size_hi);
   CombinedStart cs = c.combined_start;
   if (has(start, &VelocityFits::combined)) {
     const FitResult& s = start->combined;
@@ -637,6 +793,13 @@ VelocityFits fit_velocity(const Pooled& p, std::span<const double> edges, double
   }
   f.combined = fit_combined(counts, c.combined_min_particles / n_particles, c.min_fragments, cs, c.combined_limits,
                             c.max_iterations, start != nullptr);
+  CombinedStart ts = c.combined_start;
+  if (has(start, &VelocityFits::two_part)) {
+    const FitResult& s = start->two_part;
+    ts = {s.param("tau").value, s.param("m_o").value, s.param("m_l").value, s.param("k_l").value};
+  }
+  f.two_part = fit_two_part(counts, c.two_part_min_particles / n_particles, c.two_part_split_mass, c.min_fragments,
+                            c.two_part_min_large_fragments, ts, c.combined_limits, c.max_iterations, start != nullptr);
   return f;
 }
 
@@ -709,26 +872,36 @@ StudyAnalysis analyze_study(std::vector<ImpactFragments> impacts, const Analysis
     const auto min_r = static_cast<std::size_t>(std::max<std::int64_t>(2, c.bootstrap_min_realizations));
     if (rs.size() >= min_r && c.bootstrap_resamples > 0 && p.n_multi > 0) {
       Rng rng(stream_seed(c.bootstrap_seed, g));
-      FitResult* targets[] = {&full.power_law, &full.power_law_mle, &full.q3_weibull, &full.combined};
+      const std::vector<FitResult*> targets = full.all();
       bootstrap_fits(targets, rs.size(), c.bootstrap_resamples, rng, c.confidence, [&](std::span<const std::size_t> pick) {
         VelocityFits f = fit_velocity(pool(rs, pick), out.edges, N, c, &full);
-        return std::vector<FitResult>{std::move(f.power_law), std::move(f.power_law_mle), std::move(f.q3_weibull),
-                                      std::move(f.combined)};
+        std::vector<FitResult> fits;
+        for (FitResult* r : f.all()) fits.push_back(std::move(*r));
+        return fits;
       });
     }
     va.power_law = full.power_law;
     va.power_law_mle = full.power_law_mle;
     va.q3_weibull = full.q3_weibull;
     va.combined = full.combined;
+    va.q3_weibull_large = full.q3_weibull_large;
+    va.two_part = full.two_part;
     out.velocities.push_back(std::move(va));
   }
-  // v_th by both rules, bootstrap over the realizations of every speed at once.
-  std::vector<double> speeds, largest, m2m1;
+  // v_th by both rules and the study's definitions, bootstrap over the realizations of every
+  // speed at once (the same replicates for all).
+  std::vector<double> speeds, largest, second, m2m1;
   for (const VelocityAnalysis& v : out.velocities) {
     speeds.push_back(v.speed_m_s);
     largest.push_back(v.regimes.largest.mean);
+    second.push_back(v.regimes.second.mean);
     m2m1.push_back(v.regimes.m2_over_m1.mean);
   }
+  ThresholdDefinitions& defs = out.definitions;
+  defs.onset.estimate = level_crossing_speed(speeds, largest, c.onset_level);
+  defs.second_peak.estimate = peak_speed(speeds, second);
+  defs.m2m1_peak.estimate = peak_speed(speeds, m2m1);
+  out.two_part_split_edge = split_edge(out.edges, c.two_part_split_mass);
   const ThresholdRule other = c.rule == ThresholdRule::m2m1_peak ? ThresholdRule::largest_level : ThresholdRule::m2m1_peak;
   out.threshold.rule = c.rule;
   out.threshold_other.rule = other;
@@ -738,20 +911,26 @@ StudyAnalysis analyze_study(std::vector<ImpactFragments> impacts, const Analysis
   const bool resamplable = std::all_of(groups.begin(), groups.end(), [&](const auto& g) { return g.size() >= min_r; });
   if (resamplable && c.bootstrap_resamples > 0) {
     Rng rng(stream_seed(c.bootstrap_seed, groups.size()));
-    std::vector<double> a, b;
+    std::vector<double> a, b, onset, second_peak, m2m1_peak;
+    const auto keep = [](const ThresholdEstimate& e, std::vector<double>& v) {
+      if (e.status == ThresholdStatus::ok) v.push_back(e.speed_m_s);
+    };
     for (std::int64_t k = 0; k < c.bootstrap_resamples; ++k) {
-      std::vector<double> L, M;
+      std::vector<double> L, S, M;
       for (const auto& rs : groups) {
         const Regimes r = regimes_of(rs, resample(rng, rs.size()), c.largest_level);
         L.push_back(r.largest.mean);
+        S.push_back(r.second.mean);
         M.push_back(r.m2_over_m1.mean);
       }
-      const ThresholdEstimate ea = threshold_velocity(speeds, L, M, c.rule, c.largest_level);
-      const ThresholdEstimate eb = threshold_velocity(speeds, L, M, other, c.largest_level);
-      if (ea.status == ThresholdStatus::ok) a.push_back(ea.speed_m_s);
-      if (eb.status == ThresholdStatus::ok) b.push_back(eb.speed_m_s);
+      keep(threshold_velocity(speeds, L, M, c.rule, c.largest_level), a);
+      keep(threshold_velocity(speeds, L, M, other, c.largest_level), b);
+      keep(level_crossing_speed(speeds, L, c.onset_level), onset);
+      keep(peak_speed(speeds, S), second_peak);
+      keep(peak_speed(speeds, M), m2m1_peak);
     }
-    for (auto [t, v] : {std::pair{&out.threshold, &a}, std::pair{&out.threshold_other, &b}}) {
+    for (auto [t, v] : {std::pair<ScanSpeed*, std::vector<double>*>{&out.threshold, &a}, {&out.threshold_other, &b},
+                        {&defs.onset, &onset}, {&defs.second_peak, &second_peak}, {&defs.m2m1_peak, &m2m1_peak}}) {
       t->boot_resamples = c.bootstrap_resamples;
       t->boot_valid = static_cast<std::int64_t>(v->size());
       if (t->estimate.status == ThresholdStatus::ok && v->size() >= 2) {

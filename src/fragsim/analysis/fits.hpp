@@ -3,8 +3,12 @@
 //
 //   power law      F(m) = A m^-tau on the intermediate range (binned Poisson likelihood, GSL)
 //   power-law MLE  p(m) = m^-tau / Z(tau) on the same range, truncated at both ends
-//   Q3 Weibull     Q3(s) = 1 - exp(-(s/s_c)^k_s) (least squares on the mid-steps of Q3, GSL)
+//   Q3 Weibull     Q3(s) = 1 - exp(-(s/s_c)^k_s) (least squares on the mid-steps of Q3, GSL), on the
+//                  whole curve and on the large fragments' sizes only (the study's, issue 15)
 //   combined       F(m) = A m^-tau exp(-m/m_o) + w (k_l/m_l) (m/m_l)^(k_l-1) exp(-(m/m_l)^k_l)
+//                  (binned Poisson likelihood, GSL)
+//   two-part       the study's fit of §5.10 (issue 15): A m^-tau exp(-m/m_o) on the bins below a split
+//                  mass, w (k_l/m_l) (m/m_l)^(k_l-1) exp(-(m/m_l)^k_l) on those above, fitted apart
 //                  (binned Poisson likelihood, GSL)
 //
 // Binned fits minimise the Poisson deviance 2 sum_k [n_k ln(n_k/mu_k) - n_k + mu_k] (empty bins
@@ -17,6 +21,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -51,6 +56,7 @@ struct FitResult {
   std::string note;              ///< why, when status != ok
   std::vector<Estimate> params;  ///< present when status is ok or out_of_limits
   double range_lo = 0.0, range_hi = 0.0;  ///< fit range in m (or s for Q3)
+  double range_split = 0.0;      ///< two-part fit: the bin edge between its parts (0 for the others)
   std::int64_t n_points = 0;     ///< bins (binned fits), sizes (Q3) or fragments (MLE) used
   std::int64_t n_fragments = 0;  ///< fragments in the range
   double objective = 0.0;        ///< deviance (binned), SSR (Q3), -log-likelihood (MLE)
@@ -98,16 +104,40 @@ FitResult fit_combined(const BinnedCounts& data, double lo, std::int64_t min_fra
 /// The combined density at m for the parameters of a fit (has_values()).
 double combined_density(const FitResult& fit, double m);
 
+/// The bin edge nearest `split_mass` in ln m: where the two-part fit splits the bins.
+double split_edge(std::span<const double> edges, double split_mass);
+/// The study's two-part fit of F(m) (SPEC §5.10, issue 15): on the bins within [lo, e_s] (e_s =
+/// split_edge(data.edges, split_mass)) the power law with exponential cut-off A m^-tau exp(-m/m_o),
+/// on those within [e_s, 1] the Weibull density w (k_l/m_l)(m/m_l)^(k_l-1) exp(-(m/m_l)^k_l), the
+/// two fitted apart by the binned Poisson likelihood (w: the fraction of all N fragments the
+/// Weibull part carries, so the part above e_s keeps its share of F). Each part needs 4 bins (3
+/// parameters, 1 dof) and 3 non-empty; the small-mass part `min_fragments_small` fragments, the
+/// large-mass one `min_fragments_large`. The small part is started from `start` and from m_o x 0.1
+/// and x 10 (the least deviance kept) unless `single_start`. One result: status ok only when both
+/// parts are (otherwise the first part's failure, named in the note); out_of_limits outside
+/// `limits` (the combined fit's); the covariance is block diagonal (the parts share no data);
+/// range_split = e_s. Parameters as fit_combined's: "tau", "m_o", "m_l", "k_l", "amplitude" (A),
+/// "weibull_weight" (w).
+FitResult fit_two_part(const BinnedCounts& data, double lo, double split_mass, std::int64_t min_fragments_small,
+                       std::int64_t min_fragments_large, const CombinedStart& start, const CombinedLimits& limits,
+                       int max_iterations, bool single_start = false);
+/// The two-part density at m (the cut-off power law below the fit's range_split, the Weibull
+/// density above it) for the parameters of a fit (has_values()).
+double two_part_density(const FitResult& fit, double m);
+
 struct Q3Limits {
   double s_c_min = 1e-3, s_c_max = 1.0;  ///< s <= 1: a larger scale means the law does not describe Q3
   double k_s_min = 0.3, k_s_max = 30.0;
 };
-/// Two-parameter Weibull Q3 = 1 - exp(-(s/s_c)^k_s), least squares on (size, mid) of the curve.
+/// Two-parameter Weibull Q3 = 1 - exp(-(s/s_c)^k_s), least squares on (size, mid) of the curve's
+/// points with size in [size_lo, size_hi] (the whole curve by default; the large fragments' sizes
+/// for the study's fit, issue 15: the same law, constrained by the large sizes only).
 /// The least-squares covariance (scaled by SSR/dof) treats the points as independent, which the
-/// points of a cumulative curve are not: the bootstrap interval is the one to quote. Needs 4 sizes.
-/// Started at s_c = the size where Q3 crosses 1 - 1/e, k_s = `shape_start`; outside `limits`:
-/// out_of_limits. Parameters: "s_c", "k_s".
-FitResult fit_q3_weibull(const Q3Curve& curve, double shape_start, int max_iterations, const Q3Limits& limits = {});
+/// points of a cumulative curve are not: the bootstrap interval is the one to quote. Needs 4 sizes
+/// in the range. Started at s_c = the size where Q3 crosses 1 - 1/e, k_s = `shape_start`; outside
+/// `limits`: out_of_limits. range_lo, range_hi: the first and last size fitted. Parameters: "s_c", "k_s".
+FitResult fit_q3_weibull(const Q3Curve& curve, double shape_start, int max_iterations, const Q3Limits& limits = {},
+                         double size_lo = 0.0, double size_hi = std::numeric_limits<double>::infinity());
 
 /// Bootstrap over `n_units` independent units (the realizations of a speed): `refit(pick)`
 /// returns the fits of one resample `pick` (n_units indices drawn with replacement), one per
@@ -142,9 +172,18 @@ struct AnalysisConfig {
   CombinedLimits combined_limits;
   double q3_shape_start = 1.0;
   Q3Limits q3_limits;
+  /// The study's Q3 fit (issue 15): the sizes of the large fragments, s in [lo, hi]; default from
+  /// the split mass of its F(m) fit, s = (1/40)^(1/3) (params/analysis.toml [q3], the reason there).
+  double q3_large_size_lo = 0.2924, q3_large_size_hi = 1.0;
+  /// The study's two-part fit of F(m) (issue 15): split mass; lower end in mean sphere masses;
+  /// fragments needed above the split (the small-mass part needs min_fragments).
+  double two_part_split_mass = 1.0 / 40.0;
+  double two_part_min_particles = 3.0;
+  std::int64_t two_part_min_large_fragments = 10;
   int max_iterations = 500;
   ThresholdRule rule = ThresholdRule::m2m1_peak;
   double largest_level = 0.5;
+  double onset_level = 0.9;  ///< v_onset: mean m_1 first below this (the study's v_th, issue 15)
   std::int64_t bootstrap_resamples = 1000;
   /// Fewer realizations at a speed: no bootstrap there (nor of v_th, unless every speed has them).
   std::int64_t bootstrap_min_realizations = 5;
@@ -165,26 +204,42 @@ struct VelocityAnalysis {
   MassHistogram histogram;
   Q3Curve q3;
   FitResult power_law, power_law_mle, q3_weibull, combined;
+  FitResult q3_weibull_large;  ///< the study's Q3 fit: the large fragments' sizes only
+  FitResult two_part;          ///< the study's F(m) fit in two parts
 };
 
-struct ThresholdResult {
-  ThresholdRule rule = ThresholdRule::m2m1_peak;
+/// A speed read off the mean curves of the scan, with its bootstrap interval over realizations.
+struct ScanSpeed {
   ThresholdEstimate estimate;
   bool bootstrapped = false;  ///< estimate ok, every speed with >= bootstrap_min_realizations
   Interval boot;              ///< over the replicates whose status is ok
   std::int64_t boot_valid = 0, boot_resamples = 0;
 };
 
+struct ThresholdResult : ScanSpeed {
+  ThresholdRule rule = ThresholdRule::m2m1_peak;
+};
+
+/// The threshold by the study's definitions (issue 15), from the same bootstrap replicates as v_th.
+struct ThresholdDefinitions {
+  ScanSpeed onset;        ///< mean m_1 first below onset_level (interpolated): the study's v_th
+  ScanSpeed second_peak;  ///< peak of mean m_2 (parabola vertex), reported by the study on its own
+  ScanSpeed m2m1_peak;    ///< peak of mean M2/M1 (the same rule as v_th's m2m1_peak, always computed)
+};
+
 struct StudyAnalysis {
   std::vector<VelocityAnalysis> velocities;  ///< ascending speed
   ThresholdResult threshold;                 ///< config.rule
   ThresholdResult threshold_other;           ///< the other rule, for comparison
+  ThresholdDefinitions definitions;          ///< the study's threshold definitions
+  double two_part_split_edge = 0.0;          ///< the bin edge of the two-part fits (split_edge)
   std::vector<double> edges;                 ///< F(m) bins, shared by all velocities
   std::int64_t n_impacts = 0;
 };
 
 /// Groups the impacts by speed, computes regimes, F(m), Q3 and all fits with their bootstrap
-/// (stream k of the bootstrap seed for the k-th speed, stream V for v_th), and v_th by both rules.
+/// (stream k of the bootstrap seed for the k-th speed, stream V for v_th), v_th by both rules and
+/// the study's threshold definitions (on v_th's replicates).
 /// Impacts are sorted by (speed, realization seed) first, so input order does not matter.
 StudyAnalysis analyze_study(std::vector<ImpactFragments> impacts, const AnalysisConfig& config);
 

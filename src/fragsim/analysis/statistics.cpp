@@ -151,39 +151,53 @@ std::string_view to_string(ThresholdStatus s) {
   return "undefined";
 }
 
-ThresholdEstimate threshold_velocity(std::span<const double> v, std::span<const double> largest,
-                                     std::span<const double> m2m1, ThresholdRule rule, double level) {
+namespace {
+void require_ascending(std::span<const double> v) {
+  for (std::size_t k = 1; k < v.size(); ++k)
+    if (!(v[k] > v[k - 1])) throw std::invalid_argument("threshold: speeds not strictly ascending");
+}
+}  // namespace
+
+ThresholdEstimate level_crossing_speed(std::span<const double> v, std::span<const double> curve, double level) {
   const std::size_t n = v.size();
-  if (largest.size() != n || m2m1.size() != n) throw std::invalid_argument("threshold_velocity: curves differ in length");
-  for (std::size_t k = 1; k < n; ++k)
-    if (!(v[k] > v[k - 1])) throw std::invalid_argument("threshold_velocity: speeds not strictly ascending");
-  ThresholdEstimate t;
-  if (n == 0) return t;
-  if (rule == ThresholdRule::largest_level) {
-    if (largest[0] < level) return {ThresholdStatus::at_lower_edge, v[0]};
-    for (std::size_t k = 0; k + 1 < n; ++k) {
-      if (largest[k] >= level && largest[k + 1] < level) {
-        const double f = (largest[k] - level) / (largest[k] - largest[k + 1]);
-        return {ThresholdStatus::ok, v[k] + f * (v[k + 1] - v[k])};
-      }
+  if (curve.size() != n) throw std::invalid_argument("level_crossing_speed: curve and speeds differ in length");
+  require_ascending(v);
+  if (n == 0) return {};
+  if (curve[0] < level) return {ThresholdStatus::at_lower_edge, v[0]};
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    if (curve[k] >= level && curve[k + 1] < level) {
+      const double f = (curve[k] - level) / (curve[k] - curve[k + 1]);
+      return {ThresholdStatus::ok, v[k] + f * (v[k + 1] - v[k])};
     }
-    return {ThresholdStatus::at_upper_edge, v[n - 1]};
   }
-  // m2m1_peak
-  if (n < 2) return t;
-  const auto top = static_cast<std::size_t>(std::max_element(m2m1.begin(), m2m1.end()) - m2m1.begin());
-  const double lowest = *std::min_element(m2m1.begin(), m2m1.end());
-  if (!(m2m1[top] > lowest)) return t;  // flat: no peak
+  return {ThresholdStatus::at_upper_edge, v[n - 1]};
+}
+
+ThresholdEstimate peak_speed(std::span<const double> v, std::span<const double> curve) {
+  const std::size_t n = v.size();
+  if (curve.size() != n) throw std::invalid_argument("peak_speed: curve and speeds differ in length");
+  require_ascending(v);
+  if (n < 2) return {};
+  const auto top = static_cast<std::size_t>(std::max_element(curve.begin(), curve.end()) - curve.begin());
+  const double lowest = *std::min_element(curve.begin(), curve.end());
+  if (!(curve[top] > lowest)) return {};  // flat: no peak
   if (top == 0) return {ThresholdStatus::at_lower_edge, v[0]};
   if (top == n - 1) return {ThresholdStatus::at_upper_edge, v[n - 1]};
   // Newton form of the parabola through (v0,y0), (v1,y1), (v2,y2); its vertex.
   const double v0 = v[top - 1], v1 = v[top], v2 = v[top + 1];
-  const double y0 = m2m1[top - 1], y1 = m2m1[top], y2 = m2m1[top + 1];
+  const double y0 = curve[top - 1], y1 = curve[top], y2 = curve[top + 1];
   const double d1 = (y1 - y0) / (v1 - v0);
   const double d2 = ((y2 - y1) / (v2 - v1) - d1) / (v2 - v0);
   double vertex = d2 < 0.0 ? 0.5 * (v0 + v1) - d1 / (2.0 * d2) : v1;
   vertex = std::clamp(vertex, v0, v2);  // y1 >= y0, y2 puts it there already; guards rounding
   return {ThresholdStatus::ok, vertex};
+}
+
+ThresholdEstimate threshold_velocity(std::span<const double> v, std::span<const double> largest,
+                                     std::span<const double> m2m1, ThresholdRule rule, double level) {
+  if (largest.size() != v.size() || m2m1.size() != v.size())
+    throw std::invalid_argument("threshold_velocity: curves differ in length");
+  return rule == ThresholdRule::largest_level ? level_crossing_speed(v, largest, level) : peak_speed(v, m2m1);
 }
 
 }  // namespace fragsim::analysis

@@ -34,6 +34,7 @@ void write_entry(io::ArtifactWriter& w, const std::string& g, const FitEntryReco
   w.set_attribute(g, "note", e.note);
   w.set_attribute(g, "range_lo", e.range_lo);
   w.set_attribute(g, "range_hi", e.range_hi);
+  w.set_attribute(g, "range_split", e.range_split);
   w.set_attribute(g, "objective", e.objective);
   w.set_attribute(g, "n_points", e.n_points);
   w.set_attribute(g, "n_fragments", e.n_fragments);
@@ -59,6 +60,7 @@ FitEntryRecord read_entry(const io::ArtifactReader& r, const std::string& g) {
   e.note = r.string_attribute(g, "note");
   e.range_lo = r.double_attribute(g, "range_lo");
   e.range_hi = r.double_attribute(g, "range_hi");
+  e.range_split = r.double_attribute(g, "range_split");
   e.objective = r.double_attribute(g, "objective");
   e.n_points = r.int_attribute(g, "n_points");
   e.n_fragments = r.int_attribute(g, "n_fragments");
@@ -79,8 +81,9 @@ FitEntryRecord read_entry(const io::ArtifactReader& r, const std::string& g) {
   return e;
 }
 
-void write_threshold(io::ArtifactWriter& w, const ThresholdRecord& t) {
-  const std::string g = "threshold/" + t.rule;
+/// `folder`: "threshold" (v_th's two rules) or "threshold_definitions" (the study's, issue 15).
+void write_threshold(io::ArtifactWriter& w, const ThresholdRecord& t, const std::string& folder = "threshold") {
+  const std::string g = folder + "/" + t.rule;
   w.set_attribute(g, "status", t.status);
   w.set_attribute(g, "speed_m_s", t.speed_m_s);
   w.set_attribute(g, "bootstrapped", static_cast<std::int64_t>(t.bootstrapped));
@@ -91,8 +94,9 @@ void write_threshold(io::ArtifactWriter& w, const ThresholdRecord& t) {
   w.set_attribute(g, "boot_resamples", t.boot_resamples);
 }
 
-ThresholdRecord read_threshold(const io::ArtifactReader& r, const std::string& rule) {
-  const std::string g = "threshold/" + rule;
+ThresholdRecord read_threshold(const io::ArtifactReader& r, const std::string& rule,
+                               const std::string& folder = "threshold") {
+  const std::string g = folder + "/" + rule;
   ThresholdRecord t;
   t.rule = rule;
   t.status = r.string_attribute(g, "status");
@@ -147,6 +151,9 @@ void write_fit(const std::filesystem::path& target, const FitRecord& f, io::Prov
   w.set_attribute("threshold", "rule", f.threshold.rule);
   write_threshold(w, f.threshold);
   write_threshold(w, f.threshold_other);
+  for (const ThresholdRecord* t : {&f.onset, &f.second_peak, &f.m2m1_peak})
+    write_threshold(w, *t, "threshold_definitions");
+  w.set_attribute("threshold_definitions", "onset_level", f.onset_level);
   const CrackSpacingRecord& c = f.cracks;
   w.write("cracks/n_defined", Ints(c.n_defined), "1");
   w.write("cracks/spacing_mean_rad", Doubles(c.spacing_mean_rad), "rad");
@@ -186,6 +193,14 @@ void write_fit(const std::filesystem::path& target, const FitRecord& f, io::Prov
   w.set_attribute("/", "range_min_particles", f.range_min_particles);
   w.set_attribute("/", "range_max_mass", f.range_max_mass);
   w.set_attribute("/", "combined_min_particles", f.combined_min_particles);
+  w.set_attribute("/", "onset_level", f.onset_level);
+  w.set_attribute("/", "q3_large_size_lo", f.q3_large_size_lo);
+  w.set_attribute("/", "q3_large_size_hi", f.q3_large_size_hi);
+  w.set_attribute("/", "two_part_split_mass", f.two_part_split_mass);
+  w.set_attribute("/", "two_part_split_edge", f.two_part_split_edge);
+  w.set_attribute("/", "two_part_min_particles", f.two_part_min_particles);
+  w.set_attribute("/", "two_part_min_large_fragments", f.two_part_min_large_fragments);
+  w.set_attribute("/", "two_part_speed_m_s", f.two_part_speed_m_s);
   w.commit();
 }
 
@@ -224,6 +239,9 @@ FitRecord read_fit(const io::ArtifactReader& r) {
   const std::string rule = r.string_attribute("threshold", "rule");
   f.threshold = read_threshold(r, rule);
   f.threshold_other = read_threshold(r, rule == "m2m1_peak" ? "largest_level" : "m2m1_peak");
+  f.onset = read_threshold(r, "onset", "threshold_definitions");
+  f.second_peak = read_threshold(r, "second_peak", "threshold_definitions");
+  f.m2m1_peak = read_threshold(r, "m2m1_peak", "threshold_definitions");
   f.bin_edges = r.read<double>("distributions/mass_bin_edges", "1");
   const std::size_t nb = f.bin_edges.empty() ? 0 : f.bin_edges.size() - 1;
   f.bin_centre = r.read<double>("distributions/mass_bin_centre", "1", nb);
@@ -252,6 +270,14 @@ FitRecord read_fit(const io::ArtifactReader& r) {
   f.range_min_particles = r.double_attribute("/", "range_min_particles");
   f.range_max_mass = r.double_attribute("/", "range_max_mass");
   f.combined_min_particles = r.double_attribute("/", "combined_min_particles");
+  f.onset_level = r.double_attribute("/", "onset_level");
+  f.q3_large_size_lo = r.double_attribute("/", "q3_large_size_lo");
+  f.q3_large_size_hi = r.double_attribute("/", "q3_large_size_hi");
+  f.two_part_split_mass = r.double_attribute("/", "two_part_split_mass");
+  f.two_part_split_edge = r.double_attribute("/", "two_part_split_edge");
+  f.two_part_min_particles = r.double_attribute("/", "two_part_min_particles");
+  f.two_part_min_large_fragments = r.int_attribute("/", "two_part_min_large_fragments");
+  f.two_part_speed_m_s = r.double_attribute("/", "two_part_speed_m_s");
   return f;
 }
 
@@ -318,9 +344,11 @@ class Macros {
     out_ << "\\newcommand{\\" << prefix_ << name << "}{" << value << "}\n";
   }
   void value(const std::string& key, const std::string& where, const std::string& v) {
-    out_ << "\\expandafter\\newcommand\\csname " << prefix_ << "fsv@" << key << "@" << where << "\\endcsname{" << v
-         << "}\n";
+    out_ << "\\expandafter\\newcommand\\csname " << prefix_ << "fsv@" << key << "@" << where << "\\endcsname{"
+         << (values_na_ ? kNa : v) << "}\n";
   }
+  /// While set, every per-speed value is written as n/a (the keys of a speed that is not there).
+  void values_na(bool on) { values_na_ = on; }
   void comment(const std::string& c) { out_ << "% " << c << "\n"; }
   void raw(const std::string& line) { out_ << line << "\n"; }
   [[nodiscard]] std::string str() const { return out_.str(); }
@@ -328,6 +356,7 @@ class Macros {
  private:
   std::string prefix_;
   std::ostringstream out_;
+  bool values_na_ = false;
 };
 
 /// Per-speed macros of one speed (`where`: its key, or "near").
@@ -365,7 +394,8 @@ void speed_macros(Macros& m, const FitRecord& f, std::size_t k, const std::strin
   const DistributionRecord& d = f.distributions[k];
   m.value("fragments", where, count(d.n_fragments));
   const std::vector<std::pair<std::string, std::string>> fits{
-      {"power_law", "pl"}, {"power_law_mle", "mle"}, {"q3_weibull", "qthree"}, {"combined", "comb"}};
+      {"power_law", "pl"},       {"power_law_mle", "mle"},         {"q3_weibull", "qthree"},
+      {"combined", "comb"},      {"q3_weibull_large", "qthreeLarge"}, {"two_part", "tp"}};
   const std::vector<std::pair<std::string, std::string>> params{
       {"tau", "Tau"}, {"amplitude", "Amplitude"}, {"s_c", "Sc"}, {"k_s", "Ks"},
       {"m_o", "Mo"},  {"m_l", "Ml"},              {"k_l", "Kl"}, {"weibull_weight", "WeibullWeight"}};
@@ -375,14 +405,17 @@ void speed_macros(Macros& m, const FitRecord& f, std::size_t k, const std::strin
     const Notation nr = notation(e.range_lo, 0.0), nh = notation(e.range_hi, 0.0);
     m.value(prefix + "RangeLo", where, e.range_hi > 0.0 ? in_notation(e.range_lo, nr) : kNa);
     m.value(prefix + "RangeHi", where, e.range_hi > 0.0 ? in_notation(e.range_hi, nh) : kNa);
+    if (name == "two_part")
+      m.value(prefix + "Split", where, e.range_split > 0.0 ? in_notation(e.range_split, notation(e.range_split, 0.0)) : kNa);
     m.value(prefix + "Points", where, count(e.n_points));
     m.value(prefix + "BootValid", where, count(e.boot_valid));
     for (const auto& [pname, pmac] : params) {
       const FitParameterRecord* p = e.param(pname);
+      const bool q3 = name == "q3_weibull" || name == "q3_weibull_large";
       const bool belongs = (name == "power_law" && (pname == "tau" || pname == "amplitude")) ||
                            (name == "power_law_mle" && pname == "tau") ||
-                           (name == "q3_weibull" && (pname == "s_c" || pname == "k_s")) ||
-                           (name == "combined" && pname != "s_c" && pname != "k_s");
+                           (q3 && (pname == "s_c" || pname == "k_s")) ||
+                           ((name == "combined" || name == "two_part") && pname != "s_c" && pname != "k_s");
       if (!belongs) continue;
       const std::string key = prefix + pmac;
       if (!p) {
@@ -400,10 +433,9 @@ void speed_macros(Macros& m, const FitRecord& f, std::size_t k, const std::strin
   }
 }
 
-void threshold_macros(Macros& m, const std::string& name, const ThresholdRecord& t) {
+void threshold_macros(Macros& m, const std::string& name, const ThresholdRecord& t, const std::string& rule) {
   const bool ok = t.status == "ok";
   const Notation nt = notation(t.speed_m_s, t.bootstrapped ? t.boot_se : 0.0);
-  const std::string rule = t.rule == "m2m1_peak" ? "the maximum of $M_2/M_1$" : "the largest fragment crossing the level";
   m.global(name + "Rule", rule);
   m.global(name + "Status", text(t.status));
   m.global(name, ok ? in_notation(t.speed_m_s, nt) : kNa);
@@ -462,8 +494,22 @@ void write_results_macros(const std::filesystem::path& target, const FitRecord& 
   g.global("fsCrackAxisExclusion", speed_key(f.cracks.params.axis_exclusion_fraction));
   g.global("fsCrackPlateExclusion", speed_key(f.cracks.params.plate_exclusion_fraction));
   g.global("fsCrackBinWidth", f.cracks.params.theta_bins > 0 ? speed_key(180.0 / static_cast<double>(f.cracks.params.theta_bins)) : kNa);
-  threshold_macros(g, "vth", f.threshold);
-  threshold_macros(g, "vthAlt", f.threshold_other);
+  const auto rule_text = [](const ThresholdRecord& t) {
+    return std::string(t.rule == "m2m1_peak" ? "the maximum of $M_2/M_1$" : "the largest fragment crossing the level");
+  };
+  threshold_macros(g, "vth", f.threshold, rule_text(f.threshold));
+  threshold_macros(g, "vthAlt", f.threshold_other, rule_text(f.threshold_other));
+  // The study's definitions (issue 15): v_onset is its v_th; the peaks it reports on their own.
+  g.global("fsOnsetLevel", speed_key(f.onset_level));
+  threshold_macros(g, "vOnset", f.onset, "the mean largest fragment first below " + speed_key(f.onset_level));
+  threshold_macros(g, "vPeakSecond", f.second_peak, "the maximum of the mean second-largest fragment");
+  threshold_macros(g, "vPeakMM", f.m2m1_peak, "the maximum of $M_2/M_1$");
+  g.global("fsQthreeLargeLo", speed_key(f.q3_large_size_lo));
+  g.global("fsQthreeLargeHi", speed_key(f.q3_large_size_hi));
+  g.global("fsTwoPartSplit", speed_key(f.two_part_split_mass));
+  g.global("fsTwoPartSplitEdge", in_notation(f.two_part_split_edge, notation(f.two_part_split_edge, 0.0)));
+  g.global("fsTwoPartMinParticles", speed_key(f.two_part_min_particles));
+  g.global("fsTwoPartMinLarge", count(f.two_part_min_large_fragments));
   // The speed nearest v_th (its edge speed at an edge; the middle of the scan when undefined).
   std::size_t near = (f.speed_m_s.size() - 1) / 2;
   if (f.threshold.status != "undefined") {
@@ -481,6 +527,15 @@ void write_results_macros(const std::filesystem::path& target, const FitRecord& 
   }
   g.comment("the speed nearest v_th");
   speed_macros(g, f, near, "near");
+  // The design's speed of the two-part fit (fit --two-part-speed, issue 15): \fsv{...}{twopart},
+  // every key n/a when none is named.
+  const auto two_part = std::find(f.speed_m_s.begin(), f.speed_m_s.end(), f.two_part_speed_m_s);
+  const bool named = f.two_part_speed_m_s > 0.0 && two_part != f.speed_m_s.end();
+  g.global("fsTwoPartSpeed", named ? speed_key(f.two_part_speed_m_s) : kNa);
+  g.comment(named ? "the design's speed of the two-part fit" : "no speed of the two-part fit named: n/a");
+  g.values_na(!named);
+  speed_macros(g, f, named ? static_cast<std::size_t>(two_part - f.speed_m_s.begin()) : 0, "twopart");
+  g.values_na(false);
   const std::string body = g.str();
 
   // Atomic write: temporary in the same folder, fsync, rename, fsync the folder.

@@ -1,5 +1,6 @@
-// Schema "fragsim.fit" v2: the statistics and fits of a velocity scan (SPEC §5.8–5.10) and the
-// meridional crack spacing over realizations (§5.4), written
+// Schema "fragsim.fit" v3: the statistics and fits of a velocity scan (SPEC §5.8–5.10), with the
+// study's own definitions beside (issue 15), and the meridional crack spacing over realizations
+// (§5.4), written
 // by `fit` together with the LaTeX macro file the report quotes. Layout and macro names in
 // docs/artifacts.md. Plain structs: the artifact code does not depend on the analysis library.
 #pragma once
@@ -16,7 +17,7 @@
 namespace fragsim::stagelib {
 
 inline constexpr const char* kFitSchema = "fragsim.fit";
-inline constexpr std::int64_t kFitVersion = 2;  // 2: crack spacing per speed
+inline constexpr std::int64_t kFitVersion = 3;  // 2: crack spacing per speed; 3: the study's definitions
 
 struct FitParameterRecord {
   std::string name;
@@ -30,12 +31,15 @@ struct FitEntryRecord {
   std::string note;
   std::vector<FitParameterRecord> params;  ///< empty unless status is ok or out_of_limits
   double range_lo = 0.0, range_hi = 0.0, objective = 0.0;
+  double range_split = 0.0;  ///< two_part: the bin edge between its parts (0 for the others)
   std::int64_t n_points = 0, n_fragments = 0, dof = 0, boot_valid = 0, boot_resamples = 0;
   [[nodiscard]] const FitParameterRecord* param(const std::string& name) const;
 };
 
-/// The four fits of a velocity, in this order.
-inline const std::vector<std::string> kFitNames{"power_law", "power_law_mle", "q3_weibull", "combined"};
+/// The fits of a velocity, in this order: the project's four, then the study's Q3 over the large
+/// fragments and its two-part F(m) (issue 15).
+inline const std::vector<std::string> kFitNames{"power_law", "power_law_mle", "q3_weibull", "combined",
+                                                "q3_weibull_large", "two_part"};
 
 struct DistributionRecord {
   double speed_m_s = 0.0;
@@ -47,7 +51,7 @@ struct DistributionRecord {
 };
 
 struct ThresholdRecord {
-  std::string rule;    ///< m2m1_peak or largest_level
+  std::string rule;    ///< m2m1_peak or largest_level; for the study's definitions onset, second_peak, m2m1_peak
   std::string status;  ///< ok, at_lower_edge, at_upper_edge, undefined
   double speed_m_s = 0.0;
   bool bootstrapped = false;
@@ -70,6 +74,11 @@ struct FitRecord {
                bootstrap_min_realizations = 0;
   double confidence = 0.0, largest_level = 0.0, range_min_particles = 0.0, range_max_mass = 0.0,
          combined_min_particles = 0.0;
+  // the study's definitions (issue 15), settings as used
+  double onset_level = 0.0, q3_large_size_lo = 0.0, q3_large_size_hi = 0.0, two_part_split_mass = 0.0,
+         two_part_split_edge = 0.0, two_part_min_particles = 0.0;
+  std::int64_t two_part_min_large_fragments = 0;
+  double two_part_speed_m_s = 0.0;  ///< the design's speed for the report's two-part fit (0: none named)
   // per impact
   std::vector<double> realization_speed_m_s, realization_largest, realization_second, realization_m2_over_m1;
   std::vector<std::int64_t> realization_seed, realization_n_fragments, realization_n_singletons;
@@ -81,6 +90,7 @@ struct FitRecord {
   std::vector<double> largest_mean, largest_se, second_mean, second_se, m2_over_m1_mean, m2_over_m1_se,
       n_fragments_mean, n_fragments_se;
   ThresholdRecord threshold, threshold_other;
+  ThresholdRecord onset, second_peak, m2m1_peak;  ///< the study's definitions (group /threshold_definitions)
   std::vector<double> bin_edges, bin_centre;
   std::vector<DistributionRecord> distributions;  ///< one per speed, same order
   CrackSpacingRecord cracks;
