@@ -8,7 +8,6 @@ FIGURES_DIR := $(DATA)/figures
 FIGURE_LIB := pipeline/figures/common.py
 
 # Realization 0 (the one with snapshots) of a speed of the main scan: its impact and fragments.
-impact_r0 = $(DATA)/impact/v$(1)/r0.h5
 pair_r0 = $(DATA)/impact/v$(1)/r0.h5 $(DATA)/fragments/v$(1)/r0.h5
 # Up to six speeds spread over the scan (all when it has at most six), for fig8.
 CRACK_PATTERN_SPEEDS := $(if $(SPEEDS),$(shell /usr/bin/python3 -c 'import sys; s = sys.argv[1:]; n = len(s); \
@@ -28,7 +27,7 @@ endef
 FIGURE_SHAPE_LABELS := $(foreach k,$(SHAPES),"k = $(k)")
 $(eval $(call FIGURE_RULE,2,fig02_stress_strain,$(DATA)/calibration.h5))
 $(eval $(call FIGURE_RULE,3,fig03_wave_energy,$(FIG_IMPACT_ARTIFACT)))
-$(eval $(call FIGURE_RULE,4,fig04_early_damage,$(call impact_r0,$(MIDDLE_SPEED))))
+$(eval $(call FIGURE_RULE,4,fig04_early_damage,$(call pair_r0,$(MIDDLE_SPEED))))
 $(eval $(call FIGURE_RULE,5,fig05_meridional_cracks,$(call pair_r0,$(MIDDLE_SPEED))))
 $(eval $(call FIGURE_RULE,6,fig06_cone,$(call pair_r0,$(MIDDLE_SPEED))))
 $(eval $(call FIGURE_RULE,7,fig07_secondary_cracks,$(call pair_r0,$(HIGHEST_SPEED))))

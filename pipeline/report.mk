@@ -68,6 +68,15 @@ $(REPORT_RUNLENGTH) $(REPORT_DIR)/runlength.md &: $(FRAGMENTS) pipeline/report/r
 	$(REPORT_PYTHON) pipeline/report/runlength.py --out $(REPORT_RUNLENGTH) --markdown $(REPORT_DIR)/runlength.md $(FRAGMENTS) > /dev/null
 REPORT_MACROS += $(REPORT_RUNLENGTH)
 
+# Cracks over time and the first diffuse damage (issue 15), per speed of the main scan: its
+# fragments' /cracks (onset, spacing at the onset and at the end) and /first_damage, bootstrapped
+# over realizations with its fit's analysis.bootstrap settings; \fsCrk{key}{speed} and
+# \fsCrackTimeTable, with a Markdown copy for the README. One command writes both.
+REPORT_CRACKS := $(REPORT_DIR)/cracks.tex
+$(REPORT_CRACKS) $(REPORT_DIR)/cracks.md &: $(call fragments_of,$(PRIMARY_SHAPE)) $(DATA)/fit.h5 $(FIG_IMPACT_ARTIFACT) pipeline/report/cracks.py $(REPORT_LIB) | $(REPORT_VERIFIED)
+	$(REPORT_PYTHON) pipeline/report/cracks.py --out $(REPORT_CRACKS) --markdown $(REPORT_DIR)/cracks.md --fit $(DATA)/fit.h5 --shown $(FIG_IMPACT_ARTIFACT) $(call fragments_of,$(PRIMARY_SHAPE)) > /dev/null
+REPORT_MACROS += $(REPORT_CRACKS)
+
 $(REPORT_PDF): paper/report.tex $(REPORT_SOURCES) $(REPORT_MACROS) $(RESULTS_TEX) $(REPORT_FIGURES) $(REPORT_VERIFIED)
 	@mkdir -p $(@D)
 	@echo "latexmk paper/report.tex -> $@ (log: $(REPORT_DIR)/latexmk.log)"

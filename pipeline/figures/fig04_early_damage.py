@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Early damage (SPEC §5.3): a vertical cut through the centre showing the broken beams.
 
-usage: fig04_early_damage.py --out STEM IMPACT.h5   (one fragsim.impact artifact)
+usage: fig04_early_damage.py --out STEM IMPACT.h5 FRAGMENTS.h5
+       (one fragsim.impact artifact and the fragsim.fragments artifact labelled from it)
 
 A slab of thickness 3 d (d the mean sphere diameter) through the load axis (the vertical line
 through the specimen's centre of mass), in the x–z plane of the artifact's frame, seen along y;
@@ -14,12 +15,17 @@ as dots at the beam's midpoint in the same initial configuration (the damage map
 material it broke; the specimen has moved and deformed by up to v_i t since), coloured by the
 break mode (P5: blue stretching dominated, red bending dominated, green compression dominated). The panel title gives the
 time, the broken beams in the slab and in the whole specimen.
+The first diffuse damage (issue 15; the fragments' /first_damage): the centroid of the first breaks
+(params/analysis.toml [first_damage]: the first fraction of the final broken count), its distance
+from the load axis (along the centroid's own azimuth, drawn on the x side it lies on) and height
+above the plate, is a black star in every panel from the time those breaks are complete (hollow
+before it), its rms distance from the axis a dotted bar; the legend gives it in units of D.
 """
 import numpy as np
 from matplotlib.lines import Line2D
 
-from common import (MM, US, cut_coords, discs, in_slab, letter, load_axis, open_artifact, parse_args, plt, save,
-                    slab_half_width)
+from common import (MM, US, cut_coords, discs, in_slab, letter, load_axis, open_artifact, open_pair, parse_args,
+                    plt, save, slab_half_width, text_attr)
 
 FRACTIONS = (0.2, 0.3, 0.4, 0.5)  # of the contact time
 SLAB_DIAMETERS = 3.0              # slab thickness in mean sphere diameters
@@ -28,8 +34,13 @@ MODE_NAMES = ("stretching", "bending")
 
 
 def main():
-    args = parse_args(__doc__, "one fragsim.impact artifact", count=1)
-    path = args.inputs[0]
+    args = parse_args(__doc__, "IMPACT.h5 FRAGMENTS.h5 (the fragments labelled from that impact)", count=2)
+    path, fpath = args.inputs
+    with open_pair(path, fpath) as (_, g):
+        if "first_damage" not in g:
+            raise SystemExit(f"{fpath}: no /first_damage group (labelled by an older label stage?)")
+        fd = dict(g["first_damage"].attrs)
+        fd_status = text_attr(g["first_damage"], "status")
     with open_artifact(path, "fragsim.impact") as f:
         A = dict(f.attrs)
         x0 = f["initial/position_m"][()]
@@ -67,8 +78,17 @@ def main():
     hi_z = ((x0[:, 2] + radius) - plate_z).max() * MM
     pad = 0.04 * (hi_x - lo_x)
 
+    # the first-damage centroid in the cut's coordinates: signed distance from the axis, height
+    fd_ok = fd_status == "ok"
+    if fd_ok:
+        dx_c, dy_c = float(fd["centroid_x_m"]) - float(fd["axis_x_m"]), float(fd["centroid_y_m"]) - float(fd["axis_y_m"])
+        fd_x = np.copysign(np.hypot(dx_c, dy_c), dx_c if dx_c != 0 else 1.0) * MM
+        fd_z = float(fd["height_m"]) * MM
+        fd_spread = float(fd["radial_spread_m"]) * MM
+        fd_t = float(fd["time_s"]) - t_fc
+
     n = len(FRACTIONS)
-    fig, axes = plt.subplots(1, n, figsize=(3.1 * n + 0.4, 3.9), sharex=True, sharey=True, dpi=200,
+    fig, axes = plt.subplots(1, n, figsize=(3.1 * n + 0.4, 4.5), sharex=True, sharey=True, dpi=200,
                              squeeze=False)
     axes = axes[0]
     for k, (ax, frac) in enumerate(zip(axes, FRACTIONS)):
@@ -84,6 +104,11 @@ def main():
             ax.text(0.5, 0.5, "no broken beams\nin the slab yet", transform=ax.transAxes, ha="center",
                     va="center", fontsize=9, color="0.3", bbox=dict(fc="white", ec="none", alpha=0.8))
         ax.axhline(0.0, color="k", lw=1.2, zorder=2)
+        if fd_ok:
+            done_fd = fd_t <= t_rel
+            ax.plot([-fd_spread, fd_spread], [fd_z, fd_z], color="k", lw=0.8, ls=":", zorder=4)
+            ax.plot([fd_x], [fd_z], ls="", marker="*", ms=11, mec="k", mew=0.8, mfc="k" if done_fd else "white",
+                    zorder=5)
         ax.set_title(f"{letter(k)} t = {frac:g} {tc_name} = {t_rel * US:.2f} µs\n"
                      f"broken: {sel.sum()} in the slab, {done.sum()} in all", fontsize=9)
         ax.set_aspect("equal")
@@ -97,8 +122,17 @@ def main():
     handles += [Line2D([], [], ls="", marker="o", ms=3, mfc=c, mec=c, label=f"broken beam: {nm} dominated")
                 for c, nm in zip(MODE_COLOURS, MODE_NAMES)]
     handles.append(Line2D([], [], color="k", lw=1.2, label="plate"))
-    fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=8, frameon=False)
-    fig.tight_layout(rect=(0, 0.085, 1, 0.98))
+    if fd_ok:
+        handles.append(Line2D([], [], ls="", marker="*", ms=9, mfc="k", mec="k",
+                              label=f"first damage: centroid of the first {int(fd['n_first'])} of {int(fd['n_breaks'])} "
+                                    f"breaks ({100 * float(fd['break_fraction']):g} %): {float(fd['height_diameters']):.3g} D "
+                                    f"above the plate,\n{float(fd['radial_offset_diameters']):.3g} D off the axis, "
+                                    f"complete {fd_t * US:.3g} µs after first contact (hollow: not yet); dotted: their\n"
+                                    f"rms distance from the axis, {float(fd['radial_spread_diameters']):.3g} D"))
+    else:
+        handles.append(Line2D([], [], ls="", label="first damage: too few breaks to locate"))
+    fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=7.5, frameon=False)
+    fig.tight_layout(rect=(0, 0.17, 1, 0.98))
     save(fig, args.out)
 
 

@@ -28,6 +28,13 @@ through the specimen's initial centre of mass.
     Gaussian, relative to uniform: 1 = uniformly scattered), the grey band +-2 standard errors of
     it for uniform azimuths at the end, and the cracks (triangles): the peaks of the end curve that
     stand out by the [cracks] prominence; their number n gives the spacing.
+(e) Cracks over time (issue 15): the number of cracks (significant peaks of the azimuthal
+    distribution by the [cracks] rule) at each recorded time after first contact, in contact times
+    t_c (the end of the run last); hollow markers: fewer kept breaks than the [cracks] minimum
+    (no crack counted). The crack onset, the first time with at least onset_min_cracks cracks, is
+    the dashed line (none: noted).
+(f) The mean spacing 360°/n at the same times (defined with n >= 2), the onset's and the end's
+    values noted.
 The times' legend is below panels c and d; a time with fewer kept breaks than the [cracks]
 minimum is listed but not drawn. The y range of (c) is set by the curves of at least a quarter of
 the end's breaks; a curve from fewer breaks (noisier) may leave it, which the panel notes. A panel
@@ -63,6 +70,7 @@ def main():
             raise SystemExit(f"{fpath}: not labelled from {ipath} (its input hash differs)")
         c = f["cracks"]
         C = dict(c.attrs)
+        onset_status = text_attr(c, "onset_status")
         status = text_attr(c, "status")
         times = c["time_s"][()]
         n_azimuths = c["n_azimuths"][()]
@@ -73,6 +81,8 @@ def main():
         density = c["azimuth_density"][()].reshape(len(times), -1)
         az_se = c["azimuth_null_se"][()]
         crack_az = c["crack_azimuth_rad"][()]
+        n_cracks_t = c["n_cracks"][()]
+        spacing_t = c["spacing_rad"][()]
     n_cracks = int(C["n_cracks"])
     spacing = float(C["spacing_rad"])
     ax_x, ax_y = float(C["axis_x_m"]), float(C["axis_y_m"])
@@ -83,10 +93,12 @@ def main():
     t0 = t_fc if t_fc >= 0 else 0.0
     plate_z = float(A["plate_z_m"])
 
-    fig = plt.figure(figsize=(10.0, 8.6), dpi=150)
-    gs = fig.add_gridspec(2, 2, height_ratios=(1.0, 0.9), hspace=0.3, wspace=0.28, bottom=0.14, top=0.96)
+    fig = plt.figure(figsize=(10.0, 12.4), dpi=150)
+    # (the third row is the times' legend, shared by c-f)
+    gs = fig.add_gridspec(4, 2, height_ratios=(1.0, 0.9, 0.12, 0.62), hspace=0.35, wspace=0.28, bottom=0.05, top=0.97)
     ax_a, ax_b = fig.add_subplot(gs[0, 0]), fig.add_subplot(gs[0, 1])
     ax_c, ax_d = fig.add_subplot(gs[1, 0]), fig.add_subplot(gs[1, 1])
+    ax_e, ax_f = fig.add_subplot(gs[3, 0]), fig.add_subplot(gs[3, 1])
 
     # (a), (b): the breaks coloured by time (later on top), a fixed stride beyond MAX_POINTS.
     kept_all = (np.hypot(bx[:, 0] - ax_x, bx[:, 1] - ax_y) >= r_ex) & (bx[:, 2] - plate_z >= r_ez)
@@ -227,9 +239,54 @@ def main():
     # the times, shared by (c) and (d)
     handles = [Line2D([], [], color=colours[k], lw=1.6 if k == last else 1.0) if shown[k] else Line2D([], [], ls="")
                for k in range(len(times))]
-    fig.legend(handles, [time_label(k) for k in range(len(times))], loc="lower center", ncol=min(3, len(times)),
-               fontsize=7.5, frameon=False, bbox_to_anchor=(0.5, 0.0),
+    legend_y = ax_c.get_position().y0 - 0.035
+    fig.legend(handles, [time_label(k) for k in range(len(times))], loc="upper center", ncol=min(3, len(times)),
+               fontsize=7.5, frameon=False, bbox_to_anchor=(0.5, legend_y),
                title="times after first contact (N: kept breaks)", title_fontsize=7.5)
+
+    # (e), (f): cracks and spacing over time, the onset
+    onset_ok = onset_status == "ok"
+    onset_row = int(C["onset_row"])
+    x_t = (times - t0) / tc if tc > 0 else (times - t0) * US
+    x_name = "time after first contact ($t_c$)" if tc > 0 else "time after first contact (µs)"
+    for ax in (ax_e, ax_f):
+        ax.plot(x_t, n_cracks_t if ax is ax_e else np.where(spacing_t > 0, spacing_t * 180 / np.pi, np.nan),
+                color="0.35", lw=1.0, zorder=2)
+        for k in range(len(times)):
+            y = n_cracks_t[k] if ax is ax_e else (spacing_t[k] * 180 / np.pi if spacing_t[k] > 0 else np.nan)
+            ax.plot([x_t[k]], [y], ls="", marker="o", ms=6, mec=colours[k], mfc=colours[k] if shown[k] else "white",
+                    mew=1.2, zorder=3)
+        if onset_ok:
+            ax.axvline(x_t[onset_row], color=CRACK, ls="--", lw=1.0, zorder=1,
+                       label=f"onset: {(times[onset_row] - t0) * US:.3g} µs"
+                             + (f" = {(times[onset_row] - t0) / tc:.3g} $t_c$" if tc > 0 else ""))
+        ax.set_xlabel(x_name + "; last point: the end")
+        ax.tick_params(labelsize=8)
+    min_cracks = int(C["onset_min_cracks"])
+    ax_e.axhline(min_cracks, color="0.6", lw=0.6, ls=":", label=f"onset needs ≥ {min_cracks} cracks")
+    ax_e.set_ylabel("cracks n")
+    ax_e.set_ylim(-0.3, max(float(n_cracks_t.max()) if len(n_cracks_t) else 0.0, min_cracks) + 1.5)
+    ax_e.set_title("(e) cracks over time", fontsize=10)
+    ax_e.legend(loc="upper left", fontsize=7, framealpha=0.85,
+                title=None if onset_ok else f"no onset: never {min_cracks} cracks", title_fontsize=7)
+    notes = []
+    if onset_ok and float(C["onset_spacing_rad"]) > 0:
+        notes.append(f"at the onset {float(C['onset_spacing_rad']) * 180 / np.pi:.4g}°")
+    if spacing > 0:
+        notes.append(f"at the end {spacing * 180 / np.pi:.4g}°")
+    ax_f.set_ylabel("mean spacing 360°/n (degrees)")
+    ax_f.set_title("(f) crack spacing over time", fontsize=10)
+    if not np.any(spacing_t > 0):
+        ax_f.text(0.5, 0.5, "spacing undefined at every time\n(fewer than 2 cracks)", transform=ax_f.transAxes,
+                  ha="center", va="center", color="0.3")
+    else:
+        top = float(np.nanmax(np.where(spacing_t > 0, spacing_t, np.nan))) * 180 / np.pi
+        ax_f.set_ylim(0, 1.25 * top)
+    if notes or ax_f.get_legend_handles_labels()[0]:
+        ax_f.legend(loc="upper right", fontsize=7, framealpha=0.85,
+                    title="spacing " + ", ".join(notes) if notes else None, title_fontsize=7)
+    for ax in (ax_e, ax_f):
+        ax.set_xlim(min(0.0, float(x_t.min())) - 0.1, float(x_t.max()) * 1.05 + 0.1)
     save(fig, args.out)
 
 
