@@ -23,9 +23,9 @@
 #SBATCH --output=fragsim-%j.out
 set -euo pipefail
 
-cd "${SLURM_SUBMIT_DIR:-.}"
+# The batch script runs where it was submitted from (or in sbatch --chdir=DIR).
 if [ ! -f Makefile ] || [ ! -d pipeline ]; then
-  echo "fragsim.sbatch: submit from the repository's root (no Makefile and pipeline/ in $PWD)" >&2
+  echo "fragsim.sbatch: submit from the repository's root or give sbatch --chdir=REPO (no Makefile and pipeline/ in $PWD)" >&2
   exit 2
 fi
 N=${SLURM_NTASKS:-1}

@@ -67,11 +67,23 @@ WS=$TMP/slurm-run  # the DAG under Slurm
 WL=$TMP/local-run  # the same DAG, local
 mkwork "$WS"
 mkwork "$WL"
+# bg CMD...: runs CMD in a process group of its own (setsid: this shell has no job control, so
+# the child is no group leader and setsid execs CMD in place: $! is the group's id) and waits for
+# it. `wait` returns at once on a signal to this shell, whose trap then stops the group and the
+# daemons (a foreground command would defer the trap until it ended).
+bg() {
+  setsid "$@" &
+  note_make_group $!
+  local rc=0
+  wait "$MAKE_PGID" || rc=$?
+  note_make_group ""
+  return $rc
+}
 # mk DIR [make args...]: make in DIR at the tiny scale, artifacts under DIR/data/tiny.
 mk() {
   local dir=$1
   shift
-  timeout 600 make -C "$dir" --no-print-directory BUILD="$FAKE" SCALE=tiny DATA_ROOT=data JOBS=1 THREADS=1 "$@"
+  bg timeout 600 make -C "$dir" --no-print-directory BUILD="$FAKE" SCALE=tiny DATA_ROOT=data JOBS=1 THREADS=1 "$@"
 }
 # The DAG this test runs: every stage command that takes $(RUN) but the Table 1 survey's (12
 # tensile tests: minutes here, and nothing a scheduler sees differently from the calibration).
@@ -156,28 +168,39 @@ stop_slurm() {
   stop_daemon munged "$MUNGED_PID"
   SLURMD_PID="" SLURMCTLD_PID="" MUNGED_PID=""
 }
-# On any exit: the daemons first, then lib.sh's cleanup (background jobs, the scratch folder).
+# On any exit: the make under way and the daemons first, then lib.sh's cleanup (background jobs,
+# the scratch folder). Its messages go to the test's own stdout and stderr (fds 3 and 4), also
+# when the exit happens inside a command whose output goes to a log.
+exec 3>&1 4>&2
 slurm_cleanup() {
   local rc=$?
   trap - ERR
-  stop_slurm
-  if [ "${KEEP_TMP:-0}" != 1 ] && [ $rc -ne 0 ] && [ $rc -ne "$SKIP_RC" ] && [ -d "$SL/log" ]; then
-    for f in "$SL"/log/*.log; do
-      echo "     --- last lines of $(basename "$f"):"
-      tail -n 8 "$f" | sed 's/^/     /'
-    done
-  fi
+  set +e
+  {
+    if [ -n "${MAKE_PGID:-}" ]; then kill -KILL -- "-$MAKE_PGID" 2> /dev/null; fi
+    stop_slurm
+    kill -KILL "$WATCHDOG_PID" 2> /dev/null
+    wait "$WATCHDOG_PID" 2> /dev/null
+    if [ "${KEEP_TMP:-0}" != 1 ] && [ $rc -ne 0 ] && [ $rc -ne "$SKIP_RC" ] && [ -d "$SL/log" ]; then
+      for f in "$SL"/log/*.log; do
+        echo "     --- last lines of $(basename "$f"):"
+        tail -n 8 "$f" | sed 's/^/     /'
+      done
+    fi
+  } >&3 2>&4
   (exit $rc)
-  cleanup
+  cleanup >&3 2>&4
 }
 trap slurm_cleanup EXIT
-trap 'echo "FAIL: $TEST_NAME: terminated by a signal"; exit 143' TERM INT HUP
-# A watchdog for a SIGKILL of this shell (no trap runs then): once the shell is gone, it stops the
-# daemons it was told of (their pids, in $SL/daemons).
+trap 'echo "FAIL: $TEST_NAME: terminated by a signal ($(elapsed) s)" >&3; exit 143' TERM INT HUP
+# A watchdog for a SIGKILL of this shell (no trap runs then): once the shell is gone, it kills the
+# make under way (its process group, in $SL/make_pgid) and stops the daemons (their pids, in
+# $SL/daemons).
 TEST_PID=$$
 (
   trap '' TERM INT HUP
   while kill -0 "$TEST_PID" 2> /dev/null; do sleep 2; done
+  if [ -s "$SL/make_pgid" ]; then kill -KILL -- "-$(cat "$SL/make_pgid")" 2> /dev/null || true; fi
   if [ -f "$SL/daemons" ]; then
     read -r -a pids < "$SL/daemons" || true
     kill -TERM "${pids[@]}" 2> /dev/null || true
@@ -185,8 +208,15 @@ TEST_PID=$$
     kill -KILL "${pids[@]}" 2> /dev/null || true
   fi
 ) < /dev/null > /dev/null 2>&1 &
+WATCHDOG_PID=$!
 # note_daemons: tells the watchdog the daemons' pids.
 note_daemons() { echo "$SLURMD_PID $SLURMCTLD_PID $MUNGED_PID" > "$SL/daemons"; }
+# note_make_group PGID: the process group of the make under way ("" once reaped), for
+# slurm_cleanup, lib.sh's cleanup and the watchdog.
+note_make_group() {
+  MAKE_PGID=$1
+  echo "$MAKE_PGID" > "$SL/make_pgid"
+}
 
 # show_logs: the daemons' last log lines (when something fails).
 show_logs() {
@@ -346,7 +376,7 @@ for attempt in 1 2 3 4 5; do
   setsid make -C "$WS" --no-print-directory BUILD="$FAKE" SCALE=tiny DATA_ROOT=data JOBS=1 THREADS=1 \
     RUN="srun -n1 -c1 --job-name=fragsim-cancel-$attempt" "$IMPACT" > "$TMP/make_cancel.log" 2>&1 &
   MPID=$!
-  MAKE_PGID=$MPID  # for lib.sh's cleanup, until it is reaped
+  note_make_group "$MPID"
   for _ in $(seq 3000); do  # up to ~60 s
     [ -e "$WS/$IMPACT.ckpt" ] && break
     ps -o stat= -p "$MPID" | grep -q '^[^Z]' || break
@@ -356,7 +386,7 @@ for attempt in 1 2 3 4 5; do
   if [ -e "$WS/$IMPACT.ckpt" ] && [ -n "$JOB" ]; then timeout 10 scancel "$JOB" || true; fi
   rc=0
   wait "$MPID" 2> /dev/null || rc=$?
-  MAKE_PGID=""
+  note_make_group ""
   if [ -e "$WS/$IMPACT" ] || [ -z "$JOB" ]; then
     echo "     (attempt $attempt: the impact ended before scancel reached it (make exit $rc): again)"
     continue
@@ -383,9 +413,9 @@ check "the stage said it wrote the checkpoint on the signal" grep -q "wrote chec
 echo "-- the same DAG again, through sbatch --wait pipeline/slurm/fragsim.sbatch (the README's runbook): resumes the impact"
 t0=$SECONDS
 rc=0
-(cd "$WS" && timeout 600 sbatch --wait --quiet --ntasks="$CPUS" --cpus-per-task=1 --mem-per-cpu=200M \
-  --output="$TMP/sbatch_resume.log" pipeline/slurm/fragsim.sbatch \
-  --no-print-directory BUILD="$FAKE" SCALE=tiny DATA_ROOT=data "${TARGETS[@]}") > "$TMP/sbatch.log" 2>&1 || rc=$?
+bg timeout 600 sbatch --wait --quiet --chdir="$WS" --ntasks="$CPUS" --cpus-per-task=1 --mem-per-cpu=200M \
+  --output="$TMP/sbatch_resume.log" "$WS/pipeline/slurm/fragsim.sbatch" \
+  --no-print-directory BUILD="$FAKE" SCALE=tiny DATA_ROOT=data "${TARGETS[@]}" > "$TMP/sbatch.log" 2>&1 || rc=$?
 cat "$TMP/sbatch.log" >> "$TMP/sbatch_resume.log" 2> /dev/null || true
 expect "the batch job exits 0 (got $rc, $((SECONDS - t0)) s)" [ $rc = 0 ]
 [ $rc = 0 ] || tail -n 20 "$TMP/sbatch_resume.log" | sed 's/^/     /'
