@@ -48,7 +48,7 @@ add_test(NAME pipeline_xdmf_checker COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOU
 set_tests_properties(pipeline_xdmf_checker PROPERTIES TIMEOUT 60 LABELS pipeline)
 # 7. the DAG under a real Slurm scheduler (issue 13): installs Debian's Slurm (install-deps.sh
 # --slurm), starts a single-node Slurm of its own; make -j4 RUN="srun -n1 -c1" gives the local
-# run's content hashes; an impact cancelled with scancel resumes from its checkpoint (~1-2 min,
-# ~15 s more the first time, for the packages). Skips only when Slurm cannot be installed.
+# run's content hashes; an impact cancelled with scancel resumes from its checkpoint (~35 s,
+# ~45 s when it installs the packages). Skips only when not root or Slurm cannot be installed.
 fragsim_pipeline_test(slurm test_slurm.sh 1200)
 set_tests_properties(pipeline_slurm PROPERTIES LABELS "pipeline;slurm")
