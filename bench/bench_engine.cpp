@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -131,24 +132,30 @@ void BM_ContactForces(benchmark::State& state) {
 }
 BENCHMARK(BM_ContactForces)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-/// Neighbour-list build on the block as it is (dense) and with its spheres spread over a thin
-/// slab 12 times wider than the block and 2 times higher, spheres clumped as fragments are (each
-/// 3 x 3 x 3-cell chunk of the block displaced as one): the late stage of an impact, whose
-/// bounding box is mostly empty.
+/// The late stage of an impact, whose bounding box is mostly empty: the block's spheres spread
+/// over a thin slab 12 times wider than the block and 2 times higher, clumped as fragments are
+/// (each 3 x 3 x 3-cell chunk of the block displaced as one). Returns each sphere's chunk.
+std::vector<int> spread_as_fragments(ParticleStore& p) {
+  Rng rng(11);
+  const double chunk = 3.0 * std::sqrt(2.0) * kDiameter;
+  const double block = 18.0 * std::sqrt(2.0) * kDiameter;
+  std::map<std::array<long, 3>, std::pair<int, Vec3>> offset;
+  std::vector<int> chunk_of(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    Vec3& x = p.position_m[i];
+    const std::array<long, 3> key{std::lround(x.x() / chunk), std::lround(x.y() / chunk), std::lround(x.z() / chunk)};
+    auto [it, fresh] = offset.try_emplace(key, static_cast<int>(offset.size()), Vec3::Zero());
+    if (fresh) it->second.second = block * Vec3(12.0 * rng.uniform(), 12.0 * rng.uniform(), 2.0 * rng.uniform());
+    x += it->second.second;
+    chunk_of[i] = it->second.first;
+  }
+  return chunk_of;
+}
+
+/// Neighbour-list build on the block as it is (dense) and spread as fragments (late impact).
 void BM_NeighborBuild(benchmark::State& state) {
   BondedSpecimen s = study_sized_block();
-  if (state.range(0) == 1) {
-    Rng rng(11);
-    const double chunk = 3.0 * std::sqrt(2.0) * kDiameter;
-    const double block = 18.0 * std::sqrt(2.0) * kDiameter;
-    std::map<std::array<long, 3>, Vec3> offset;
-    for (auto& x : s.particles.position_m) {
-      const std::array<long, 3> key{std::lround(x.x() / chunk), std::lround(x.y() / chunk), std::lround(x.z() / chunk)};
-      auto [it, fresh] = offset.try_emplace(key, Vec3::Zero());
-      if (fresh) it->second = block * Vec3(12.0 * rng.uniform(), 12.0 * rng.uniform(), 2.0 * rng.uniform());
-      x += it->second;
-    }
-  }
+  if (state.range(0) == 1) spread_as_fragments(s.particles);
   NeighborList list(0.1 * kDiameter);
   for (auto _ : state) list.build(s.particles);
   state.SetLabel(state.range(0) == 1 ? "spread" : "dense");
@@ -156,6 +163,16 @@ void BM_NeighborBuild(benchmark::State& state) {
       static_cast<double>(list.total_entries()) / static_cast<double>(s.particles.size());
 }
 BENCHMARK(BM_NeighborBuild)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// ms per step in each phase (PhaseTimes), over every step the simulation ran.
+void add_phase_counters(benchmark::State& state, const Simulation& sim) {
+  const PhaseTimes t = sim.phase_times();
+  const double steps = static_cast<double>(sim.step_index());
+  state.counters["neighbors_ms"] = 1e3 * t.neighbors_s / steps;
+  state.counters["beams_ms"] = 1e3 * t.beams_s / steps;
+  state.counters["contacts_ms"] = 1e3 * t.contacts_s / steps;
+  state.counters["integration_ms"] = 1e3 * t.integration_s / steps;
+}
 
 /// A whole impact step: beams with breaking, contacts (bonded pairs excluded), plate. Every run
 /// times the same steps (the block's first kImpactSteps steps against the plate at 100 m/s: 5 µs, 0.5 mm
@@ -185,11 +202,50 @@ void BM_ImpactStep(benchmark::State& state) {
   state.counters["beams"] = static_cast<double>(sim.beams().size());
   state.counters["Mbeam_steps_per_s"] = benchmark::Counter(
       static_cast<double>(sim.beams().size()) * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+  add_phase_counters(state, sim);
 }
 BENCHMARK(BM_ImpactStep)
     ->ArgsProduct({{static_cast<int>(IntegratorKind::velocity_verlet), static_cast<int>(IntegratorKind::gear_pc6)}, {1, 2}})
     ->Unit(benchmark::kMillisecond)->UseRealTime()
     ->Iterations(kImpactSteps);
+
+/// The late-impact window: the block's chunks spread as fragments (spread_as_fragments), the beams
+/// between chunks broken, each fragment flying off at up to 400 m/s (the paper impact's fastest,
+/// 395 m/s) in a random direction, above the plate. The same kImpactSteps steps in every run: the
+/// fragments move up to 2 mm, so the neighbour list is rebuilt as in the late impact.
+void BM_LateImpactStep(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(0)));
+  BondedSpecimen s = study_sized_block();
+  draw_thresholds(s.beams, {0.02, 3.0}, {3.0 * 3.14159265358979 / 180.0, 3.0}, 1);
+  const std::vector<int> chunk_of = spread_as_fragments(s.particles);
+  for (std::size_t k = 0; k < s.beams.size(); ++k)
+    if (chunk_of[s.beams.end_i[k]] != chunk_of[s.beams.end_j[k]]) s.beams.intact[k] = 0;
+  Rng rng(13);
+  std::vector<Vec3> chunk_velocity(*std::max_element(chunk_of.begin(), chunk_of.end()) + 1);
+  for (Vec3& v : chunk_velocity) {
+    const double cz = 2.0 * rng.uniform() - 1.0, az = 2.0 * 3.14159265358979 * rng.uniform();
+    const double sz = std::sqrt(1.0 - cz * cz);
+    v = 400.0 * rng.uniform() * Vec3(sz * std::cos(az), sz * std::sin(az), cz);
+  }
+  double z_min = 1e9;
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    s.particles.velocity_m_s[i] = chunk_velocity[chunk_of[i]];
+    z_min = std::min(z_min, s.particles.position_m[i].z());
+  }
+  ForceModel model;
+  model.beams = study_beam();
+  model.contacts = study_contact();
+  model.plate = Plate{z_min - 0.5 * kDiameter, HertzContactLaw{effective_modulus(3e9, 0.2, 70e9, 0.2), 0.25, 0, 0}};
+  SimulationConfig cfg;
+  cfg.dt_s = 1e-8;
+  Simulation sim(std::move(s.particles), std::move(s.beams), model, cfg);
+  sim.step();
+  for (auto _ : state) sim.step();
+  state.SetLabel("late");
+  state.counters["threads"] = static_cast<double>(state.range(0));
+  add_phase_counters(state, sim);
+}
+BENCHMARK(BM_LateImpactStep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(kImpactSteps);
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -132,10 +132,15 @@ int main(int argc, char** argv) {
                      run.simulation().time_step().dt_critical_s);
         Progress progress("impact v" + std::to_string(static_cast<int>(speed)) + " r" + std::to_string(realization),
                           run.max_steps());
+        double checkpoints_s = 0.0;
         while (!run.finished()) {
           run.step();
           const std::int64_t k = run.simulation().step_index();
-          if (k % checkpoint_every == 0) stagelib::write_impact_checkpoint(ckpt, run.capture(), prov);
+          if (k % checkpoint_every == 0) {
+            PhaseClock clock;
+            stagelib::write_impact_checkpoint(ckpt, run.capture(), prov);
+            checkpoints_s += clock.lap();
+          }
           if (g_stop_signal) {
             stagelib::write_impact_checkpoint(ckpt, run.capture(), prov);
             std::fprintf(stderr, "impact: signal %d: wrote checkpoint %s at step %lld; rerun to resume\n",
@@ -149,6 +154,9 @@ int main(int argc, char** argv) {
             progress.update(k, extra);
           }
         }
+        PhaseTimes phases = run.phase_times();
+        phases.checkpoints_s = checkpoints_s;
+        stagelib::note_phase_times(phases);
         const scenes::ImpactSummary sum = run.summarize();
         std::vector<double> since_contact;
         for (double t : run.series().time_s) since_contact.push_back(t - sum.first_contact_time_s);

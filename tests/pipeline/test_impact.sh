@@ -97,6 +97,11 @@ check "the rerun resumes from the checkpoint" grep -q "resumed from" resume.log
 check "resumed artifact is bit-identical to the uninterrupted one" same_artifacts straight.h5 killed.h5
 check "the resumed run's cost record says where it resumed" grep -qE "^resumed_from_step = [1-9][0-9]*$" killed.h5.cost
 check "an uninterrupted run's record does not" bash -c "! grep -q resumed_from_step straight.h5.cost"
+check "the cost record gives the peak memory and where the wall time went (phases >= 0, summing to at most the wall time)" \
+  "$PY" -c 'import sys, tomllib
+d = tomllib.load(open(sys.argv[1], "rb"))
+phases = [d["phase_" + k + "_s"] for k in ("neighbors", "beams", "contacts", "integration", "recording", "checkpoints")]
+sys.exit(0 if d["peak_memory_MiB"] > 0 and min(phases) >= 0 and phases[1] > 0 and sum(phases) <= d["wall_s"] else 1)' straight.h5.cost
 
 echo "== SIGTERM writes a checkpoint and exits non-zero"
 rm -f term.h5 term.h5.ckpt

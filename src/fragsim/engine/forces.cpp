@@ -128,6 +128,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
                          std::vector<BreakEvent>* breaks) {
   const std::int64_t n_beams = static_cast<std::int64_t>(b.size());
   const std::int64_t n = static_cast<std::int64_t>(p.size());
+  PhaseClock clock;
 
   // Phase 1: beams, kBeamBatch at a time through the vectorised law (beam_lanes.hpp), each
   // beam's loads into its own slot (no shared writes).
@@ -182,7 +183,9 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
     }
   }
 
+  times_.beams_s += clock.lap();
   if (model_.contacts) refresh_neighbors(p, b);
+  times_.neighbors_s += clock.lap();
 
   // Phase 2: per sphere, gather its beams in fixed order, then its contacts, plate and fields.
   std::size_t contacts_seen = 0;
@@ -260,6 +263,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
     }
   beam_nonconservative_power_W_ = nc_power;
   beam_nonconservative_power_previous_W_ = nc_power_previous;
+  times_.contacts_s += clock.lap();
 }
 
 ElasticEnergy ForceField::elastic_energy(const ParticleStore& p, const BeamStore& b) {

@@ -9,6 +9,7 @@
 #include "fragsim/engine/contact.hpp"
 #include "fragsim/engine/neighbors.hpp"
 #include "fragsim/engine/particles.hpp"
+#include "fragsim/engine/phase_times.hpp"
 
 namespace fragsim {
 
@@ -89,6 +90,9 @@ class ForceField {
 
   [[nodiscard]] ElasticEnergy elastic_energy(const ParticleStore& p, const BeamStore& b);
 
+  /// Wall time of compute()'s phases so far (beams, neighbours, contacts; never reset).
+  [[nodiscard]] const PhaseTimes& phase_times() const { return times_; }
+
   [[nodiscard]] const ForceModel& model() const { return model_; }
   /// Changes the beam law between steps (e.g. the stiffening ramp of SPEC §2.3). The caller keeps
   /// the time step valid for the stiffest law it will set.
@@ -108,6 +112,7 @@ class ForceField {
   }
 
  private:
+  PhaseTimes times_;
   void build_incidence(std::size_t n_particles, const BeamStore& b);
   /// Beam joining i and j (intact or not), -1 if none.
   std::int32_t beam_between(std::size_t i, std::int32_t j, const BeamStore& b) const;

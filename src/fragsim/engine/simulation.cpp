@@ -58,17 +58,23 @@ void Simulation::step() {
   const double power_before = forces_.dissipated_power_W();
   const double nc_power_before = forces_.beam_nonconservative_power_W();
   std::int64_t bad = -1;  // the integrator checks its result in its last pass
+  PhaseClock clock;
   if (auto* gear = std::get_if<GearPC6>(&integrator_)) {
     if (!gear->initialized()) start_gear();
     gear->pre_force(particles_, dt, store_changed_);
+    integration_s_ += clock.lap();
     forces_.compute(particles_, beams_, time_s_ + dt, &breaks_);
+    clock.lap();
     bad = gear->post_force(particles_, dt);
   } else {
     auto& verlet = std::get<VelocityVerlet>(integrator_);
     verlet.pre_force(particles_, dt);
+    integration_s_ += clock.lap();
     forces_.compute(particles_, beams_, time_s_ + dt, &breaks_);
+    clock.lap();
     bad = verlet.post_force(particles_, dt);
   }
+  integration_s_ += clock.lap();
   forces_current_ = true;
   store_changed_ = false;
   // Trapezoidal rule over the step (the power is known at both ends).

@@ -76,6 +76,12 @@ class Simulation {
   [[nodiscard]] const SimulationConfig& config() const { return config_; }
   [[nodiscard]] const TimeStepCheck& time_step() const { return time_step_; }
   [[nodiscard]] double time_s() const { return time_s_; }
+  /// Wall time per phase of the steps so far: the force field's phases and the integrator's.
+  [[nodiscard]] PhaseTimes phase_times() const {
+    PhaseTimes t = forces_.phase_times();
+    t.integration_s = integration_s_;
+    return t;
+  }
   [[nodiscard]] std::int64_t step_index() const { return step_index_; }
   [[nodiscard]] double dissipated_J() const { return dissipated_J_; }
   /// Work done on the spheres by the part of a beam law that derives from no energy (the printed
@@ -108,6 +114,7 @@ class Simulation {
   bool forces_current_ = false;
   bool store_changed_ = true;  ///< the store was handed out for writing since the last step
   double time_s_ = 0.0;
+  double integration_s_ = 0.0;  ///< wall time of the integrator's passes (phase_times)
   std::int64_t step_index_ = 0;
   double dissipated_J_ = 0.0;
   double beam_nonconservative_work_J_ = 0.0;

@@ -28,6 +28,14 @@ std::string cpu_model() {
 }
 
 std::int64_t g_resumed_from_step = -1;  // this process's run, set by note_resumed_from_step
+std::optional<PhaseTimes> g_phase_times;  // set by note_phase_times
+
+/// The process's peak resident set (MiB; Linux reports ru_maxrss in KiB).
+double peak_memory_MiB() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
 
 double process_cpu_s() {
   rusage u{};
@@ -38,6 +46,7 @@ double process_cpu_s() {
 }  // namespace
 
 void note_resumed_from_step(std::int64_t step) { g_resumed_from_step = step; }
+void note_phase_times(const PhaseTimes& times) { g_phase_times = times; }
 
 void write_cost_record(const std::string& stage, const std::filesystem::path& artifact,
                        double wall_s, double cpu_s, int threads) {
@@ -49,8 +58,15 @@ void write_cost_record(const std::string& stage, const std::filesystem::path& ar
         << "wall_s = " << wall_s << "\n"
         << "cpu_s = " << cpu_s << "\n"
         << "threads = " << threads << "\n"
-        << "cpu_model = \"" << cpu_model() << "\"\n";
+        << "cpu_model = \"" << cpu_model() << "\"\n"
+        << "peak_memory_MiB = " << peak_memory_MiB() << "\n";
     if (g_resumed_from_step >= 0) out << "resumed_from_step = " << g_resumed_from_step << "\n";
+    if (g_phase_times) {
+      const PhaseTimes& t = *g_phase_times;
+      out << "phase_neighbors_s = " << t.neighbors_s << "\nphase_beams_s = " << t.beams_s
+          << "\nphase_contacts_s = " << t.contacts_s << "\nphase_integration_s = " << t.integration_s
+          << "\nphase_recording_s = " << t.recording_s << "\nphase_checkpoints_s = " << t.checkpoints_s << "\n";
+    }
     if (!out) throw std::runtime_error(tmp.string() + ": cannot write the cost record");
   }
   std::filesystem::rename(tmp, target);

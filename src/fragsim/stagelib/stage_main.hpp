@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "fragsim/engine/phase_times.hpp"
 #include "fragsim/io/artifact.hpp"
 #include "fragsim/io/params.hpp"
 
@@ -39,6 +40,9 @@ void write_cost_record(const std::string& stage, const std::filesystem::path& ar
 
 /// Tells the cost record of this run that it resumed from a checkpoint at `step`.
 void note_resumed_from_step(std::int64_t step);
+
+/// Tells the cost record where this run's wall time went (PhaseTimes; written as phase_*_s).
+void note_phase_times(const PhaseTimes& times);
 
 /// The parameter sections (dotted prefixes) stage `stage` reads; `variant` is the specimen
 /// ("sphere", "bar") for pack and bond. The stage's ParamReader scope, and what its parameter

@@ -102,6 +102,7 @@ std::int64_t ImpactRun::max_steps() const {
 
 void ImpactRun::step() {
   sim_.step();
+  PhaseClock clock;
   if (state_.first_contact_time_s < 0.0 && sim_.forces().plate_force_N() > 0.0)
     state_.first_contact_time_s = sim_.time_s();
   const auto& breaks = sim_.break_events();
@@ -118,6 +119,7 @@ void ImpactRun::step() {
     for (std::size_t i = 0; i < p.size(); ++i) snap.acceleration_m_s2[i] = p.force_N[i].norm() / p.mass_kg[i];
     state_.snapshots.push_back(std::move(snap));
   }
+  recording_s_ += clock.lap();
 }
 
 void ImpactRun::track_wave_front() {

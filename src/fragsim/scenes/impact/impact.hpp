@@ -111,6 +111,12 @@ class ImpactRun {
   [[nodiscard]] const ImpactConfig& config() const { return config_; }
 
   [[nodiscard]] ImpactSummary summarize() const;
+  /// Wall time per phase of this process's steps: the simulation's and the recording's.
+  [[nodiscard]] PhaseTimes phase_times() const {
+    PhaseTimes t = sim_.phase_times();
+    t.recording_s = recording_s_;
+    return t;
+  }
 
   [[nodiscard]] ImpactRunState capture() const;
   void restore(const ImpactRunState& state);
@@ -126,6 +132,7 @@ class ImpactRun {
   double diameter_m_ = 0.0;
   double bar_wave_speed_m_s_ = 0.0;
   double wave_threshold_m_s2_ = 0.0;
+  double recording_s_ = 0.0;
   ImpactRunState state_;
 };
 
