@@ -13,8 +13,9 @@
 #      (sbatch --wait pipeline/slurm/fragsim.sbatch: make -jN RUN="srun -N1 -n1 -c1 --exclusive"
 #      in an allocation), and checks that the impact resumed from its checkpoint (its log and its
 #      cost record say so) and that every artifact ends identical to the local, uninterrupted run's.
-# It stops the daemons it started (a trap), also on failure. It skips (exit 77) only when Slurm
-# cannot be installed (no root and no sudo, no package registry) or does not run as root here.
+# It stops the make under way and the daemons it started on any exit (a trap; a watchdog after a
+# SIGKILL). It skips (exit 77, saying why) only when it is not root (slurmctld and slurmd run as
+# root) or pipeline/install-deps.sh --slurm cannot install the packages (no package registry).
 # The work trees use DATA_ROOT=data (relative), so that the input paths the artifacts record
 # (part of their content hashes) are the same in both. BUILD is a scratch folder whose stages/
 # links to the executables under test and whose `cmake --build` is a no-op: the make here never
