@@ -55,7 +55,6 @@ export OMP_WAIT_POLICY
 # A stage killed mid-run never leaves its target (the artifact layer writes a temporary and
 # renames it); this removes a target whose recipe failed after it was written, too.
 .DELETE_ON_ERROR:
-.SECONDARY:
 
 # The smoke reproduction (and any SCALE): specimens, calibration, impacts, fragments, fits, every
 # figure and the report.

@@ -20,3 +20,11 @@ $(SPECIMENS)/specimen_%.h5: $(SPECIMENS)/agglomerate_%.h5 $(BIN)/fragsim-bond $(
 	$(RUN) $(BIN)/fragsim-bond $(addprefix --params ,$(BOND_PARAMS)) $(SPECIMEN_FLAGS) --specimen $* --in $< -o $@
 
 specimens: $(SPECIMENS)/specimen_sphere.h5 $(SPECIMENS)/specimen_bar.h5
+
+# The files only pattern rules make, named here so that make never takes them as intermediate (it
+# would delete them after use, and rebuild their consumers when one is missing). A blanket
+# `.SECONDARY:` made every target intermediate instead, and GNU make 4.3 then remade an existing
+# calibration.h5, and every impact after it, when one impact below `fit` was missing.
+.PHONY: specimen-intermediates
+specimen-intermediates: $(foreach s,sphere bar,$(SPECIMENS)/agglomerate_$(s).h5 \
+  $(SPECIMEN_STAMPS)/pack_$(s).toml $(SPECIMEN_STAMPS)/bond_$(s).toml)

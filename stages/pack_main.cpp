@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
         gas.steps = r.require<std::int64_t>("packing.gas.steps", Range::at_least(0));
         gas.dt_fraction = r.require<double>("packing.gas.dt_fraction", Range::open(0, 1));
         gas.skin_diameters = r.require<double>("packing.gas.skin_diameters", Range::greater_than(0));
+        gas.sort_interval_steps = r.require<std::int64_t>("packing.gas.sort_interval_steps", Range::at_least(0));
         specimen::CompactionPhase c;
         c.acceleration_m_s2 = r.require<double>("packing.compaction.acceleration_m_s2", Range::greater_than(0));
         c.core_radius_diameters = r.require<double>("packing.compaction.core_radius_diameters", Range::at_least(0));
@@ -43,6 +44,7 @@ int main(int argc, char** argv) {
         c.max_steps = r.require<std::int64_t>("packing.compaction.max_steps", Range::at_least(1));
         c.dt_fraction = r.require<double>("packing.compaction.dt_fraction", Range::open(0, 1));
         c.skin_diameters = r.require<double>("packing.compaction.skin_diameters", Range::greater_than(0));
+        c.sort_interval_steps = r.require<std::int64_t>("packing.compaction.sort_interval_steps", Range::at_least(0));
         r.finish();
 
         const specimen::PackingResult result =
@@ -53,6 +55,7 @@ int main(int argc, char** argv) {
                      result.particles.size(), static_cast<long long>(result.gas_steps), result.dt_gas_s,
                      static_cast<long long>(result.compaction_steps), result.dt_compaction_s,
                      result.final_rms_speed_m_s, result.final_max_speed_m_s, result.settled ? "settled" : "NOT settled: max_steps reached");
+        stagelib::note_phase_times(result.phase_times);
         stagelib::write_agglomerate(args.output, result,
                                     stagelib::make_provenance("pack", r, {}, {{"packing", seed}}));
       });

@@ -11,6 +11,7 @@ fragsim_test(test_engine_unit
   unit/test_contact.cpp
   unit/test_fields.cpp
   unit/test_neighbors.cpp
+  unit/test_spatial_order.cpp
   unit/test_timestep.cpp
 )
 fragsim_test(test_engine_validation

@@ -423,15 +423,9 @@ expect "the batch job exits 0 (got $rc, $((SECONDS - t0)) s)" [ $rc = 0 ]
 check "its make ran -j$CPUS with RUN=\"srun -N1 -n1 -c1 --exclusive\"" \
   grep -qE "^srun -N1 -n1 -c1 --exclusive $FAKE/stages/fragsim-impact " "$TMP/sbatch_resume.log"
 ran=$(stage_names "$TMP/sbatch_resume.log")
-# What must rerun: the impact and what is downstream of it (its fragments, the fit), and no
-# specimen. The calibration should not rerun either, but does under the Makefile's blanket
-# `.SECONDARY:` (every target intermediate: GNU make 4.3 then remakes the existing calibration.h5
-# when an impact below `fit` is missing, and with it every impact): reported, not checked here.
-expect "it ran the impact, its fragments and the fit, and no specimen stage (ran: '$ran')" \
-  [ "$(tr ',' '\n' <<< "$ran" | grep -vx calibrate | tr '\n' ',' | sed 's/,$//')" = fit,impact,label ]
-if [[ ",$ran," == *,calibrate,* ]]; then
-  echo "     note: the calibration reran too (the Makefile's blanket .SECONDARY:, see the comment above)"
-fi
+# What must rerun: the impact and what is downstream of it (its fragments, the fit), nothing else
+# (no specimen, no calibration: pipeline/specimen.mk, specimen-intermediates).
+expect "it ran exactly the impact, its fragments and the fit (ran: '$ran')" [ "$ran" = fit,impact,label ]
 check "the impact resumed from its checkpoint (its log: '$(grep -m1 -o 'resumed from.*' "$TMP/sbatch_resume.log" || true)')" \
   grep -q "resumed from" "$TMP/sbatch_resume.log"
 resumed=$(sed -nE 's/^resumed_from_step = ([0-9]+)$/\1/p' "$WS/$IMPACT.cost" 2> /dev/null || true)

@@ -48,6 +48,37 @@ void ParticleStore::reorder(const std::vector<std::size_t>& perm) {
   permute(torque_N_m, perm);
 }
 
+namespace {
+/// The bits of v (< 2^21) spread to every third bit.
+std::uint64_t spread_bits(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+}  // namespace
+
+std::vector<std::size_t> spatial_order(const ParticleStore& p, double cell_m) {
+  const std::size_t n = p.size();
+  Vec3 lo = Vec3::Constant(HUGE_VAL);
+  for (const Vec3& x : p.position_m) lo = lo.cwiseMin(x);
+  std::vector<std::pair<std::uint64_t, std::size_t>> keyed(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 c = (p.position_m[i] - lo) / cell_m;
+    std::uint64_t key = 0;
+    for (int a = 0; a < 3; ++a)
+      key |= spread_bits(static_cast<std::uint64_t>(std::min(c[a], 2097151.0))) << a;
+    keyed[i] = {key, i};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::size_t> perm(n);
+  for (std::size_t k = 0; k < n; ++k) perm[k] = keyed[k].second;
+  return perm;
+}
+
 double max_speed(const ParticleStore& p) {
   double v2 = 0.0;
   for (const Vec3& v : p.velocity_m_s) v2 = std::max(v2, v.squaredNorm());

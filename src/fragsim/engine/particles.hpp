@@ -40,6 +40,12 @@ struct ParticleStore {
   void reorder(const std::vector<std::size_t>& perm);
 };
 
+/// The slots in Z order (Morton) of cubic cells of side `cell_m` over the spheres' bounding box,
+/// ties in slot order: for reorder(), so that spheres near in space are near in memory and the
+/// contact loops walk their neighbours in cache (LAMMPS' atom_modify sort, HOOMD's SFC sorter).
+/// Speed only: a reordered store evolves to the same physics, not the same bits.
+std::vector<std::size_t> spatial_order(const ParticleStore& p, double cell_m);
+
 /// Largest and root-mean-square sphere speed (m/s): settle and rest criteria.
 double max_speed(const ParticleStore& p);
 double rms_speed(const ParticleStore& p);

@@ -25,6 +25,34 @@ double chosen_dt(const ParticleStore& p, const ForceModel& model, double overlap
   return fraction_of_critical_step(fraction, IntegratorKind::velocity_verlet,
                                    estimate_max_frequency(p, BeamStore{}, model, overlap, 1));
 }
+
+/// Runs up to `max_steps` steps of `model` on `p` (velocity Verlet), sorting the store in space
+/// (spatial_order, cells of `cell_m`) first and every `sort_interval` steps (0: only first), and
+/// calls `every_100(sim, step)` every 100 steps: true stops the run. Returns the steps done; adds
+/// the wall time per phase to `times`.
+std::int64_t run_sorted(ParticleStore& p, const ForceModel& model, const SimulationConfig& cfg,
+                        std::int64_t max_steps, std::int64_t sort_interval, double cell_m,
+                        const std::function<bool(const Simulation&, std::int64_t)>& every_100,
+                        PhaseTimes& times) {
+  std::int64_t s = 0;
+  while (true) {
+    p.reorder(spatial_order(p, cell_m));
+    Simulation sim(std::move(p), BeamStore{}, model, cfg);
+    const std::int64_t segment_end = sort_interval > 0 ? std::min(max_steps, s + sort_interval) : max_steps;
+    bool stop = false;
+    for (; s < segment_end && !stop; ++s) {
+      sim.step();
+      if (s % 100 == 0 && every_100) stop = every_100(sim, s);
+    }
+    const PhaseTimes t = sim.phase_times();
+    times.neighbors_s += t.neighbors_s;
+    times.contacts_s += t.contacts_s;
+    times.integration_s += t.integration_s;
+    p = std::move(sim.mutable_particles());
+    if (stop) return s - 1;  // the step that stopped it counts as the last done, as before
+    if (s >= max_steps) return s;
+  }
+}
 }  // namespace
 
 PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPhase& gas,
@@ -75,14 +103,15 @@ PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPha
     cfg.dt_s = chosen_dt(p, model, overlap, gas.dt_fraction);
     cfg.contact_overlap_ref_m = overlap;
     cfg.neighbor_skin_m = gas.skin_diameters * mix.diameter_large_m;
-    Simulation sim(std::move(p), BeamStore{}, model, cfg);
-    for (std::int64_t s = 0; s < gas.steps; ++s) {
-      sim.step();
-      if (progress && s % 100 == 0) progress("gas", s, gas.steps);
-    }
+    if (gas.steps > 0)
+      run_sorted(p, model, cfg, gas.steps, gas.sort_interval_steps, mix.diameter_large_m,
+                 [&](const Simulation&, std::int64_t s) {
+                   if (progress) progress("gas", s, gas.steps);
+                   return false;
+                 },
+                 out.phase_times);
     out.dt_gas_s = cfg.dt_s;
     out.gas_steps = gas.steps;
-    p = std::move(sim.mutable_particles());
     for (auto& x : p.position_m) x = model.periodic_box->wrap(x);
   }
 
@@ -105,23 +134,19 @@ PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPha
     cfg.contacts_per_sphere = 1;
     cfg.neighbor_skin_m = compaction.skin_diameters * mix.diameter_large_m;
     for (auto& v : p.velocity_m_s) v.setZero();
-    Simulation sim(std::move(p), BeamStore{}, model, cfg);
-    std::int64_t s = 0;
-    double speed = HUGE_VAL;
-    for (; s < compaction.max_steps; ++s) {
-      sim.step();
-      if (s % 100 == 0) {
-        speed = rms_speed(sim.particles());
-        if (progress) progress("compaction", s, compaction.max_steps);
-        if (s >= compaction.min_steps && speed < compaction.stop_speed_m_s) break;
-      }
-    }
+    const std::int64_t s = run_sorted(
+        p, model, cfg, compaction.max_steps, compaction.sort_interval_steps, mix.diameter_large_m,
+        [&](const Simulation& sim, std::int64_t step) {
+          if (progress) progress("compaction", step, compaction.max_steps);
+          return step >= compaction.min_steps && rms_speed(sim.particles()) < compaction.stop_speed_m_s;
+        },
+        out.phase_times);
     out.dt_compaction_s = cfg.dt_s;
     out.compaction_steps = s;
-    out.final_max_speed_m_s = max_speed(sim.particles());
-    out.final_rms_speed_m_s = rms_speed(sim.particles());
+    out.final_max_speed_m_s = max_speed(p);
+    out.final_rms_speed_m_s = rms_speed(p);
     out.settled = out.final_rms_speed_m_s < compaction.stop_speed_m_s;
-    p = std::move(sim.mutable_particles());
+    p.reorder(spatial_order(p, mix.diameter_large_m));  // the specimens and impacts walk it in order
   }
   for (auto& v : p.velocity_m_s) v.setZero();
   for (auto& w : p.angular_velocity_rad_s) w.setZero();

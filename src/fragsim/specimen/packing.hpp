@@ -28,6 +28,7 @@ struct GasPhase {
   std::int64_t steps = 50000;
   double dt_fraction = 0.5;  ///< of the critical Verlet step for collisions at 4x the speed
   double skin_diameters = 1.0;  ///< neighbour-list skin / D1: a fast sparse gas needs a wide one
+  std::int64_t sort_interval_steps = 1000;  ///< spatial sort of the store (speed only; 0: once)
 };
 
 struct CompactionPhase {
@@ -41,6 +42,7 @@ struct CompactionPhase {
   std::int64_t max_steps = 400000;
   double dt_fraction = 0.5;
   double skin_diameters = 0.2;  ///< neighbour-list skin / D1
+  std::int64_t sort_interval_steps = 2000;  ///< spatial sort of the store (speed only; 0: once)
 };
 
 struct PackingResult {
@@ -53,6 +55,7 @@ struct PackingResult {
   double final_max_speed_m_s;  ///< before zeroing
   double final_rms_speed_m_s;
   bool settled;               ///< final rms speed below stop_speed
+  PhaseTimes phase_times;     ///< wall time per phase, both phases (the cost record's)
 };
 
 /// Runs the gas and compaction phases with velocity Verlet (each phase with its own time step
