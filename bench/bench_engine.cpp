@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <random>
 
 #include "fragsim/engine/lattice.hpp"
 #include "fragsim/engine/simulation.hpp"
@@ -208,6 +209,64 @@ BENCHMARK(BM_ImpactStep)
     ->ArgsProduct({{static_cast<int>(IntegratorKind::velocity_verlet), static_cast<int>(IntegratorKind::gear_pc6)}, {1, 2}})
     ->Unit(benchmark::kMillisecond)->UseRealTime()
     ->Iterations(kImpactSteps);
+
+/// Puts sphere perm[k] in slot k, remaps the beams' ends and sorts the beams by their ends (as
+/// the bond stage stores them).
+void reorder_specimen(BondedSpecimen& s, const std::vector<std::size_t>& perm) {
+  std::vector<std::int32_t> new_slot(perm.size());
+  for (std::size_t k = 0; k < perm.size(); ++k) new_slot[perm[k]] = static_cast<std::int32_t>(k);
+  s.particles.reorder(perm);
+  for (std::size_t k = 0; k < s.beams.size(); ++k) {
+    std::int32_t i = new_slot[s.beams.end_i[k]], j = new_slot[s.beams.end_j[k]];
+    if (i > j) {  // the beam's ends swap: so do its rest frames
+      std::swap(i, j);
+      std::swap(s.beams.rest_frame_i[k], s.beams.rest_frame_j[k]);
+    }
+    s.beams.end_i[k] = i;
+    s.beams.end_j[k] = j;
+  }
+  std::vector<std::size_t> order(s.beams.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return std::pair(s.beams.end_i[a], s.beams.end_j[a]) < std::pair(s.beams.end_i[b], s.beams.end_j[b]);
+  });
+  s.beams.select(order);
+}
+
+/// The early-impact step of BM_ImpactStep (Verlet) with the block's spheres stored in lattice
+/// order (0), shuffled at random (1: a packing's store after the gas, as the specimens were until
+/// the packing sorted them), or shuffled and then sorted in space by spatial_order (2).
+void BM_ImpactStepStoreOrder(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  BondedSpecimen s = study_sized_block();
+  if (state.range(0) >= 1) {
+    std::vector<std::size_t> perm(s.particles.size());
+    for (std::size_t k = 0; k < perm.size(); ++k) perm[k] = k;
+    std::mt19937_64 rng(5);
+    std::shuffle(perm.begin(), perm.end(), rng);
+    reorder_specimen(s, perm);
+  }
+  if (state.range(0) == 2) reorder_specimen(s, spatial_order(s.particles, kDiameter));
+  draw_thresholds(s.beams, {0.02, 3.0}, {3.0 * 3.14159265358979 / 180.0, 3.0}, 1);
+  double z_min = 1e9;
+  for (const auto& x : s.particles.position_m) z_min = std::min(z_min, x.z());
+  for (auto& v : s.particles.velocity_m_s) v = Vec3(0, 0, -100.0);
+  ForceModel model;
+  model.beams = study_beam();
+  model.contacts = study_contact();
+  model.plate = Plate{z_min - 0.5 * kDiameter, HertzContactLaw{effective_modulus(3e9, 0.2, 70e9, 0.2), 0.25, 0, 0}};
+  SimulationConfig cfg;
+  cfg.dt_s = 1e-8;
+  Simulation sim(std::move(s.particles), std::move(s.beams), model, cfg);
+  sim.step();
+  for (auto _ : state) sim.step();
+  state.SetLabel(state.range(0) == 0 ? "lattice order" : state.range(0) == 1 ? "shuffled" : "shuffled, then Z-sorted");
+  state.counters["threads"] = static_cast<double>(state.range(1));
+  add_phase_counters(state, sim);
+}
+BENCHMARK(BM_ImpactStepStoreOrder)
+    ->ArgsProduct({{0, 1, 2}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(kImpactSteps);
 
 /// The late-impact window: the block's chunks spread as fragments (spread_as_fragments), the beams
 /// between chunks broken, each fragment flying off at up to 400 m/s (the paper impact's fastest,

@@ -50,6 +50,10 @@ int main(int argc, char** argv) {
 
         const io::ArtifactReader in(args.inputs.at(0), stagelib::kAgglomerateSchema, stagelib::kAgglomerateVersion);
         stagelib::Agglomerate agg = stagelib::read_agglomerate(in);
+        // Spheres in Z order (the packing writes them so; an older agglomerate may be in the gas's
+        // random order): the beams, sorted by their ends, follow, and every later stage walks
+        // neighbours in cache (3x faster impact steps: README "Benchmarks").
+        agg.particles.reorder(spatial_order(agg.particles, m.particle_diameter_large_m));
         const auto progress = stagelib::progress_printer("bond");
         stiff.initial_field = agg.compaction_field;
 
