@@ -175,18 +175,14 @@ void add_phase_counters(benchmark::State& state, const Simulation& sim) {
   state.counters["integration_ms"] = 1e3 * t.integration_s / steps;
 }
 
-/// A whole impact step: beams with breaking, contacts (bonded pairs excluded), plate. Every run
-/// times the same steps (the block's first kImpactSteps steps against the plate at 100 m/s: 5 µs, 0.5 mm
-/// of travel), so that a faster build does not time a later, contact-richer part of the impact.
-constexpr int kImpactSteps = 500;
-void BM_ImpactStep(benchmark::State& state) {
-  const auto integrator = static_cast<IntegratorKind>(state.range(0));
-  omp_set_num_threads(static_cast<int>(state.range(1)));
-  BondedSpecimen s = study_sized_block();
+/// The impact benchmarks' scene: thresholds from (P6) (k = 3), the spheres at -speed_m_s along z
+/// (0: as they are), the study's beam and contact laws, the plate just below, dt = 1e-8 s.
+Simulation falling_on_plate(BondedSpecimen s, IntegratorKind integrator, double speed_m_s = 100.0) {
   draw_thresholds(s.beams, {0.02, 3.0}, {3.0 * 3.14159265358979 / 180.0, 3.0}, 1);
   double z_min = 1e9;
   for (const auto& x : s.particles.position_m) z_min = std::min(z_min, x.z());
-  for (auto& v : s.particles.velocity_m_s) v = Vec3(0, 0, -100.0);
+  if (speed_m_s != 0.0)
+    for (auto& v : s.particles.velocity_m_s) v = Vec3(0, 0, -speed_m_s);
   ForceModel model;
   model.beams = study_beam();
   model.contacts = study_contact();
@@ -194,7 +190,17 @@ void BM_ImpactStep(benchmark::State& state) {
   SimulationConfig cfg;
   cfg.integrator = integrator;
   cfg.dt_s = 1e-8;
-  Simulation sim(std::move(s.particles), std::move(s.beams), model, cfg);
+  return Simulation(std::move(s.particles), std::move(s.beams), model, cfg);
+}
+
+/// A whole impact step: beams with breaking, contacts (bonded pairs excluded), plate. Every run
+/// times the same steps (the block's first kImpactSteps steps against the plate at 100 m/s: 5 µs, 0.5 mm
+/// of travel), so that a faster build does not time a later, contact-richer part of the impact.
+constexpr int kImpactSteps = 500;
+void BM_ImpactStep(benchmark::State& state) {
+  const auto integrator = static_cast<IntegratorKind>(state.range(0));
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  Simulation sim = falling_on_plate(study_sized_block(), integrator);
   sim.step();
   for (auto _ : state) sim.step();
   state.SetLabel(std::string(to_string(integrator)));
@@ -247,17 +253,7 @@ void BM_ImpactStepStoreOrder(benchmark::State& state) {
     reorder_specimen(s, perm);
   }
   if (state.range(0) == 2) reorder_specimen(s, spatial_order(s.particles, kDiameter));
-  draw_thresholds(s.beams, {0.02, 3.0}, {3.0 * 3.14159265358979 / 180.0, 3.0}, 1);
-  double z_min = 1e9;
-  for (const auto& x : s.particles.position_m) z_min = std::min(z_min, x.z());
-  for (auto& v : s.particles.velocity_m_s) v = Vec3(0, 0, -100.0);
-  ForceModel model;
-  model.beams = study_beam();
-  model.contacts = study_contact();
-  model.plate = Plate{z_min - 0.5 * kDiameter, HertzContactLaw{effective_modulus(3e9, 0.2, 70e9, 0.2), 0.25, 0, 0}};
-  SimulationConfig cfg;
-  cfg.dt_s = 1e-8;
-  Simulation sim(std::move(s.particles), std::move(s.beams), model, cfg);
+  Simulation sim = falling_on_plate(std::move(s), IntegratorKind::velocity_verlet);
   sim.step();
   for (auto _ : state) sim.step();
   state.SetLabel(state.range(0) == 0 ? "lattice order" : state.range(0) == 1 ? "shuffled" : "shuffled, then Z-sorted");
@@ -275,7 +271,6 @@ BENCHMARK(BM_ImpactStepStoreOrder)
 void BM_LateImpactStep(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(0)));
   BondedSpecimen s = study_sized_block();
-  draw_thresholds(s.beams, {0.02, 3.0}, {3.0 * 3.14159265358979 / 180.0, 3.0}, 1);
   const std::vector<int> chunk_of = spread_as_fragments(s.particles);
   for (std::size_t k = 0; k < s.beams.size(); ++k)
     if (chunk_of[s.beams.end_i[k]] != chunk_of[s.beams.end_j[k]]) s.beams.intact[k] = 0;
@@ -286,18 +281,8 @@ void BM_LateImpactStep(benchmark::State& state) {
     const double sz = std::sqrt(1.0 - cz * cz);
     v = 400.0 * rng.uniform() * Vec3(sz * std::cos(az), sz * std::sin(az), cz);
   }
-  double z_min = 1e9;
-  for (std::size_t i = 0; i < s.particles.size(); ++i) {
-    s.particles.velocity_m_s[i] = chunk_velocity[chunk_of[i]];
-    z_min = std::min(z_min, s.particles.position_m[i].z());
-  }
-  ForceModel model;
-  model.beams = study_beam();
-  model.contacts = study_contact();
-  model.plate = Plate{z_min - 0.5 * kDiameter, HertzContactLaw{effective_modulus(3e9, 0.2, 70e9, 0.2), 0.25, 0, 0}};
-  SimulationConfig cfg;
-  cfg.dt_s = 1e-8;
-  Simulation sim(std::move(s.particles), std::move(s.beams), model, cfg);
+  for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.velocity_m_s[i] = chunk_velocity[chunk_of[i]];
+  Simulation sim = falling_on_plate(std::move(s), IntegratorKind::velocity_verlet, /*speed_m_s=*/0.0);
   sim.step();
   for (auto _ : state) sim.step();
   state.SetLabel("late");

@@ -393,6 +393,19 @@ FitResult fit_power_law_binned(const BinnedCounts& d, double lo, double hi, std:
 // ---- combined law (SPEC §5.10) ---------------------------------------------------------------
 
 namespace {
+/// ok when tau, m_o, m_l and k_l lie inside the plausible limits, out_of_limits (values kept) if not.
+void set_status_from_limits(FitResult& r, double tau, double m_o, double m_l, double k_l,
+                            const CombinedLimits& lim) {
+  const auto inside = [](double v, double lower, double upper) { return v >= lower && v <= upper; };
+  if (inside(tau, lim.tau_min, lim.tau_max) && inside(m_o, lim.m_o_min, lim.m_o_max) &&
+      inside(m_l, lim.m_l_min, lim.m_l_max) && inside(k_l, lim.k_l_min, lim.k_l_max)) {
+    r.status = FitStatus::ok;
+  } else {
+    r.status = FitStatus::out_of_limits;
+    r.note = "a parameter outside the limits of params/analysis.toml [combined]";
+  }
+}
+
 /// x = (ln A, tau, ln m_o, ln w, ln m_l, ln k_l).
 double combined_F(double m, const double* x, double* g) {
   const double lm = std::log(m);
@@ -481,14 +494,7 @@ FitResult fit_combined(const BinnedCounts& d, double lo, std::int64_t min_fragme
   r.objective = best.deviance;
   r.params = {{"tau", x[1], sd(c, 1)},     {"m_o", mo, mo * sd(c, 2)},      {"m_l", ml, ml * sd(c, 4)},
               {"k_l", k, k * sd(c, 5)},    {"amplitude", A, A * sd(c, 0)}, {"weibull_weight", w, w * sd(c, 3)}};
-  const auto inside = [](double v, double a, double b) { return v >= a && v <= b; };
-  if (inside(x[1], lim.tau_min, lim.tau_max) && inside(mo, lim.m_o_min, lim.m_o_max) &&
-      inside(ml, lim.m_l_min, lim.m_l_max) && inside(k, lim.k_l_min, lim.k_l_max)) {
-    r.status = FitStatus::ok;
-  } else {
-    r.status = FitStatus::out_of_limits;
-    r.note = "a parameter outside the limits of params/analysis.toml [combined]";
-  }
+  set_status_from_limits(r, x[1], mo, ml, k, lim);
   return r;
 }
 
@@ -611,14 +617,7 @@ FitResult fit_two_part(const BinnedCounts& d, double lo, double split_mass, std:
   const Eigen::MatrixXd &ca = small.cov, &cb = large.cov;
   r.params = {{"tau", a[1], sd(ca, 1)},   {"m_o", mo, mo * sd(ca, 2)},    {"m_l", ml, ml * sd(cb, 1)},
               {"k_l", k, k * sd(cb, 2)}, {"amplitude", A, A * sd(ca, 0)}, {"weibull_weight", w, w * sd(cb, 0)}};
-  const auto inside = [](double v, double lower, double upper) { return v >= lower && v <= upper; };
-  if (inside(a[1], lim.tau_min, lim.tau_max) && inside(mo, lim.m_o_min, lim.m_o_max) &&
-      inside(ml, lim.m_l_min, lim.m_l_max) && inside(k, lim.k_l_min, lim.k_l_max)) {
-    r.status = FitStatus::ok;
-  } else {
-    r.status = FitStatus::out_of_limits;
-    r.note = "a parameter outside the limits of params/analysis.toml [combined]";
-  }
+  set_status_from_limits(r, a[1], mo, ml, k, lim);
   return r;
 }
 
