@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
 
         const io::ArtifactReader in = stagelib::open_tensile_bar(args.inputs.at(0), m);
         const BondedSpecimen bar = stagelib::read_specimen(in);
+        in.verify_content_hash();  // before using it (issue 12); hashed once, recorded below
         stagelib::CalibrationRecord rec;
         rec.bar_size_x_m = in.double_attribute("/", "shape_x_m");
         rec.bar_size_y_m = in.double_attribute("/", "shape_y_m");

@@ -175,6 +175,12 @@ int main(int argc, char** argv) {
         for (const auto& path : args.inputs) {
           const io::ArtifactReader in(path, stagelib::kFragmentsSchema, stagelib::kFragmentsVersion);
           const stagelib::FragmentsRecord f = stagelib::read_fragments(in);
+          in.verify_content_hash();  // before using it (issue 12); hashed once, recorded below
+          for (std::size_t k = 0; k < inputs.size(); ++k)
+            if (inputs[k].content_hash == in.content_hash())
+              throw io::ArtifactError(path.string() + ": the same fragments artifact as input " + std::to_string(k + 1) +
+                                      (inputs[k].path == path.string() ? " (given twice)" : " (" + inputs[k].path + ")") +
+                                      ": one realization would count twice in the fit");
           std::int64_t spheres = 0;
           for (std::int64_t p : f.particles) spheres += p;
           if (spheres != static_cast<std::int64_t>(f.particle_id.size()))

@@ -4,6 +4,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "fragsim/scenes/impact/hertz_reference.hpp"
 #include "fragsim/scenes/impact/impact.hpp"
@@ -77,7 +78,11 @@ int main(int argc, char** argv) {
 
         const io::ArtifactReader spec_in(specimen_path, stagelib::kSpecimenSchema, stagelib::kSpecimenVersion);
         const io::ArtifactReader cal_in(calibration_path, stagelib::kCalibrationSchema, stagelib::kCalibrationVersion);
+        if (const std::string shape = spec_in.string_attribute("/", "shape"); shape != "sphere")
+          throw io::ArtifactError(spec_in.path().string() + ": attribute 'shape' of '/' is '" + shape +
+                                  "': the impact needs the sphere specimen (specimen_sphere.h5)");
         stagelib::CalibratedMaterial cal = stagelib::read_calibrated_material(cal_in);
+        cal_in.verify_content_hash();  // before using it (issue 12); hashed once, recorded below
         if (weibull_shape != 0.0) {
           if (!std::isfinite(weibull_shape) || !(weibull_shape > 0.0))
             throw io::ParamError("--weibull-shape: expected a Weibull shape k > 0, got " + std::to_string(weibull_shape));
@@ -90,6 +95,7 @@ int main(int argc, char** argv) {
                                    m.contacts_between_bonded};
         c.specimen_diameter_m = spec_in.double_attribute("/", "shape_x_m");  // the carving diameter D
         BondedSpecimen specimen = stagelib::read_specimen(spec_in);
+        spec_in.verify_content_hash();
         if (quiet_contact_times > 0.0) {
           // The quiet time in Hertz contact times of the calibrated sphere on the plate at v_i.
           double mass = 0.0;
@@ -113,13 +119,28 @@ int main(int argc, char** argv) {
                       static_cast<long long>(realization), speed, cal.strain_threshold.shape);
         prov.params_toml += cli;
         const std::filesystem::path ckpt = args.output.string() + ".ckpt";
+        // A checkpoint whose content hash does not match (changed or damaged after it was written)
+        // is discarded and the run starts from step 0, with a message: it is a cache of this run,
+        // not an input, so the result from step 0 is the same, bit for bit, and a long design
+        // under make goes on instead of stopping at one damaged file (issue 12).
+        std::optional<io::ArtifactReader> ck;
         if (std::filesystem::exists(ckpt)) {
-          const io::ArtifactReader ck(ckpt, stagelib::kImpactCheckpointSchema, stagelib::kImpactCheckpointVersion);
-          if (resume_key(ck.provenance()) != resume_key(prov))
+          try {
+            ck.emplace(ckpt, stagelib::kImpactCheckpointSchema, stagelib::kImpactCheckpointVersion);
+            ck->verify_content_hash();
+          } catch (const io::ArtifactError& e) {
+            ck.reset();
+            std::fprintf(stderr, "impact: discarding the damaged checkpoint (%s); starting from step 0\n", e.what());
+            std::filesystem::remove(ckpt);
+          }
+        }
+        if (ck) {
+          if (resume_key(ck->provenance()) != resume_key(prov))
             throw std::runtime_error("checkpoint " + ckpt.string() +
                                      " was written with other parameters, inputs or code (" +
-                                     ck.provenance().code_version + "); delete it to start this run afresh");
-          run.restore(stagelib::read_impact_checkpoint(ck, run.simulation().particles(), run.simulation().beams().size()));
+                                     ck->provenance().code_version + "); delete it to start this run afresh");
+          run.restore(stagelib::read_impact_checkpoint(*ck, run.simulation().particles(), run.simulation().beams().size()));
+          ck.reset();
           stagelib::note_resumed_from_step(run.simulation().step_index());
           std::fprintf(stderr, "impact: resumed from %s at step %lld (t = %.4g s)\n", ckpt.string().c_str(),
                        static_cast<long long>(run.simulation().step_index()), run.simulation().time_s());

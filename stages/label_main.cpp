@@ -190,6 +190,7 @@ int main(int argc, char** argv) {
         r.finish();
         const io::ArtifactReader in(args.inputs.at(0), stagelib::kImpactSchema, stagelib::kImpactVersion);
         const stagelib::ImpactOutcome o = stagelib::read_impact_outcome(in);
+        in.verify_content_hash();  // before using it (issue 12); hashed once, recorded below
         const analysis::Labelling l = analysis::label_fragments(
             {o.mass_kg, o.initial_position_m, o.final_position_m, o.final_velocity_m_s, o.end_i, o.end_j, o.intact});
         const analysis::CrackAnalysis cracks = analysis::analyze_cracks(

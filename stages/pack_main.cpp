@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
                      static_cast<long long>(result.compaction_steps), result.dt_compaction_s,
                      result.final_rms_speed_m_s, result.final_max_speed_m_s, result.settled ? "settled" : "NOT settled: max_steps reached");
         stagelib::note_phase_times(result.phase_times);
-        stagelib::write_agglomerate(args.output, result,
+        stagelib::write_agglomerate(args.output, result, shape,
                                     stagelib::make_provenance("pack", r, {}, {{"packing", seed}}));
       });
 }

@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
 
         const io::ArtifactReader in = stagelib::open_tensile_bar(args.inputs.at(0), m);
         const BondedSpecimen bar = stagelib::read_specimen(in);
+        in.verify_content_hash();  // before using it (issue 12); hashed once, recorded below
         scenes::TensileConfig test = settings.test;
         test.cross_section_m2 = in.double_attribute("/", "shape_x_m") * in.double_attribute("/", "shape_y_m");
         test.contacts_between_bonded = m.contacts_between_bonded;

@@ -30,6 +30,12 @@ fragsim_pipeline_test(bad_params test_bad_input.sh 120 params)
 fragsim_pipeline_test(bad_scale test_bad_input.sh 120 scale)
 fragsim_pipeline_test(bad_artifacts test_bad_input.sh 120 artifacts)
 fragsim_pipeline_test(bad_cli test_bad_input.sh 120 cli)
+# 4b. damaged and wrong-kind input artifacts (issue 12): a checkpoint with a flipped bit (discarded,
+# restart from step 0), content hashes verified by every stage, physical ranges, wrong kinds (~15 s)
+if(TARGET fragsim-calibrate AND TARGET fragsim-impact AND TARGET fragsim-label AND TARGET fragsim-fit
+   AND TARGET fragsim-verify)
+  fragsim_pipeline_test(bad_hashed_inputs test_bad_artifacts.sh 300)
+endif()
 # 5. the DAG through the Makefile (~60-90 s), its dry run (~30 s), a failing build (~5 s).
 # The first two run `make` with BUILD = this build folder, whose `build` node runs
 # `cmake --build` here: nothing else may run meanwhile (it could relink what another test runs).

@@ -157,14 +157,14 @@ def datasets(f):
     return sorted(out)
 
 
-def check_generic(path, schema, stage, documented_units=None, documented=True):
+def check_generic(path, schema, stage, documented_units=None, documented=True, version=1):
     """Schema, provenance, units, dtypes, finiteness, stored content hash, XDMF sidecar."""
     name = os.path.basename(path)
     with h5py.File(path, 'r') as f:
         check(f.attrs.get('fragsim_schema') == schema,
               f'{name}: @fragsim_schema = {f.attrs.get("fragsim_schema")!r} (want {schema!r})')
-        check(f.attrs.get('fragsim_schema_version') == 1,
-              f'{name}: @fragsim_schema_version = {f.attrs.get("fragsim_schema_version")}')
+        check(f.attrs.get('fragsim_schema_version') == version,
+              f'{name}: @fragsim_schema_version = {f.attrs.get("fragsim_schema_version")} (want {version})')
         check('provenance' in f, f'{name}: /provenance group present')
         p = f['provenance'].attrs if 'provenance' in f else {}
         missing = [a for a in ('stage', 'params_toml', 'params_hash', 'inputs', 'code_version',
@@ -299,9 +299,11 @@ def check_particles(name, f, prm):
 
 
 def cmd_agglomerate(a):
-    check_generic(a.file, 'fragsim.agglomerate', 'pack', AGGLOMERATE_UNITS, documented=False)
+    check_generic(a.file, 'fragsim.agglomerate', 'pack', AGGLOMERATE_UNITS, documented=False, version=3)
     name = os.path.basename(a.file)
     with h5py.File(a.file, 'r') as f:
+        shape = f.attrs.get('shape')
+        check(shape == a.shape, f'{name}: @shape {shape!r} == {a.shape!r} (the specimen it was packed for)')
         text = f['provenance'].attrs['params_toml']
         prm = read_params(f)
         exp = expected_params(a.src, ['particles', 'packing'], a.scale,

@@ -209,25 +209,11 @@ spoil "$TMP/rows.h5" 'x = f["particles/radius_m"][()]; del f["particles/radius_m
 bad "a dataset with a wrong row count (particles/radius_m one short)" 1 "$TMP/rows.h5|particles/radius_m" bond \
   $(bond_args bar "$TMP/rows.h5")
 
-# A value changed after commit (the stored content hash no longer matches). Either the stage
-# rejects the file, or it must record the hash of what it actually read -- not the stale one.
+# A value changed after commit (the stored content hash no longer matches): every stage verifies
+# its inputs' content hashes before using them (issue 12; more cases in test_bad_artifacts.sh).
 spoil "$TMP/tampered.h5" 'd = f["particles/position_m"]; a = d[()]; a[0, 0] += 1e-9; d[...] = a'
-rc=0
-timeout 120 "$STAGES/fragsim-bond" $(bond_args bar "$TMP/tampered.h5") -o "$TMP/from_tampered.h5" \
-  2> "$TMP/tampered.log" || rc=$?
-echo "-- tampered input (position changed after commit): exit $rc"
-if [ $rc = 0 ]; then
-  stale=$("$PY" "$CHECKS" attr "$TMP/tampered.h5" provenance content_hash)
-  actual=$("$PY" "$CHECKS" hash "$TMP/tampered.h5")
-  recorded=$("$PY" "$CHECKS" attr "$TMP/from_tampered.h5" provenance inputs | cut -c1-64)
-  echo "     info: accepted; stored hash ${stale:0:12}..., actual ${actual:0:12}..., recorded ${recorded:0:12}..."
-  expect "the specimen records the actual content hash of the tampered input, not the stale one" \
-    [ "$recorded" = "$actual" -a "$recorded" != "$stale" ]
-else
-  expect "rejected with exit 1 (got $rc)" [ $rc = 1 ]
-  expect "naming the file" grep -qF "$TMP/tampered.h5" "$TMP/tampered.log"
-  expect "and leaving no output" [ ! -e "$TMP/from_tampered.h5" ]
-fi
+bad "a position changed after commit (content hash mismatch)" 1 "$TMP/tampered.h5|content hash" bond \
+  $(bond_args bar "$TMP/tampered.h5")
 
 fi
 

@@ -530,6 +530,12 @@ struct ArtifactReader::Impl {
   fs::path path;
   H5Handle file;
   RecordedProvenance provenance;
+  mutable std::optional<std::string> hash;  ///< content hash, computed once (the file is read-only)
+
+  const std::string& content_hash() const {
+    if (!hash) hash = ContentHasher(path).hash(file.get());
+    return *hash;
+  }
 
   std::string required_string(hid_t object, const std::string& object_name,
                               const std::string& name) const {
@@ -723,12 +729,10 @@ std::int64_t ArtifactReader::int_attribute(std::string_view object, std::string_
                                               ElementType::int64);
 }
 
-std::string ArtifactReader::content_hash() const {
-  return ContentHasher(impl_->path).hash(impl_->file.get());
-}
+std::string ArtifactReader::content_hash() const { return impl_->content_hash(); }
 
 void ArtifactReader::verify_content_hash() const {
-  const std::string actual = content_hash();
+  const std::string& actual = impl_->content_hash();
   if (actual != impl_->provenance.content_hash) {
     fail(impl_->path, "content hash " + actual + " differs from the one stored at commit (" +
                           impl_->provenance.content_hash +
@@ -737,7 +741,7 @@ void ArtifactReader::verify_content_hash() const {
 }
 
 InputArtifact ArtifactReader::as_input() const {
-  return InputArtifact{impl_->path.string(), content_hash()};
+  return InputArtifact{impl_->path.string(), impl_->content_hash()};
 }
 
 template std::vector<double> ArtifactReader::read<double>(std::string_view, std::string_view,

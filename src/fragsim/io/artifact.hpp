@@ -157,8 +157,11 @@ class ArtifactReader {
 
   /// SHA-256 hex over every dataset and attribute except created_utc and the stored hash, in name
   /// order (docs/artifacts.md): equal for identical runs, different when any value differs.
+  /// Computed once per reader (the file is opened read-only) and kept for as_input().
   [[nodiscard]] std::string content_hash() const;
-  /// Fails unless content_hash() equals the hash stored at commit (file changed since).
+  /// Fails unless content_hash() equals the hash stored at commit (file changed since). Every
+  /// stage calls it on each input after reading it and before using it (issue 12): the reads'
+  /// own checks name the dataset of a malformed value, this catches any other change.
   void verify_content_hash() const;
   /// The input record for a downstream artifact: this path and its content hash.
   [[nodiscard]] InputArtifact as_input() const;

@@ -1,6 +1,10 @@
 #include "fragsim/stagelib/calibration_artifact.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "fragsim/stagelib/input_checks.hpp"
 
 namespace fragsim::stagelib {
 
@@ -184,11 +188,14 @@ CalibratedMaterial read_calibrated_material(const io::ArtifactReader& r) {
   const double k = r.double_attribute(b, "weibull_shape");
   c.strain_threshold = {r.double_attribute(b, "strain_threshold_scale"), k};
   c.rotation_threshold_rad = {r.double_attribute(b, "rotation_threshold_scale_rad"), k};
-  for (double v : {c.beam.youngs_modulus_Pa, c.beam.shear_modulus_Pa, c.beam.section.diameter_m, k,
-                   c.strain_threshold.scale, c.rotation_threshold_rad.scale})
-    if (!(v > 0.0)) throw io::ArtifactError(r.path().string() + ": /beams holds a parameter that is not > 0");
+  for (const char* name : {"youngs_modulus_Pa", "shear_modulus_Pa", "diameter_m", "weibull_shape"})
+    checked_attribute(r, b, name, 0.0, HUGE_VAL, true, "> 0");
+  // Plausible thresholds: a strain scale below 1 (100 % strain), a rotation scale below pi.
+  checked_attribute(r, b, "strain_threshold_scale", 0.0, 1.0, true, "in (0, 1)");
+  checked_attribute(r, b, "rotation_threshold_scale_rad", 0.0, std::numbers::pi, true, "in (0, pi) rad");
   const std::string m = "macroscopic";
-  c.macro_youngs_modulus_Pa = r.double_attribute(m, "youngs_modulus_Pa");
+  c.macro_youngs_modulus_Pa = checked_attribute(r, m, "youngs_modulus_Pa", 0.0, HUGE_VAL, true, "> 0 Pa");
+  checked_attribute(r, m, "poisson_ratio", -1.0, 0.5, true, "in (-1, 0.5)");
   c.macro_youngs_modulus_se_Pa = r.double_attribute(m, "youngs_modulus_se_Pa");
   c.macro_poisson_ratio = r.double_attribute(m, "poisson_ratio");
   c.macro_poisson_ratio_se = r.double_attribute(m, "poisson_ratio_se");

@@ -1,6 +1,11 @@
 #include "fragsim/stagelib/specimen_artifacts.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
 #include "fragsim/io/xdmf.hpp"
+#include "fragsim/stagelib/input_checks.hpp"
 
 namespace fragsim::stagelib {
 
@@ -21,10 +26,10 @@ ParticleStore read_particles(const io::ArtifactReader& r) {
   const auto q = r.read_quat("particles/orientation", "1", n);
   const auto radius = r.read<double>("particles/radius_m", "m", n);
   const auto mass = r.read<double>("particles/mass_kg", "kg", n);
+  check_positive(r, "particles/radius_m", radius, "m");
+  check_positive(r, "particles/mass_kg", mass, "kg");
+  check_unit_quaternions(r, "particles/orientation", q);
   for (std::size_t i = 0; i < n; ++i) {
-    if (!(radius[i] > 0.0) || !(mass[i] > 0.0))
-      throw io::ArtifactError(r.path().string() + ": particles/radius_m and mass_kg must be > 0 (row " +
-                              std::to_string(i) + ")");
     p.add_sphere(x[i], radius[i], 1.0, id[i]);
     p.mass_kg[i] = mass[i];
     p.inertia_kg_m2[i] = 0.4 * mass[i] * radius[i] * radius[i];
@@ -32,14 +37,36 @@ ParticleStore read_particles(const io::ArtifactReader& r) {
   }
   return p;
 }
+
+/// Every centre within `half_extent` of `centre` along each axis (sphere: within `half_extent.x()`
+/// of it); `what` says where the extent comes from.
+void check_extent(const io::ArtifactReader& r, const std::vector<Vec3>& x, const Vec3& centre,
+                  const Vec3& half_extent, bool round, const std::string& what) {
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const Vec3 d = x[i] - centre;
+    const bool inside = round ? d.norm() <= half_extent.x()
+                              : (d.array().abs() <= half_extent.array()).all();
+    if (!inside)
+      refuse_row(r, "particles/position_m", i,
+                 "centre (" + number_text(x[i].x()) + ", " + number_text(x[i].y()) + ", " + number_text(x[i].z()) +
+                     ") m lies outside " + what);
+  }
+}
+
+double max_radius(const ParticleStore& p) {
+  double m = 0.0;
+  for (double v : p.radius_m) m = std::max(m, v);
+  return m;
+}
 }  // namespace
 
 void write_agglomerate(const std::filesystem::path& target, const specimen::PackingResult& packing,
-                       io::Provenance provenance) {
+                       const std::string& shape, io::Provenance provenance) {
   provenance.schema_name = kAgglomerateSchema;
   provenance.schema_version = kAgglomerateVersion;
   io::ArtifactWriter w(target, provenance);
   write_particles(w, packing.particles);
+  w.set_attribute("/", "shape", shape);  // the specimen it was packed for (version 3)
   w.set_attribute("/", "n_particles", packing.particles.size());
   w.set_attribute("/", "centre_x_m", packing.centre_m.x());
   w.set_attribute("/", "centre_y_m", packing.centre_m.y());
@@ -63,8 +90,17 @@ Agglomerate read_agglomerate(const io::ArtifactReader& r) {
   a.particles = read_particles(r);
   a.centre_m = Vec3(r.double_attribute("/", "centre_x_m"), r.double_attribute("/", "centre_y_m"),
                     r.double_attribute("/", "centre_z_m"));
-  a.compaction_field = CentralField{a.centre_m, r.double_attribute("/", "compaction_acceleration_m_s2"),
-                                    r.double_attribute("/", "compaction_core_radius_m")};
+  a.compaction_field = CentralField{
+      a.centre_m, checked_attribute(r, "/", "compaction_acceleration_m_s2", 0.0, HUGE_VAL, true, "> 0 m/s^2"),
+      checked_attribute(r, "/", "compaction_core_radius_m", 0.0, HUGE_VAL, false, ">= 0 m")};
+  a.shape = r.string_attribute("/", "shape");
+  if (a.shape != "sphere" && a.shape != "bar")
+    refuse_attribute(r, "/", "shape", "'" + a.shape + "', expected 'sphere' or 'bar'");
+  // The spheres settle inside the periodic gas box they started in (measured: within 0.35 box
+  // lengths of the centre); a box length either side of the centre is far from any real packing.
+  const double box = checked_attribute(r, "/", "box_length_m", 0.0, HUGE_VAL, true, "> 0 m");
+  check_extent(r, a.particles.position_m, a.centre_m, Vec3::Constant(box), false,
+               "the packing's box (box_length_m = " + number_text(box) + " m either side of the centre)");
   return a;
 }
 
@@ -131,12 +167,40 @@ BondedSpecimen read_specimen(const io::ArtifactReader& r) {
   b.strain_threshold = r.read<double>("beams/strain_threshold", "1", m);
   b.rotation_threshold_rad = r.read<double>("beams/rotation_threshold_rad", "rad", m);
   b.intact = r.read<std::uint8_t>("beams/intact", "1", m);
+  const auto valid_end = [n](std::int32_t e) { return e >= 0 && static_cast<std::size_t>(e) < n; };
   for (std::size_t k = 0; k < m; ++k) {
-    if (b.end_i[k] < 0 || b.end_j[k] < 0 || static_cast<std::size_t>(b.end_i[k]) >= n ||
-        static_cast<std::size_t>(b.end_j[k]) >= n || b.end_i[k] == b.end_j[k] || !(b.rest_length_m[k] > 0.0))
-      throw io::ArtifactError(r.path().string() + ": beams row " + std::to_string(k) +
-                              " has invalid ends or rest length");
+    for (const auto* end : {&b.end_i, &b.end_j})
+      if (!valid_end((*end)[k]))
+        refuse_row(r, end == &b.end_i ? "beams/end_i" : "beams/end_j", k,
+                   std::to_string((*end)[k]) + ", expected a particle row in [0, " + std::to_string(n) + ")");
+    if (b.end_i[k] == b.end_j[k])
+      refuse_row(r, "beams/end_j", k, "the same particle as beams/end_i (" + std::to_string(b.end_i[k]) + ")");
   }
+  check_positive(r, "beams/rest_length_m", b.rest_length_m, "m");
+  check_unit_quaternions(r, "beams/rest_frame_i", b.rest_frame_i);
+  check_unit_quaternions(r, "beams/rest_frame_j", b.rest_frame_j);
+  check_positive(r, "beams/strain_threshold", b.strain_threshold, "");
+  check_positive(r, "beams/rotation_threshold_rad", b.rotation_threshold_rad, "rad");
+  for (std::size_t k = 0; k < m; ++k) {
+    if (!(b.rotation_threshold_rad[k] < std::numbers::pi))
+      refuse_row(r, "beams/rotation_threshold_rad", k,
+                 number_text(b.rotation_threshold_rad[k]) + " rad, expected < pi (a bending or twist angle)");
+    if (b.intact[k] > 1) refuse_row(r, "beams/intact", k, std::to_string(b.intact[k]) + ", expected 0 or 1");
+  }
+  // The carved shape, centred on the centre of mass: the carving keeps centres inside it, and the
+  // shift to the centre of mass moves them by less than a sphere radius (measured: within 1.2 %
+  // of the half extent). A margin of two of the largest radii.
+  const std::string shape = r.string_attribute("/", "shape");
+  if (shape != "sphere" && shape != "bar")
+    refuse_attribute(r, "/", "shape", "'" + shape + "', expected 'sphere' or 'bar'");
+  Vec3 size;
+  const char* axes[3] = {"shape_x_m", "shape_y_m", "shape_z_m"};
+  for (int a = 0; a < 3; ++a) size[a] = checked_attribute(r, "/", axes[a], 0.0, HUGE_VAL, true, "> 0 m");
+  const Vec3 half = 0.5 * size + Vec3::Constant(2.0 * max_radius(s.particles));
+  check_extent(r, s.particles.position_m, Vec3::Zero(), half, shape == "sphere",
+               "the specimen's recorded extent (" + shape + " " + number_text(size.x()) + " x " +
+                   number_text(size.y()) + " x " + number_text(size.z()) + " m about its centre of mass, plus " +
+                   "two sphere radii)");
   return s;
 }
 

@@ -11,20 +11,24 @@
 namespace fragsim::stagelib {
 
 inline constexpr const char* kAgglomerateSchema = "fragsim.agglomerate";
-inline constexpr std::int64_t kAgglomerateVersion = 2;  // 2: compaction_core_radius_m
+inline constexpr std::int64_t kAgglomerateVersion = 3;  // 2: compaction_core_radius_m; 3: shape
 inline constexpr const char* kSpecimenSchema = "fragsim.specimen";
 inline constexpr std::int64_t kSpecimenVersion = 1;
 
 /// Writes /particles (id, position_m, radius_m, mass_kg) and the packing's figures, plus an XDMF
-/// sidecar. `provenance` names schema and stage.
+/// sidecar. `shape` ("sphere" | "bar"): the specimen it is packed for, which bond checks.
+/// `provenance` names schema and stage.
 void write_agglomerate(const std::filesystem::path& target, const specimen::PackingResult& packing,
-                       io::Provenance provenance);
+                       const std::string& shape, io::Provenance provenance);
 
 struct Agglomerate {
   ParticleStore particles;
   Vec3 centre_m;
   CentralField compaction_field;  ///< the field it settled under, centred on centre_m
+  std::string shape;              ///< the specimen it was packed for: "sphere" | "bar"
 };
+/// Also checks the physical ranges (input_checks.hpp): radii and masses > 0, unit quaternions,
+/// centres inside the packing's box. Not the content hash (the caller verifies it).
 Agglomerate read_agglomerate(const io::ArtifactReader& reader);
 
 /// What the bond stage records about the specimen it made.
@@ -39,6 +43,8 @@ struct SpecimenRecord {
 
 void write_specimen(const std::filesystem::path& target, const BondedSpecimen& s,
                     const SpecimenRecord& record, io::Provenance provenance);
+/// Also checks the physical ranges: radii, masses, thresholds > 0, rotation thresholds < pi,
+/// unit orientations and rest frames, centres inside the recorded shape. Not the content hash.
 BondedSpecimen read_specimen(const io::ArtifactReader& reader);
 
 }  // namespace fragsim::stagelib
