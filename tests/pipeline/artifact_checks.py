@@ -157,12 +157,29 @@ def datasets(f):
     return sorted(out)
 
 
-def check_generic(path, schema, stage, documented_units=None, documented=True, version=1):
-    """Schema, provenance, units, dtypes, finiteness, stored content hash, XDMF sidecar."""
+def schema_versions():
+    """{schema name: version} as the stages write them: the kXSchema / kXVersion pairs of
+    src/fragsim/stagelib/*.hpp beside this checker, so that a version bump needs no edit here."""
+    import glob
+    import re
+    out = {}
+    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'src', 'fragsim', 'stagelib')
+    for header in glob.glob(os.path.join(root, '*.hpp')):
+        text = open(header).read()
+        names = dict(re.findall(r'k(\w+)Schema = "([\w.]+)"', text))
+        for key, version in re.findall(r'k(\w+)Version = (\d+)', text):
+            if key in names:
+                out[names[key]] = int(version)
+    return out
+
+
+def check_generic(path, schema, stage, documented_units=None, documented=True):
+    """Schema (and its version), provenance, units, dtypes, finiteness, stored content hash, XDMF sidecar."""
     name = os.path.basename(path)
     with h5py.File(path, 'r') as f:
         check(f.attrs.get('fragsim_schema') == schema,
               f'{name}: @fragsim_schema = {f.attrs.get("fragsim_schema")!r} (want {schema!r})')
+        version = schema_versions().get(schema)
         check(f.attrs.get('fragsim_schema_version') == version,
               f'{name}: @fragsim_schema_version = {f.attrs.get("fragsim_schema_version")} (want {version})')
         check('provenance' in f, f'{name}: /provenance group present')
@@ -299,7 +316,7 @@ def check_particles(name, f, prm):
 
 
 def cmd_agglomerate(a):
-    check_generic(a.file, 'fragsim.agglomerate', 'pack', AGGLOMERATE_UNITS, documented=False, version=3)
+    check_generic(a.file, 'fragsim.agglomerate', 'pack', AGGLOMERATE_UNITS, documented=False)
     name = os.path.basename(a.file)
     with h5py.File(a.file, 'r') as f:
         shape = f.attrs.get('shape')
@@ -320,6 +337,9 @@ def cmd_agglomerate(a):
               f'{name}: {n} particles == packing.{a.shape}.count {count} == @n_particles {f.attrs["n_particles"]}')
         check(f.attrs['compaction_acceleration_m_s2'] == exp['packing.compaction.acceleration_m_s2'],
               f'{name}: @compaction_acceleration_m_s2 {f.attrs["compaction_acceleration_m_s2"]:g} == params')
+        core = exp['packing.compaction.core_radius_diameters'] * exp['particles.spheres.diameter_large_m']
+        check(abs(f.attrs['compaction_core_radius_m'] - core) <= 1e-15 * core,
+              f'{name}: @compaction_core_radius_m {f.attrs["compaction_core_radius_m"]:g} == core_radius_diameters D1 {core:g}')
         check(f.attrs['gas_steps'] == exp['packing.gas.steps'],
               f'{name}: @gas_steps {f.attrs["gas_steps"]} == packing.gas.steps')
         cs = f.attrs['compaction_steps']
