@@ -17,7 +17,7 @@ const Vec3 kCentre(1e-3, -2e-3, 3e-3);
 
 TEST(CentralField, ConstantMagnitudeTowardsTheCentreOutsideTheCore) {
   const CentralField field{kCentre, kField, kCore};
-  for (const Vec3 offset : {Vec3(3e-3, 0, 0), Vec3(-1e-3, 2e-3, 0.5e-3), Vec3(0, 0, -kCore)}) {
+  for (const Vec3& offset : {Vec3(3e-3, 0, 0), Vec3(-1e-3, 2e-3, 0.5e-3), Vec3(0, 0, -kCore)}) {
     const Vec3 a = field.acceleration_at(kCentre + offset);
     EXPECT_NEAR(a.norm(), kField, 1e-12 * kField);
     EXPECT_NEAR(a.dot(-offset.normalized()), kField, 1e-12 * kField);
