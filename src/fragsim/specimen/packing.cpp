@@ -36,6 +36,9 @@ std::int64_t run_sorted(ParticleStore& p, const ForceModel& model, const Simulat
                         PhaseTimes& times) {
   std::int64_t s = 0;
   while (true) {
+    // In the periodic gas, sort the images in the box (contacts see the nearest image anyway).
+    if (model.periodic_box)
+      for (auto& x : p.position_m) x = model.periodic_box->wrap(x);
     p.reorder(spatial_order(p, cell_m));
     Simulation sim(std::move(p), BeamStore{}, model, cfg);
     const std::int64_t segment_end = sort_interval > 0 ? std::min(max_steps, s + sort_interval) : max_steps;
