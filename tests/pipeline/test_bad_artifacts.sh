@@ -6,7 +6,8 @@
 #  2. Every stage verifies each input's stored content hash before using it, and checks the physical
 #     ranges of what it reads: bit flips, a tampered content_hash, and -- with the content hash
 #     recomputed, as a faulty writer would leave them -- a +1 km position, a zero quaternion, a
-#     negative radius, a negative shape_x_m, rotation thresholds of 100 rad or 4 rad.
+#     negative radius, a zero or negative mass (specimen, impact, fragments), a negative shape_x_m,
+#     rotation thresholds of 100 rad or 4 rad.
 #  3. Wrong kinds: the impact refuses the bar, bond refuses a bar's agglomerate for the sphere, fit
 #     refuses one fragments file given twice.
 # Each refusal: exit 1, stderr names the file (and the dataset or attribute where one is at
@@ -184,6 +185,12 @@ bad "a calibrated rotation threshold of 100 rad, hash recomputed" "cal_rot.h5|ro
 spoil agg_bar.h5 agg_outlier.h5 'd = f["particles/position_m"]; a = d[()]; a[0, 0] += 1000.0; d[...] = a' restamp
 bad "bond: a +1 km outlier in the agglomerate, hash recomputed" "agg_outlier.h5|/particles/position_m|row 0|outside" \
   bond "${BOND_PARAMS[@]}" --scale "$TINY" --threads 1 --specimen bar --in agg_outlier.h5
+spoil straight.h5 impact_neg_m.h5 'd = f["particles/mass_kg"]; a = d[()]; a[6] = -a[6]; d[...] = a' restamp
+bad "label: a negative mass in the impact (row 6), hash recomputed" "impact_neg_m.h5|/particles/mass_kg|row 6|> 0" \
+  label --params "$P/analysis.toml" --in impact_neg_m.h5
+spoil frag.h5 frag_zero_m.h5 'd = f["particles/mass_kg"]; a = d[()]; a[1] = 0.0; d[...] = a' restamp
+bad "fit: a zero particle mass in the fragments (row 1), hash recomputed" "frag_zero_m.h5|/particles/mass_kg|row 1|> 0" \
+  fit --params "$P/analysis.toml" --in frag_zero_m.h5
 
 # ---- 3. wrong kinds ---------------------------------------------------------------------------
 echo "-- 3. wrong artifact kinds ($(elapsed) s)"

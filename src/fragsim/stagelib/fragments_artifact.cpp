@@ -1,10 +1,12 @@
 #include "fragsim/stagelib/fragments_artifact.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
 
 #include "fragsim/io/xdmf.hpp"
+#include "fragsim/stagelib/input_checks.hpp"
 
 namespace fragsim::stagelib {
 
@@ -299,7 +301,15 @@ ImpactOutcome read_impact_outcome(const io::ArtifactReader& r) {
   const std::size_t m = o.end_i.size();
   o.end_j = r.read<std::int32_t>("beams/end_j", "1", m);
   o.intact = r.read<std::uint8_t>("beams/intact", "1", m);
-  o.speed_m_s = r.double_attribute("/", "speed_m_s");
+  // Physical ranges (issue 12): the labelling indexes particles by the beams' ends.
+  check_positive(r, "particles/radius_m", o.radius_m, "m");
+  check_positive(r, "particles/mass_kg", o.mass_kg, "kg");
+  for (std::size_t k = 0; k < m; ++k)
+    for (const auto* end : {&o.end_i, &o.end_j})
+      if ((*end)[k] < 0 || static_cast<std::size_t>((*end)[k]) >= n)
+        refuse_row(r, end == &o.end_i ? "beams/end_i" : "beams/end_j", k,
+                   std::to_string((*end)[k]) + ", expected a particle row in [0, " + std::to_string(n) + ")");
+  o.speed_m_s = checked_attribute(r, "/", "speed_m_s", 0.0, HUGE_VAL, true, "> 0 m/s");
   o.realization_seed = r.int_attribute("/", "realization_seed");
   o.end_reason = r.string_attribute("/", "end_reason");
   o.break_time_s = r.read<double>("breaks/time_s", "s");
@@ -377,6 +387,7 @@ FragmentsRecord read_fragments(const io::ArtifactReader& r) {
   const std::size_t n = f.particle_id.size();
   f.radius_m = r.read<double>("particles/radius_m", "m", n);
   f.particle_mass_kg = r.read<double>("particles/mass_kg", "kg", n);
+  check_positive(r, "particles/mass_kg", f.particle_mass_kg, "kg");
   f.fragment = r.read<std::int32_t>("particles/fragment", "1", n);
   f.position_m = r.read_vec3("particles/position_m", "m", n);
   f.initial_position_m = r.read_vec3("particles/initial_position_m", "m", n);
