@@ -54,10 +54,6 @@ int main(int argc, char** argv) {
         if (agg.shape != shape)
           throw io::ArtifactError(in.path().string() + ": attribute 'shape' of '/': packed for the " + agg.shape +
                                   " specimen, but bond was asked for --specimen " + shape);
-        // Spheres in Z order (the packing writes them so; an older agglomerate may be in the gas's
-        // random order): the beams, sorted by their ends, follow, and every later stage walks
-        // neighbours in cache (3x faster impact steps: README "Benchmarks").
-        agg.particles.reorder(spatial_order(agg.particles, m.particle_diameter_large_m));
         const auto progress = stagelib::progress_printer("bond");
         stiff.initial_field = agg.compaction_field;
 

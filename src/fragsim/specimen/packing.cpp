@@ -92,8 +92,7 @@ PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPha
 
   PackingResult out;
   out.box_length_m = box;
-  out.centre_m = Vec3::Constant(0.5 * box);
-  out.compaction_field = CentralField{out.centre_m, compaction.acceleration_m_s2,
+  out.compaction_field = CentralField{Vec3::Constant(0.5 * box), compaction.acceleration_m_s2,
                                       compaction.core_radius_diameters * mix.diameter_large_m};
 
   // Gas: elastic, frictionless contacts in a periodic box.

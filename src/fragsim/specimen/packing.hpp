@@ -47,8 +47,7 @@ struct CompactionPhase {
 
 struct PackingResult {
   ParticleStore particles;   ///< at rest (velocities zeroed), not bonded
-  Vec3 centre_m;             ///< the field's centre (box centre)
-  CentralField compaction_field;  ///< the field the agglomerate settled under (bond lowers it)
+  CentralField compaction_field;  ///< the field it settled under, centred on the box (bond lowers it)
   double box_length_m;
   double dt_gas_s, dt_compaction_s;
   std::int64_t gas_steps, compaction_steps;

@@ -68,9 +68,9 @@ void write_agglomerate(const std::filesystem::path& target, const specimen::Pack
   write_particles(w, packing.particles);
   w.set_attribute("/", "shape", shape);  // the specimen it was packed for (version 3)
   w.set_attribute("/", "n_particles", packing.particles.size());
-  w.set_attribute("/", "centre_x_m", packing.centre_m.x());
-  w.set_attribute("/", "centre_y_m", packing.centre_m.y());
-  w.set_attribute("/", "centre_z_m", packing.centre_m.z());
+  w.set_attribute("/", "centre_x_m", packing.compaction_field.centre_m.x());
+  w.set_attribute("/", "centre_y_m", packing.compaction_field.centre_m.y());
+  w.set_attribute("/", "centre_z_m", packing.compaction_field.centre_m.z());
   w.set_attribute("/", "box_length_m", packing.box_length_m);
   w.set_attribute("/", "compaction_acceleration_m_s2", packing.compaction_field.acceleration_m_s2);
   w.set_attribute("/", "compaction_core_radius_m", packing.compaction_field.core_radius_m);
@@ -88,10 +88,10 @@ void write_agglomerate(const std::filesystem::path& target, const specimen::Pack
 Agglomerate read_agglomerate(const io::ArtifactReader& r) {
   Agglomerate a;
   a.particles = read_particles(r);
-  a.centre_m = Vec3(r.double_attribute("/", "centre_x_m"), r.double_attribute("/", "centre_y_m"),
+  const Vec3 centre(r.double_attribute("/", "centre_x_m"), r.double_attribute("/", "centre_y_m"),
                     r.double_attribute("/", "centre_z_m"));
   a.compaction_field = CentralField{
-      a.centre_m, checked_attribute(r, "/", "compaction_acceleration_m_s2", 0.0, HUGE_VAL, true, "> 0 m/s^2"),
+      centre, checked_attribute(r, "/", "compaction_acceleration_m_s2", 0.0, HUGE_VAL, true, "> 0 m/s^2"),
       checked_attribute(r, "/", "compaction_core_radius_m", 0.0, HUGE_VAL, false, ">= 0 m")};
   a.shape = r.string_attribute("/", "shape");
   if (a.shape != "sphere" && a.shape != "bar")
@@ -99,7 +99,7 @@ Agglomerate read_agglomerate(const io::ArtifactReader& r) {
   // The spheres settle inside the periodic gas box they started in (measured: within 0.35 box
   // lengths of the centre); a box length either side of the centre is far from any real packing.
   const double box = checked_attribute(r, "/", "box_length_m", 0.0, HUGE_VAL, true, "> 0 m");
-  check_extent(r, a.particles.position_m, a.centre_m, Vec3::Constant(box), false,
+  check_extent(r, a.particles.position_m, centre, Vec3::Constant(box), false,
                "the packing's box (box_length_m = " + number_text(box) + " m either side of the centre)");
   return a;
 }

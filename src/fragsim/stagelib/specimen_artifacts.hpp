@@ -23,8 +23,7 @@ void write_agglomerate(const std::filesystem::path& target, const specimen::Pack
 
 struct Agglomerate {
   ParticleStore particles;
-  Vec3 centre_m;
-  CentralField compaction_field;  ///< the field it settled under, centred on centre_m
+  CentralField compaction_field;  ///< the field it settled under (its centre: the box centre)
   std::string shape;              ///< the specimen it was packed for: "sphere" | "bar"
 };
 /// Also checks the physical ranges (input_checks.hpp): radii and masses > 0, unit quaternions,
