@@ -322,7 +322,10 @@ TEST(CrackSpacing, TimesAreContactTimesAfterFirstContactThenTheEnd) {
 // crack count per recorded time is 0 before it and n from the first recorded time after it: the
 // onset, with the spacing 2 pi / n there and at the end.
 TEST(CrackOnset, IsTheFirstRecordedTimeWithCracks) {
-  Rng rng(16);  // (uniform azimuths show a spurious crack in ~1.4 % of rows; seed 15 has one at 1 us)
+  // Uniform azimuths show a spurious crack in ~1.4 % of rows (the prominence rule's false-positive
+  // rate): the early rows may hold one, never the onset_min_cracks = 2 that make an onset (a pair
+  // of spurious peaks in one row: ~1e-4), so the test holds for any seed (15 has one at 1 us).
+  Rng rng(15);
   Scene s;
   // 0-3 us: 400 breaks at uniform azimuths (no crack); 3.2-3.8 us: 1500 on 5 planes
   for (int j = 0; j < 400; ++j)
@@ -335,10 +338,13 @@ TEST(CrackOnset, IsTheFirstRecordedTimeWithCracks) {
   // first contact at 0, t_c = 4 us: times 1, 2, 4, 8 us and the end, 30 us
   const CrackAnalysis a = analyze_cracks(s.input(0.0, 4e-6, 3e-5), CrackConfig{});
   ASSERT_EQ(a.time_s.size(), 5u);
-  const std::vector<int> want_cracks{0, 0, 5, 5, 5};
-  for (std::size_t k = 0; k < want_cracks.size(); ++k) {
-    EXPECT_EQ(a.spacing[k].cracks, want_cracks[k]) << "row " << k << ", t = " << a.time_s[k];
-    EXPECT_EQ(a.spacing[k].status, k < 2 ? SpacingStatus::no_crack : SpacingStatus::ok) << k;
+  for (std::size_t k = 0; k < a.time_s.size(); ++k) {
+    if (k < 2) {
+      EXPECT_LT(a.spacing[k].cracks, CrackConfig{}.onset_min_cracks) << "row " << k << ", t = " << a.time_s[k];
+    } else {
+      EXPECT_EQ(a.spacing[k].cracks, 5) << "row " << k << ", t = " << a.time_s[k];
+      EXPECT_EQ(a.spacing[k].status, SpacingStatus::ok) << k;
+    }
   }
   EXPECT_EQ(a.onset_row, 2);
   EXPECT_NEAR(a.time_s[2], 4e-6, 1e-18);
