@@ -257,7 +257,7 @@ def value_mutations(kind, v, rng):
 VALUE_KINDS = ['wrong_type', 'missing', 'unknown', 'nan', 'inf', '-inf', 'zero', 'negative', 'huge', 'huge_max',
                'tiny', 'duplicate']
 # extra kinds, one each per stage: an unknown enum name, an empty array, the same value written otherwise
-EXTRA_KINDS = ['bad_name', 'empty_array', 'same_int', 'same_exp']
+EXTRA_KINDS = ['bad_name', 'empty_array', 'same_int', 'same_exp', 'same_float']
 
 
 def load_params(src):
@@ -619,7 +619,7 @@ class Runner:
                 argv[i + 1] = case.value
             else:
                 argv[-2:-2] = [case.opt, case.value]
-            return argv, {'needles': [[case.opt]]}
+            return argv, {'needles': [[case.opt]], 'labels': ['option']}
         if case.group == 'param':
             return self.prepare_param(case, d)
         if case.group == 'design':
@@ -646,6 +646,8 @@ class Runner:
         with open(path, 'wb') as f:
             f.write(new)
         needles = [[rel]]
+        if case.file == 'scale' and case.op == 'missing':
+            needles = [[rel, f'params/{case.section}.toml']]  # the value now comes from the base file
         if case.op in ('set', 'missing', 'duplicate'):
             dotted = case.key if case.file == 'scale' else f'{case.section}.{case.key}'
             needles.append([dotted, case.key.split('.')[-1]])
@@ -713,11 +715,15 @@ class Runner:
             elif m[0] in ('missing', 'shape', 'nan', 'units'):
                 target = m[1]
                 spoil(path, m[0], target, rng)
+                names = [target_name(target)]
+                if m[0] == 'shape' and '@' not in target:
+                    # a row count is a relation between a group's datasets: naming either side is right
+                    names.append(target.rsplit('/', 1)[0] + '/')
                 if len(m) > 2 and m[2]:
                     restamp(path)
-                    needles.append([target_name(target)])
                 else:
-                    needles.append([target_name(target), 'content hash'])
+                    names.append('content hash')
+                needles.append(names)
         elif m[0] == 'foreign':
             given = m[1]
             needles = [[given]]
@@ -730,7 +736,8 @@ class Runner:
             needles = [[given]]
         inputs = dict(stage_inputs(case.stage, case.shape))
         inputs[case.opt] = given
-        return stage_argv(self.stages, case.stage, case.shape, inputs=inputs), {'needles': needles}
+        return stage_argv(self.stages, case.stage, case.shape, inputs=inputs), \
+            {'needles': needles, 'labels': ['file', 'dataset or attribute']}
 
     # -- the verdict --
     def judge(self, case, d, rc, err, expect):
@@ -752,8 +759,7 @@ class Runner:
                 return False, f'refused (rc {rc}) a valid input', 'valid input refused'
             if missing:
                 names = ' and '.join('/'.join(repr(n) for n in g) for g in missing)
-                cat = 'refusal names no file' if missing[0] is expect['needles'][0] else 'refusal names no key/dataset'
-                return False, f'refused (rc {rc}) without naming {names}', cat
+                return False, f'refused (rc {rc}) without naming {names}', refusal_category(expect, missing, err)
             return True, f'refused (rc {rc})', None
         if rc != 0:
             return False, f'exit status {rc}', 'unexpected exit status'
@@ -768,8 +774,8 @@ class Runner:
                 return False, f'refused (rc {rc}) with a Python traceback', 'design: traceback'
             missing = [g for g in expect['needles'] if not any(n in err for n in g)]
             if missing:
-                return False, f'refused (rc {rc}) without naming {missing}', 'refusal names no file' \
-                    if missing[0] is expect['needles'][0] else 'refusal names no key/dataset'
+                names = ' and '.join('/'.join(repr(n) for n in g) for g in missing)
+                return False, f'refused (rc {rc}) without naming {names}', refusal_category(expect, missing, err)
             return True, f'refused (rc {rc})', None
         if rc != 0:
             return False, f'exit status {rc}' + (' (traceback)' if 'Traceback' in err else ''), \
@@ -940,6 +946,16 @@ class Runner:
         return ok, outcome, cat, dt, first_line(err), argv
 
 
+def refusal_category(expect, missing, err):
+    """'refusal names no file', '... no key', '... no file and no key', '... no option', ..."""
+    needles = expect['needles']
+    labels = expect.get('labels', ['file', 'key'])
+    gone = [labels[i] for i, g in enumerate(needles) if g in missing]
+    other = ' (it blames another parameter file)' if labels[0] == 'file' and 'file' in gone and \
+        ('params/' in err or '.toml' in err) else ''
+    return 'refusal names no ' + ' and no '.join(gone) + other
+
+
 def hash_id(s):
     return sum((i + 1) * ord(ch) for i, ch in enumerate(s))
 
@@ -1000,7 +1016,8 @@ def spoil(path, what, target, rng):
                 o.attrs[attr] = np.nan if not isinstance(v, str) else 'nan'
             elif what == 'shape':
                 v = o.attrs[attr]
-                o.attrs[attr] = np.array([v, v], dtype=h5py.string_dtype()) if isinstance(v, str) else np.array([v, v])
+                # (a text attribute: a number instead, as the content hash knows no text arrays)
+                o.attrs[attr] = np.int64(3) if isinstance(v, str) else np.array([v, v])
             elif what == 'units':
                 o.attrs[attr] = 'mm'
             return
@@ -1173,7 +1190,8 @@ def main():
             print(f'SKIP: fuzz: {len(fails)} case(s) failed, but the stage executables were rebuilt while the '
                   'suite ran: inconclusive, run it again')
             return SKIP_RC
-        print(f'FAIL: fuzz: {len(fails)} of {n} cases')
+        print(f"(reproduce one: {sys.argv[0]} {stages} {src} --only ID --keep; then cd SCRATCH/cases/ID && sh command.txt)")
+        print(f"FAIL: fuzz: {len(fails)} of {n} cases")
         return 1
     print(f'PASS: fuzz ({n} cases)')
     return 0
