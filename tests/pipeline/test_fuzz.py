@@ -556,7 +556,7 @@ class Runner:
                 p = subprocess.Popen(argv, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                      start_new_session=True)
             except OSError as e:
-                if e.errno in (errno.ETXTBSY, errno.ENOENT) and attempt < 3 and argv[0].startswith(self.stages):
+                if e.errno in (errno.ETXTBSY, errno.ENOENT, errno.EACCES) and attempt < 3 and argv[0].startswith(self.stages):
                     print(f'  (cannot start {argv[0]}: {e}; the build may be relinking it: waiting 30 s)', flush=True)
                     time.sleep(30)
                     continue
@@ -599,7 +599,7 @@ class Runner:
         return min(self.timeout_cap, max(10.0, 10 * self.base_time.get(stage, 1.0)))
 
     def case_folder(self, case):
-        d = os.path.join(self.work, 'cases', case.id)
+        d = os.path.join(self.work, 'cases', folder_name(case.id))
         os.makedirs(os.path.join(d, 'out'))
         os.makedirs(os.path.join(d, 'params', 'scale'))
         for name in ARTIFACTS:
@@ -956,6 +956,10 @@ def refusal_category(expect, missing, err):
     return 'refusal names no ' + ' and no '.join(gone) + other
 
 
+def folder_name(cid):
+    return cid.replace('/', '_').replace(':', '_').replace('@', '_')
+
+
 def hash_id(s):
     return sum((i + 1) * ord(ch) for i, ch in enumerate(s))
 
@@ -1117,7 +1121,7 @@ def plausibility(f, base, good):
 
 def exe_stamp(stages):
     out = []
-    for s in STAGE_FILES:
+    for s in list(STAGE_FILES) + ['verify']:
         try:
             st = os.stat(os.path.join(stages, 'fragsim-' + s))
             out.append((s, st.st_ino, st.st_mtime_ns))
@@ -1145,10 +1149,16 @@ def main():
             print(f'{c.id}  {c.desc}')
         print(f'{len(cases)} cases')
         return 0
-    for s in list(STAGE_FILES) + ['verify']:
-        if not os.access(os.path.join(stages, 'fragsim-' + s), os.X_OK):
-            print(f'FAIL: fuzz: no executable {stages}/fragsim-{s}')
+    for attempt in range(3):  # (a build relinking them: wait, twice)
+        absent = [s for s in list(STAGE_FILES) + ['verify'] if not os.access(os.path.join(stages, 'fragsim-' + s),
+                                                                           os.X_OK)]
+        if not absent:
+            break
+        if attempt == 2:
+            print(f'FAIL: fuzz: no executable {stages}/fragsim-{absent[0]}')
             return 1
+        print(f'  (no executable {stages}/fragsim-{absent[0]} yet: waiting 30 s)', flush=True)
+        time.sleep(30)
     stamp = exe_stamp(stages)
     t0 = time.monotonic()
     work = tempfile.mkdtemp(prefix='fragsim-fuzz.')
@@ -1167,7 +1177,7 @@ def main():
             print(f'{"PASS" if ok else "FAIL"} {c.id}  {outcome} [{dt:.2f} s]' + (f'  | {line[:200]}' if line else ''),
                   flush=True)
             if ok and not a.keep:
-                shutil.rmtree(os.path.join(work, 'cases', c.id), ignore_errors=True)
+                shutil.rmtree(os.path.join(work, 'cases', folder_name(c.id)), ignore_errors=True)
     finally:
         if a.keep:
             print(f'(kept {work})')
@@ -1190,7 +1200,7 @@ def main():
             print(f'SKIP: fuzz: {len(fails)} case(s) failed, but the stage executables were rebuilt while the '
                   'suite ran: inconclusive, run it again')
             return SKIP_RC
-        print(f"(reproduce one: {sys.argv[0]} {stages} {src} --only ID --keep; then cd SCRATCH/cases/ID && sh command.txt)")
+        print(f"(reproduce one: {sys.argv[0]} {stages} {src} --only ID --keep; then cd SCRATCH/cases/ID (/, : and @ as _) && sh command.txt)")
         print(f"FAIL: fuzz: {len(fails)} of {n} cases")
         return 1
     print(f'PASS: fuzz ({n} cases)')
