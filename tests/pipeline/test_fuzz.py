@@ -19,7 +19,11 @@ parameter files copied, the mutated file a real file, the output `out/x.h5`):
     a foreign artifact (another kind), a missing dataset or attribute, a wrong shape, NaN, a
     wrong units attribute (those four also with the content hash recomputed, as a faulty writer
     would leave them, so that only the reader's own checks can see them), an empty file, a
-    directory, a missing path, and a repacked copy (same content: must change nothing).
+    directory, a missing path, and a repacked copy (same content: must change nothing);
+  - files an earlier run left in the output folder: a stale temporary of the same target (every
+    stage; it must be removed and the result be the good one), and for the impact a checkpoint
+    that is empty, garbage, another artifact, truncated or a directory (discarded, with the good
+    result from step 0, or refused naming it).
 
 Verdict per case. PASS only for
   - a refusal: exit status 1 or 2, stderr names the file (the mutated parameter file or the HDF5
@@ -516,12 +520,36 @@ def control_cases():
     return out
 
 
+# Files left in the output folder by an earlier run (issue 12 items 1 and 12): a stale temporary of
+# the same target must be removed and the run must give the good result; a checkpoint that is no
+# checkpoint of this run must be discarded (the run from step 0 gives the good result) or refused
+# naming it.
+STALE = {'tmp': 'x.h5.tmp.999999', 'ckpt_tmp': 'x.h5.ckpt.tmp.999999', 'ckpt_empty': 'x.h5.ckpt',
+         'ckpt_garbage': 'x.h5.ckpt', 'ckpt_foreign': 'x.h5.ckpt', 'ckpt_truncated': 'x.h5.ckpt',
+         'ckpt_dir': 'x.h5.ckpt'}
+
+
+def stale_cases():
+    out = []
+    for stage, shape in CHAIN:
+        if stage != 'survey':
+            out.append(Case(None, 'stale', stage, f'{stage} ({shape}): a stale temporary out/x.h5.tmp.999999',
+                            shape=shape, what='tmp'))
+    for what, desc in [('ckpt_tmp', 'a stale checkpoint temporary'), ('ckpt_empty', 'an empty checkpoint'),
+                       ('ckpt_garbage', 'a checkpoint of garbage'),
+                       ('ckpt_foreign', 'a checkpoint that is an impact artifact'),
+                       ('ckpt_truncated', 'a checkpoint that is half a specimen'),
+                       ('ckpt_dir', 'a directory where the checkpoint goes')]:
+        out.append(Case(None, 'stale', 'impact', f'impact: {desc} (out/{STALE[what]})', what=what))
+    return out
+
+
 def all_cases(src):
     rng = random.Random(SEED)
-    cases = control_cases() + param_cases(src, rng) + cli_cases() + design_cases() + h5_cases(rng)
+    cases = control_cases() + param_cases(src, rng) + cli_cases() + design_cases() + h5_cases(rng) + stale_cases()
     for i, c in enumerate(cases):
         tag = {'control': 'none', 'param': getattr(c, 'kind', ''), 'cli': 'cli', 'design': 'design',
-               'h5': c.mut[0] if c.group == 'h5' else ''}[c.group]
+               'h5': c.mut[0] if c.group == 'h5' else '', 'stale': 'stale'}[c.group]
         if c.group == 'param':
             target = (('scale:' if c.file == 'scale' else c.file + '.') + (f'{c.section}.{c.key}' if c.key else '')
                       ).rstrip('.')
@@ -531,6 +559,8 @@ def all_cases(src):
             target = c.opt.lstrip('-') + '=' + c.value
         elif c.group == 'design':
             target = f'{c.where}:{c.key or c.op}'
+        elif c.group == 'stale':
+            target = f'{c.shape}:{c.what}' if c.stage in ('pack', 'bond') else c.what
         else:
             target = c.shape
         c.id = f'{i:03d}-{c.stage}-{tag}-{target}'.replace(' ', '')
@@ -624,6 +654,28 @@ class Runner:
             return self.prepare_param(case, d)
         if case.group == 'design':
             return self.prepare_design(case, d)
+        if case.group == 'stale':
+            self.write_params(d)
+            path = os.path.join(d, 'out', STALE[case.what])
+            if case.what in ('tmp', 'ckpt_tmp'):
+                shutil.copyfile(os.path.join(self.base, good_output(case.stage, case.shape)), path)
+                with open(path, 'r+b') as f:
+                    f.truncate(os.path.getsize(path) // 3)  # a write cut short
+            elif case.what == 'ckpt_empty':
+                open(path, 'w').close()
+            elif case.what == 'ckpt_garbage':
+                with open(path, 'wb') as f:
+                    f.write(bytes(random.Random(SEED).randrange(256) for _ in range(4096)))
+            elif case.what == 'ckpt_foreign':
+                shutil.copyfile(os.path.join(self.base, 'impact.h5'), path)
+            elif case.what == 'ckpt_truncated':
+                shutil.copyfile(os.path.join(self.base, 'sphere.h5'), path)
+                with open(path, 'r+b') as f:
+                    f.truncate(os.path.getsize(path) // 2)
+            elif case.what == 'ckpt_dir':
+                os.makedirs(path)
+            return stage_argv(self.stages, case.stage, case.shape), \
+                {'needles': [['x.h5.ckpt']], 'labels': ['checkpoint'], 'planted': STALE[case.what]}
         return self.prepare_h5(case, d)
 
     def prepare_param(self, case, d):
@@ -750,6 +802,16 @@ class Runner:
             return False, f'signal (rc {rc})', 'signal'
         if case.group == 'design':
             return self.judge_design(case, d, rc, err, expect)
+        if rc in (1, 2) and case.group == 'stale':
+            missing = [g for g in expect['needles'] if not any(n in err for n in g)]
+            if not case.what.startswith('ckpt_') or case.what == 'ckpt_tmp':
+                return False, f'refused (rc {rc}) a good run because of a stale temporary', \
+                    'stale temporary not removed: the run is refused'
+            if missing:
+                return False, f'refused (rc {rc}) without naming the checkpoint', refusal_category(expect, missing, err)
+            if [n for n in left if n != expect['planted']]:
+                return False, f'refused (rc {rc}) but left {left}', 'refusal leaves an output file'
+            return True, f'refused (rc {rc})', None
         if rc in (1, 2):
             missing = [g for g in expect.get('needles', []) if not any(n in err for n in g)]
             if left:
@@ -852,7 +914,9 @@ class Runner:
                 problems += plausibility(f, self.base, good)
         except (OSError, KeyError, ValueError, tomllib.TOMLDecodeError) as e:
             return problems + [f'unreadable output: {type(e).__name__}: {e}'], ''
-        if case.group in ('control', 'cli', 'param'):
+        if case.group == 'stale' and STALE[case.what] in left:
+            problems.append(f'stale file not removed: out/{STALE[case.what]}')
+        if case.group in ('control', 'cli', 'param', 'stale'):
             expected, forbid = self.expected_params(case, base_params)
             if forbid:
                 problems.append(forbid)
@@ -893,7 +957,7 @@ class Runner:
         """The parameters the stage should record after the mutation, and a reason why no
         acceptance is legitimate (or None)."""
         exp = dict(base_params)
-        if case.group == 'control':
+        if case.group in ('control', 'stale'):
             return exp, None
         if case.group == 'cli':
             key = {'--speed': 'cli.speed_m_s', '--weibull-shape': 'cli.weibull_shape',
