@@ -419,6 +419,46 @@ def param_cases(src, rng):
     return cases
 
 
+VARIANT = 'params/variants/fuzz.toml'
+
+
+def variant_cases():
+    """--variant files (applied after the scale; the keys named in full): the identity variant
+    (printed + viscous, the base values) must change nothing; real and broken variants."""
+    identity = '[beams.elastic]\nbending_variant = "printed"\n[particles.contacts]\ndamping_law = "viscous"\n' \
+               '[impact.design]\nspeeds_m_s = [120.0]\nrealizations = 3\nweibull_shapes = [3.0]\n'
+    out = []
+    for stage, desc, text, key, value, kind in [
+            ('bond', 'the identity variant (printed, viscous)', identity, None, None, 'valid'),
+            ('impact', 'the identity variant (printed, viscous)', identity, None, None, 'valid'),
+            ('bond', 'an empty variant', '', None, None, 'valid'),
+            ('bond', 'binary garbage', None, None, None, 'garbage'),
+            ('calibrate', 'strain_term = "stretching"', '[beams.thresholds]\nstrain_term = "stretching"\n',
+             'beams.thresholds.strain_term', '"stretching"', 'valid'),
+            ('bond', 'bending_variant = "euler_bernoulli"', '[beams.elastic]\nbending_variant = "euler_bernoulli"\n',
+             'beams.elastic.bending_variant', '"euler_bernoulli"', 'valid'),
+            ('bond', 'damping_law = "tsujix"', '[particles.contacts]\ndamping_law = "tsujix"\n',
+             'particles.contacts.damping_law', '"tsujix"', 'bad_name'),
+            ('bond', 'bending_variant = 3', '[beams.elastic]\nbending_variant = 3\n', 'beams.elastic.bending_variant',
+             '3', 'wrong_type'),
+            ('impact', 'density_kg_m3 = nan', '[particles.spheres]\ndensity_kg_m3 = nan\n',
+             'particles.spheres.density_kg_m3', 'nan', 'nan'),
+            ('impact', 'scene.dt_s = -1e-8', '[impact.scene]\ndt_s = -1e-8\n', 'impact.scene.dt_s', '-1e-8', 'negative'),
+            ('label', 'cracks.theta_bins = 0', '[analysis.cracks]\ntheta_bins = 0\n', 'analysis.cracks.theta_bins', '0',
+             'zero'),
+            ('fit', 'bootstrap.confidence = 1e30', '[analysis.bootstrap]\nconfidence = 1e30\n',
+             'analysis.bootstrap.confidence', '1e30', 'huge'),
+            ('bond', 'a duplicated key', '[beams.elastic]\nbending_variant = "printed"\nbending_variant = "printed"\n',
+             'beams.elastic.bending_variant', None, 'duplicate'),
+            ('impact', 'design.realizations = true (the stage does not read [design])',
+             '[impact.design]\nrealizations = true\n', 'impact.design.realizations', 'true', 'design'),
+            ('pack', 'an unknown section [particles.contact]', '[particles.contact]\ndamping_law = "viscous"\n',
+             'particles.contact', None, 'unknown')]:
+        out.append(Case(None, 'variant', stage, f'{stage} --variant: {desc}', text=text, vkey=key, value=value,
+                        kind=kind))
+    return out
+
+
 def cli_cases():
     out = []
     for opt, val in [('--speed', 'nan'), ('--speed', 'inf'), ('--speed', '0'), ('--speed', '-120'),
@@ -546,10 +586,11 @@ def stale_cases():
 
 def all_cases(src):
     rng = random.Random(SEED)
-    cases = control_cases() + param_cases(src, rng) + cli_cases() + design_cases() + h5_cases(rng) + stale_cases()
+    cases = control_cases() + param_cases(src, rng) + cli_cases() + design_cases() + h5_cases(rng) + stale_cases() + \
+        variant_cases()
     for i, c in enumerate(cases):
         tag = {'control': 'none', 'param': getattr(c, 'kind', ''), 'cli': 'cli', 'design': 'design',
-               'h5': c.mut[0] if c.group == 'h5' else '', 'stale': 'stale'}[c.group]
+               'h5': c.mut[0] if c.group == 'h5' else '', 'stale': 'stale', 'variant': 'variant'}[c.group]
         if c.group == 'param':
             target = (('scale:' if c.file == 'scale' else c.file + '.') + (f'{c.section}.{c.key}' if c.key else '')
                       ).rstrip('.')
@@ -559,6 +600,8 @@ def all_cases(src):
             target = c.opt.lstrip('-') + '=' + c.value
         elif c.group == 'design':
             target = f'{c.where}:{c.key or c.op}'
+        elif c.group == 'variant':
+            target = f'{c.kind}:{c.vkey or ""}'.rstrip(':')
         elif c.group == 'stale':
             target = f'{c.shape}:{c.what}' if c.stage in ('pack', 'bond') else c.what
         else:
@@ -652,6 +695,16 @@ class Runner:
             return argv, {'needles': [[case.opt]], 'labels': ['option']}
         if case.group == 'param':
             return self.prepare_param(case, d)
+        if case.group == 'variant':
+            self.write_params(d)
+            os.makedirs(os.path.join(d, 'params', 'variants'), exist_ok=True)
+            with open(os.path.join(d, VARIANT), 'wb') as f:
+                f.write(case.text.encode() if case.text is not None else
+                        bytes(random.Random(SEED + 1).randrange(256) for _ in range(512)))
+            needles = [[VARIANT]]
+            if case.vkey:
+                needles.append([case.vkey, case.vkey.split('.', 1)[1], case.vkey.split('.')[-1]])
+            return stage_argv(self.stages, case.stage, extra=['--variant', VARIANT]), {'needles': needles}
         if case.group == 'design':
             return self.prepare_design(case, d)
         if case.group == 'stale':
@@ -817,6 +870,7 @@ class Runner:
             if left:
                 return False, f'refused (rc {rc}) but left {left}', 'refusal leaves an output file'
             if case.group == 'control' or (case.group == 'h5' and case.mut[0] == 'repack') or \
+                    (case.group == 'variant' and case.kind == 'valid' and case.text) or \
                     getattr(case, 'kind', '') in ('same_int', 'same_exp'):
                 return False, f'refused (rc {rc}) a valid input', 'valid input refused'
             if missing:
@@ -916,7 +970,7 @@ class Runner:
             return problems + [f'unreadable output: {type(e).__name__}: {e}'], ''
         if case.group == 'stale' and STALE[case.what] in left:
             problems.append(f'stale file not removed: out/{STALE[case.what]}')
-        if case.group in ('control', 'cli', 'param', 'stale'):
+        if case.group in ('control', 'cli', 'param', 'stale', 'variant'):
             expected, forbid = self.expected_params(case, base_params)
             if forbid:
                 problems.append(forbid)
@@ -959,6 +1013,14 @@ class Runner:
         exp = dict(base_params)
         if case.group in ('control', 'stale'):
             return exp, None
+        if case.group == 'variant':
+            if case.kind in ('garbage', 'duplicate', 'unknown'):
+                return exp, f'a broken variant file accepted: {case.desc}'
+            if case.vkey and case.vkey in exp:
+                if case.kind in ('wrong_type', 'bad_name'):
+                    return exp, f'a broken variant file accepted: {case.desc}'
+                exp[case.vkey] = parse_literal(case.value)
+            return exp, None
         if case.group == 'cli':
             key = {'--speed': 'cli.speed_m_s', '--weibull-shape': 'cli.weibull_shape',
                    '--realization': 'cli.realization'}[case.opt]
@@ -992,6 +1054,9 @@ class Runner:
                 exp[scoped] = self.P[case.section][1][case.key]
             # a base file's key removed: only a default equal to the documented value is legitimate
             return exp, None
+        if getattr(case, 'kind', '') in ('wrong_type', 'bad_name'):
+            return exp, f'a {"wrong type" if case.kind == "wrong_type" else "name that is no choice"} accepted: ' \
+                        f'{scoped} = {case.value}'
         exp[scoped] = parse_literal(case.value)
         return exp, None
 
