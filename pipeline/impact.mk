@@ -8,9 +8,15 @@
 
 IMPACT_PARAMS := params/particles.toml params/impact.toml
 
-$(DATA)/design.mk: params/impact.toml $(SCALE_FILE) $(VARIANT_FILE) pipeline/design.py | deps $(DATA)
-	@/usr/bin/python3 pipeline/design.py params/impact.toml $(SCALE_FILE) $(VARIANT_FILE) > $@.tmp && mv $@.tmp $@
+# The design through the validated parameter reader (fragsim-params --design): the same errors,
+# naming file and key, as every stage's keys. Goals that run no stage do not read it (make clean
+# builds nothing).
+$(DATA)/design.mk: params/impact.toml $(SCALE_FILE) $(VARIANT_FILE) | build $(DATA)
+	+@$(BIN)/fragsim-params --design --params params/impact.toml --scale $(SCALE_FILE) $(if $(VARIANT_FILE),--variant $(VARIANT_FILE)) -o $@
+NO_DESIGN_GOALS := clean clean-data deps configure build test bench demo
+ifneq ($(if $(MAKECMDGOALS),$(filter-out $(NO_DESIGN_GOALS),$(MAKECMDGOALS)),all),)
 -include $(DATA)/design.mk
+endif
 
 REALIZATION_INDICES = $(shell seq 0 $$(( $(REALIZATIONS) - 1 )))
 PRIMARY_SHAPE = $(firstword $(SHAPES))

@@ -1,6 +1,8 @@
 // bond: Delaunay beams, stiffening while the field is lowered, relaxation, rest-state reset,
 // carving to the sphere or the bar, thresholds (SPEC §2.3–2.5). Writes the specimen artifact.
+#include <algorithm>
 #include <cstdio>
+#include <sstream>
 #include <numbers>
 
 #include "fragsim/engine/weibull.hpp"
@@ -10,6 +12,11 @@
 #include "fragsim/stagelib/stage_main.hpp"
 
 using namespace fragsim;
+
+namespace {
+constexpr std::size_t kMinSpecimenSpheres = 8;
+constexpr double kSolidFractionRange[2] = {0.4, 0.8};
+}  // namespace
 using io::Range;
 
 int main(int argc, char** argv) {
@@ -25,7 +32,7 @@ int main(int argc, char** argv) {
         const io::ParamSet set = stagelib::load_stage_params(args);
         io::ParamReader r(set, stagelib::stage_param_scope("bond", shape));
         const stagelib::Material m = stagelib::read_material(r);
-        const double max_length_factor = r.require<double>("bonding.delaunay.max_length_factor", Range::greater_than(0));
+        const double max_length_factor = r.require<double>("bonding.delaunay.max_length_factor", Range::at_least(1.0));  // touching spheres are R_i + R_j apart
         specimen::StiffeningPhase stiff;
         stiff.final_law = m.beam;
         stiff.initial_modulus_fraction = r.require<double>("bonding.stiffening.initial_modulus_fraction", Range::open(0, 1));
@@ -54,6 +61,21 @@ int main(int argc, char** argv) {
         if (agg.shape != shape)
           throw io::ArtifactError(in.path().string() + ": attribute 'shape' of '/': packed for the " + agg.shape +
                                   " specimen, but bond was asked for --specimen " + shape);
+        // The shape must lie inside the agglomerate, or it keeps every sphere of a rough ball.
+        const std::string shape_key = key + (shape == "sphere" ? ".diameter_m" : ".size_m");
+        {
+          const Vec3 c = specimen::centre_of_mass(agg.particles);
+          double farthest = 0.0;
+          for (const Vec3& x : agg.particles.position_m) farthest = std::max(farthest, (x - c).norm());
+          const double reach = shape == "sphere" ? 0.5 * size.x() : 0.5 * size.norm();
+          if (reach > farthest) {
+            std::ostringstream msg;
+            msg << "the " << shape << " reaches " << reach << " m from the centre, beyond the agglomerate's farthest sphere ("
+                << farthest << " m): it would keep every sphere of it; pack more spheres (packing." << shape
+                << ".count) or carve a smaller " << shape;
+            r.refuse(shape_key, msg.str());
+          }
+        }
         const auto progress = stagelib::progress_printer("bond");
         stiff.initial_field = agg.compaction_field;
 
@@ -63,6 +85,9 @@ int main(int argc, char** argv) {
         BeamStore beams = specimen::delaunay_beams(agg.particles, max_length_factor, &rec.delaunay);
         std::fprintf(stderr, "bond: %zu Delaunay edges, %zu dropped by the length rule, %zu beams\n",
                      rec.delaunay.finite_edges, rec.delaunay.dropped_long, beams.size());
+        if (beams.size() == 0)
+          r.refuse("bonding.delaunay.max_length_factor", "the length rule drops every one of the " +
+                                                             std::to_string(rec.delaunay.finite_edges) + " Delaunay edges: no beam");
         rec.stiffening = specimen::stiffen_and_relax(agg.particles, beams, m.sphere_contact(), stiff, progress);
 
         const Vec3 centre = specimen::centre_of_mass(agg.particles);
@@ -75,6 +100,13 @@ int main(int argc, char** argv) {
         // The specimen's own frame: centre of mass at the origin.
         const Vec3 com = specimen::centre_of_mass(s.particles);
         for (auto& x : s.particles.position_m) x -= com;
+        if (s.particles.size() < kMinSpecimenSpheres || s.beams.size() == 0) {
+          std::ostringstream msg;
+          msg << "the " << shape << " carves " << s.particles.size() << " spheres and " << s.beams.size()
+              << " beams from the agglomerate (at least " << kMinSpecimenSpheres << " spheres and a beam needed; D1 = "
+              << m.particle_diameter_large_m << " m)";
+          r.refuse(shape_key, msg.str());
+        }
         draw_thresholds(s.beams, m.strain_threshold, m.rotation_threshold_rad, threshold_seed);
 
         const double volume = shape == "sphere" ? std::numbers::pi * std::pow(size.x(), 3) / 6.0
@@ -83,6 +115,14 @@ int main(int argc, char** argv) {
         rec.rest = specimen::rest_check(s.particles, s.beams, m.beam, m.sphere_contact(), rest_steps,
                                         rest_dt_fraction, progress);
         const auto& f = rec.figures;
+        // After the run: a carved random packing holds 0.55-0.72 of its shape (the boundary
+        // spheres count whole); far outside, the shape and the agglomerate do not match.
+        if (!(f.solid_fraction >= kSolidFractionRange[0] && f.solid_fraction <= kSolidFractionRange[1])) {
+          std::ostringstream msg;
+          msg << "the carved " << shape << " has a solid fraction of " << f.solid_fraction << ", outside ["
+              << kSolidFractionRange[0] << ", " << kSolidFractionRange[1] << "] (its spheres' volume over the shape's)";
+          r.refuse(shape_key, msg.str());
+        }
         std::fprintf(stderr,
                      "bond: %s: %zu particles, %zu beams (%.3f per particle), solid fraction %.4f, "
                      "fabric eigenvalues %.4f %.4f %.4f, residual max force %.3g N, "

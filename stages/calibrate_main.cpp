@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
         const io::ArtifactReader in = stagelib::open_tensile_bar(args.inputs.at(0), m);
         const BondedSpecimen bar = stagelib::read_specimen(in);
         in.verify_content_hash();  // before using it (issue 12); hashed once, recorded below
+        stagelib::check_tensile_bar(bar, m, r, in.path().string());
         stagelib::CalibrationRecord rec;
         rec.bar_size_x_m = in.double_attribute("/", "shape_x_m");
         rec.bar_size_y_m = in.double_attribute("/", "shape_y_m");
@@ -68,7 +69,9 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, " 1/s\n");
         int count = 0;
         const auto t0 = std::chrono::steady_clock::now();
-        const scenes::CalibrationResult res = scenes::calibrate(
+        const scenes::CalibrationResult res = [&] {
+          try {
+            return scenes::calibrate(
             bar, start, m.sphere_contact(), cfg, stagelib::progress_printer("calibrate"),
             [&](const scenes::CalibrationIteration& it) {
               const auto& x = it.result;
@@ -82,6 +85,10 @@ int main(int argc, char** argv) {
                            x.failure_strain, static_cast<long long>(it.steps), it.dt_s, it.wall_s,
                            it.within_targets ? " within targets" : "");
             });
+          } catch (const scenes::TensileTooLong& e) {
+            stagelib::refuse_too_long(e, r, t);
+          }
+        }();
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         for (const auto& run : res.rates)
           std::fprintf(stderr, "calibrate: rate %g 1/s: E %.4g GPa, nu %.3f, strength %.4g MPa, failure strain %.5f (%.1f s)\n",

@@ -1,11 +1,13 @@
 // impact: one realization of the sphere hitting the plate at v_i (SPEC §4, §5.2). Checkpoints
 // every few steps; rerunning resumes from the newest valid checkpoint; SIGINT/SIGTERM write one
 // and exit non-zero.
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
 
+#include "fragsim/engine/timestep.hpp"
 #include "fragsim/scenes/impact/hertz_reference.hpp"
 #include "fragsim/scenes/impact/impact.hpp"
 #include "fragsim/stagelib/calibration_artifact.hpp"
@@ -21,6 +23,14 @@ using io::Range;
 namespace {
 volatile std::sig_atomic_t g_stop_signal = 0;
 extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+constexpr double kMinSeriesRows = 10;
+
+std::string fmt(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", x);
+  return b;
+}
 
 /// Provenance fields a checkpoint must share with the run that wants to resume from it.
 std::string resume_key(const io::Provenance& p) {
@@ -68,6 +78,8 @@ int main(int argc, char** argv) {
         c.max_time_s = r.require<double>("impact.scene.max_time_s", Range::greater_than(0));
         c.initial_gap_m = r.require<double>("impact.scene.initial_gap_m", Range::at_least(0));
         c.series_interval_steps = r.require<std::int64_t>("impact.recording.series_interval_steps", Range::at_least(1));
+        const double max_energy_error =
+            r.require<double>("impact.scene.max_energy_balance_error", Range::greater_than(0));
         c.snapshot_interval_steps = r.require<std::int64_t>("impact.recording.snapshot_interval_steps", Range::at_least(0));
         const auto snapshot_realizations = r.require<std::int64_t>("impact.recording.snapshot_realizations", Range::at_least(0));
         if (realization >= snapshot_realizations) c.snapshot_interval_steps = 0;
@@ -75,6 +87,12 @@ int main(int argc, char** argv) {
         c.wave_axis_radius_m = r.require<double>("impact.wave.axis_radius_m", Range::greater_than(0));
         c.wave_threshold_fraction = r.require<double>("impact.wave.threshold_fraction", Range::open(0, 1));
         r.finish();
+        // A run without end is refused before it starts.
+        if (const double steps = std::ceil(c.max_time_s / c.dt_s); !(steps <= kMaxRunSteps))
+          r.refuse("impact.scene.dt_s", "the run to impact.scene.max_time_s = " + fmt(c.max_time_s) + " s would take " +
+                                            fmt(steps) + " steps, more than the " + fmt(kMaxRunSteps) +
+                                            " any scene of the study needs");
+
 
         const io::ArtifactReader spec_in(specimen_path, stagelib::kSpecimenSchema, stagelib::kSpecimenVersion);
         const io::ArtifactReader cal_in(calibration_path, stagelib::kCalibrationSchema, stagelib::kCalibrationVersion);
@@ -96,6 +114,20 @@ int main(int argc, char** argv) {
         c.specimen_diameter_m = spec_in.double_attribute("/", "shape_x_m");  // the carving diameter D
         BondedSpecimen specimen = stagelib::read_specimen(spec_in);
         spec_in.verify_content_hash();
+        stagelib::check_specimen_matches(specimen.particles, m, r, spec_in.path().string());
+        {  // Hertz (P1) on the plate must hold for a free sphere hitting it at v_i: overlap < radius.
+          double r_min = HUGE_VAL, m_min = HUGE_VAL;
+          for (std::size_t i = 0; i < specimen.particles.size(); ++i) {
+            r_min = std::min(r_min, specimen.particles.radius_m[i]);
+            m_min = std::min(m_min, specimen.particles.mass_kg[i]);
+          }
+          const double overlap = hertz_max_overlap(m.plate_contact().hertz_stiffness(r_min), m_min, speed);
+          if (!(overlap < r_min))
+            r.refuse(m.plate_modulus_Pa < m.particle_hertz_modulus_Pa ? "particles.plate.youngs_modulus_Pa"
+                                                                      : "particles.spheres.hertz_modulus_Pa",
+                     "a sphere hitting the plate at " + fmt(speed) + " m/s would overlap it by " + fmt(overlap) +
+                         " m, more than its radius " + fmt(r_min) + " m: Hertz contact cannot hold");
+        }
         if (quiet_contact_times > 0.0) {
           // The quiet time in Hertz contact times of the calibrated sphere on the plate at v_i.
           double mass = 0.0;
@@ -108,7 +140,24 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "impact: quiet time %g Hertz contact times = %.3g us\n", quiet_contact_times,
                        c.quiet_time_s * 1e6);
         }
-        scenes::ImpactRun run(std::move(specimen), mat, c);
+        scenes::ImpactRun run = [&] {
+          try {
+            return scenes::ImpactRun(std::move(specimen), mat, c);
+          } catch (const UnstableTimeStep& e) {
+            // Name the parameter behind it: the damping when it, not the stiffness, sets the step.
+            const FrequencyBound& b = e.bound();
+            if (b.damping_ratio() > 0.75)
+              r.refuse(m.damping_key(b.damping_source == "tangential contact damping"),
+                       "the contact damping is too strong for the time step: " + std::string(e.what()));
+            r.refuse("impact.scene.dt_s", e.what());
+          }
+        }();
+        // A series that cannot hold the pulse and the energy balance.
+        if (const double rows = c.max_time_s / (c.dt_s * static_cast<double>(c.series_interval_steps)); rows < kMinSeriesRows)
+          r.refuse("impact.recording.series_interval_steps",
+                   "it records the series every " + fmt(c.series_interval_steps * c.dt_s) + " s, " + fmt(rows) +
+                       " rows up to impact.scene.max_time_s; the energy balance and the plate force need at least " +
+                       fmt(kMinSeriesRows));
 
         io::Provenance prov = stagelib::make_provenance(
             "impact", r, {spec_in.as_input(), cal_in.as_input()},
@@ -195,6 +244,14 @@ int main(int argc, char** argv) {
                      sum.end_reason.c_str(), static_cast<long long>(sum.steps), sum.end_time_s * 1e6, sum.broken,
                      sum.beams, sum.contact_time_s * 1e6, hertz.contact_time_s * 1e6, sum.wave_speed_m_s,
                      sum.wave_speed_stderr_m_s, sum.wave_points, sum.energy_balance_max_rel_error);
+        if (!(sum.energy_balance_max_rel_error <= max_energy_error)) {
+          std::filesystem::remove(ckpt);  // the run is void: resuming it would only end here again
+          r.refuse("impact.scene.max_energy_balance_error",
+                   "the run's energy balance is off by " + fmt(sum.energy_balance_max_rel_error) +
+                       " of E(0), more than the limit " + fmt(max_energy_error) +
+                       ": its result is void (a time step too close to the critical one, or damping the step "
+                       "cannot resolve); no artifact written");
+        }
         stagelib::write_impact(args.output, run, sum, hertz, prov);
         std::filesystem::remove(ckpt);
       });

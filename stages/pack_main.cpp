@@ -45,10 +45,19 @@ int main(int argc, char** argv) {
         c.dt_fraction = r.require<double>("packing.compaction.dt_fraction", Range::open(0, 1));
         c.skin_diameters = r.require<double>("packing.compaction.skin_diameters", Range::greater_than(0));
         c.sort_interval_steps = r.require<std::int64_t>("packing.compaction.sort_interval_steps", Range::at_least(0));
+        if (c.min_steps > c.max_steps)
+          r.reject("packing.compaction.min_steps", "at most packing.compaction.max_steps = " + std::to_string(c.max_steps),
+                   std::to_string(c.min_steps));
         r.finish();
 
-        const specimen::PackingResult result =
-            specimen::pack(mix, m.sphere_contact().effective_modulus_Pa, gas, c, seed, stagelib::progress_printer("pack"));
+        const specimen::PackingResult result = [&] {
+          try {
+            return specimen::pack(mix, m.sphere_contact().effective_modulus_Pa, gas, c, seed,
+                                  stagelib::progress_printer("pack"));
+          } catch (const specimen::PackingError& e) {  // name the parameter behind it
+            r.refuse("packing." + e.field(), e.what());
+          }
+        }();
         std::fprintf(stderr,
                      "pack: %zu spheres; gas %lld steps at dt %.3g s; compaction %lld steps at dt %.3g s; "
                      "final rms speed %.3g m/s, max %.3g m/s (%s)\n",

@@ -8,9 +8,19 @@
 // STAMP — only when it differs from what STAMP holds, so that make reruns a stage when a value it
 // reads changes, not when a file is touched, a comment edited, or another stage's key (the impact
 // design's speeds, say) changes. It is not a stage: no artifact, no provenance, no cost record.
+//
+//   fragsim-params --design --params params/impact.toml [--scale FILE] [--variant FILE] -o DESIGN_MK
+//
+// Reads the impact design ([design] of impact.toml, with the scale's and the variant's
+// impact.design overrides) through the same validated reader as every stage's keys, and writes it
+// as make variables: SPEEDS, REALIZATIONS, SHAPES (numbers in shortest round-trip form, so that
+// distinct values give distinct targets) and TWO_PART_SPEED (empty, with a note, when the
+// two-part fit's speed is not one of the speeds).
 // Exit status: 0 done (stamp current), 1 bad parameters or unwritable stamp, 2 bad command line.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -27,6 +37,44 @@
 namespace fs = std::filesystem;
 
 namespace {
+using fragsim::io::Range;
+
+std::string word(double v) {  // shortest round-trip: 120.0 -> 120, 1234567.8 -> 1234567.8
+  char buf[40];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+}
+
+/// The design as make variables (see the file comment); throws ParamError naming file and key.
+std::string design_make_text(const fragsim::io::ParamSet& set) {
+  fragsim::io::ParamReader r(set, {"impact.design"});
+  const auto speeds = r.require<std::vector<double>>("impact.design.speeds_m_s", Range::greater_than(0));
+  if (speeds.empty()) r.reject("impact.design.speeds_m_s", "at least one speed", "[]");
+  for (std::size_t k = 1; k < speeds.size(); ++k)
+    if (!(speeds[k] > speeds[k - 1]))
+      r.reject("impact.design.speeds_m_s", "distinct speeds in ascending order",
+               word(speeds[k - 1]) + " then " + word(speeds[k]));
+  const auto realizations = r.require<std::int64_t>("impact.design.realizations", Range::closed(1, 1e6));
+  const auto shapes = r.require<std::vector<double>>("impact.design.weibull_shapes", Range::greater_than(0));
+  if (shapes.empty() || shapes.size() > 2 || (shapes.size() == 2 && shapes[0] == shapes[1]))
+    r.reject("impact.design.weibull_shapes",
+             "one or two distinct shapes k > 0 (the first is the report's main scan, the second its disorder comparison)",
+             std::to_string(shapes.size()) + " values");
+  const double two_part = r.require<double>("impact.design.two_part_speed_m_s", Range::greater_than(0));
+  r.finish();
+  std::string text = "SPEEDS :=";
+  for (double v : speeds) text += " " + word(v);
+  text += "\nREALIZATIONS := " + std::to_string(realizations) + "\nSHAPES :=";
+  for (double k : shapes) text += " " + word(k);
+  const bool quoted = std::find(speeds.begin(), speeds.end(), two_part) != speeds.end();
+  if (!quoted)
+    std::fprintf(stderr,
+                 "fragsim-params: impact.design.two_part_speed_m_s = %s m/s is not one of the design's speeds: "
+                 "no two-part fit quoted (n/a in the report)\n",
+                 word(two_part).c_str());
+  text += "\nTWO_PART_SPEED := " + (quoted ? word(two_part) : std::string()) + "\n";
+  return text;
+}
+
 std::optional<std::string> file_text(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) return std::nullopt;
@@ -53,17 +101,25 @@ int main(int argc, char** argv) {
   std::vector<fs::path> params;
   std::optional<fs::path> scale, variant;
   fs::path output;
-  app.add_option("--stage", stage, "pack, bond, calibrate, survey, impact, label or fit")->required();
+  bool design = false;
+  auto* stage_opt = app.add_option("--stage", stage, "pack, bond, calibrate, survey, impact, label or fit");
+  auto* design_opt = app.add_flag("--design", design, "write the impact design as make variables instead of a stamp");
+  stage_opt->excludes(design_opt);
   app.add_option("--specimen", specimen, "sphere or bar (pack and bond)");
   app.add_option("--params", params, "parameter files, as given to the stage")->required();
   app.add_option("--scale", scale, "scale file, as given to the stage");
   app.add_option("--variant", variant, "model variant file, as given to the stage");
   app.add_option("-o,--output", output, "the stamp (rewritten only when its text changes)")->required();
   CLI11_PARSE(app, argc, argv);
+  if (stage.empty() && !design) {
+    std::fprintf(stderr, "fragsim-params: one of --stage or --design is required\n");
+    return 2;
+  }
   try {
     fragsim::io::ParamSet set = fragsim::io::load_params(params, scale, fragsim::io::OverrideScope::loaded_sections);
     if (variant) set.apply_overrides(*variant, fragsim::io::OverrideScope::loaded_sections);
-    const std::string text = set.canonical_text(fragsim::stagelib::stage_param_scope(stage, specimen));
+    const std::string text =
+        design ? design_make_text(set) : set.canonical_text(fragsim::stagelib::stage_param_scope(stage, specimen));
     if (file_text(output) != text) write_atomically(output, text);
     return 0;
   } catch (const std::exception& e) {

@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
         const io::ArtifactReader in = stagelib::open_tensile_bar(args.inputs.at(0), m);
         const BondedSpecimen bar = stagelib::read_specimen(in);
         in.verify_content_hash();  // before using it (issue 12); hashed once, recorded below
+        stagelib::check_tensile_bar(bar, m, r, in.path().string());
         scenes::TensileConfig test = settings.test;
         test.cross_section_m2 = in.double_attribute("/", "shape_x_m") * in.double_attribute("/", "shape_y_m");
         test.contacts_between_bonded = m.contacts_between_bonded;
@@ -58,7 +59,11 @@ int main(int argc, char** argv) {
                        strain_term.c_str(), between_bonded ? "on" : "off", rate, bar.particles.size());
           stagelib::SurveyRun run;
           run.strain_rate_1_s = rate;
-          run.curve = scenes::run_tensile(bar, micro.beam, m.sphere_contact(), test, stagelib::progress_printer("survey"));
+          try {
+            run.curve = scenes::run_tensile(bar, micro.beam, m.sphere_contact(), test, stagelib::progress_printer("survey"));
+          } catch (const scenes::TensileTooLong& e) {
+            stagelib::refuse_too_long(e, r, test);
+          }
           run.result = scenes::analyse_tensile(run.curve, settings.window);
           const auto& x = run.result;
           std::fprintf(stderr,

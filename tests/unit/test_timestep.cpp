@@ -296,6 +296,74 @@ TEST(TimeStep, IntegratorStabilityLimits) {
   EXPECT_GT(spectral_radius(gear_step(0.48)), 1.0 + 1e-6);  // "about 0.48" is not stable
 }
 
+/// The engine's velocity Verlet on x'' = -x - c v (w = 1): the force of a step is evaluated with
+/// the half-step velocity and kept for the next step's first kick, so one step is a 3x3 map on
+/// (x, v, a): v_h = v + dt a / 2, x' = x + dt v_h, a' = -x' - c v_h, v' = v_h + dt a' / 2.
+Eigen::Matrix3d damped_verlet_step(double dt, double c) {
+  Eigen::Matrix3d m;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector3d e = Eigen::Vector3d::Unit(k);
+    const double v_h = e[1] + 0.5 * dt * e[2], x = e[0] + dt * v_h, a = -x - c * v_h;
+    m.col(k) << x, v_h + 0.5 * dt * a, a;
+  }
+  return m;
+}
+
+// The damped critical step (Belytschko, Liu & Moran, eq. 6.2.15) against the stability threshold
+// of the engine's own Verlet update, computed here from its amplification matrix: the formula is
+// that threshold, from undamped (zeta = 0: 2 / omega) to a dashpot-dominated step (zeta = 100).
+TEST(TimeStep, DampedCriticalStepIsVerletThreshold) {
+  for (double zeta : {0.0, 0.01, 0.1, 0.5, 1.0, 3.0, 10.0, 100.0}) {
+    FrequencyBound bound;
+    bound.omega_max_rad_s = 1.0;
+    bound.damping_rate_1_s = 2.0 * zeta;
+    const double formula = critical_step_s(IntegratorKind::velocity_verlet, bound);
+    const double threshold =
+        stability_threshold([&](double dt) { return damped_verlet_step(dt, 2.0 * zeta); }, 3.0);
+    std::printf("[timestep damped] zeta %6.2f: critical step %.6f, Verlet threshold %.6f\n", zeta, formula, threshold);
+    // The scan brackets the threshold to 1e-3 and bisects it; at zeta = 0 the double root at
+    // dt = 2 makes the radius sensitive at sqrt(eps) (as in IntegratorStabilityLimits).
+    EXPECT_NEAR(formula, threshold, 1e-3 * formula) << "zeta " << zeta;
+    EXPECT_LE(spectral_radius(damped_verlet_step(0.999 * formula, 2.0 * zeta)), 1.0 + 1e-12);
+    EXPECT_GT(spectral_radius(damped_verlet_step(1.01 * formula, 2.0 * zeta)), 1.0 + 1e-9);
+  }
+  FrequencyBound dashpot;  // no stiffness: the dashpot's own limit 2 / c
+  dashpot.damping_rate_1_s = 4.0;
+  EXPECT_DOUBLE_EQ(critical_step_s(IntegratorKind::velocity_verlet, dashpot), 0.5);
+}
+
+// The damping a scene brings is in the bound: a Tsuji contact of gamma_n = 1e6 (a damping ratio
+// far above 1) makes the study's step unstable, and check_time_step says it is the damping.
+TEST(TimeStep, ContactDampingEntersTheBound) {
+  ParticleStore p;
+  p.add_sphere(Vec3::Zero(), kR, kRho);
+  p.add_sphere(Vec3(2 * kR, 0, 0), kR, kRho);
+  ForceModel model;
+  model.contacts = HertzContactLaw{3e9, 0.0, 0.0, 0.0, DampingLaw::tsuji};
+  const double overlap = 1e-6;
+  const FrequencyBound undamped = estimate_max_frequency(p, BeamStore{}, model, overlap, 1);
+  EXPECT_EQ(undamped.damping_rate_1_s, 0.0);
+  model.contacts->damping_normal = 1e6;
+  const FrequencyBound damped = estimate_max_frequency(p, BeamStore{}, model, overlap, 1);
+  EXPECT_EQ(damped.omega_max_rad_s, undamped.omega_max_rad_s);
+  EXPECT_GT(damped.damping_ratio(), 1e5);
+  EXPECT_EQ(damped.damping_source, "normal contact damping");
+  const double dt = 0.5 * critical_step_s(IntegratorKind::velocity_verlet, undamped);
+  try {
+    (void)check_time_step(dt, IntegratorKind::velocity_verlet, damped);
+    ADD_FAILURE() << "no UnstableTimeStep with gamma_n = 1e6";
+  } catch (const UnstableTimeStep& e) {
+    EXPECT_NE(std::string(e.what()).find("normal contact damping"), std::string::npos) << e.what();
+    EXPECT_GT(e.bound().damping_ratio(), 1e5);
+  }
+  // The viscous law's rate is gamma itself, whatever the overlap; drag adds its rate.
+  model.contacts = HertzContactLaw{3e9, 250.0, 0.0, 0.0, DampingLaw::viscous};
+  model.drag_rate_1_s = 1000.0;
+  const FrequencyBound viscous = estimate_max_frequency(p, BeamStore{}, model, overlap, 1);
+  EXPECT_DOUBLE_EQ(viscous.damping_rate_1_s, 1250.0);
+  EXPECT_EQ(viscous.damping_source, "drag");
+}
+
 // A stability limit must not exceed the true threshold, or check_time_step accepts a step at which
 // the integrator grows. The computed Gear threshold is 0.31297; the engine's 0.3130 is rounded up
 // (spectral radius 1 + 1.5e-9 there: harmless in practice, but not a bound).

@@ -663,6 +663,11 @@ void ParamReader::reject(std::string_view key, const std::string& expected, cons
   impl_->fail(key, expected, got);
 }
 
+void ParamReader::refuse(std::string_view key, const std::string& why) const {
+  const auto where = impl_->origin(key);
+  throw ParamError(where.file.string() + ": key '" + where.key + "': " + why);
+}
+
 void ParamReader::finish() {
   std::vector<std::string> problems;
   for (const auto& [key, where] : impl_->set.origins) {

@@ -142,6 +142,9 @@ class ParamReader {
   /// length, a relation between keys): ParamError naming the file the value came from and the key.
   [[noreturn]] void reject(std::string_view key, const std::string& expected, const std::string& got) const;
 
+  /// Rejects a value whose consequence only the run can show (a time step its damping makes
+  /// unstable, a shape that carves nothing): ParamError "<file>: key '<key>': <why>".
+  [[noreturn]] void refuse(std::string_view key, const std::string& why) const;
   /// Resolved parameters (every key read, defaults included) as TOML: one `full.dotted.key = value`
   /// line per value, sorted by key, numbers in shortest round-trip form. Needs finish().
   [[nodiscard]] std::string canonical_text() const;

@@ -1,7 +1,10 @@
 #include "fragsim/specimen/packing.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <sstream>
+#include <string>
 
 #include "fragsim/engine/simulation.hpp"
 #include "fragsim/engine/weibull.hpp"
@@ -26,12 +29,39 @@ double chosen_dt(const ParticleStore& p, const ForceModel& model, double overlap
                                    estimate_max_frequency(p, BeamStore{}, model, overlap, 1));
 }
 
+/// Hertz (P1) holds for overlaps small against the radius; a phase whose hardest collision would
+/// overlap a sphere by its whole radius cannot be resolved by any step.
+void check_overlap(const ParticleStore& p, double overlap, double speed, const std::string& field,
+                   const char* phase) {
+  double r_min = HUGE_VAL;
+  for (double r : p.radius_m) r_min = std::min(r_min, r);
+  if (overlap >= r_min) {
+    std::ostringstream msg;
+    msg << "the " << phase << "'s hardest collision (" << speed << " m/s) would overlap two spheres by "
+        << overlap << " m, more than a sphere's radius " << r_min << " m: Hertz contact cannot hold";
+    throw PackingError(field, msg.str());
+  }
+}
+
+/// The Simulation of a phase, with its damped time-step check (timestep.hpp) named by setting.
+Simulation phase_simulation(ParticleStore&& p, const ForceModel& model, const SimulationConfig& cfg,
+                            const std::string& damping_field, const std::string& drag_field) {
+  try {
+    return Simulation(std::move(p), BeamStore{}, model, cfg);
+  } catch (const UnstableTimeStep& e) {
+    const bool drag = e.bound().damping_source == "drag";
+    throw PackingError(drag ? drag_field : damping_field,
+                       std::string(drag ? "the drag" : "the contact damping") +
+                           " is too strong for the phase's time step: " + e.what());
+  }
+}
+
 /// Runs up to `max_steps` steps of `model` on `p` (velocity Verlet), sorting the store in space
 /// (spatial_order, cells of `cell_m`) first and every `sort_interval` steps (0: only first), and
 /// calls `every_100(sim, step)` every 100 steps: true stops the run. Returns the steps done; adds
 /// the wall time per phase to `times`.
 std::int64_t run_sorted(ParticleStore& p, const ForceModel& model, const SimulationConfig& cfg,
-                        std::int64_t max_steps, std::int64_t sort_interval, double cell_m,
+                        const std::string& phase, std::int64_t max_steps, std::int64_t sort_interval, double cell_m,
                         const std::function<bool(const Simulation&, std::int64_t)>& every_100,
                         PhaseTimes& times) {
   std::int64_t s = 0;
@@ -40,7 +70,7 @@ std::int64_t run_sorted(ParticleStore& p, const ForceModel& model, const Simulat
     if (model.periodic_box)
       for (auto& x : p.position_m) x = model.periodic_box->wrap(x);
     p.reorder(spatial_order(p, cell_m));
-    Simulation sim(std::move(p), BeamStore{}, model, cfg);
+    Simulation sim = phase_simulation(std::move(p), model, cfg, phase + ".damping_normal", phase + ".drag_rate_1_s");
     const std::int64_t segment_end = sort_interval > 0 ? std::min(max_steps, s + sort_interval) : max_steps;
     bool stop = false;
     for (; s < segment_end && !stop; ++s) {
@@ -73,6 +103,13 @@ PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPha
   const double box = std::cbrt(gas.box_volume_factor * volume);
   const int side = static_cast<int>(std::ceil(std::cbrt(static_cast<double>(mix.count))));
   const double spacing = box / side;
+  if (spacing <= mix.diameter_large_m) {
+    std::ostringstream msg;
+    msg << "a box of " << gas.box_volume_factor << " times the spheres' volume puts the initial lattice's " << side
+        << "^3 sites " << spacing << " m apart, no more than a large sphere's diameter " << mix.diameter_large_m
+        << " m: neighbours start overlapping; a gas needs a larger box";
+    throw PackingError("gas.box_volume_factor", msg.str());
+  }
   for (int k = 0; k < mix.count; ++k) {
     const int x = k % side, y = (k / side) % side, z = k / (side * side);
     p.add_sphere(spacing * Vec3(x + 0.5, y + 0.5, z + 0.5), radius[k], mix.density_kg_m3);
@@ -101,12 +138,13 @@ PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPha
     model.contacts = HertzContactLaw{contact_modulus_Pa};
     model.periodic_box = PeriodicBox{Vec3::Zero(), Vec3::Constant(box)};
     const double overlap = collision_overlap(p, contact_modulus_Pa, 4.0 * gas.speed_m_s);
+    check_overlap(p, overlap, 4.0 * gas.speed_m_s, "gas.speed_m_s", "gas");
     SimulationConfig cfg;
     cfg.dt_s = chosen_dt(p, model, overlap, gas.dt_fraction);
     cfg.contact_overlap_ref_m = overlap;
     cfg.neighbor_skin_m = gas.skin_diameters * mix.diameter_large_m;
     if (gas.steps > 0)
-      run_sorted(p, model, cfg, gas.steps, gas.sort_interval_steps, mix.diameter_large_m,
+      run_sorted(p, model, cfg, "gas", gas.steps, gas.sort_interval_steps, mix.diameter_large_m,
                  [&](const Simulation&, std::int64_t s) {
                    if (progress) progress("gas", s, gas.steps);
                    return false;
@@ -130,6 +168,7 @@ PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPha
     double infall = std::sqrt(compaction.acceleration_m_s2 * box);
     if (compaction.drag_rate_1_s > 0.0) infall = std::min(infall, compaction.acceleration_m_s2 / compaction.drag_rate_1_s);
     const double overlap = collision_overlap(p, contact_modulus_Pa, 2.0 * infall);
+    check_overlap(p, overlap, 2.0 * infall, "compaction.acceleration_m_s2", "compaction");
     SimulationConfig cfg;
     cfg.dt_s = chosen_dt(p, model, overlap, compaction.dt_fraction);
     cfg.contact_overlap_ref_m = overlap;
@@ -137,7 +176,7 @@ PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPha
     cfg.neighbor_skin_m = compaction.skin_diameters * mix.diameter_large_m;
     for (auto& v : p.velocity_m_s) v.setZero();
     const std::int64_t s = run_sorted(
-        p, model, cfg, compaction.max_steps, compaction.sort_interval_steps, mix.diameter_large_m,
+        p, model, cfg, "compaction", compaction.max_steps, compaction.sort_interval_steps, mix.diameter_large_m,
         [&](const Simulation& sim, std::int64_t step) {
           if (progress) progress("compaction", step, compaction.max_steps);
           return step >= compaction.min_steps && rms_speed(sim.particles()) < compaction.stop_speed_m_s;
@@ -149,6 +188,18 @@ PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPha
     out.final_rms_speed_m_s = rms_speed(p);
     out.settled = out.final_rms_speed_m_s < compaction.stop_speed_m_s;
     p.reorder(spatial_order(p, mix.diameter_large_m));  // the specimens and impacts walk it in order
+    // Gathered? Every sphere within twice the radius of a ball of the spheres' volume at solid
+    // fraction 0.5 (a loose random packing holds 0.55-0.64), plus two diameters of rough surface.
+    const double gathered_m = 2.0 * std::cbrt(3.0 * volume / (4.0 * std::numbers::pi * 0.5)) + 2.0 * mix.diameter_large_m;
+    double farthest = 0.0;
+    for (const Vec3& x : p.position_m) farthest = std::max(farthest, (x - out.compaction_field.centre_m).norm());
+    if (!(farthest <= gathered_m)) {
+      std::ostringstream msg;
+      msg << "the compaction did not gather the spheres: one lies " << farthest << " m from the centre, more than "
+          << gathered_m << " m (twice the radius of a packing of solid fraction 0.5); check "
+          << "compaction.acceleration_m_s2, drag_rate_1_s and max_steps";
+      throw PackingError("compaction.acceleration_m_s2", msg.str());
+    }
   }
   for (auto& v : p.velocity_m_s) v.setZero();
   for (auto& w : p.angular_velocity_rad_s) w.setZero();

@@ -4,6 +4,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
+#include <string>
 #include <string_view>
 
 #include "fragsim/engine/contact.hpp"
@@ -57,8 +59,23 @@ struct PackingResult {
   PhaseTimes phase_times;     ///< wall time per phase, both phases (the cost record's)
 };
 
+/// Settings under which the packing cannot work (refused before the phase they spoil runs), or a
+/// result that shows it did not (an agglomerate that never gathered). `field` names the setting
+/// at fault as "gas.<member>" or "compaction.<member>"; the stage maps it to its parameter key.
+class PackingError : public std::invalid_argument {
+ public:
+  PackingError(std::string field, const std::string& what) : std::invalid_argument(what), field_(std::move(field)) {}
+  [[nodiscard]] const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
+};
+
 /// Runs the gas and compaction phases with velocity Verlet (each phase with its own time step
 /// and only the contact physics it needs). `contact.effective_modulus_Pa` is the spheres' E*.
+/// Throws PackingError when the initial lattice overlaps (box too small), a phase's hardest
+/// collision would overlap a sphere by its radius (Hertz cannot hold), its damping or drag is
+/// too strong for its time step, or the agglomerate ends far larger than a packing can be.
 PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPhase& gas,
                    const CompactionPhase& compaction, std::uint64_t seed, const ProgressFn& progress);
 

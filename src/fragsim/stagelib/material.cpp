@@ -1,6 +1,10 @@
 #include "fragsim/stagelib/material.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <numbers>
+#include <sstream>
+#include <string>
 
 namespace fragsim::stagelib {
 
@@ -15,6 +19,33 @@ HertzContactLaw Material::plate_contact() const {
   return HertzContactLaw{effective_modulus(particle_hertz_modulus_Pa, particle_poisson_ratio,
                                            plate_modulus_Pa, plate_poisson_ratio),
                          damping_normal, 0.0, 0.0, damping_law};
+}
+
+std::string Material::damping_key(bool tangential) const {
+  const bool viscous = damping_law == DampingLaw::viscous;
+  return std::string("particles.contacts.") + (viscous ? "viscous_" : "tsuji_") + (tangential ? "tangential" : "normal") +
+         (viscous ? "_1_s" : "");
+}
+
+void check_specimen_matches(const ParticleStore& p, const Material& m, const io::ParamReader& r,
+                            const std::string& specimen_path) {
+  double r_max = 0.0, worst_density = m.particle_density_kg_m3;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    r_max = std::max(r_max, p.radius_m[i]);
+    const double rho = p.mass_kg[i] / (4.0 / 3.0 * std::numbers::pi * std::pow(p.radius_m[i], 3));
+    if (std::abs(rho - m.particle_density_kg_m3) > std::abs(worst_density - m.particle_density_kg_m3)) worst_density = rho;
+  }
+  const auto differs = [](double a, double b) { return !(std::abs(a - b) <= 1e-9 * std::abs(b)); };
+  const auto refuse = [&](const char* key, const char* what, double value, const char* unit) {
+    std::ostringstream msg;
+    msg << "the specimen " << specimen_path << " was built with spheres of " << what << ' ' << value << ' ' << unit
+        << " and the stage uses its spheres as they are; rebuild the specimen or restore the value";
+    r.refuse(key, msg.str());
+  };
+  if (differs(worst_density, m.particle_density_kg_m3))
+    refuse("particles.spheres.density_kg_m3", "density", worst_density, "kg/m^3");
+  if (p.size() > 0 && differs(2.0 * r_max, m.particle_diameter_large_m))
+    refuse("particles.spheres.diameter_large_m", "largest diameter", 2.0 * r_max, "m");
 }
 
 void read_beams(io::ParamReader& r, Material& m) {

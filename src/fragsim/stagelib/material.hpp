@@ -28,7 +28,15 @@ struct Material {
   [[nodiscard]] HertzContactLaw sphere_contact() const;
   /// Sphere on the frictionless plate: 1/E* = (1-nu_p^2)/E_p + (1-nu_w^2)/E_w.
   [[nodiscard]] HertzContactLaw plate_contact() const;
+  /// The parameter key of the damping coefficient in use ("particles.contacts.viscous_normal_1_s").
+  [[nodiscard]] std::string damping_key(bool tangential) const;
 };
+
+/// Refuses a specimen whose spheres contradict the particle parameters (the stage uses the
+/// specimen's masses and radii, so a changed density or size would be recorded but not used):
+/// their density and largest diameter must match particles.spheres.* to 1e-9.
+void check_specimen_matches(const ParticleStore& p, const Material& m, const io::ParamReader& r,
+                            const std::string& specimen_path);
 
 /// Reads every key of the "particles" section (params/particles.toml) into `m`.
 void read_particles(io::ParamReader& r, Material& m);

@@ -2,9 +2,11 @@
 
 #include <omp.h>
 
+#include <signal.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -44,6 +46,29 @@ double process_cpu_s() {
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 }  // namespace
+
+void remove_stale_temporaries(const std::filesystem::path& output) {
+  namespace fs = std::filesystem;
+  const fs::path folder = output.parent_path().empty() ? fs::path(".") : output.parent_path();
+  const std::string name = output.filename().string();
+  const std::string stem = output.stem().string();
+  const std::string prefixes[] = {name + ".tmp.", name + ".ckpt.tmp.", stem + ".xmf.tmp."};
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
+    const std::string file = entry.path().filename().string();
+    bool stale = file == name + ".cost.tmp";  // written and renamed by this process only
+    for (const std::string& prefix : prefixes) {
+      if (file.size() <= prefix.size() || file.compare(0, prefix.size(), prefix) != 0) continue;
+      const std::string pid_text = file.substr(prefix.size());
+      if (pid_text.find_first_not_of("0123456789") != std::string::npos || pid_text.size() > 9) continue;
+      const pid_t pid = static_cast<pid_t>(std::stol(pid_text));
+      // A process of that id on this host still writing it keeps it (kill 0 probes, sends nothing).
+      if (pid != ::getpid() && (::kill(pid, 0) != 0 && errno == ESRCH)) stale = true;
+    }
+    if (stale && fs::remove(entry.path(), ec))
+      std::fprintf(stderr, "removed %s, a temporary left by an interrupted run\n", entry.path().string().c_str());
+  }
+}
 
 void note_resumed_from_step(std::int64_t step) { g_resumed_from_step = step; }
 void note_phase_times(const PhaseTimes& times) { g_phase_times = times; }
@@ -100,6 +125,7 @@ int run_stage(const std::string& stage, int argc, char** argv,
   try {
     if (args.threads > 0) omp_set_num_threads(args.threads);
     if (!args.output.parent_path().empty()) std::filesystem::create_directories(args.output.parent_path());
+    remove_stale_temporaries(args.output);
     const auto start = std::chrono::steady_clock::now();
     body(args);
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -38,6 +38,11 @@ int run_stage(const std::string& stage, int argc, char** argv,
 void write_cost_record(const std::string& stage, const std::filesystem::path& artifact,
                        double wall_s, double cpu_s, int threads);
 
+/// Removes the temporaries an interrupted run of the same target left beside `output`
+/// (`<output>.tmp.<pid>`, `<output>.ckpt.tmp.<pid>`, `<stem>.xmf.tmp.<pid>` of a process that no
+/// longer exists, and `<output>.cost.tmp`), each with a message. run_stage calls it first.
+void remove_stale_temporaries(const std::filesystem::path& output);
+
 /// Tells the cost record of this run that it resumed from a checkpoint at `step`.
 void note_resumed_from_step(std::int64_t step);
 

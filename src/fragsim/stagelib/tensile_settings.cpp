@@ -29,6 +29,14 @@ TensileSettings read_tensile_settings(io::ParamReader& r) {
     throw io::ParamError("calibrate.analysis: window_upper_fraction must exceed window_lower_fraction");
   s.window.min_points = static_cast<std::size_t>(
       r.require<std::int64_t>("calibrate.analysis.min_window_points", Range::at_least(3)));
+  // The fit needs its points before the peak: the test must record several times as many.
+  if (const double records = t.max_strain / t.record_strain; records < 4.0 * static_cast<double>(s.window.min_points)) {
+    std::ostringstream msg;
+    msg << "a test to gauge strain " << t.max_strain << " records " << records << " points (calibrate.test.record_strain "
+        << t.record_strain << "), too few for a fit over calibrate.analysis.min_window_points = " << s.window.min_points
+        << " before the peak (4 times as many needed)";
+    r.refuse("calibrate.test.max_strain", msg.str());
+  }
   return s;
 }
 
@@ -71,6 +79,28 @@ io::ArtifactReader open_tensile_bar(const std::filesystem::path& path, const Mat
   check_drawn_with(in, "beams.thresholds.rotation_scale_deg", m.rotation_threshold_rad.scale * 180.0 / std::numbers::pi);
   check_drawn_with(in, "beams.thresholds.weibull_shape", m.strain_threshold.shape);
   return in;
+}
+
+void check_tensile_bar(const BondedSpecimen& bar, const Material& m, const io::ParamReader& r,
+                       const std::string& bar_path) {
+  check_specimen_matches(bar.particles, m, r, bar_path);
+  double length = 0.0;
+  for (double L : bar.beams.rest_length_m) length += L;
+  if (bar.beams.size() == 0) return;
+  length /= static_cast<double>(bar.beams.size());
+  if (m.beam.section.diameter_m > kMaxBeamAspect * length) {
+    std::ostringstream msg;
+    msg << "a beam diameter of " << m.beam.section.diameter_m << " m is more than " << kMaxBeamAspect
+        << " times the mean beam length of " << bar_path << " (" << length << " m): no beam";
+    r.refuse("beams.elastic.diameter_m", msg.str());
+  }
+}
+
+void refuse_too_long(const scenes::TensileTooLong& e, const io::ParamReader& r, const scenes::TensileConfig& test) {
+  const char* key = test.mass_scale < 1e-2   ? "calibrate.test.mass_scale"
+                    : test.dt_fraction < 1e-2 ? "calibrate.test.dt_fraction"
+                                              : "calibrate.test.max_strain";
+  r.refuse(key, e.what());
 }
 
 }  // namespace fragsim::stagelib

@@ -25,4 +25,16 @@ void read_calibration_targets(io::ParamReader& r, scenes::CalibrationTargets& ta
 /// naming the file (and the key) otherwise ("rebuild the specimen").
 io::ArtifactReader open_tensile_bar(const std::filesystem::path& path, const Material& m);
 
+/// Refuses a bar the test cannot use with these parameters: spheres that contradict
+/// particles.spheres.* (check_specimen_matches), or a beam diameter beams.elastic.diameter_m
+/// above kMaxBeamAspect times the bar's mean beam length (a "beam" thicker than it is long, whose
+/// stiffness d^4 would shrink the step without end).
+void check_tensile_bar(const BondedSpecimen& bar, const Material& m, const io::ParamReader& r,
+                       const std::string& bar_path);
+inline constexpr double kMaxBeamAspect = 4.0;
+
+/// Refuses, naming the key most likely behind it, a tensile test that would run without end.
+[[noreturn]] void refuse_too_long(const scenes::TensileTooLong& e, const io::ParamReader& r,
+                                  const scenes::TensileConfig& test);
+
 }  // namespace fragsim::stagelib

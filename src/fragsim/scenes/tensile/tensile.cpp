@@ -126,8 +126,16 @@ TensileCurve run_tensile(const BondedSpecimen& bar, const BeamLaw& beams, const 
   c.n_middle = middle.size();
   c.dt_critical_s = critical_step(p, bar.beams, model, cfg.integrator);
   c.dt_s = cfg.dt_fraction * c.dt_critical_s;
+  const double steps_needed = std::ceil(cfg.max_strain / (cfg.strain_rate_1_s * c.dt_s));
+  if (!(steps_needed <= kMaxRunSteps)) {
+    std::ostringstream msg;
+    msg << "the test to gauge strain " << cfg.max_strain << " at " << cfg.strain_rate_1_s << " 1/s would take "
+        << steps_needed << " steps of dt = " << c.dt_s << " s (" << cfg.dt_fraction << " of the critical step, mass scale "
+        << cfg.mass_scale << "), more than the " << kMaxRunSteps << " any scene of the study needs";
+    throw TensileTooLong(msg.str());
+  }
   c.record_steps = std::max<std::int64_t>(1, std::llround(cfg.record_strain / (cfg.strain_rate_1_s * c.dt_s)));
-  const auto max_steps = static_cast<std::int64_t>(std::ceil(cfg.max_strain / (cfg.strain_rate_1_s * c.dt_s)));
+  const auto max_steps = static_cast<std::int64_t>(steps_needed);
 
   SimulationConfig sc;
   sc.integrator = cfg.integrator;

@@ -29,6 +29,13 @@ namespace fragsim::scenes {
 
 using TensileProgress = std::function<void(std::string_view phase, std::int64_t done, std::int64_t total)>;
 
+/// A tensile test that would need more than kMaxRunSteps steps (timestep.hpp): its time step is
+/// tiny against max_strain / rate (a mass scale or dt fraction far below 1, a stiff beam).
+class TensileTooLong : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
 struct TensileConfig {
   double strain_rate_1_s = 100.0;  ///< nominal d(strain)/dt of the gauge
   double layer_thickness_m = 0.5e-3;
