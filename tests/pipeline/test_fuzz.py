@@ -51,6 +51,8 @@ import errno
 import math
 import os
 import random
+import re
+import shlex
 import shutil
 import signal
 import subprocess
@@ -788,7 +790,8 @@ class Runner:
                 text = f.read()
             with open(path, 'w') as f:
                 f.write(edit_toml(text, section, key, 'set', case.value))
-        argv = ['/usr/bin/python3', os.path.join(self.src, 'pipeline', 'design.py'), 'params/impact.toml', SCALE]
+        os.symlink(os.path.join(self.src, 'pipeline'), os.path.join(d, 'pipeline'))
+        argv = design_command(self.src, self.stages)
         needles = [[rel]]
         if case.key:
             needles.append([case.key.split('.')[-1]])
@@ -885,6 +888,9 @@ class Runner:
         return True, 'accepted, checked' + (f' ({note})' if note else ''), None
 
     def judge_design(self, case, d, rc, err, expect):
+        left = sorted(os.listdir(os.path.join(d, 'out')))
+        if rc in (1, 2) and left:
+            return False, f'refused (rc {rc}) but left {left}', 'refusal leaves an output file'
         if rc in (1, 2):
             if 'Traceback' in err:
                 return False, f'refused (rc {rc}) with a Python traceback', 'design: traceback'
@@ -897,8 +903,11 @@ class Runner:
             return False, f'exit status {rc}' + (' (traceback)' if 'Traceback' in err else ''), \
                 'unexpected exit status'
         # accepted: the design as make sees it must hold exactly the values given
-        with open(os.path.join(d, 'stdout.txt')) as f:
+        target = os.path.join(d, 'out', 'design.mk')
+        with open(target if os.path.exists(target) else os.path.join(d, 'stdout.txt')) as f:
             mk = dict(line.split(' := ', 1) for line in f.read().splitlines() if ' := ' in line)
+        if not mk:
+            return False, 'accepted, but wrote no design (no SPEEDS := ... line)', 'accepted: design'
         given = self.design_values(d)
         problems = []
         if given is None:
@@ -1073,6 +1082,27 @@ class Runner:
             f.write(' '.join(argv) + '\n')
         ok, outcome, cat = self.judge(case, d, rc, err, expect)
         return ok, outcome, cat, dt, first_line(err), argv
+
+
+def design_command(src, stages):
+    """The design reader's command line as the Makefile runs it (pipeline/impact.mk, the recipe of
+    $(DATA)/design.mk), at this scale and without a variant, run from a case folder, writing
+    out/design.mk (or its stdout, for a recipe that redirects it)."""
+    default = ['/usr/bin/python3', 'pipeline/design.py', 'params/impact.toml', SCALE]
+    try:
+        with open(os.path.join(src, 'pipeline', 'impact.mk')) as f:
+            text = f.read()
+    except OSError:
+        return default
+    m = re.search(r'^\$\(DATA\)/design\.mk:.*\n\t[+@-]*(.*)$', text, re.M)
+    if not m:
+        return default
+    cmd = re.sub(r'\$\(if \$\(VARIANT_FILE\),[^()]*(\$\(VARIANT_FILE\))?[^()]*\)', '', m.group(1))
+    cmd = re.sub(r'\s*>\s*\$@\.tmp\s*&&\s*mv \$@\.tmp \$@\s*$', '', cmd)  # to stdout
+    for var, value in (('$(SCALE_FILE)', SCALE), ('$(VARIANT_FILE)', ''), ('$(BIN)', stages),
+                       ('$(BUILD)', os.path.dirname(stages)), ('$@', 'out/design.mk')):
+        cmd = cmd.replace(var, value)
+    return default if '$' in cmd or '>' in cmd else shlex.split(cmd)
 
 
 def refusal_category(expect, missing, err):
