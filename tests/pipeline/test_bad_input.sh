@@ -10,38 +10,6 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" "bad_input${3:+_$3}" "${1:-}" "${
 case $GROUP in params | scale | artifacts | cli | all) ;; *) echo "unknown group $GROUP" >&2; exit 2 ;; esac
 want() { [ "$GROUP" = all ] || [ "$GROUP" = "$1" ]; }
 
-N=0
-# bad DESC RC NEEDLES STAGE ARGS...: runs $STAGES/fragsim-STAGE ARGS... -o $TMP/out<N>/x.h5 and
-# checks: exit status RC; stderr contains every '|'-separated needle (fixed strings); the
-# output folder holds no file afterwards (no target, sidecar or temporary).
-bad() {
-  local desc=$1 want_rc=$2 needles=$3 stage=$4
-  shift 4
-  N=$((N + 1))
-  local out="$TMP/out$N" rc=0
-  timeout 120 "$STAGES/fragsim-$stage" "$@" -o "$out/x.h5" > "$TMP/stdout$N" 2> "$TMP/stderr$N" || rc=$?
-  echo "-- $N. $desc"
-  grep -v '%' "$TMP/stderr$N" | head -3 | sed 's/^/     stderr: /'
-  expect "exit status $rc (want $want_rc)" [ "$rc" = "$want_rc" ]
-  local needle missing=""
-  IFS='|' read -r -a list <<< "$needles"
-  for needle in "${list[@]}"; do
-    grep -qF -- "$needle" "$TMP/stderr$N" || missing="$missing '$needle'"
-  done
-  expect "stderr names${missing:+ (MISSING:$missing)} ${needles//|/ and }" [ -z "$missing" ]
-  expect "no output file ($(if [ -d "$out" ]; then listing "$out"; else echo 'no output folder'; fi))" \
-    bash -c '[ ! -d "$1" ] || [ -z "$(ls -A "$1")" ]' _ "$out"
-}
-
-# A private copy of the parameter files, edited per case and restored from the source after.
-P=$TMP/params
-fresh_params() { rm -rf "$P" && cp -r "$SRC/params" "$P"; }
-pack_args() { echo --params "$P/particles.toml" --params "$P/packing.toml" --scale "$P/scale/tiny.toml" \
-  --threads 1 --specimen "$1"; }
-bond_args() { echo --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/bonding.toml" \
-  --scale "$P/scale/tiny.toml" --threads 1 --specimen "$1" --in "$2"; }
-# (the paths under $TMP have no spaces, so the unquoted word splitting of these is safe)
-
 # A good agglomerate, for bond's parameter cases and to spoil (bar: bond reads bonding.bar.size_m).
 fresh_params
 if want params || want scale || want artifacts; then
