@@ -35,6 +35,10 @@ fragsim_pipeline_test(bad_cli test_bad_input.sh 120 cli)
 if(TARGET fragsim-calibrate AND TARGET fragsim-impact AND TARGET fragsim-label AND TARGET fragsim-fit
    AND TARGET fragsim-verify)
   fragsim_pipeline_test(bad_hashed_inputs test_bad_artifacts.sh 300)
+  # 4c. values that void a result or were refused for the wrong cause (issue 12 items 4-12): damping
+  # the step cannot resolve, runs without end, shapes that carve nothing, a density the specimen
+  # contradicts, an energy balance above its limit; a killed run's temporaries; the design reader (~15 s)
+  fragsim_pipeline_test(void_params test_void_params.sh 300)
 endif()
 # 5. the DAG through the Makefile (~60-90 s), its dry run (~30 s), a failing build (~5 s).
 # The first two run `make` with BUILD = this build folder, whose `build` node runs
