@@ -33,7 +33,8 @@ Verdict per case. PASS only for
     provenance (@params_toml) are exactly those of the files as mutated (the value was used, not
     replaced; NaN or inf is never legitimate), the recorded sphere parameters describe the
     particles it holds, its figures are finite and physically possible (agglomerate inside its
-    box, specimen solid fraction in [0.3, 0.8] with >= 20 spheres, impact energy balance <= 0.1
+    box and compacted (solid fraction > 0.45 inside its rms radius), specimen solid fraction in
+    [0.3, 0.8] with >= 20 spheres, impact energy balance <= 0.1
     with a force pulse recorded), no temporary or checkpoint is left; where the mutation cannot
     change the result (same recorded parameters, a key the stage does not read, a repacked input,
     a damaged part of an input the stage does not read), the output is bit-identical to the good
@@ -1250,6 +1251,16 @@ def plausibility(f, base, good):
         if x.size and (np.min(x) < -rmax or np.max(x) > L + rmax):
             bad.append(f'implausible result: spheres outside the box (extent [{np.min(x):.3g}, {np.max(x):.3g}] m, '
                        f'box {L:.3g} m)')
+        elif x.size:
+            # compacted: the solid fraction inside the rms radius about the centroid (good: 0.67-0.70;
+            # a random loose packing ~0.55; the gas before compaction ~0.12)
+            c = x.mean(axis=0)
+            dist = np.linalg.norm(x - c, axis=1)
+            g = math.sqrt(float(np.mean(dist ** 2)))
+            core = float(np.sum(r[dist < g] ** 3) / g ** 3) if g > 0 else 0.0
+            if not core >= 0.45:
+                bad.append(f'implausible result: not compacted (solid fraction {core:.3g} inside the rms radius '
+                           f'{g:.3g} m; a packing has > 0.45)')
     if schema == 'fragsim.specimen':
         sf, n = float(f.attrs.get('solid_fraction', -1)), int(f.attrs.get('n_particles', 0))
         if not 0.3 <= sf <= 0.8 or n < 20:
