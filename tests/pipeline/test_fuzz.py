@@ -14,7 +14,8 @@ parameter files copied, the mutated file a real file, the output `out/x.h5`):
     largest int64 for integers), tiny (1e-30; 1 for integers), duplicated key, an empty file,
     binary garbage, an unknown section; same values written differently (must change nothing);
   - impact command-line values (--speed, --weibull-shape, --realization);
-  - the design reader (pipeline/design.py, as the Makefile runs it) on mutated [design] keys;
+  - the design reader (the Makefile's recipe of design.mk: fragsim-params --design) on mutated
+    [design] keys;
   - HDF5 mutations of each stage's input artifacts: truncation, bit flips in a dataset's data,
     a foreign artifact (another kind), a missing dataset or attribute, a wrong shape, NaN, a
     wrong units attribute (those four also with the content hash recomputed, as a faulty writer
