@@ -5,6 +5,7 @@
 #include <sstream>
 #include <numbers>
 
+#include "fragsim/engine/timestep.hpp"
 #include "fragsim/engine/weibull.hpp"
 #include "fragsim/specimen/bonding.hpp"
 #include "fragsim/stagelib/material.hpp"
@@ -36,11 +37,11 @@ int main(int argc, char** argv) {
         specimen::StiffeningPhase stiff;
         stiff.final_law = m.beam;
         stiff.initial_modulus_fraction = r.require<double>("bonding.stiffening.initial_modulus_fraction", Range::open(0, 1));
-        stiff.ramp_steps = r.require<std::int64_t>("bonding.stiffening.ramp_steps", Range::at_least(0));
-        stiff.relax_steps = r.require<std::int64_t>("bonding.stiffening.relax_steps", Range::at_least(0));
+        stiff.ramp_steps = r.require<std::int64_t>("bonding.stiffening.ramp_steps", Range::closed(0, kMaxRunSteps));
+        stiff.relax_steps = r.require<std::int64_t>("bonding.stiffening.relax_steps", Range::closed(0, kMaxRunSteps));
         stiff.drag_rate_1_s = r.require<double>("bonding.stiffening.drag_rate_1_s", Range::at_least(0));
         stiff.dt_fraction = r.require<double>("bonding.stiffening.dt_fraction", Range::open(0, 1));
-        const auto rest_steps = r.require<std::int64_t>("bonding.rest_check.steps", Range::at_least(0));
+        const auto rest_steps = r.require<std::int64_t>("bonding.rest_check.steps", Range::closed(0, kMaxRunSteps));
         const double rest_dt_fraction = r.require<double>("bonding.rest_check.dt_fraction", Range::open(0, 1));
         const std::string key = "bonding." + shape;
         Vec3 size;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "fragsim/scenes/tensile/tensile.hpp"
+#include "fragsim/engine/timestep.hpp"
 #include "fragsim/stagelib/calibration_artifact.hpp"
 #include "fragsim/stagelib/material.hpp"
 #include "fragsim/stagelib/specimen_artifacts.hpp"
@@ -48,10 +49,10 @@ int main(int argc, char** argv) {
         cfg.quasi_static_tolerance = r.require<double>("calibrate.loop.quasi_static_tolerance", Range::greater_than(0));
         r.finish();
 
-        const io::ArtifactReader in = stagelib::open_tensile_bar(args.inputs.at(0), m);
+        const io::ArtifactReader in = stagelib::open_tensile_bar(args.inputs.at(0), m, r);
         const BondedSpecimen bar = stagelib::read_specimen(in);
         in.verify_content_hash();  // before using it (issue 12); hashed once, recorded below
-        stagelib::check_tensile_bar(bar, m, r, in.path().string());
+        stagelib::check_tensile_bar(bar, m, t, r, in.path().string());
         stagelib::CalibrationRecord rec;
         rec.bar_size_x_m = in.double_attribute("/", "shape_x_m");
         rec.bar_size_y_m = in.double_attribute("/", "shape_y_m");
@@ -87,6 +88,8 @@ int main(int argc, char** argv) {
             });
           } catch (const scenes::TensileTooLong& e) {
             stagelib::refuse_too_long(e, r, t);
+          } catch (const UnstableTimeStep& e) {
+            stagelib::refuse_unstable_step(e, r, m, "calibrate.test.dt_fraction");
           }
         }();
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

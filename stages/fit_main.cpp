@@ -40,11 +40,11 @@ std::string num(double x) {
 
 /// [lower, upper] from a two-element array, lower < upper, `start` (if any) inside it.
 std::pair<double, double> limits(io::ParamReader& r, const std::string& key, std::optional<double> start,
-                                 Range range) {
+                                 Range range, const std::string& start_key = {}) {
   const auto v = r.require<std::vector<double>>(key, range);
   if (v.size() != 2 || !(v[0] < v[1])) bad_key(key, "expected [lower, upper] with lower < upper");
   if (start && !(*start >= v[0] && *start <= v[1]))
-    bad_key(key, "expected limits around the start value " + num(*start) + ", got [" +
+    bad_key(key, "expected limits around the start value " + start_key + " = " + num(*start) + ", got [" +
                      num(v[0]) + ", " + num(v[1]) + "]");
   return {v[0], v[1]};
 }
@@ -66,10 +66,10 @@ analysis::AnalysisConfig read_config(io::ParamReader& r) {
   s.m_l = r.require<double>("analysis.combined.m_l_start", Range::greater_than(0.0));
   s.k_l = r.require<double>("analysis.combined.k_l_start", Range::greater_than(0.0));
   auto& l = c.combined_limits;
-  std::tie(l.tau_min, l.tau_max) = limits(r, "analysis.combined.tau_limits", s.tau, Range::any());
-  std::tie(l.m_o_min, l.m_o_max) = limits(r, "analysis.combined.m_o_limits", s.m_o, Range::greater_than(0.0));
-  std::tie(l.m_l_min, l.m_l_max) = limits(r, "analysis.combined.m_l_limits", s.m_l, Range::greater_than(0.0));
-  std::tie(l.k_l_min, l.k_l_max) = limits(r, "analysis.combined.k_l_limits", s.k_l, Range::greater_than(0.0));
+  std::tie(l.tau_min, l.tau_max) = limits(r, "analysis.combined.tau_limits", s.tau, Range::any(), "analysis.combined.tau_start");
+  std::tie(l.m_o_min, l.m_o_max) = limits(r, "analysis.combined.m_o_limits", s.m_o, Range::greater_than(0.0), "analysis.combined.m_o_start");
+  std::tie(l.m_l_min, l.m_l_max) = limits(r, "analysis.combined.m_l_limits", s.m_l, Range::greater_than(0.0), "analysis.combined.m_l_start");
+  std::tie(l.k_l_min, l.k_l_max) = limits(r, "analysis.combined.k_l_limits", s.k_l, Range::greater_than(0.0), "analysis.combined.k_l_start");
   c.q3_shape_start = r.require<double>("analysis.q3.shape_start", Range::greater_than(0.0));
   std::tie(c.q3_limits.s_c_min, c.q3_limits.s_c_max) =
       limits(r, "analysis.q3.s_c_limits", std::nullopt, Range::greater_than(0.0));  // s_c starts from the data

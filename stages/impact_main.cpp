@@ -43,7 +43,7 @@ std::string resume_key(const io::Provenance& p) {
 int main(int argc, char** argv) {
   double speed = 0.0;
   std::int64_t realization = 0;
-  double weibull_shape = 0.0;  // 0: the calibrated material's
+  std::optional<double> weibull_shape;  // absent: the calibrated material's
   std::filesystem::path specimen_path, calibration_path;
   return stagelib::run_stage(
       "impact", argc, argv,
@@ -101,11 +101,13 @@ int main(int argc, char** argv) {
                                   "': the impact needs the sphere specimen (specimen_sphere.h5)");
         stagelib::CalibratedMaterial cal = stagelib::read_calibrated_material(cal_in);
         cal_in.verify_content_hash();  // before using it (issue 12); hashed once, recorded below
-        if (weibull_shape != 0.0) {
-          if (!std::isfinite(weibull_shape) || !(weibull_shape > 0.0))
-            throw io::ParamError("--weibull-shape: expected a Weibull shape k > 0, got " + std::to_string(weibull_shape));
-          cal.strain_threshold.shape = weibull_shape;
-          cal.rotation_threshold_rad.shape = weibull_shape;
+        if (weibull_shape) {
+          if (!std::isfinite(*weibull_shape) || !(*weibull_shape >= stagelib::kMinWeibullShape))
+            throw io::ParamError("--weibull-shape: expected a Weibull shape k >= " + fmt(stagelib::kMinWeibullShape) +
+                                 " (smaller k draws thresholds spanning hundreds of decades, then infinite ones), got " +
+                                 fmt(*weibull_shape));
+          cal.strain_threshold.shape = *weibull_shape;
+          cal.rotation_threshold_rad.shape = *weibull_shape;
         }
         scenes::ImpactMaterial mat{cal.beam, cal.strain_threshold, cal.rotation_threshold_rad,
                                    m.sphere_contact(), m.plate_contact(), cal.macro_youngs_modulus_Pa,
@@ -121,12 +123,20 @@ int main(int argc, char** argv) {
             r_min = std::min(r_min, specimen.particles.radius_m[i]);
             m_min = std::min(m_min, specimen.particles.mass_kg[i]);
           }
-          const double overlap = hertz_max_overlap(m.plate_contact().hertz_stiffness(r_min), m_min, speed);
-          if (!(overlap < r_min))
+          const double k_plate = m.plate_contact().hertz_stiffness(r_min);
+          const double overlap = hertz_max_overlap(k_plate, m_min, speed);
+          // The fastest impact whose overlap stays below the radius: (P1) with delta_max = r.
+          const double v_max = std::sqrt(4.0 * k_plate * std::pow(r_min, 2.5) / (5.0 * m_min));
+          const std::string why = "a sphere hitting the plate at " + fmt(speed) + " m/s would overlap it by " +
+                                  fmt(overlap) + " m, more than its radius " + fmt(r_min) +
+                                  " m: Hertz contact cannot hold (these moduli resolve impacts up to " + fmt(v_max) +
+                                  " m/s)";
+          if (!(overlap < r_min)) {
+            if (v_max >= 1.0) throw io::ParamError("--speed: " + why);  // the speed, not the moduli
             r.refuse(m.plate_modulus_Pa < m.particle_hertz_modulus_Pa ? "particles.plate.youngs_modulus_Pa"
                                                                       : "particles.spheres.hertz_modulus_Pa",
-                     "a sphere hitting the plate at " + fmt(speed) + " m/s would overlap it by " + fmt(overlap) +
-                         " m, more than its radius " + fmt(r_min) + " m: Hertz contact cannot hold");
+                     why);
+          }
         }
         if (quiet_contact_times > 0.0) {
           // The quiet time in Hertz contact times of the calibrated sphere on the plate at v_i.
@@ -144,12 +154,7 @@ int main(int argc, char** argv) {
           try {
             return scenes::ImpactRun(std::move(specimen), mat, c);
           } catch (const UnstableTimeStep& e) {
-            // Name the parameter behind it: the damping when it, not the stiffness, sets the step.
-            const FrequencyBound& b = e.bound();
-            if (b.damping_ratio() > 0.75)
-              r.refuse(m.damping_key(b.damping_source == "tangential contact damping"),
-                       "the contact damping is too strong for the time step: " + std::string(e.what()));
-            r.refuse("impact.scene.dt_s", e.what());
+            stagelib::refuse_unstable_step(e, r, m, "impact.scene.dt_s");
           }
         }();
         // A series that cannot hold the pulse and the energy balance.

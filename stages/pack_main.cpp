@@ -1,6 +1,7 @@
 // pack: gas -> centripetal compaction (SPEC §2.1–2.2). Writes the agglomerate artifact.
 #include <cstdio>
 
+#include "fragsim/engine/timestep.hpp"
 #include "fragsim/specimen/packing.hpp"
 #include "fragsim/stagelib/material.hpp"
 #include "fragsim/stagelib/specimen_artifacts.hpp"
@@ -29,7 +30,7 @@ int main(int argc, char** argv) {
         specimen::GasPhase gas;
         gas.box_volume_factor = r.require<double>("packing.gas.box_volume_factor", Range::greater_than(2));
         gas.speed_m_s = r.require<double>("packing.gas.speed_m_s", Range::greater_than(0));
-        gas.steps = r.require<std::int64_t>("packing.gas.steps", Range::at_least(0));
+        gas.steps = r.require<std::int64_t>("packing.gas.steps", Range::closed(0, kMaxRunSteps));
         gas.dt_fraction = r.require<double>("packing.gas.dt_fraction", Range::open(0, 1));
         gas.skin_diameters = r.require<double>("packing.gas.skin_diameters", Range::greater_than(0));
         gas.sort_interval_steps = r.require<std::int64_t>("packing.gas.sort_interval_steps", Range::at_least(0));
@@ -40,8 +41,8 @@ int main(int argc, char** argv) {
         c.friction_coefficient = r.require<double>("packing.compaction.friction_coefficient", Range::at_least(0));
         c.drag_rate_1_s = r.require<double>("packing.compaction.drag_rate_1_s", Range::at_least(0));
         c.stop_speed_m_s = r.require<double>("packing.compaction.stop_speed_m_s", Range::greater_than(0));
-        c.min_steps = r.require<std::int64_t>("packing.compaction.min_steps", Range::at_least(0));
-        c.max_steps = r.require<std::int64_t>("packing.compaction.max_steps", Range::at_least(1));
+        c.min_steps = r.require<std::int64_t>("packing.compaction.min_steps", Range::closed(0, kMaxRunSteps));
+        c.max_steps = r.require<std::int64_t>("packing.compaction.max_steps", Range::closed(1, kMaxRunSteps));
         c.dt_fraction = r.require<double>("packing.compaction.dt_fraction", Range::open(0, 1));
         c.skin_diameters = r.require<double>("packing.compaction.skin_diameters", Range::greater_than(0));
         c.sort_interval_steps = r.require<std::int64_t>("packing.compaction.sort_interval_steps", Range::at_least(0));

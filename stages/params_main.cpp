@@ -118,6 +118,7 @@ int main(int argc, char** argv) {
   try {
     fragsim::io::ParamSet set = fragsim::io::load_params(params, scale, fragsim::io::OverrideScope::loaded_sections);
     if (variant) set.apply_overrides(*variant, fragsim::io::OverrideScope::loaded_sections);
+    set.refuse_keys_outside(fragsim::stagelib::all_param_scopes());
     const std::string text =
         design ? design_make_text(set) : set.canonical_text(fragsim::stagelib::stage_param_scope(stage, specimen));
     if (file_text(output) != text) write_atomically(output, text);

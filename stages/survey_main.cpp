@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "fragsim/scenes/tensile/tensile.hpp"
+#include "fragsim/engine/timestep.hpp"
 #include "fragsim/stagelib/material.hpp"
 #include "fragsim/stagelib/specimen_artifacts.hpp"
 #include "fragsim/stagelib/stage_main.hpp"
@@ -43,10 +44,10 @@ int main(int argc, char** argv) {
         if (rates.empty()) throw io::ParamError("calibrate.survey.strain_rates_1_s: expected at least one rate");
         r.finish();
 
-        const io::ArtifactReader in = stagelib::open_tensile_bar(args.inputs.at(0), m);
+        const io::ArtifactReader in = stagelib::open_tensile_bar(args.inputs.at(0), m, r);
         const BondedSpecimen bar = stagelib::read_specimen(in);
         in.verify_content_hash();  // before using it (issue 12); hashed once, recorded below
-        stagelib::check_tensile_bar(bar, m, r, in.path().string());
+        stagelib::check_tensile_bar(bar, m, settings.test, r, in.path().string());
         scenes::TensileConfig test = settings.test;
         test.cross_section_m2 = in.double_attribute("/", "shape_x_m") * in.double_attribute("/", "shape_y_m");
         test.contacts_between_bonded = m.contacts_between_bonded;
@@ -63,6 +64,8 @@ int main(int argc, char** argv) {
             run.curve = scenes::run_tensile(bar, micro.beam, m.sphere_contact(), test, stagelib::progress_printer("survey"));
           } catch (const scenes::TensileTooLong& e) {
             stagelib::refuse_too_long(e, r, test);
+          } catch (const UnstableTimeStep& e) {
+            stagelib::refuse_unstable_step(e, r, m, "calibrate.test.dt_fraction");
           }
           run.result = scenes::analyse_tensile(run.curve, settings.window);
           const auto& x = run.result;

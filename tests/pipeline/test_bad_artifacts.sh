@@ -167,6 +167,13 @@ bad "a +1 km position outlier (row 3), hash recomputed" "outlier.h5|/particles/p
 spoil sphere.h5 zero_q.h5 'd = f["particles/orientation"]; a = d[()]; a[5] = 0; d[...] = a' restamp
 bad "a zero quaternion (row 5), hash recomputed" "zero_q.h5|/particles/orientation|row 5|unit quaternion" impact \
   $(IMPACT_OF zero_q.h5)
+spoil sphere.h5 coincident.h5 'd = f["particles/position_m"]; a = d[()]; a[7] = a[6]; d[...] = a' restamp
+bad "two spheres at one position (rows 6 and 7), hash recomputed" \
+  "coincident.h5|/particles/position_m|row 7|closer than half" impact $(IMPACT_OF coincident.h5)
+spoil agg_bar.h5 agg_coincident.h5 'd = f["particles/position_m"]; a = d[()]; a[3] = a[2]; d[...] = a' restamp
+bad "bond: two spheres at one position in the agglomerate, hash recomputed" \
+  "agg_coincident.h5|/particles/position_m|row 3|closer than half" bond \
+  "${BOND_PARAMS[@]}" --scale "$TINY" --threads 1 --specimen bar --in agg_coincident.h5
 spoil sphere.h5 neg_r.h5 'd = f["particles/radius_m"]; a = d[()]; a[2] = -a[2]; d[...] = a' restamp
 bad "a negative radius (row 2), hash recomputed" "neg_r.h5|/particles/radius_m|row 2|> 0" impact \
   $(IMPACT_OF neg_r.h5)

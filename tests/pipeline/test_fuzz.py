@@ -294,6 +294,8 @@ OUT_OF_SCOPE = {  # (stage, shape): sections of its files that it does not read
                           'analysis.q3', 'analysis.two_part', 'analysis.solver', 'analysis.bootstrap'},
     ('fit', 'sphere'): set(),
 }
+# Files one stage reads whole (its scope is the file's section): it refuses any unknown section.
+WHOLE_FILE_READERS = {'analysis': 'fit'}
 # What each of these stage's runs costs, in relative units (accepted runs run the whole stage):
 # The survey's command line replaces these keys of the files (it surveys them):
 SURVEY_CLI_KEYS = {'beams.elastic.bending_variant', 'beams.thresholds.strain_term',
@@ -1049,6 +1051,12 @@ class Runner:
         read = in_scope(case.stage, case.shape, scoped) and (scoped in base_params or case.op == 'unknown'
                                                               or case.op == 'unknown_section')
         if case.op == 'unknown_section':
+            # A file one stage reads whole (fit: all of analysis.toml) has that stage refuse an
+            # unknown section; the others (label) must then change nothing. Elsewhere no stage
+            # would catch it: accepting it fails.
+            whole = WHOLE_FILE_READERS.get(case.file)
+            if whole and whole != case.stage:
+                return exp, None
             return exp, f'unknown section [{case.section}] accepted'
         if case.op == 'unknown':
             if read:

@@ -401,6 +401,16 @@ std::string ParamSet::canonical_text(const std::vector<std::string>& scope) cons
   return canonical_text_of(impl_->root, scope);
 }
 
+void ParamSet::refuse_keys_outside(const std::vector<std::string>& scopes) const {
+  std::string problems;
+  for (const auto& [key, where] : impl_->origins) {
+    if (key_in_scope(key, scopes)) continue;
+    problems += (problems.empty() ? "" : "\n") + where.file.string() + ": unknown key '" + where.key +
+                "' (no stage reads it)";
+  }
+  if (!problems.empty()) throw ParamError(problems);
+}
+
 ParamSet load_params(const std::vector<fs::path>& base_files,
                      const std::optional<fs::path>& scale_file, OverrideScope scope) {
   ParamSet params;

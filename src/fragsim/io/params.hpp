@@ -83,6 +83,10 @@ class ParamSet {
   /// The same for the keys under the dotted prefixes in `scope` only (a ParamReader's scope):
   /// what a stage reading that scope depends on (the DAG's parameter stamps, fragsim-params).
   [[nodiscard]] std::string canonical_text(const std::vector<std::string>& scope) const;
+  /// Throws one ParamError listing every key loaded that lies under none of the dotted prefixes in
+  /// `scopes` (every stage's together): a key or section no stage reads, which a stage's own
+  /// finish() cannot see when another stage's scope covers the rest of its file.
+  void refuse_keys_outside(const std::vector<std::string>& scopes) const;
 
  private:
   friend class ParamReader;

@@ -56,6 +56,40 @@ Simulation phase_simulation(ParticleStore&& p, const ForceModel& model, const Si
   }
 }
 
+/// After the compaction: throws PackingError unless the spheres gathered (every sphere within
+/// twice the radius of a ball of their volume `volume` at solid fraction 0.5, plus two diameters
+/// of rough surface) into a dense packing (see below).
+void check_packed(const ParticleStore& p, const Vec3& centre, double volume, double diameter_large_m) {
+  const double gathered_m = 2.0 * std::cbrt(3.0 * volume / (4.0 * std::numbers::pi * 0.5)) + 2.0 * diameter_large_m;
+  double farthest = 0.0;
+  for (const Vec3& x : p.position_m) farthest = std::max(farthest, (x - centre).norm());
+  // Dense? The solid fraction inside the rms radius (a uniform ball's r_rms = sqrt(3/5) R holds
+  // the packing's own fraction): above 0.45 for a packing (measured 0.67-0.70 at the tiny
+  // scale), 1/box_volume_factor for a gas that never gathered.
+  double r2 = 0.0;
+  for (const Vec3& x : p.position_m) r2 += (x - centre).squaredNorm();
+  const double r_rms = std::sqrt(r2 / static_cast<double>(p.size()));
+  double inside = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if ((p.position_m[i] - centre).norm() <= r_rms)
+      inside += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius_m[i], 3);
+  const double core_fraction = inside / (4.0 / 3.0 * std::numbers::pi * r_rms * r_rms * r_rms);
+  if (!(core_fraction >= 0.45)) {
+    std::ostringstream msg;
+    msg << "the compaction did not pack the spheres: the solid fraction inside their rms radius is " << core_fraction
+        << ", below 0.45 (a packing holds 0.55-0.70); check compaction.dt_fraction, acceleration_m_s2, "
+        << "min_steps and max_steps";
+    throw PackingError("compaction.dt_fraction", msg.str());
+  }
+  if (!(farthest <= gathered_m)) {
+    std::ostringstream msg;
+    msg << "the compaction did not gather the spheres: one lies " << farthest << " m from the centre, more than "
+        << gathered_m << " m (twice the radius of a packing of solid fraction 0.5); check "
+        << "compaction.acceleration_m_s2, drag_rate_1_s and max_steps";
+    throw PackingError("compaction.acceleration_m_s2", msg.str());
+  }
+}
+
 /// Runs up to `max_steps` steps of `model` on `p` (velocity Verlet), sorting the store in space
 /// (spatial_order, cells of `cell_m`) first and every `sort_interval` steps (0: only first), and
 /// calls `every_100(sim, step)` every 100 steps: true stops the run. Returns the steps done; adds
@@ -188,18 +222,9 @@ PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPha
     out.final_rms_speed_m_s = rms_speed(p);
     out.settled = out.final_rms_speed_m_s < compaction.stop_speed_m_s;
     p.reorder(spatial_order(p, mix.diameter_large_m));  // the specimens and impacts walk it in order
-    // Gathered? Every sphere within twice the radius of a ball of the spheres' volume at solid
-    // fraction 0.5 (a loose random packing holds 0.55-0.64), plus two diameters of rough surface.
-    const double gathered_m = 2.0 * std::cbrt(3.0 * volume / (4.0 * std::numbers::pi * 0.5)) + 2.0 * mix.diameter_large_m;
-    double farthest = 0.0;
-    for (const Vec3& x : p.position_m) farthest = std::max(farthest, (x - out.compaction_field.centre_m).norm());
-    if (!(farthest <= gathered_m)) {
-      std::ostringstream msg;
-      msg << "the compaction did not gather the spheres: one lies " << farthest << " m from the centre, more than "
-          << gathered_m << " m (twice the radius of a packing of solid fraction 0.5); check "
-          << "compaction.acceleration_m_s2, drag_rate_1_s and max_steps";
-      throw PackingError("compaction.acceleration_m_s2", msg.str());
-    }
+    // A run that stopped at max_steps says so (settled = 0, and bond refuses a loose carving); one
+    // that claims to have settled must have packed (a tiny dt_fraction "settles" a frozen gas).
+    if (out.settled) check_packed(p, out.compaction_field.centre_m, volume, mix.diameter_large_m);
   }
   for (auto& v : p.velocity_m_s) v.setZero();
   for (auto& w : p.angular_velocity_rad_s) w.setZero();

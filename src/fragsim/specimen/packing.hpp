@@ -75,7 +75,7 @@ class PackingError : public std::invalid_argument {
 /// and only the contact physics it needs). `contact.effective_modulus_Pa` is the spheres' E*.
 /// Throws PackingError when the initial lattice overlaps (box too small), a phase's hardest
 /// collision would overlap a sphere by its radius (Hertz cannot hold), its damping or drag is
-/// too strong for its time step, or the agglomerate ends far larger than a packing can be.
+/// too strong for its time step, or a settled agglomerate is far larger or looser than a packing.
 PackingResult pack(const SphereMix& mix, double contact_modulus_Pa, const GasPhase& gas,
                    const CompactionPhase& compaction, std::uint64_t seed, const ProgressFn& progress);
 

@@ -10,6 +10,12 @@ namespace fragsim::stagelib {
 
 using io::Range;
 
+namespace {
+/// Any modulus: > 0 and at most 1e13 Pa, ten times diamond's (1.2e12): beyond it a beam's or a
+/// contact's frequency overflows the step estimate.
+const Range kModulusRange{0.0, 1e13, false, true};
+}  // namespace
+
 HertzContactLaw Material::sphere_contact() const {
   return HertzContactLaw{particle_hertz_modulus_Pa / (1.0 - particle_poisson_ratio * particle_poisson_ratio),
                          damping_normal, damping_tangential, friction_coefficient, damping_law};
@@ -25,6 +31,15 @@ std::string Material::damping_key(bool tangential) const {
   const bool viscous = damping_law == DampingLaw::viscous;
   return std::string("particles.contacts.") + (viscous ? "viscous_" : "tsuji_") + (tangential ? "tangential" : "normal") +
          (viscous ? "_1_s" : "");
+}
+
+void refuse_unstable_step(const UnstableTimeStep& e, const io::ParamReader& r, const Material& m,
+                          const std::string& dt_key) {
+  const FrequencyBound& b = e.bound();
+  if (b.damping_ratio() > 0.75 && b.damping_source != "drag")
+    r.refuse(m.damping_key(b.damping_source == "tangential contact damping"),
+             "the contact damping is too strong for the time step: " + std::string(e.what()));
+  r.refuse(dt_key, e.what());
 }
 
 void check_specimen_matches(const ParticleStore& p, const Material& m, const io::ParamReader& r,
@@ -49,8 +64,8 @@ void check_specimen_matches(const ParticleStore& p, const Material& m, const io:
 }
 
 void read_beams(io::ParamReader& r, Material& m) {
-  m.beam.youngs_modulus_Pa = r.require<double>("beams.elastic.youngs_modulus_Pa", Range::greater_than(0));
-  m.beam.shear_modulus_Pa = r.require<double>("beams.elastic.shear_modulus_Pa", Range::greater_than(0));
+  m.beam.youngs_modulus_Pa = r.require<double>("beams.elastic.youngs_modulus_Pa", kModulusRange);
+  m.beam.shear_modulus_Pa = r.require<double>("beams.elastic.shear_modulus_Pa", kModulusRange);
   m.beam.section.diameter_m = r.require<double>("beams.elastic.diameter_m", Range::greater_than(0));
   m.beam.variant = r.choice<BendingVariant>(
       "beams.elastic.bending_variant",
@@ -59,7 +74,7 @@ void read_beams(io::ParamReader& r, Material& m) {
        {"study_literal", BendingVariant::study_literal}});
   m.beam.compression_breaks =
       r.choice<bool>("beams.thresholds.strain_term", {{"squared", true}, {"stretching", false}});
-  const double k = r.require<double>("beams.thresholds.weibull_shape", Range::greater_than(0));
+  const double k = r.require<double>("beams.thresholds.weibull_shape", Range::at_least(kMinWeibullShape));
   m.strain_threshold = {r.require<double>("beams.thresholds.strain_scale", Range::greater_than(0)), k};
   m.rotation_threshold_rad = {
       r.require<double>("beams.thresholds.rotation_scale_deg", Range::open(0, 180)) * std::numbers::pi / 180.0, k};
@@ -68,10 +83,10 @@ void read_beams(io::ParamReader& r, Material& m) {
 void read_particles(io::ParamReader& r, Material& m) {
   m.particle_diameter_large_m = r.require<double>("particles.spheres.diameter_large_m", Range::greater_than(0));
   m.particle_diameter_ratio = r.require<double>("particles.spheres.diameter_ratio", Range::closed(0.5, 1.0));
-  m.particle_density_kg_m3 = r.require<double>("particles.spheres.density_kg_m3", Range::greater_than(0));
-  m.particle_hertz_modulus_Pa = r.require<double>("particles.spheres.hertz_modulus_Pa", Range::greater_than(0));
+  m.particle_density_kg_m3 = r.require<double>("particles.spheres.density_kg_m3", Range{0.0, 1e5, false, true});  // osmium: 2.3e4
+  m.particle_hertz_modulus_Pa = r.require<double>("particles.spheres.hertz_modulus_Pa", kModulusRange);
   m.particle_poisson_ratio = r.require<double>("particles.spheres.poisson_ratio", Range::half_open(0, 0.5));
-  m.plate_modulus_Pa = r.require<double>("particles.plate.youngs_modulus_Pa", Range::greater_than(0));
+  m.plate_modulus_Pa = r.require<double>("particles.plate.youngs_modulus_Pa", kModulusRange);
   m.plate_poisson_ratio = r.require<double>("particles.plate.poisson_ratio", Range::half_open(0, 0.5));
   // The damping law picks its coefficients, whose units differ: 1/s (viscous) or none (Tsuji).
   m.damping_law = r.choice<DampingLaw>("particles.contacts.damping_law",

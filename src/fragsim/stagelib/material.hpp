@@ -2,12 +2,18 @@
 // engine's laws.
 #pragma once
 
+#include "fragsim/engine/timestep.hpp"
+
 #include "fragsim/engine/beams.hpp"
 #include "fragsim/engine/contact.hpp"
 #include "fragsim/engine/weibull.hpp"
 #include "fragsim/io/params.hpp"
 
 namespace fragsim::stagelib {
+
+/// The smallest Weibull shape k (P6) accepted: below it the thresholds span hundreds of decades,
+/// and below ~0.005 a draw overflows to infinity.
+inline constexpr double kMinWeibullShape = 0.1;
 
 struct Material {
   BeamLaw beam;
@@ -31,6 +37,12 @@ struct Material {
   /// The parameter key of the damping coefficient in use ("particles.contacts.viscous_normal_1_s").
   [[nodiscard]] std::string damping_key(bool tangential) const;
 };
+
+/// Refuses, naming its cause, a time step the stability check rejected: the damping key in use
+/// when the damping, not the stiffness, sets the critical step (damping ratio > 0.75), else
+/// `dt_key` (the scene's step or its fraction of the critical one).
+[[noreturn]] void refuse_unstable_step(const UnstableTimeStep& e, const io::ParamReader& r, const Material& m,
+                                       const std::string& dt_key);
 
 /// Refuses a specimen whose spheres contradict the particle parameters (the stage uses the
 /// specimen's masses and radii, so a changed density or size would be recorded but not used):

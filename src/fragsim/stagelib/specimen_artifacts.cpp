@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "fragsim/io/xdmf.hpp"
+#include "fragsim/engine/neighbors.hpp"
 #include "fragsim/stagelib/input_checks.hpp"
 
 namespace fragsim::stagelib {
@@ -16,6 +17,24 @@ void write_particles(io::ArtifactWriter& w, const ParticleStore& p) {
   w.write("particles/orientation", std::span<const Quat>(p.orientation), "1");
   w.write("particles/radius_m", std::span<const double>(p.radius_m), "m");
   w.write("particles/mass_kg", std::span<const double>(p.mass_kg), "kg");
+}
+
+/// No two spheres closer than half their radii' sum: a packing's overlaps are below 1 % of a
+/// radius, so such a pair is a damaged or duplicated row (and a coincident pair has no contact
+/// normal: "non-finite state after step 1").
+void check_no_coincident(const io::ArtifactReader& r, const ParticleStore& p) {
+  NeighborList near(0.0);
+  near.build(p);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (const std::int32_t j : near.neighbors(i)) {
+      if (static_cast<std::size_t>(j) <= i) continue;
+      const double d = (p.position_m[j] - p.position_m[i]).norm();
+      if (d < 0.5 * (p.radius_m[i] + p.radius_m[j]))
+        refuse_row(r, "particles/position_m", static_cast<std::size_t>(j),
+                   "sphere id " + std::to_string(p.id[j]) + " lies " + number_text(d) + " m from sphere id " +
+                       std::to_string(p.id[i]) + " (row " + std::to_string(i) +
+                       "), closer than half their radii's sum: no packing holds them (a damaged or duplicated row)");
+    }
 }
 
 ParticleStore read_particles(const io::ArtifactReader& r) {
@@ -35,6 +54,7 @@ ParticleStore read_particles(const io::ArtifactReader& r) {
     p.inertia_kg_m2[i] = 0.4 * mass[i] * radius[i] * radius[i];
     p.orientation[i] = q[i].normalized();
   }
+  check_no_coincident(r, p);
   return p;
 }
 

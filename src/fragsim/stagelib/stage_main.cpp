@@ -155,9 +155,20 @@ std::vector<std::string> stage_param_scope(std::string_view stage, std::string_v
                               "' (expected pack, bond, calibrate, survey, impact, label or fit)");
 }
 
+std::vector<std::string> all_param_scopes() {
+  std::vector<std::string> all = {"impact.design"};  // the DAG's (fragsim-params --design)
+  for (const char* stage : {"calibrate", "survey", "impact", "label", "fit"})
+    for (auto& s : stage_param_scope(stage)) all.push_back(std::move(s));
+  for (const char* stage : {"pack", "bond"})
+    for (const char* shape : {"sphere", "bar"})
+      for (auto& s : stage_param_scope(stage, shape)) all.push_back(std::move(s));
+  return all;
+}
+
 io::ParamSet load_stage_params(const StageArgs& args) {
   io::ParamSet set = io::load_params(args.params, args.scale, io::OverrideScope::loaded_sections);
   if (args.variant) set.apply_overrides(*args.variant, io::OverrideScope::loaded_sections);
+  set.refuse_keys_outside(all_param_scopes());
   return set;
 }
 

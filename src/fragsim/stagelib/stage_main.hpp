@@ -54,7 +54,11 @@ void note_phase_times(const PhaseTimes& times);
 /// stamp in the DAG covers (fragsim-params): one list for both.
 std::vector<std::string> stage_param_scope(std::string_view stage, std::string_view variant = {});
 
-/// Loads args.params (+ scale) for a stage that depends on exactly those files.
+/// Every stage's scopes together, and the DAG's impact.design: what some reader reads.
+std::vector<std::string> all_param_scopes();
+
+/// Loads args.params (+ scale, + variant) for a stage that depends on exactly those files, and
+/// refuses keys no stage reads (ParamSet::refuse_keys_outside).
 io::ParamSet load_stage_params(const StageArgs& args);
 
 /// Provenance of the artifact a stage writes (schema is filled by the schema's writer).

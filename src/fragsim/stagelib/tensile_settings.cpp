@@ -2,6 +2,7 @@
 
 #include "fragsim/stagelib/specimen_artifacts.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -41,7 +42,7 @@ TensileSettings read_tensile_settings(io::ParamReader& r) {
 }
 
 void read_calibration_targets(io::ParamReader& r, scenes::CalibrationTargets& g) {
-  g.youngs_modulus_Pa = r.require<double>("calibrate.targets.youngs_modulus_Pa", Range::greater_than(0));
+  g.youngs_modulus_Pa = r.require<double>("calibrate.targets.youngs_modulus_Pa", Range::closed(1e6, 1e13));  // a solid's
   g.youngs_modulus_tol_Pa = r.require<double>("calibrate.targets.youngs_modulus_tol_Pa", Range::greater_than(0));
   g.strength_Pa = r.require<double>("calibrate.targets.strength_Pa", Range::greater_than(0));
   g.strength_tol_Pa = r.require<double>("calibrate.targets.strength_tol_Pa", Range::greater_than(0));
@@ -62,28 +63,39 @@ double recorded_number(const io::ArtifactReader& in, const std::string& key) {
   throw io::ArtifactError(in.path().string() + ": provenance records no '" + key + "'");
 }
 
-void check_drawn_with(const io::ArtifactReader& in, const std::string& key, double expected) {
+void check_drawn_with(const io::ArtifactReader& in, const io::ParamReader& r, const std::string& key, double expected) {
   const double recorded = recorded_number(in, key);
-  if (std::abs(recorded - expected) > 1e-12 * std::abs(expected))
-    throw io::ArtifactError(in.path().string() + ": thresholds drawn with " + key + " = " + std::to_string(recorded) +
-                            ", but params give " + std::to_string(expected) + "; rebuild the specimen");
+  if (std::abs(recorded - expected) > 1e-12 * std::abs(expected)) {
+    std::ostringstream msg;
+    msg << "the bar " << in.path().string() << " has its thresholds drawn with " << key << " = " << recorded
+        << "; rebuild the specimen or restore the value";
+    r.refuse(key, msg.str());
+  }
 }
 }  // namespace
 
-io::ArtifactReader open_tensile_bar(const std::filesystem::path& path, const Material& m) {
+io::ArtifactReader open_tensile_bar(const std::filesystem::path& path, const Material& m, const io::ParamReader& r) {
   io::ArtifactReader in(path, kSpecimenSchema, kSpecimenVersion);
   if (in.string_attribute("/", "shape") != "bar")
     throw io::ArtifactError(in.path().string() + ": the tensile test needs the bar specimen, not '" +
                             in.string_attribute("/", "shape") + "'");
-  check_drawn_with(in, "beams.thresholds.strain_scale", m.strain_threshold.scale);
-  check_drawn_with(in, "beams.thresholds.rotation_scale_deg", m.rotation_threshold_rad.scale * 180.0 / std::numbers::pi);
-  check_drawn_with(in, "beams.thresholds.weibull_shape", m.strain_threshold.shape);
+  check_drawn_with(in, r, "beams.thresholds.strain_scale", m.strain_threshold.scale);
+  check_drawn_with(in, r, "beams.thresholds.rotation_scale_deg", m.rotation_threshold_rad.scale * 180.0 / std::numbers::pi);
+  check_drawn_with(in, r, "beams.thresholds.weibull_shape", m.strain_threshold.shape);
   return in;
 }
 
-void check_tensile_bar(const BondedSpecimen& bar, const Material& m, const io::ParamReader& r,
-                       const std::string& bar_path) {
+void check_tensile_bar(const BondedSpecimen& bar, const Material& m, const scenes::TensileConfig& test,
+                       const io::ParamReader& r, const std::string& bar_path) {
   check_specimen_matches(bar.particles, m, r, bar_path);
+  double z_lo = HUGE_VAL, z_hi = -HUGE_VAL;
+  for (const Vec3& x : bar.particles.position_m) z_lo = std::min(z_lo, x.z()), z_hi = std::max(z_hi, x.z());
+  if (!(3.0 * test.layer_thickness_m < z_hi - z_lo)) {
+    std::ostringstream msg;
+    msg << "clamp layers of " << test.layer_thickness_m << " m leave no gauge between them on the bar " << bar_path
+        << " (its centres span " << z_hi - z_lo << " m along z; each layer must be below a third of it)";
+    r.refuse("calibrate.test.layer_thickness_m", msg.str());
+  }
   double length = 0.0;
   for (double L : bar.beams.rest_length_m) length += L;
   if (bar.beams.size() == 0) return;

@@ -22,15 +22,16 @@ void read_calibration_targets(io::ParamReader& r, scenes::CalibrationTargets& ta
 
 /// Opens the bar specimen for the tensile test: a specimen artifact of shape "bar" whose
 /// thresholds (P6) were drawn at bond with the scales and shape of `m`; throws io::ArtifactError
-/// naming the file (and the key) otherwise ("rebuild the specimen").
-io::ArtifactReader open_tensile_bar(const std::filesystem::path& path, const Material& m);
+/// naming the file otherwise, or, for other threshold parameters, a ParamError naming the key and
+/// the bar ("rebuild the specimen or restore the value").
+io::ArtifactReader open_tensile_bar(const std::filesystem::path& path, const Material& m, const io::ParamReader& r);
 
 /// Refuses a bar the test cannot use with these parameters: spheres that contradict
-/// particles.spheres.* (check_specimen_matches), or a beam diameter beams.elastic.diameter_m
+/// particles.spheres.* (check_specimen_matches), clamp layers that leave no gauge, or a beam diameter beams.elastic.diameter_m
 /// above kMaxBeamAspect times the bar's mean beam length (a "beam" thicker than it is long, whose
 /// stiffness d^4 would shrink the step without end).
-void check_tensile_bar(const BondedSpecimen& bar, const Material& m, const io::ParamReader& r,
-                       const std::string& bar_path);
+void check_tensile_bar(const BondedSpecimen& bar, const Material& m, const scenes::TensileConfig& test,
+                       const io::ParamReader& r, const std::string& bar_path);
 inline constexpr double kMaxBeamAspect = 4.0;
 
 /// Refuses, naming the key most likely behind it, a tensile test that would run without end.
