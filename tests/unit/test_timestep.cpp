@@ -321,9 +321,10 @@ TEST(TimeStep, DampedCriticalStepIsVerletThreshold) {
     const double threshold =
         stability_threshold([&](double dt) { return damped_verlet_step(dt, 2.0 * zeta); }, 3.0);
     std::printf("[timestep damped] zeta %6.2f: critical step %.6f, Verlet threshold %.6f\n", zeta, formula, threshold);
-    // The scan brackets the threshold to 1e-3 and bisects it; at zeta = 0 the double root at
-    // dt = 2 makes the radius sensitive at sqrt(eps) (as in IntegratorStabilityLimits).
-    EXPECT_NEAR(formula, threshold, 1e-3 * formula) << "zeta " << zeta;
+    // The bisection converges to 2^-60 of the 1e-3 bracket; the radius test's 1e-12 slack moves
+    // a simple root by ~1e-12 relative, 1e-6 allows for it. At zeta = 0 the double root at dt = 2
+    // makes the radius sensitive at sqrt(eps) (as in IntegratorStabilityLimits): 1e-3 there.
+    EXPECT_NEAR(formula, threshold, (zeta == 0.0 ? 1e-3 : 1e-6) * formula) << "zeta " << zeta;
     EXPECT_LE(spectral_radius(damped_verlet_step(0.999 * formula, 2.0 * zeta)), 1.0 + 1e-12);
     EXPECT_GT(spectral_radius(damped_verlet_step(1.01 * formula, 2.0 * zeta)), 1.0 + 1e-9);
   }
@@ -347,7 +348,7 @@ TEST(TimeStep, ContactDampingEntersTheBound) {
   const FrequencyBound damped = estimate_max_frequency(p, BeamStore{}, model, overlap, 1);
   EXPECT_EQ(damped.omega_max_rad_s, undamped.omega_max_rad_s);
   EXPECT_GT(damped.damping_ratio(), 1e5);
-  EXPECT_EQ(damped.damping_source, "normal contact damping");
+  EXPECT_EQ(damped.damping_source, DampingSource::normal_contact);
   const double dt = 0.5 * critical_step_s(IntegratorKind::velocity_verlet, undamped);
   try {
     (void)check_time_step(dt, IntegratorKind::velocity_verlet, damped);
@@ -361,7 +362,7 @@ TEST(TimeStep, ContactDampingEntersTheBound) {
   model.drag_rate_1_s = 1000.0;
   const FrequencyBound viscous = estimate_max_frequency(p, BeamStore{}, model, overlap, 1);
   EXPECT_DOUBLE_EQ(viscous.damping_rate_1_s, 1250.0);
-  EXPECT_EQ(viscous.damping_source, "drag");
+  EXPECT_EQ(viscous.damping_source, DampingSource::drag);
 }
 
 // A stability limit must not exceed the true threshold, or check_time_step accepts a step at which

@@ -89,18 +89,28 @@ FrequencyBound estimate_max_frequency(const ParticleStore& p, const BeamStore& b
     }
     contact_damping = std::max(normal, tangential);
     if (contact_damping > 0.0)
-      out.damping_source = tangential > normal ? "tangential contact damping" : "normal contact damping";
+      out.damping_source = tangential > normal ? DampingSource::tangential_contact : DampingSource::normal_contact;
     if (contact_overlap_ref_m > 0.0) {
       out.omega_contact_rad_s = std::sqrt(lambda);
       for (double& s : per_sphere) s += contacts_per_sphere * lambda;
     }
   }
   out.damping_rate_1_s = contacts_per_sphere * contact_damping + model.drag_rate_1_s;
-  if (model.drag_rate_1_s > contacts_per_sphere * contact_damping) out.damping_source = "drag";
+  if (model.drag_rate_1_s > contacts_per_sphere * contact_damping) out.damping_source = DampingSource::drag;
   double worst_sum = 0.0;
   for (double s : per_sphere) worst_sum = std::max(worst_sum, s);
   out.omega_max_rad_s = std::sqrt(worst_sum);
   return out;
+}
+
+const char* to_string(DampingSource s) {
+  switch (s) {
+    case DampingSource::normal_contact: return "normal contact damping";
+    case DampingSource::tangential_contact: return "tangential contact damping";
+    case DampingSource::drag: return "drag";
+    case DampingSource::none: break;
+  }
+  return "no damping";
 }
 
 double critical_step_s(IntegratorKind integrator, const FrequencyBound& bound) {
@@ -134,7 +144,7 @@ TimeStepCheck check_time_step(double dt_s, IntegratorKind integrator, const Freq
             : bound.beam_mode.empty()                          ? "none"
                                                                : "beam " + bound.beam_mode);
     if (bound.damping_rate_1_s > 0.0)
-      msg << "; damping rate " << bound.damping_rate_1_s << " 1/s from the " << bound.damping_source
+      msg << "; damping rate " << bound.damping_rate_1_s << " 1/s from the " << to_string(bound.damping_source)
           << ", damping ratio " << bound.damping_ratio();
     msg << ")";
     throw UnstableTimeStep(msg.str(), bound);

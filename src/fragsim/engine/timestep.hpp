@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -13,6 +14,10 @@
 
 namespace fragsim {
 
+/// The explicit damping that dominates a FrequencyBound's damping rate.
+enum class DampingSource : std::uint8_t { none, normal_contact, tangential_contact, drag };
+const char* to_string(DampingSource s);
+
 struct FrequencyBound {
   double omega_max_rad_s = 0.0;   ///< upper bound on the assembled system's highest frequency
   double omega_beam_rad_s = 0.0;  ///< highest single-beam mode (axial, torsion or bending/shear)
@@ -21,7 +26,7 @@ struct FrequencyBound {
   /// Largest sum, on one sphere, of the explicit damping rates c/m (1/s) acting on it: contact
   /// dashpots (normal, and tangential where friction acts) at the reference overlap, and drag.
   double damping_rate_1_s = 0.0;
-  std::string damping_source;  ///< which of them dominates that sum ("normal contact damping", ...)
+  DampingSource damping_source = DampingSource::none;  ///< which of them dominates that sum
   /// zeta = c / (2 omega_max): the damping ratio of the stiffest mode under the largest damping.
   [[nodiscard]] double damping_ratio() const {
     return omega_max_rad_s > 0.0 ? damping_rate_1_s / (2.0 * omega_max_rad_s)

@@ -49,7 +49,7 @@ Simulation phase_simulation(ParticleStore&& p, const ForceModel& model, const Si
   try {
     return Simulation(std::move(p), BeamStore{}, model, cfg);
   } catch (const UnstableTimeStep& e) {
-    const bool drag = e.bound().damping_source == "drag";
+    const bool drag = e.bound().damping_source == DampingSource::drag;
     throw PackingError(drag ? drag_field : damping_field,
                        std::string(drag ? "the drag" : "the contact damping") +
                            " is too strong for the phase's time step: " + e.what());

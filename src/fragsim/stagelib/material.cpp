@@ -36,8 +36,8 @@ std::string Material::damping_key(bool tangential) const {
 void refuse_unstable_step(const UnstableTimeStep& e, const io::ParamReader& r, const Material& m,
                           const std::string& dt_key) {
   const FrequencyBound& b = e.bound();
-  if (b.damping_ratio() > 0.75 && b.damping_source != "drag")
-    r.refuse(m.damping_key(b.damping_source == "tangential contact damping"),
+  if (b.damping_ratio() > 0.75 && b.damping_source != DampingSource::drag)
+    r.refuse(m.damping_key(b.damping_source == DampingSource::tangential_contact),
              "the contact damping is too strong for the time step: " + std::string(e.what()));
   r.refuse(dt_key, e.what());
 }
