@@ -144,12 +144,12 @@ finish() {
   exit 1
 }
 
-# ---- refusal cases (test_bad_input.sh, test_void_params.sh) ---------------------------------
+# ---- refusal cases (test_bad_input.sh, test_bad_artifacts.sh, test_void_params.sh) ---------------------------------
 N=0
-# bad DESC RC NEEDLES STAGE ARGS...: runs $STAGES/fragsim-STAGE ARGS... -o $TMP/out<N>/x.h5 and
+# refused DESC RC NEEDLES STAGE ARGS...: runs $STAGES/fragsim-STAGE ARGS... -o $TMP/out<N>/x.h5 and
 # checks: exit status RC; stderr contains every '|'-separated needle (fixed strings); the
 # output folder holds no file afterwards (no target, sidecar or temporary).
-bad() {
+refused() {
   local desc=$1 want_rc=$2 needles=$3 stage=$4
   shift 4
   N=$((N + 1))
@@ -177,4 +177,3 @@ bond_args() { echo --params "$P/particles.toml" --params "$P/beams.toml" --param
   --scale "$P/scale/tiny.toml" --threads 1 --specimen "$1" --in "$2"; }
 # (the paths under $TMP have no spaces, so the unquoted word splitting of these is safe)
 # shellcheck disable=SC2034  # used by the sourcing scripts
-

@@ -48,26 +48,11 @@ check "an uninterrupted impact" quiet timeout 300 "$STAGES/fragsim-impact" $(imp
 check "label it" quiet timeout 300 "$STAGES/fragsim-label" --params "$P/analysis.toml" --in straight.h5 -o frag.h5
 attr() { "$PY" "$CHECKS" attr "$1" "$2" "$3"; }
 
-N=0
-# bad DESC NEEDLES STAGE ARGS...: runs $STAGES/fragsim-STAGE ARGS... -o out<N>/x.h5; checks exit 1,
-# that stderr holds every '|'-separated needle (fixed strings), and that out<N> stays empty.
+# bad DESC NEEDLES STAGE ARGS...: lib.sh's refusal check with exit status 1.
 bad() {
-  local desc=$1 needles=$2 stage=$3
-  shift 3
-  N=$((N + 1))
-  local out="out$N" rc=0
-  mkdir -p "$out"
-  timeout 120 "$STAGES/fragsim-$stage" "$@" -o "$out/x.h5" > /dev/null 2> "stderr$N" || rc=$?
-  echo "-- $N. $desc"
-  grep -v '%' "stderr$N" | grep -i 'error\|refus' | head -2 | cut -c1-300 | sed 's/^/     stderr: /'
-  expect "exit status $rc (want 1)" [ "$rc" = 1 ]
-  local needle missing=""
-  IFS='|' read -r -a list <<< "$needles"
-  for needle in "${list[@]}"; do
-    grep -qF -- "$needle" "stderr$N" || missing="$missing '$needle'"
-  done
-  expect "stderr names${missing:+ (MISSING:$missing)} ${needles//|/ and }" [ -z "$missing" ]
-  expect "no output file ($(listing "$out"))" [ -z "$(ls -A "$out")" ]
+  local desc=$1 needles=$2
+  shift 2
+  refused "$desc" 1 "$needles" "$@"
 }
 # spoil SRC OUT PYTHON [restamp]: copies SRC to OUT, runs PYTHON on it (f: the file opened r+);
 # with "restamp", stores the content hash of the result (a file as a faulty writer would leave it:

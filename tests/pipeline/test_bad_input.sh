@@ -22,61 +22,61 @@ if want params; then
 fresh_params
 line=$(grep -n '^steps = ' "$P/packing.toml" | head -1 | cut -d: -f1)
 sed -i 's/^steps = \(.*\)/steps = = \1/' "$P/packing.toml"
-bad "malformed TOML (packing.toml line $line: 'steps = = ...')" 1 "$P/packing.toml:$line" pack $(pack_args sphere)
+refused "malformed TOML (packing.toml line $line: 'steps = = ...')" 1 "$P/packing.toml:$line" pack $(pack_args sphere)
 
 fresh_params
 sed -i '/^\[gas\]/a stepz = 3' "$P/packing.toml"
-bad "unknown key gas.stepz in packing.toml" 1 "$P/packing.toml|gas.stepz" pack $(pack_args sphere)
+refused "unknown key gas.stepz in packing.toml" 1 "$P/packing.toml|gas.stepz" pack $(pack_args sphere)
 
 fresh_params
 sed -i 's/^speed_m_s = .*/speed_m_s = "fast"/' "$P/packing.toml"
-bad "wrong type: gas.speed_m_s = \"fast\"" 1 "$P/packing.toml|gas.speed_m_s" pack $(pack_args sphere)
+refused "wrong type: gas.speed_m_s = \"fast\"" 1 "$P/packing.toml|gas.speed_m_s" pack $(pack_args sphere)
 
 fresh_params
 sed -i '/^\[sphere\]/,/^\[/{/^seed = /d}' "$P/packing.toml"
-bad "missing key sphere.seed in packing.toml" 1 "$P/packing.toml|sphere.seed" pack $(pack_args sphere)
+refused "missing key sphere.seed in packing.toml" 1 "$P/packing.toml|sphere.seed" pack $(pack_args sphere)
 
 fresh_params
 sed -i 's/^density_kg_m3 = .*/density_kg_m3 = -3000.0/' "$P/particles.toml"
-bad "out of range: spheres.density_kg_m3 = -3000" 1 "$P/particles.toml|spheres.density_kg_m3" pack $(pack_args sphere)
+refused "out of range: spheres.density_kg_m3 = -3000" 1 "$P/particles.toml|spheres.density_kg_m3" pack $(pack_args sphere)
 
 fresh_params
 sed -i 's/^density_kg_m3 = .*/density_kg_m3 = nan/' "$P/particles.toml"
-bad "NaN: spheres.density_kg_m3 = nan" 1 "$P/particles.toml|spheres.density_kg_m3" pack $(pack_args sphere)
+refused "NaN: spheres.density_kg_m3 = nan" 1 "$P/particles.toml|spheres.density_kg_m3" pack $(pack_args sphere)
 
 fresh_params
 sed -i 's/^box_volume_factor = .*/box_volume_factor = inf/' "$P/packing.toml"
-bad "infinity: gas.box_volume_factor = inf" 1 "$P/packing.toml|gas.box_volume_factor" pack $(pack_args sphere)
+refused "infinity: gas.box_volume_factor = inf" 1 "$P/packing.toml|gas.box_volume_factor" pack $(pack_args sphere)
 
 fresh_params
 sed -i 's/^diameter_m = .*/diameter_m = 0.0/' "$P/beams.toml"
-bad "out of range (bond): elastic.diameter_m = 0 in beams.toml" 1 "$P/beams.toml|elastic.diameter_m" bond \
+refused "out of range (bond): elastic.diameter_m = 0 in beams.toml" 1 "$P/beams.toml|elastic.diameter_m" bond \
   $(bond_args bar "$TMP/good.h5")
 
 # Model variants (issue 10): an unknown name fails naming the file and the key.
 fresh_params
 sed -i 's/^bending_variant = .*/bending_variant = "printd"/' "$P/beams.toml"
-bad "unknown beam law: elastic.bending_variant = \"printd\"" 1 "$P/beams.toml|elastic.bending_variant|printed" bond \
+refused "unknown beam law: elastic.bending_variant = \"printd\"" 1 "$P/beams.toml|elastic.bending_variant|printed" bond \
   $(bond_args bar "$TMP/good.h5")
 fresh_params
 sed -i 's/^strain_term = .*/strain_term = "cubed"/' "$P/beams.toml"
-bad "unknown (P5) reading: thresholds.strain_term = \"cubed\"" 1 "$P/beams.toml|thresholds.strain_term|squared" bond \
+refused "unknown (P5) reading: thresholds.strain_term = \"cubed\"" 1 "$P/beams.toml|thresholds.strain_term|squared" bond \
   $(bond_args bar "$TMP/good.h5")
 fresh_params
 sed -i 's/^damping_law = .*/damping_law = "tsujii"/' "$P/particles.toml"
-bad "unknown damping law: contacts.damping_law = \"tsujii\"" 1 "$P/particles.toml|contacts.damping_law|viscous" bond \
+refused "unknown damping law: contacts.damping_law = \"tsujii\"" 1 "$P/particles.toml|contacts.damping_law|viscous" bond \
   $(bond_args bar "$TMP/good.h5")
 fresh_params
 sed -i 's/^hertz_between_bonded = .*/hertz_between_bonded = "yes"/' "$P/particles.toml"
-bad "wrong type: contacts.hertz_between_bonded = \"yes\"" 1 "$P/particles.toml|contacts.hertz_between_bonded" bond \
+refused "wrong type: contacts.hertz_between_bonded = \"yes\"" 1 "$P/particles.toml|contacts.hertz_between_bonded" bond \
   $(bond_args bar "$TMP/good.h5")
 fresh_params
 printf '[beams.elastic]\nbending_varient = "printed"\n' > "$P/variant.toml"
-bad "a variant file's key that overrides nothing" 1 "$P/variant.toml|bending_varient" bond \
+refused "a variant file's key that overrides nothing" 1 "$P/variant.toml|bending_varient" bond \
   $(bond_args bar "$TMP/good.h5") --variant "$P/variant.toml"
 
 fresh_params
-bad "survey: unknown --bending-variant" 1 "--bending-variant|beams.elastic.bending_variant|printed" survey \
+refused "survey: unknown --bending-variant" 1 "--bending-variant|beams.elastic.bending_variant|printed" survey \
   --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/calibrate.toml" --scale "$P/scale/tiny.toml" \
   --in "$TMP/good.h5" --bending-variant printd --strain-term squared --hertz-between-bonded 0
 
@@ -84,12 +84,12 @@ bad "survey: unknown --bending-variant" 1 "--bending-variant|beams.elastic.bendi
 fresh_params
 line=$(grep -n '^steps = ' "$P/packing.toml" | head -1 | cut -d: -f1)
 sed -i 's/^steps = \(.*\)/steps = = \1/' "$P/packing.toml"
-bad "params stamp: malformed TOML (packing.toml line $line)" 1 "fragsim-params|$P/packing.toml:$line" params \
+refused "params stamp: malformed TOML (packing.toml line $line)" 1 "fragsim-params|$P/packing.toml:$line" params \
   --stage pack --specimen sphere --params "$P/particles.toml" --params "$P/packing.toml" --scale "$P/scale/tiny.toml"
 fresh_params
-bad "params stamp: unknown stage 'packk'" 1 "packk|expected pack, bond" params --stage packk --params "$P/packing.toml"
-bad "params stamp: pack without its specimen" 1 "sphere or bar" params --stage pack --params "$P/packing.toml"
-bad "params stamp: a parameter file that does not exist" 1 "$P/nothere.toml|no such file" params \
+refused "params stamp: unknown stage 'packk'" 1 "packk|expected pack, bond" params --stage packk --params "$P/packing.toml"
+refused "params stamp: pack without its specimen" 1 "sphere or bar" params --stage pack --params "$P/packing.toml"
+refused "params stamp: a parameter file that does not exist" 1 "$P/nothere.toml|no such file" params \
   --stage calibrate --params "$P/nothere.toml"
 
 fi
@@ -98,30 +98,30 @@ fi
 if want scale; then
 fresh_params
 sed -i '/^\[packing\]/a gas.stepz = 5' "$P/scale/tiny.toml"
-bad "unknown key packing.gas.stepz in the scale file" 1 "$P/scale/tiny.toml|gas.stepz" pack $(pack_args sphere)
+refused "unknown key packing.gas.stepz in the scale file" 1 "$P/scale/tiny.toml|gas.stepz" pack $(pack_args sphere)
 
 fresh_params
 sed -i 's/^sphere.count = .*/sphere.count = "many"/' "$P/scale/tiny.toml"
-bad "wrong type in the scale file: packing.sphere.count = \"many\"" 1 "$P/scale/tiny.toml|sphere.count" pack \
+refused "wrong type in the scale file: packing.sphere.count = \"many\"" 1 "$P/scale/tiny.toml|sphere.count" pack \
   $(pack_args sphere)
 
 # A scale-file section that names no parameter file (a typo of [packing]) overrides nothing:
 # "a scale file may only replace keys that exist" -- some stage must say so.
 fresh_params
 printf '\n[packnig]\nsphere.count = 10\n' >> "$P/scale/tiny.toml"
-bad "unknown section [packnig] in the scale file (pack)" 1 "$P/scale/tiny.toml|packnig" pack $(pack_args sphere)
-bad "unknown section [packnig] in the scale file (bond)" 1 "$P/scale/tiny.toml|packnig" bond \
+refused "unknown section [packnig] in the scale file (pack)" 1 "$P/scale/tiny.toml|packnig" pack $(pack_args sphere)
+refused "unknown section [packnig] in the scale file (bond)" 1 "$P/scale/tiny.toml|packnig" bond \
   $(bond_args bar "$TMP/good.h5")
 
 # An array element out of range, from the scale file: the message must name the scale file.
 fresh_params
 sed -i 's/^bar.size_m = .*/bar.size_m = [1.5e-3, -3.0e-3, 1.5e-3]/' "$P/scale/tiny.toml"
-bad "array element out of range in the scale file: bonding.bar.size_m[1] < 0" 1 \
+refused "array element out of range in the scale file: bonding.bar.size_m[1] < 0" 1 \
   "$P/scale/tiny.toml|bar.size_m" bond $(bond_args bar "$TMP/good.h5")
 
 fresh_params
 sed -i 's/^bar.size_m = .*/bar.size_m = [1.5e-3, 3.0e-3]/' "$P/scale/tiny.toml"
-bad "wrong length in the scale file: bonding.bar.size_m with 2 edges" 1 "$P/scale/tiny.toml|bar.size_m" bond \
+refused "wrong length in the scale file: bonding.bar.size_m with 2 edges" 1 "$P/scale/tiny.toml|bar.size_m" bond \
   $(bond_args bar "$TMP/good.h5")
 
 fi
@@ -129,31 +129,31 @@ fi
 # ---- input artifacts --------------------------------------------------------------------------
 if want artifacts; then
 fresh_params
-bad "missing input artifact" 1 "$TMP/missing.h5" bond $(bond_args bar "$TMP/missing.h5")
+refused "missing input artifact" 1 "$TMP/missing.h5" bond $(bond_args bar "$TMP/missing.h5")
 
 size=$(stat -c %s "$TMP/good.h5")
 cp "$TMP/good.h5" "$TMP/truncated.h5"
 truncate -s $((size / 2)) "$TMP/truncated.h5"
-bad "truncated input artifact (truncate -s $((size / 2)) of $size bytes)" 1 "$TMP/truncated.h5|truncated" bond \
+refused "truncated input artifact (truncate -s $((size / 2)) of $size bytes)" 1 "$TMP/truncated.h5|truncated" bond \
   $(bond_args bar "$TMP/truncated.h5")
 
 : > "$TMP/empty.h5"
-bad "empty input file" 1 "$TMP/empty.h5" bond $(bond_args bar "$TMP/empty.h5")
+refused "empty input file" 1 "$TMP/empty.h5" bond $(bond_args bar "$TMP/empty.h5")
 
 echo "not an artifact" > "$TMP/text.h5"
-bad "a text file as input" 1 "$TMP/text.h5" bond $(bond_args bar "$TMP/text.h5")
+refused "a text file as input" 1 "$TMP/text.h5" bond $(bond_args bar "$TMP/text.h5")
 
 "$PY" -c 'import sys, h5py, numpy as np
 with h5py.File(sys.argv[1], "w") as f:
     f["particles/position_m"] = np.zeros((4, 3)); f["particles/position_m"].attrs["units"] = "m"' "$TMP/foreign.h5"
-bad "a foreign HDF5 file (h5py, no fragsim_schema) as input to bond" 1 "$TMP/foreign.h5|fragsim_schema" bond \
+refused "a foreign HDF5 file (h5py, no fragsim_schema) as input to bond" 1 "$TMP/foreign.h5|fragsim_schema" bond \
   $(bond_args bar "$TMP/foreign.h5")
 
 # Another schema: a specimen where an agglomerate is expected.
 check "a tiny bar specimen (another schema)" quiet "$STAGES/fragsim-bond" $(bond_args bar "$TMP/good.h5") \
   -o "$TMP/specimen.h5"
 rm -f "$TMP/specimen.xmf"
-bad "another schema (a specimen) as input to bond" 1 "$TMP/specimen.h5|fragsim.specimen" bond \
+refused "another schema (a specimen) as input to bond" 1 "$TMP/specimen.h5|fragsim.specimen" bond \
   $(bond_args bar "$TMP/specimen.h5")
 
 # Spoiled datasets (edited in place with h5py: the reader's own checks must catch them).
@@ -165,22 +165,22 @@ $2
 f.close()" "$1"
 }
 spoil "$TMP/nan.h5" 'd = f["particles/radius_m"]; a = d[()]; a[7] = np.nan; d[...] = a'
-bad "NaN in an input dataset (particles/radius_m row 7)" 1 "$TMP/nan.h5|particles/radius_m|7" bond \
+refused "NaN in an input dataset (particles/radius_m row 7)" 1 "$TMP/nan.h5|particles/radius_m|7" bond \
   $(bond_args bar "$TMP/nan.h5")
 spoil "$TMP/units.h5" 'f["particles/radius_m"].attrs["units"] = "mm"'
-bad "wrong units on an input dataset (radius_m in 'mm')" 1 "$TMP/units.h5|particles/radius_m|mm" bond \
+refused "wrong units on an input dataset (radius_m in 'mm')" 1 "$TMP/units.h5|particles/radius_m|mm" bond \
   $(bond_args bar "$TMP/units.h5")
 spoil "$TMP/nomass.h5" 'del f["particles/mass_kg"]'
-bad "a dataset missing from the input (particles/mass_kg)" 1 "$TMP/nomass.h5|particles/mass_kg" bond \
+refused "a dataset missing from the input (particles/mass_kg)" 1 "$TMP/nomass.h5|particles/mass_kg" bond \
   $(bond_args bar "$TMP/nomass.h5")
 spoil "$TMP/rows.h5" 'x = f["particles/radius_m"][()]; del f["particles/radius_m"]; f["particles/radius_m"] = x[:-1]; f["particles/radius_m"].attrs["units"] = "m"'
-bad "a dataset with a wrong row count (particles/radius_m one short)" 1 "$TMP/rows.h5|particles/radius_m" bond \
+refused "a dataset with a wrong row count (particles/radius_m one short)" 1 "$TMP/rows.h5|particles/radius_m" bond \
   $(bond_args bar "$TMP/rows.h5")
 
 # A value changed after commit (the stored content hash no longer matches): every stage verifies
 # its inputs' content hashes before using them (issue 12; more cases in test_bad_artifacts.sh).
 spoil "$TMP/tampered.h5" 'd = f["particles/position_m"]; a = d[()]; a[0, 0] += 1e-9; d[...] = a'
-bad "a position changed after commit (content hash mismatch)" 1 "$TMP/tampered.h5|content hash" bond \
+refused "a position changed after commit (content hash mismatch)" 1 "$TMP/tampered.h5|content hash" bond \
   $(bond_args bar "$TMP/tampered.h5")
 
 fi
@@ -188,12 +188,12 @@ fi
 # ---- command lines: exit 2 --------------------------------------------------------------------
 if want cli; then
 fresh_params
-bad "unknown option --bogus" 2 "--bogus" pack $(pack_args sphere) --bogus
-bad "missing --specimen" 2 "--specimen" pack --params "$P/particles.toml" --params "$P/packing.toml"
-bad "--specimen cube" 2 "cube" pack $(pack_args cube)
-bad "a --params file that does not exist" 2 "$P/nothere.toml" pack --params "$P/nothere.toml" --specimen sphere
-bad "--threads -1" 2 "--threads" pack $(pack_args sphere) --threads -1
-bad "bond without --in" 2 "--in" bond --params "$P/particles.toml" --params "$P/beams.toml" \
+refused "unknown option --bogus" 2 "--bogus" pack $(pack_args sphere) --bogus
+refused "missing --specimen" 2 "--specimen" pack --params "$P/particles.toml" --params "$P/packing.toml"
+refused "--specimen cube" 2 "cube" pack $(pack_args cube)
+refused "a --params file that does not exist" 2 "$P/nothere.toml" pack --params "$P/nothere.toml" --specimen sphere
+refused "--threads -1" 2 "--threads" pack $(pack_args sphere) --threads -1
+refused "bond without --in" 2 "--in" bond --params "$P/particles.toml" --params "$P/beams.toml" \
   --params "$P/bonding.toml" --specimen bar
 N=$((N + 1))
 rc=0
