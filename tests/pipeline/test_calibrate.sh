@@ -111,7 +111,7 @@ b = f["beams"].attrs
 check("calibrated /beams = last iteration's micro parameters",
       (b["youngs_modulus_Pa"], b["shear_modulus_Pa"], b["strain_threshold_scale"], b["rotation_threshold_scale_rad"])
       == (Eb[-1], Gb[-1], e0[-1], th0[-1]) and b["weibull_shape"] == 3.0 and b["diameter_m"] == d[-1]
-      and d[0] == 5e-4 and b["bending_variant"] == "printed" and b["strain_term"] == "squared")
+      and d[0] == 5e-4 and b["bending_variant"] == "study_literal" and b["strain_term"] == "squared")
 
 # Curves and the quasi-static check.
 nr = int(f["curves"].attrs["n_rates"])

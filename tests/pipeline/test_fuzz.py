@@ -430,13 +430,13 @@ VARIANT = 'params/variants/fuzz.toml'
 
 def variant_cases():
     """--variant files (applied after the scale; the keys named in full): the identity variant
-    (printed + viscous, the base values) must change nothing; real and broken variants."""
-    identity = '[beams.elastic]\nbending_variant = "printed"\n[particles.contacts]\ndamping_law = "viscous"\n' \
+    (study_literal + viscous, the base values) must change nothing; real and broken variants."""
+    identity = '[beams.elastic]\nbending_variant = "study_literal"\n[particles.contacts]\ndamping_law = "viscous"\n' \
                '[impact.design]\nspeeds_m_s = [120.0]\nrealizations = 3\nweibull_shapes = [3.0]\n'
     out = []
     for stage, desc, text, key, value, kind in [
-            ('bond', 'the identity variant (printed, viscous)', identity, None, None, 'valid'),
-            ('impact', 'the identity variant (printed, viscous)', identity, None, None, 'valid'),
+            ('bond', 'the identity variant (study_literal, viscous)', identity, None, None, 'valid'),
+            ('impact', 'the identity variant (study_literal, viscous)', identity, None, None, 'valid'),
             ('bond', 'an empty variant', '', None, None, 'valid'),
             ('bond', 'binary garbage', None, None, None, 'garbage'),
             ('calibrate', 'strain_term = "stretching"', '[beams.thresholds]\nstrain_term = "stretching"\n',
