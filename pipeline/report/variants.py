@@ -98,7 +98,7 @@ def main():
     head = ("| variant | speed (m/s) | n | t_1% (µs) | pulse FWHM (µs) | wave speed (m/s) | broken (%) | m_1 | "
             "fragments | dissipated (% E0) | non-conservative work (% E0) | worst balance |")
     md = ["Means ± standard errors over the realizations (n). Dissipated: contact damping and friction; "
-          "non-conservative work: done by the printed (P3)'s missing shear (0 for the frame element).", "",
+          "non-conservative work: done by the printed (P3)'s missing shear (0 for the conservative laws, the frame element and study_literal).", "",
           head, "|" + "---|" * 12]
     tex = ["% Impact observables per model variant (pipeline/report/variants.py; do not edit).",
            "\\begin{tabular}{lrrllllllll}", "\\toprule",
