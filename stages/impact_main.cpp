@@ -1,6 +1,7 @@
 // impact: one realization of the sphere hitting the plate at v_i (SPEC §4, §5.2). Checkpoints
 // every few steps; rerunning resumes from the newest valid checkpoint; SIGINT/SIGTERM write one
 // and exit non-zero.
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -25,6 +26,7 @@ volatile std::sig_atomic_t g_stop_signal = 0;
 extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 
 constexpr double kMinSeriesRows = 10;
+constexpr std::int64_t kWallProbeSteps = 100;  ///< steps timed for the wall-time estimate
 
 std::string fmt(double x) {
   char b[32];
@@ -75,7 +77,9 @@ int main(int argc, char** argv) {
         c.quiet_time_s = r.require<double>("impact.scene.quiet_time_s", Range::greater_than(0));
         const double quiet_contact_times =
             r.require<double>("impact.scene.quiet_contact_times", Range::at_least(0));
-        c.max_time_s = r.require<double>("impact.scene.max_time_s", Range::greater_than(0));
+        c.quiet_force_fraction = r.require<double>("impact.scene.quiet_force_fraction", Range::open(0, 1));
+        c.max_time_s = r.require<double>("impact.scene.max_time_s", Range{0.0, 1.0, false, true});  // (0, 1] s
+        const double max_wall_time_s = r.require<double>("impact.scene.max_wall_time_s", Range::greater_than(0));
         c.initial_gap_m = r.require<double>("impact.scene.initial_gap_m", Range::at_least(0));
         c.series_interval_steps = r.require<std::int64_t>("impact.recording.series_interval_steps", Range::at_least(1));
         const double max_energy_error =
@@ -138,15 +142,25 @@ int main(int argc, char** argv) {
                      why);
           }
         }
-        if (quiet_contact_times > 0.0) {
-          // The quiet time in Hertz contact times of the calibrated sphere on the plate at v_i.
+        // Hertz contact time of the calibrated sphere on the plate at v_i: the quiet time's unit, and
+        // the shortest run that does not end while the sphere still presses on the plate.
+        const double hertz_contact_s = [&] {
           double mass = 0.0;
           for (double mi : specimen.particles.mass_kg) mass += mi;
-          c.quiet_time_s = quiet_contact_times * scenes::hertz_contact_time_closed_form_s(
-                                                     {mass, 0.5 * c.specimen_diameter_m,
-                                                      effective_modulus(cal.macro_youngs_modulus_Pa, cal.macro_poisson_ratio,
-                                                                        m.plate_modulus_Pa, m.plate_poisson_ratio),
-                                                      speed});
+          return scenes::hertz_contact_time_closed_form_s(
+              {mass, 0.5 * c.specimen_diameter_m,
+               effective_modulus(cal.macro_youngs_modulus_Pa, cal.macro_poisson_ratio, m.plate_modulus_Pa,
+                                 m.plate_poisson_ratio),
+               speed});
+        }();
+        if (!(c.initial_gap_m / speed + hertz_contact_s < c.max_time_s))
+          r.refuse("impact.scene.max_time_s",
+                   "a sphere at --speed " + fmt(speed) + " m/s reaches the plate after " + fmt(c.initial_gap_m / speed) +
+                       " s and stays on it for " + fmt(hertz_contact_s) +
+                       " s (Hertz contact time of the calibrated sphere), longer than the run: it would end "
+                       "mid-contact");
+        if (quiet_contact_times > 0.0) {
+          c.quiet_time_s = quiet_contact_times * hertz_contact_s;
           std::fprintf(stderr, "impact: quiet time %g Hertz contact times = %.3g us\n", quiet_contact_times,
                        c.quiet_time_s * 1e6);
         }
@@ -208,9 +222,25 @@ int main(int argc, char** argv) {
         Progress progress("impact v" + std::to_string(static_cast<int>(speed)) + " r" + std::to_string(realization),
                           run.max_steps());
         double checkpoints_s = 0.0;
+        // The wall-time limit: the first kWallProbeSteps steps (of this run or of its resumption)
+        // time the rest, up to the step cap; a run that would exceed the limit stops at once.
+        const std::int64_t probe_from = run.simulation().step_index();
+        const auto probe_start = std::chrono::steady_clock::now();
         while (!run.finished()) {
           run.step();
           const std::int64_t k = run.simulation().step_index();
+          if (k - probe_from == kWallProbeSteps) {
+            const double probe_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - probe_start).count();
+            const double estimate_s = probe_s / kWallProbeSteps * static_cast<double>(run.max_steps() - probe_from);
+            if (!(estimate_s <= max_wall_time_s)) {
+              std::filesystem::remove(ckpt);
+              r.refuse("impact.scene.max_wall_time_s",
+                       "the run to impact.scene.max_time_s would take about " + fmt(estimate_s) + " s of wall time (" +
+                           fmt(run.max_steps() - probe_from) + " steps at " + fmt(probe_s / kWallProbeSteps) +
+                           " s a step, timed over the first " + fmt(kWallProbeSteps) + "), more than the limit " +
+                           fmt(max_wall_time_s) + " s; stopped at once, no artifact written");
+            }
+          }
           if (k % checkpoint_every == 0) {
             PhaseClock clock;
             stagelib::write_impact_checkpoint(ckpt, run.capture(), prov);

@@ -39,6 +39,10 @@ if(TARGET fragsim-calibrate AND TARGET fragsim-impact AND TARGET fragsim-label A
   # the step cannot resolve, runs without end, shapes that carve nothing, a density the specimen
   # contradicts, an energy balance above its limit; a killed run's temporaries; the design reader (~15 s)
   fragsim_pipeline_test(void_params test_void_params.sh 300)
+  # 4d. the knobs at their extremes (issue 11 item 3): v_i 1e-3 .. 5000 m/s, dt 1e-15 s and 0.99 / 1.01 of
+  # the critical step for both integrators, the wall-time limit, Weibull k 1e-3 .. 1e6, plate modulus 1 Pa
+  # .. 1e14 Pa, mass scale 1e-30 .. 1e4: a correct result or a clear refusal, never NaN (~15 s)
+  fragsim_pipeline_test(extremes test_extremes.sh 300)
 endif()
 # 5. the DAG through the Makefile (~60-90 s), its dry run (~30 s), a failing build (~5 s).
 # The first two run `make` with BUILD = this build folder, whose `build` node runs

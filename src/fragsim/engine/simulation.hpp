@@ -73,6 +73,7 @@ class Simulation {
   [[nodiscard]] const BeamStore& beams() const { return beams_; }
   [[nodiscard]] BeamStore& beams() { return beams_; }
   [[nodiscard]] ForceField& forces() { return forces_; }
+  [[nodiscard]] const ForceField& forces() const { return forces_; }
   [[nodiscard]] const SimulationConfig& config() const { return config_; }
   [[nodiscard]] const TimeStepCheck& time_step() const { return time_step_; }
   [[nodiscard]] double time_s() const { return time_s_; }

@@ -315,6 +315,16 @@ ImpactOutcome read_impact_outcome(const io::ArtifactReader& r) {
   o.break_time_s = r.read<double>("breaks/time_s", "s");
   o.break_beam = r.read<std::int32_t>("breaks/beam", "1", o.break_time_s.size());
   o.break_midpoint_m = r.read_vec3("breaks/midpoint_m", "m", o.break_time_s.size());
+  // A broken beam is not intact at the end (the labelling counts on it).
+  for (std::size_t e = 0; e < o.break_beam.size(); ++e) {
+    const std::int32_t k = o.break_beam[e];
+    if (k < 0 || static_cast<std::size_t>(k) >= m)
+      refuse_row(r, "breaks/beam", e, std::to_string(k) + ", expected a beam row in [0, " + std::to_string(m) + ")");
+    if (o.intact[static_cast<std::size_t>(k)] != 0)
+      refuse_row(r, "beams/intact", static_cast<std::size_t>(k),
+                 std::to_string(o.intact[static_cast<std::size_t>(k)]) + ", but /breaks/beam row " + std::to_string(e) +
+                     " breaks this beam: expected 0");
+  }
   o.first_contact_time_s = r.double_attribute("/", "first_contact_time_s");
   o.contact_time_s = r.double_attribute("/", "contact_time_s");
   o.end_time_s = r.double_attribute("/", "end_time_s");

@@ -112,7 +112,8 @@ void ImpactRun::step() {
     state_.break_contact_J += breaks[state_.breaks_counted].contact_energy_J;
   }
   track_wave_front();
-  if (sim_.step_index() % config_.series_interval_steps == 0) record();
+  // The series also holds the last step, so that a run's end (and its t_1%) is in it.
+  if (sim_.step_index() % config_.series_interval_steps == 0 || finished()) record();
   if (config_.snapshot_interval_steps > 0 && sim_.step_index() % config_.snapshot_interval_steps == 0) {
     const ParticleStore& p = sim_.particles();
     ImpactSnapshot snap{sim_.time_s(), p.position_m, p.velocity_m_s, std::vector<double>(p.size())};
@@ -154,7 +155,13 @@ bool ImpactRun::finished() const {
   const auto& breaks = sim_.break_events();
   const double last_activity = breaks.empty() ? state_.first_contact_time_s
                                               : std::max(state_.first_contact_time_s, breaks.back().time_s);
-  return sim_.time_s() - last_activity >= config_.quiet_time_s;
+  if (sim_.time_s() - last_activity < config_.quiet_time_s) return false;
+  // No run ends while the sphere still presses on the plate (issue 11): the plate force must be
+  // below quiet_force_fraction of its peak, the t_1% rule of the contact time (peak of the series).
+  double peak_N = 0.0;
+  for (double f : state_.series.plate_force_N) peak_N = std::max(peak_N, f);
+  const double force_N = sim_.forces().plate_force_N();
+  return peak_N > 0.0 ? force_N < config_.quiet_force_fraction * peak_N : force_N == 0.0;
 }
 
 ImpactSummary ImpactRun::summarize() const {

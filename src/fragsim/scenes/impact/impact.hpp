@@ -32,6 +32,8 @@ struct ImpactConfig {
   IntegratorKind integrator = IntegratorKind::velocity_verlet;
   double dt_s = 1e-8;
   double quiet_time_s = 50e-6;  ///< end when no beam broke for this long after first contact
+  /// ... and the plate force is below this fraction of its recorded peak (the contact is over)
+  double quiet_force_fraction = 0.01;
   double max_time_s = 1e-3;     ///< ... or at this time at the latest
   double initial_gap_m = 0.0;   ///< lowest sphere surface above the plate at t = 0
   /// The specimen's diameter D (carving diameter: sphere centres lie within D/2). 0: from the
@@ -71,7 +73,7 @@ struct ImpactRunState {
 };
 
 struct ImpactSummary {
-  std::string end_reason;  ///< "quiet" (no break for quiet_time) or "max_time"
+  std::string end_reason;  ///< "quiet" (no break for quiet_time, contact over) or "max_time"
   double end_time_s, first_contact_time_s;
   std::int64_t steps;
   std::size_t broken, beams;
