@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "fragsim/util/number_text.hpp"
 #include "fragsim/analysis/cracks.hpp"
 #include "fragsim/analysis/fits.hpp"
 #include "fragsim/stagelib/fit_artifact.hpp"
@@ -27,12 +28,6 @@ namespace {
 /// The file of section "analysis" (for messages in ParamReader's style: file, key as written there).
 std::string analysis_file = "params/analysis.toml";
 
-std::string num(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", x);
-  return buf;
-}
-
 [[noreturn]] void bad_key(const std::string& key, const std::string& expected) {
   const std::string local = key.substr(key.find('.') + 1);  // "analysis.combined.x" -> "combined.x"
   throw io::ParamError(analysis_file + ": key '" + local + "': " + expected);
@@ -44,8 +39,8 @@ std::pair<double, double> limits(io::ParamReader& r, const std::string& key, std
   const auto v = r.require<std::vector<double>>(key, range);
   if (v.size() != 2 || !(v[0] < v[1])) bad_key(key, "expected [lower, upper] with lower < upper");
   if (start && !(*start >= v[0] && *start <= v[1]))
-    bad_key(key, "expected limits around the start value " + start_key + " = " + num(*start) + ", got [" +
-                     num(v[0]) + ", " + num(v[1]) + "]");
+    bad_key(key, "expected limits around the start value " + start_key + " = " + number_text(*start) + ", got [" +
+                     number_text(v[0]) + ", " + number_text(v[1]) + "]");
   return {v[0], v[1]};
 }
 
@@ -201,8 +196,8 @@ int main(int argc, char** argv) {
             std::none_of(a.velocities.begin(), a.velocities.end(),
                          [&](const analysis::VelocityAnalysis& v) { return v.speed_m_s == two_part_speed_m_s; })) {
           std::string speeds;
-          for (const auto& v : a.velocities) speeds += (speeds.empty() ? "" : ", ") + num(v.speed_m_s);
-          throw std::invalid_argument("--two-part-speed " + num(two_part_speed_m_s) +
+          for (const auto& v : a.velocities) speeds += (speeds.empty() ? "" : ", ") + number_text(v.speed_m_s);
+          throw std::invalid_argument("--two-part-speed " + number_text(two_part_speed_m_s) +
                                       ": not a speed of the scan (" + speeds + ")");
         }
 

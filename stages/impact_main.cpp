@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "fragsim/util/number_text.hpp"
 #include "fragsim/engine/timestep.hpp"
 #include "fragsim/scenes/impact/hertz_reference.hpp"
 #include "fragsim/scenes/impact/impact.hpp"
@@ -27,12 +28,6 @@ extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 
 constexpr double kMinSeriesRows = 10;
 constexpr std::int64_t kWallProbeSteps = 100;  ///< steps timed for the wall-time estimate
-
-std::string fmt(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", x);
-  return b;
-}
 
 /// Provenance fields a checkpoint must share with the run that wants to resume from it.
 std::string resume_key(const io::Provenance& p) {
@@ -93,8 +88,8 @@ int main(int argc, char** argv) {
         r.finish();
         // A run without end is refused before it starts.
         if (const double steps = std::ceil(c.max_time_s / c.dt_s); !(steps <= kMaxRunSteps))
-          r.refuse("impact.scene.dt_s", "the run to impact.scene.max_time_s = " + fmt(c.max_time_s) + " s would take " +
-                                            fmt(steps) + " steps, more than the " + fmt(kMaxRunSteps) +
+          r.refuse("impact.scene.dt_s", "the run to impact.scene.max_time_s = " + number_text(c.max_time_s) + " s would take " +
+                                            number_text(steps) + " steps, more than the " + number_text(kMaxRunSteps) +
                                             " any scene of the study needs");
 
 
@@ -107,9 +102,9 @@ int main(int argc, char** argv) {
         cal_in.verify_content_hash();  // before using it (issue 12); hashed once, recorded below
         if (weibull_shape) {
           if (!std::isfinite(*weibull_shape) || !(*weibull_shape >= stagelib::kMinWeibullShape))
-            throw io::ParamError("--weibull-shape: expected a Weibull shape k >= " + fmt(stagelib::kMinWeibullShape) +
+            throw io::ParamError("--weibull-shape: expected a Weibull shape k >= " + number_text(stagelib::kMinWeibullShape) +
                                  " (smaller k draws thresholds spanning hundreds of decades, then infinite ones), got " +
-                                 fmt(*weibull_shape));
+                                 number_text(*weibull_shape));
           cal.strain_threshold.shape = *weibull_shape;
           cal.rotation_threshold_rad.shape = *weibull_shape;
         }
@@ -122,21 +117,15 @@ int main(int argc, char** argv) {
         spec_in.verify_content_hash();
         stagelib::check_specimen_matches(specimen.particles, m, r, spec_in.path().string());
         {  // Hertz (P1) on the plate must hold for a free sphere hitting it at v_i: overlap < radius.
-          double r_min = HUGE_VAL, m_min = HUGE_VAL;
-          for (std::size_t i = 0; i < specimen.particles.size(); ++i) {
-            r_min = std::min(r_min, specimen.particles.radius_m[i]);
-            m_min = std::min(m_min, specimen.particles.mass_kg[i]);
-          }
-          const double k_plate = m.plate_contact().hertz_stiffness(r_min);
-          const double overlap = hertz_max_overlap(k_plate, m_min, speed);
-          // The fastest impact whose overlap stays below the radius: (P1) with delta_max = r.
-          const double v_max = std::sqrt(4.0 * k_plate * std::pow(r_min, 2.5) / (5.0 * m_min));
-          const std::string why = "a sphere hitting the plate at " + fmt(speed) + " m/s would overlap it by " +
-                                  fmt(overlap) + " m, more than its radius " + fmt(r_min) +
-                                  " m: Hertz contact cannot hold (these moduli resolve impacts up to " + fmt(v_max) +
-                                  " m/s)";
-          if (!(overlap < r_min)) {
-            if (v_max >= 1.0) throw io::ParamError("--speed: " + why);  // the speed, not the moduli
+          const scenes::PlateCollisionBound hardest =
+              scenes::plate_collision_bound(specimen.particles, m.plate_contact(), speed);
+          const std::string why = "a sphere hitting the plate at " + number_text(speed) + " m/s would overlap it by " +
+                                  number_text(hardest.overlap_m) + " m, more than its radius " +
+                                  number_text(hardest.radius_m) +
+                                  " m: Hertz contact cannot hold (these moduli resolve impacts up to " +
+                                  number_text(hardest.max_speed_m_s) + " m/s)";
+          if (!(hardest.overlap_m < hardest.radius_m)) {
+            if (hardest.max_speed_m_s >= 1.0) throw io::ParamError("--speed: " + why);  // the speed, not the moduli
             r.refuse(m.plate_modulus_Pa < m.particle_hertz_modulus_Pa ? "particles.plate.youngs_modulus_Pa"
                                                                       : "particles.spheres.hertz_modulus_Pa",
                      why);
@@ -155,8 +144,8 @@ int main(int argc, char** argv) {
         }();
         if (!(c.initial_gap_m / speed + hertz_contact_s < c.max_time_s))
           r.refuse("impact.scene.max_time_s",
-                   "a sphere at --speed " + fmt(speed) + " m/s reaches the plate after " + fmt(c.initial_gap_m / speed) +
-                       " s and stays on it for " + fmt(hertz_contact_s) +
+                   "a sphere at --speed " + number_text(speed) + " m/s reaches the plate after " + number_text(c.initial_gap_m / speed) +
+                       " s and stays on it for " + number_text(hertz_contact_s) +
                        " s (Hertz contact time of the calibrated sphere), longer than the run: it would end "
                        "mid-contact");
         if (quiet_contact_times > 0.0) {
@@ -174,9 +163,9 @@ int main(int argc, char** argv) {
         // A series that cannot hold the pulse and the energy balance.
         if (const double rows = c.max_time_s / (c.dt_s * static_cast<double>(c.series_interval_steps)); rows < kMinSeriesRows)
           r.refuse("impact.recording.series_interval_steps",
-                   "it records the series every " + fmt(c.series_interval_steps * c.dt_s) + " s, " + fmt(rows) +
+                   "it records the series every " + number_text(c.series_interval_steps * c.dt_s) + " s, " + number_text(rows) +
                        " rows up to impact.scene.max_time_s; the energy balance and the plate force need at least " +
-                       fmt(kMinSeriesRows));
+                       number_text(kMinSeriesRows));
 
         io::Provenance prov = stagelib::make_provenance(
             "impact", r, {spec_in.as_input(), cal_in.as_input()},
@@ -235,10 +224,10 @@ int main(int argc, char** argv) {
             if (!(estimate_s <= max_wall_time_s)) {
               std::filesystem::remove(ckpt);
               r.refuse("impact.scene.max_wall_time_s",
-                       "the run to impact.scene.max_time_s would take about " + fmt(estimate_s) + " s of wall time (" +
-                           fmt(run.max_steps() - probe_from) + " steps at " + fmt(probe_s / kWallProbeSteps) +
-                           " s a step, timed over the first " + fmt(kWallProbeSteps) + "), more than the limit " +
-                           fmt(max_wall_time_s) + " s; stopped at once, no artifact written");
+                       "the run to impact.scene.max_time_s would take about " + number_text(estimate_s) + " s of wall time (" +
+                           number_text(run.max_steps() - probe_from) + " steps at " + number_text(probe_s / kWallProbeSteps) +
+                           " s a step, timed over the first " + number_text(kWallProbeSteps) + "), more than the limit " +
+                           number_text(max_wall_time_s) + " s; stopped at once, no artifact written");
             }
           }
           if (k % checkpoint_every == 0) {
@@ -282,8 +271,8 @@ int main(int argc, char** argv) {
         if (!(sum.energy_balance_max_rel_error <= max_energy_error)) {
           std::filesystem::remove(ckpt);  // the run is void: resuming it would only end here again
           r.refuse("impact.scene.max_energy_balance_error",
-                   "the run's energy balance is off by " + fmt(sum.energy_balance_max_rel_error) +
-                       " of E(0), more than the limit " + fmt(max_energy_error) +
+                   "the run's energy balance is off by " + number_text(sum.energy_balance_max_rel_error) +
+                       " of E(0), more than the limit " + number_text(max_energy_error) +
                        ": its result is void (a time step too close to the critical one, or damping the step "
                        "cannot resolve); no artifact written");
         }

@@ -686,3 +686,14 @@ TEST(HertzContact, StudyViscousDampingIsNegligible) {
     EXPECT_NEAR(loss, predicted, tol) << "v0 " << v0;
   }
 }
+
+// hertz_speed_for_overlap inverts hertz_max_overlap (the impact's "these moduli resolve impacts up
+// to v" bound): round trip to rounding over seven decades of speed, and the overlap grows as v^(4/5).
+TEST(HertzContact, SpeedForOverlapInvertsMaxOverlap) {
+  const double k = HertzContactLaw{3.0e9}.hertz_stiffness(kR1), m = mass_of(kR1);
+  for (double v : {1e-3, 1.0, 120.0, 5000.0}) {
+    const double overlap = hertz_max_overlap(k, m, v);
+    EXPECT_NEAR(hertz_speed_for_overlap(k, m, overlap) / v, 1.0, 1e-14) << v;
+  }
+  EXPECT_NEAR(hertz_max_overlap(k, m, 200.0) / hertz_max_overlap(k, m, 100.0), std::pow(2.0, 0.8), 1e-14);
+}

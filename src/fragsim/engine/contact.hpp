@@ -55,6 +55,10 @@ struct HertzContactLaw {
 inline double hertz_max_overlap(double k_hertz, double mass_eff, double speed) {
   return std::pow(5.0 * mass_eff * speed * speed / (4.0 * k_hertz), 0.4);
 }
+/// Its inverse: the impact speed whose maximum approach is `overlap`, v0 = sqrt(4 k_H delta^{5/2} / (5 m*)).
+inline double hertz_speed_for_overlap(double k_hertz, double mass_eff, double overlap) {
+  return std::sqrt(4.0 * k_hertz * std::pow(overlap, 2.5) / (5.0 * mass_eff));
+}
 
 /// Force and torque on sphere i from one contact, and the power the contact dissipates.
 struct ContactLoad {

@@ -1,3 +1,4 @@
+#include "fragsim/util/number_text.hpp"
 #include "fragsim/stagelib/fragments_artifact.hpp"
 
 #include <cmath>
@@ -15,12 +16,6 @@ using Doubles = std::span<const double>;
 using Ints = std::span<const std::int64_t>;
 using Vec3s = std::span<const Vec3>;
 using io::Range;
-
-std::string num(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", x);
-  return buf;
-}
 
 void write_cracks(io::ArtifactWriter& w, const CracksRecord& c) {
   const std::size_t t = c.time_s.size(), g = c.theta_bin_centre_rad.size(), a = c.azimuth_bin_centre_rad.size();
@@ -236,25 +231,27 @@ RunLengthRecord read_run_length(const io::ArtifactReader& r) {
 }
 }  // namespace
 
+namespace {
+/// Ascending positive multiples of the contact time, read from `key`.
+std::vector<double> read_contact_time_multiples(io::ParamReader& r, const std::string& key) {
+  auto times = r.require<std::vector<double>>(key, Range::greater_than(0.0));
+  for (std::size_t i = 1; i < times.size(); ++i)
+    if (!(times[i] > times[i - 1]))
+      r.reject(key, "ascending multiples of the contact time", number_text(times[i - 1]) + " then " + number_text(times[i]));
+  return times;
+}
+}  // namespace
+
 RunLengthParams read_run_length_params(io::ParamReader& r) {
   RunLengthParams p;
-  const std::string key = "analysis.run_length.times_contact_times";
-  p.times_contact_times = r.require<std::vector<double>>(key, Range::greater_than(0.0));
-  for (std::size_t i = 1; i < p.times_contact_times.size(); ++i)
-    if (!(p.times_contact_times[i] > p.times_contact_times[i - 1]))
-      r.reject(key, "ascending multiples of the contact time",
-               num(p.times_contact_times[i - 1]) + " then " + num(p.times_contact_times[i]));
+  p.times_contact_times = read_contact_time_multiples(r, "analysis.run_length.times_contact_times");
   return p;
 }
 
 CracksParams read_cracks_params(io::ParamReader& r) {
   CracksParams p;
   const std::string k = "analysis.cracks.";
-  p.times_contact_times = r.require<std::vector<double>>(k + "times_contact_times", Range::greater_than(0.0));
-  for (std::size_t i = 1; i < p.times_contact_times.size(); ++i)
-    if (!(p.times_contact_times[i] > p.times_contact_times[i - 1]))
-      r.reject(k + "times_contact_times", "ascending multiples of the contact time",
-               num(p.times_contact_times[i - 1]) + " then " + num(p.times_contact_times[i]));
+  p.times_contact_times = read_contact_time_multiples(r, k + "times_contact_times");
   p.axis_exclusion_fraction = r.require<double>(k + "axis_exclusion_fraction", Range::half_open(0.0, 1.0));
   p.plate_exclusion_fraction = r.require<double>(k + "plate_exclusion_fraction", Range::half_open(0.0, 1.0));
   p.theta_bins = r.require<std::int64_t>(k + "theta_bins", Range::closed(1, 3600));

@@ -4,9 +4,9 @@
 // the stage verifies the content hash after these (ArtifactReader::verify_content_hash).
 #pragma once
 
+#include "fragsim/util/number_text.hpp"
 #include <cmath>
 #include <cstddef>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -34,12 +34,6 @@ inline constexpr double kUnitQuaternionTolerance = 1e-10;
                           (object.empty() || object[0] != '/' ? "/" + object : object) + "': " + what);
 }
 
-inline std::string number_text(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
 
 inline void check_unit_quaternions(const io::ArtifactReader& r, const std::string& dataset,
                                    const std::vector<Quat>& q) {
@@ -47,15 +41,15 @@ inline void check_unit_quaternions(const io::ArtifactReader& r, const std::strin
     const double norm = q[i].norm();
     if (!(std::abs(norm - 1.0) <= kUnitQuaternionTolerance))
       refuse_row(r, dataset, i,
-                 "quaternion of norm " + number_text(norm) + ", expected a unit quaternion (| |q| - 1 | <= " +
-                     number_text(kUnitQuaternionTolerance) + ")");
+                 "quaternion of norm " + number_text(norm, 17) + ", expected a unit quaternion (| |q| - 1 | <= " +
+                     number_text(kUnitQuaternionTolerance, 17) + ")");
   }
 }
 
 inline void check_positive(const io::ArtifactReader& r, const std::string& dataset, const std::vector<double>& v,
                            const std::string& unit) {
   for (std::size_t i = 0; i < v.size(); ++i)
-    if (!(v[i] > 0.0)) refuse_row(r, dataset, i, number_text(v[i]) + " " + unit + ", expected > 0");
+    if (!(v[i] > 0.0)) refuse_row(r, dataset, i, number_text(v[i], 17) + " " + unit + ", expected > 0");
 }
 
 /// A scalar attribute, finite (the reader checks that), within (lower, upper) or [lower, upper].
@@ -63,7 +57,7 @@ inline double checked_attribute(const io::ArtifactReader& r, const std::string& 
                                 double lower, double upper, bool open_lower, const std::string& expected) {
   const double v = r.double_attribute(object, name);
   const bool ok = (open_lower ? v > lower : v >= lower) && v < upper;
-  if (!ok) refuse_attribute(r, object, name, number_text(v) + ", expected " + expected);
+  if (!ok) refuse_attribute(r, object, name, number_text(v, 17) + ", expected " + expected);
   return v;
 }
 

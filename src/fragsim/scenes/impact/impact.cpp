@@ -24,6 +24,16 @@ Quat uniform_rotation(Rng& rng) {
 }
 }  // namespace
 
+PlateCollisionBound plate_collision_bound(const ParticleStore& p, const HertzContactLaw& plate, double speed_m_s) {
+  double r_min = HUGE_VAL, m_min = HUGE_VAL;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    r_min = std::min(r_min, p.radius_m[i]);
+    m_min = std::min(m_min, p.mass_kg[i]);
+  }
+  const double k_plate = plate.hertz_stiffness(r_min);
+  return {hertz_max_overlap(k_plate, m_min, speed_m_s), r_min, hertz_speed_for_overlap(k_plate, m_min, r_min)};
+}
+
 PreparedImpact prepare_impact(BondedSpecimen s, const ImpactMaterial& material, const ImpactConfig& config) {
   ParticleStore& p = s.particles;
   Vec3 com = Vec3::Zero();
@@ -45,11 +55,9 @@ PreparedImpact prepare_impact(BondedSpecimen s, const ImpactMaterial& material, 
   }
   draw_thresholds(s.beams, material.strain_threshold, material.rotation_threshold_rad,
                   stream_seed(config.realization_seed, 1));
-  double bottom = HUGE_VAL, r_min = HUGE_VAL, m_min = HUGE_VAL;
+  double bottom = HUGE_VAL;
   for (std::size_t i = 0; i < p.size(); ++i) {
     bottom = std::min(bottom, p.position_m[i].z() - p.radius_m[i]);
-    r_min = std::min(r_min, p.radius_m[i]);
-    m_min = std::min(m_min, p.mass_kg[i]);
     p.velocity_m_s[i] = Vec3(0.0, 0.0, -config.speed_m_s);
     p.angular_velocity_rad_s[i].setZero();
     p.mobility[i] = Mobility::free;
@@ -63,10 +71,8 @@ PreparedImpact prepare_impact(BondedSpecimen s, const ImpactMaterial& material, 
   out.model.plate = Plate{out.plate_z_m, material.plate_contact};
   out.config.integrator = config.integrator;
   out.config.dt_s = config.dt_s;
-  // Hardest contact the step must resolve: a free sphere hitting the plate at v_i (a bound: in
-  // the specimen its beams hold it back).
-  out.config.contact_overlap_ref_m =
-      hertz_max_overlap(material.plate_contact.hertz_stiffness(r_min), m_min, config.speed_m_s);
+  // Hardest contact the step must resolve.
+  out.config.contact_overlap_ref_m = plate_collision_bound(p, material.plate_contact, config.speed_m_s).overlap_m;
   out.config.contacts_per_sphere = 1;
   out.specimen = std::move(s);
   return out;

@@ -138,6 +138,14 @@ class ImpactRun {
   ImpactRunState state_;
 };
 
+/// The hardest plate collision of an impact, a bound: the smallest (lightest) sphere hitting the
+/// plate freely at v_i (in the specimen its beams hold it back). Hertz (P1) holds while
+/// overlap_m < radius_m, i.e. up to max_speed_m_s.
+struct PlateCollisionBound {
+  double overlap_m, radius_m, max_speed_m_s;
+};
+PlateCollisionBound plate_collision_bound(const ParticleStore& p, const HertzContactLaw& plate, double speed_m_s);
+
 /// Builds the scene's simulation inputs: the specimen rotated at random about its centre of mass
 /// (Shoemake's uniform rotation), thresholds redrawn (P6), all spheres at -v_i along z, and the
 /// plate just below. Exposed for tests.
