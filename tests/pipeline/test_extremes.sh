@@ -6,24 +6,6 @@
 # shellcheck disable=SC2046  # $(impact_args ...) splits into words on purpose (see lib.sh)
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" extremes "${1:-}" "${2:-}"
 
-# set_key FILE SECTION KEY VALUE: sets (or adds) KEY under [SECTION] of FILE.
-set_key() {
-  "$PY" - "$@" << 'PY'
-import re, sys
-path, section, key, value = sys.argv[1:]
-lines, current, done = open(path).read().split("\n"), None, False
-for i, line in enumerate(lines):
-    m = re.match(r"^\[(.*)\]", line)
-    if m:
-        current = m.group(1)
-    elif current == section and re.match(re.escape(key) + r"\s*=", line):
-        lines[i], done = f"{key} = {value}", True
-if not done:
-    sys.exit(f"set_key: no key {key} under [{section}] in {path}")
-open(path, "w").write("\n".join(lines))
-PY
-}
-scale_value() { sed -i "s|^$1 = .*|$1 = $2|" "$P/scale/tiny.toml"; }  # a key the tiny scale sets
 impact_args() { echo --params "$P/particles.toml" --params "$P/impact.toml" --scale "$P/scale/tiny.toml" \
   --threads 1 --specimen "$TMP/sphere.h5" --calibration "$TMP/cal.h5" --realization 0 "$@"; }
 cal_args() { echo --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/calibrate.toml" \
@@ -70,8 +52,8 @@ check "a good tiny calibration" quiet "$STAGES/fragsim-calibrate" $(cal_args) -o
 # The critical steps the stage reports for each integrator (printed with 6 digits).
 critical() {
   local integrator=$1
-  fresh_params; set_key "$P/impact.toml" scene integrator "\"$integrator\""
-  set_key "$P/impact.toml" scene max_wall_time_s 1e-9  # stops after the probe: only the header is wanted
+  fresh_params; set_value "$P/impact.toml" scene integrator "\"$integrator\""
+  set_value "$P/impact.toml" scene max_wall_time_s 1e-9  # stops after the probe: only the header is wanted
   { "$STAGES/fragsim-impact" $(impact_args --speed 120) -o "$TMP/crit.h5" 2>&1 || true; } |
     sed -n -e 's/.*(critical \([0-9.e+-]*\) s).*/\1/p' -e 's/.*exceeds the critical step \([0-9.e+-]*\) s.*/\1/p'
 }
@@ -100,18 +82,18 @@ for integrator in verlet gear_pc6; do
   crit=$(critical $integrator)
   expect "$integrator: critical step read from the stage ($crit s)" [ -n "$crit" ]
   [ -n "$crit" ] || continue
-  fresh_params; set_key "$P/impact.toml" scene integrator "\"$integrator\""
-  set_key "$P/impact.toml" scene dt_s "$("$PY" -c "print(0.99 * $crit)")"
+  fresh_params; set_value "$P/impact.toml" scene integrator "\"$integrator\""
+  set_value "$P/impact.toml" scene dt_s "$("$PY" -c "print(0.99 * $crit)")"
   ran "$integrator, dt = 0.99 x critical" "$TMP/dt099_$integrator.h5" impact $(impact_args --speed 120)
   check "  finite, energy balanced within the limit" impact_holds "$TMP/dt099_$integrator.h5" \
     'a["energy_balance_max_rel_error"] < 0.1'
-  set_key "$P/impact.toml" scene dt_s "$("$PY" -c "print(1.01 * $crit)")"
+  set_value "$P/impact.toml" scene dt_s "$("$PY" -c "print(1.01 * $crit)")"
   refused "$integrator, dt = 1.01 x critical" 1 "impact.toml|scene.dt_s|critical" impact $(impact_args --speed 120)
-  set_key "$P/impact.toml" scene dt_s 1e-15
+  set_value "$P/impact.toml" scene dt_s 1e-15
   refused "$integrator, dt = 1e-15 s: a run without end" 1 "impact.toml|scene.dt_s|steps" \
     impact $(impact_args --speed 120)
 done
-fresh_params; set_key "$P/impact.toml" scene max_wall_time_s 1e-3
+fresh_params; set_value "$P/impact.toml" scene max_wall_time_s 1e-3
 refused "an estimated wall time above impact.scene.max_wall_time_s stops at once" 1 \
   "impact.toml|scene.max_wall_time_s|would take about|timed over the first 100" impact $(impact_args --speed 120)
 
@@ -125,23 +107,23 @@ for k in 1 100 1e6; do
 done
 
 echo "---- plate modulus"
-fresh_params; set_key "$P/particles.toml" plate youngs_modulus_Pa 1.0
+fresh_params; set_value "$P/particles.toml" plate youngs_modulus_Pa 1.0
 refused "a 1 Pa plate: Hertz cannot hold any impact" 1 "particles.toml|plate.youngs_modulus_Pa|overlap" \
   impact $(impact_args --speed 120)
-fresh_params; set_key "$P/particles.toml" plate youngs_modulus_Pa 1e13
+fresh_params; set_value "$P/particles.toml" plate youngs_modulus_Pa 1e13
 ran "a 1e13 Pa plate" "$TMP/plate1e13.h5" impact $(impact_args --speed 120)
 check "  finite, balanced" impact_holds "$TMP/plate1e13.h5" 'a["energy_balance_max_rel_error"] < 0.1'
-fresh_params; set_key "$P/particles.toml" plate youngs_modulus_Pa 1e14
+fresh_params; set_value "$P/particles.toml" plate youngs_modulus_Pa 1e14
 refused "a 1e14 Pa plate (outside the range)" 1 "particles.toml|plate.youngs_modulus_Pa|1e+13" \
   impact $(impact_args --speed 120)
 
 echo "---- mass scaling of the tensile test"
-fresh_params; set_key "$P/calibrate.toml" test mass_scale 1e-30
+fresh_params; set_value "$P/calibrate.toml" test mass_scale 1e-30
 refused "mass_scale 1e-30: a test without end" 1 "calibrate.toml|test.mass_scale|steps" calibrate $(cal_args)
-fresh_params; set_key "$P/calibrate.toml" test mass_scale 1e4
+fresh_params; set_value "$P/calibrate.toml" test mass_scale 1e4
 refused "mass_scale 1e4: a dynamic test (waves 100 x slower), the loop cannot reach the targets" 1 \
   "calibration did not converge|missed|closest" calibrate $(cal_args)
-fresh_params; set_key "$P/calibrate.toml" test mass_scale 10
+fresh_params; set_value "$P/calibrate.toml" test mass_scale 10
 ran "mass_scale 10" "$TMP/cal_ms10.h5" calibrate $(cal_args)
 check "  its rate check recorded, E and nu within the targets" "$PY" -c "
 import h5py, sys
