@@ -189,6 +189,19 @@ open(path, "w").write("\n".join(lines))
 PY
 }
 scale_value() { sed -i "s|^$1 = .*|$1 = $2|" "$P/scale/tiny.toml"; }  # a key the tiny scale sets
+cal_args() { echo --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/calibrate.toml" \
+  --scale "$P/scale/tiny.toml" --threads 1 --in "$TMP/bar.h5"; }
+# good_tiny_artifacts: fresh parameters, and good tiny specimens $TMP/sphere.h5 and $TMP/bar.h5
+# (agglomerates $TMP/agg_<shape>.h5) and their calibration $TMP/cal.h5, for the later stages' cases.
+good_tiny_artifacts() {
+  # shellcheck disable=SC2046  # $(pack_args ...) splits into words on purpose
+  fresh_params
+  for shape in sphere bar; do
+    check "a good tiny $shape" quiet "$STAGES/fragsim-pack" $(pack_args $shape) -o "$TMP/agg_$shape.h5"
+    check "its specimen" quiet "$STAGES/fragsim-bond" $(bond_args $shape "$TMP/agg_$shape.h5") -o "$TMP/$shape.h5"
+  done
+  check "a good tiny calibration" quiet "$STAGES/fragsim-calibrate" $(cal_args) -o "$TMP/cal.h5"
+}
 pack_args() { echo --params "$P/particles.toml" --params "$P/packing.toml" --scale "$P/scale/tiny.toml" \
   --threads 1 --specimen "$1"; }
 bond_args() { echo --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/bonding.toml" \

@@ -8,8 +8,6 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" extremes "${1:-}" "${2:-}"
 
 impact_args() { echo --params "$P/particles.toml" --params "$P/impact.toml" --scale "$P/scale/tiny.toml" \
   --threads 1 --specimen "$TMP/sphere.h5" --calibration "$TMP/cal.h5" --realization 0 "$@"; }
-cal_args() { echo --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/calibrate.toml" \
-  --scale "$P/scale/tiny.toml" --threads 1 --in "$TMP/bar.h5"; }
 
 # ran DESC OUT STAGE ARGS...: the stage must exit 0 and write OUT; its stderr is kept in OUT.log.
 ran() {
@@ -43,12 +41,7 @@ sys.exit(0 if ok and not bad else 1)
 PYEOF
 }
 
-fresh_params
-for shape in sphere bar; do
-  check "a good tiny $shape" quiet "$STAGES/fragsim-pack" $(pack_args $shape) -o "$TMP/agg_$shape.h5"
-  check "its specimen" quiet "$STAGES/fragsim-bond" $(bond_args $shape "$TMP/agg_$shape.h5") -o "$TMP/$shape.h5"
-done
-check "a good tiny calibration" quiet "$STAGES/fragsim-calibrate" $(cal_args) -o "$TMP/cal.h5"
+good_tiny_artifacts
 # The critical steps the stage reports for each integrator (printed with 6 digits).
 critical() {
   local integrator=$1

@@ -8,18 +8,11 @@
 # shellcheck disable=SC2046  # $(pack_args ...) splits into words on purpose (see pack_args)
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" void_params "${1:-}" "${2:-}"
 
-cal_args() { echo --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/calibrate.toml" \
-  --scale "$P/scale/tiny.toml" --threads 1 --in "$TMP/bar.h5"; }
 impact_args() { echo --params "$P/particles.toml" --params "$P/impact.toml" --scale "$P/scale/tiny.toml" \
   --threads 1 --specimen "$TMP/sphere.h5" --calibration "$TMP/cal.h5" --speed 120 --realization 0 "$@"; }
 
 # Good tiny artifacts to run the later stages on.
-fresh_params
-for shape in sphere bar; do
-  check "a good tiny $shape" quiet "$STAGES/fragsim-pack" $(pack_args $shape) -o "$TMP/agg_$shape.h5"
-  check "its specimen" quiet "$STAGES/fragsim-bond" $(bond_args $shape "$TMP/agg_$shape.h5") -o "$TMP/$shape.h5"
-done
-check "a good tiny calibration" quiet "$STAGES/fragsim-calibrate" $(cal_args) -o "$TMP/cal.h5"
+good_tiny_artifacts
 
 echo "---- pack"
 fresh_params; scale_value compaction.min_steps 9000
