@@ -13,12 +13,12 @@
 #include <stdexcept>
 #include <tuple>
 
-#include "fragsim/util/number_text.hpp"
 #include "fragsim/analysis/cracks.hpp"
 #include "fragsim/analysis/fits.hpp"
 #include "fragsim/stagelib/fit_artifact.hpp"
 #include "fragsim/stagelib/fragments_artifact.hpp"
 #include "fragsim/stagelib/stage_main.hpp"
+#include "fragsim/util/number_text.hpp"
 
 using namespace fragsim;
 using io::Range;

@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <optional>
 
-#include "fragsim/util/number_text.hpp"
 #include "fragsim/engine/timestep.hpp"
 #include "fragsim/scenes/impact/hertz_reference.hpp"
 #include "fragsim/scenes/impact/impact.hpp"
@@ -17,6 +16,7 @@
 #include "fragsim/stagelib/material.hpp"
 #include "fragsim/stagelib/specimen_artifacts.hpp"
 #include "fragsim/stagelib/stage_main.hpp"
+#include "fragsim/util/number_text.hpp"
 #include "fragsim/util/progress.hpp"
 
 using namespace fragsim;

@@ -43,16 +43,25 @@ void check_overlap(const ParticleStore& p, double overlap, double speed, const s
   }
 }
 
-/// The Simulation of a phase, with its damped time-step check (timestep.hpp) named by setting.
+/// The Simulation of phase `phase` ("gas" or "compaction"), with its damped time-step check
+/// (timestep.hpp) named by the setting that dominates: the drag, the contact damping (the
+/// compaction's keys), or, undamped, the phase's dt_fraction.
 Simulation phase_simulation(ParticleStore&& p, const ForceModel& model, const SimulationConfig& cfg,
-                            const std::string& damping_field, const std::string& drag_field) {
+                            const std::string& phase) {
   try {
     return Simulation(std::move(p), BeamStore{}, model, cfg);
   } catch (const UnstableTimeStep& e) {
-    const bool drag = e.bound().damping_source == DampingSource::drag;
-    throw PackingError(drag ? drag_field : damping_field,
-                       std::string(drag ? "the drag" : "the contact damping") +
-                           " is too strong for the phase's time step: " + e.what());
+    switch (e.bound().damping_source) {
+      case DampingSource::drag:
+        throw PackingError(phase + ".drag_rate_1_s", std::string("the drag is too strong for the phase's time step: ") + e.what());
+      case DampingSource::normal_contact:
+      case DampingSource::tangential_contact:
+        throw PackingError(phase + ".damping_normal",
+                           std::string("the contact damping is too strong for the phase's time step: ") + e.what());
+      case DampingSource::none:
+        break;
+    }
+    throw PackingError(phase + ".dt_fraction", std::string("the phase's time step is unstable: ") + e.what());
   }
 }
 
@@ -104,7 +113,7 @@ std::int64_t run_sorted(ParticleStore& p, const ForceModel& model, const Simulat
     if (model.periodic_box)
       for (auto& x : p.position_m) x = model.periodic_box->wrap(x);
     p.reorder(spatial_order(p, cell_m));
-    Simulation sim = phase_simulation(std::move(p), model, cfg, phase + ".damping_normal", phase + ".drag_rate_1_s");
+    Simulation sim = phase_simulation(std::move(p), model, cfg, phase);
     const std::int64_t segment_end = sort_interval > 0 ? std::min(max_steps, s + sort_interval) : max_steps;
     bool stop = false;
     for (; s < segment_end && !stop; ++s) {

@@ -1,4 +1,3 @@
-#include "fragsim/util/number_text.hpp"
 #include "fragsim/stagelib/fragments_artifact.hpp"
 
 #include <cmath>
@@ -229,9 +228,7 @@ RunLengthRecord read_run_length(const io::ArtifactReader& r) {
                             std::to_string(cutoffs) + " (expected the cut-offs and a defined end row)");
   return o;
 }
-}  // namespace
 
-namespace {
 /// Ascending positive multiples of the contact time, read from `key`.
 std::vector<double> read_contact_time_multiples(io::ParamReader& r, const std::string& key) {
   auto times = r.require<std::vector<double>>(key, Range::greater_than(0.0));

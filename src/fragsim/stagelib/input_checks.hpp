@@ -4,7 +4,6 @@
 // the stage verifies the content hash after these (ArtifactReader::verify_content_hash).
 #pragma once
 
-#include "fragsim/util/number_text.hpp"
 #include <cmath>
 #include <cstddef>
 #include <string>
@@ -12,6 +11,7 @@
 
 #include "fragsim/engine/vec.hpp"
 #include "fragsim/io/artifact.hpp"
+#include "fragsim/util/number_text.hpp"
 
 namespace fragsim::stagelib {
 
@@ -33,7 +33,6 @@ inline constexpr double kUnitQuaternionTolerance = 1e-10;
   throw io::ArtifactError(r.path().string() + ": attribute '" + name + "' of '" +
                           (object.empty() || object[0] != '/' ? "/" + object : object) + "': " + what);
 }
-
 
 inline void check_unit_quaternions(const io::ArtifactReader& r, const std::string& dataset,
                                    const std::vector<Quat>& q) {
