@@ -133,15 +133,16 @@ int main(int argc, char** argv) {
         }
         // Hertz contact time of the calibrated sphere on the plate at v_i: the quiet time's unit, and
         // the shortest run that does not end while the sphere still presses on the plate.
-        const double hertz_contact_s = [&] {
+        const scenes::HertzSphereOnPlate hertz_sphere = [&] {
           double mass = 0.0;
           for (double mi : specimen.particles.mass_kg) mass += mi;
-          return scenes::hertz_contact_time_closed_form_s(
-              {mass, 0.5 * c.specimen_diameter_m,
-               effective_modulus(cal.macro_youngs_modulus_Pa, cal.macro_poisson_ratio, m.plate_modulus_Pa,
-                                 m.plate_poisson_ratio),
-               speed});
+          return scenes::HertzSphereOnPlate{
+              mass, 0.5 * c.specimen_diameter_m,
+              effective_modulus(cal.macro_youngs_modulus_Pa, cal.macro_poisson_ratio, m.plate_modulus_Pa,
+                                m.plate_poisson_ratio),
+              speed};
         }();
+        const double hertz_contact_s = scenes::hertz_contact_time_closed_form_s(hertz_sphere);
         if (!(c.initial_gap_m / speed + hertz_contact_s < c.max_time_s))
           r.refuse("impact.scene.max_time_s",
                    "a sphere at --speed " + number_text(speed) + " m/s reaches the plate after " + number_text(c.initial_gap_m / speed) +
@@ -254,14 +255,7 @@ int main(int argc, char** argv) {
         const scenes::ImpactSummary sum = run.summarize();
         std::vector<double> since_contact;
         for (double t : run.series().time_s) since_contact.push_back(t - sum.first_contact_time_s);
-        const auto& pp = run.simulation().particles();
-        double mass = 0.0;
-        for (double mi : pp.mass_kg) mass += mi;
-        const scenes::HertzReference hertz = scenes::integrate_hertz_reference(
-            {mass, 0.5 * run.diameter_m(),
-             effective_modulus(cal.macro_youngs_modulus_Pa, cal.macro_poisson_ratio, m.plate_modulus_Pa, m.plate_poisson_ratio),
-             speed},
-            since_contact);
+        const scenes::HertzReference hertz = scenes::integrate_hertz_reference(hertz_sphere, since_contact);
         std::fprintf(stderr,
                      "impact: %s after %lld steps (t = %.1f us): %zu of %zu beams broken; contact time %.3g us "
                      "(Hertz %.3g us); wave speed %.0f +- %.0f m/s (%zu spheres); energy balance %.2e\n",

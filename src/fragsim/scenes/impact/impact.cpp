@@ -100,6 +100,7 @@ ImpactRun::ImpactRun(BondedSpecimen specimen, const ImpactMaterial& material, co
   wave_threshold_m_s2_ = config.wave_threshold_fraction * config.speed_m_s * bar_wave_speed_m_s_ / diameter_m_;
   state_.arrival_time_s.assign(p.size(), -1.0);
   record();  // t = 0
+  finished_ = end_reached();
 }
 
 std::int64_t ImpactRun::max_steps() const {
@@ -118,8 +119,9 @@ void ImpactRun::step() {
     state_.break_contact_J += breaks[state_.breaks_counted].contact_energy_J;
   }
   track_wave_front();
+  finished_ = end_reached();
   // The series also holds the last step, so that a run's end (and its t_1%) is in it.
-  if (sim_.step_index() % config_.series_interval_steps == 0 || finished()) record();
+  if (sim_.step_index() % config_.series_interval_steps == 0 || finished_) record();
   if (config_.snapshot_interval_steps > 0 && sim_.step_index() % config_.snapshot_interval_steps == 0) {
     const ParticleStore& p = sim_.particles();
     ImpactSnapshot snap{sim_.time_s(), p.position_m, p.velocity_m_s, std::vector<double>(p.size())};
@@ -151,11 +153,12 @@ void ImpactRun::record() {
   s.broken_released_J.push_back(state_.released_J);
   s.break_contact_J.push_back(state_.break_contact_J);
   s.plate_force_N.push_back(sim_.step_index() > 0 ? sim_.forces().plate_force_N() : 0.0);
+  recorded_peak_plate_force_N_ = std::max(recorded_peak_plate_force_N_, s.plate_force_N.back());
   s.beam_nonconservative_work_J.push_back(sim_.beam_nonconservative_work_J());
   s.broken_count.push_back(static_cast<std::int64_t>(sim_.break_events().size()));
 }
 
-bool ImpactRun::finished() const {
+bool ImpactRun::end_reached() const {
   if (sim_.time_s() >= config_.max_time_s) return true;
   if (state_.first_contact_time_s < 0.0) return false;
   const auto& breaks = sim_.break_events();
@@ -164,9 +167,7 @@ bool ImpactRun::finished() const {
   if (sim_.time_s() - last_activity < config_.quiet_time_s) return false;
   // No run ends while the sphere still presses on the plate (issue 11): the plate force must be
   // below quiet_force_fraction of its peak, the t_1% rule of the contact time (peak of the series).
-  double peak_N = 0.0;
-  for (double f : state_.series.plate_force_N) peak_N = std::max(peak_N, f);
-  const double force_N = sim_.forces().plate_force_N();
+  const double peak_N = recorded_peak_plate_force_N_, force_N = sim_.forces().plate_force_N();
   return peak_N > 0.0 ? force_N < config_.quiet_force_fraction * peak_N : force_N == 0.0;
 }
 
@@ -265,6 +266,9 @@ void ImpactRun::restore(const ImpactRunState& s) {
   sim_.restore(s.simulation);
   state_ = s;
   state_.simulation = SimulationState{};  // held by the simulation itself
+  const auto& force = state_.series.plate_force_N;
+  recorded_peak_plate_force_N_ = force.empty() ? 0.0 : *std::max_element(force.begin(), force.end());
+  finished_ = end_reached();
 }
 
 }  // namespace fragsim::scenes

@@ -97,7 +97,8 @@ class ImpactRun {
   ImpactRun(BondedSpecimen specimen, const ImpactMaterial& material, const ImpactConfig& config);
 
   void step();
-  [[nodiscard]] bool finished() const;
+  /// The stop rule, as evaluated after the last step (quiet, or max_time_s reached).
+  [[nodiscard]] bool finished() const { return finished_; }
   [[nodiscard]] std::int64_t max_steps() const;
 
   [[nodiscard]] Simulation& simulation() { return sim_; }
@@ -126,6 +127,9 @@ class ImpactRun {
  private:
   void record();
   void track_wave_front();
+  /// The stop rule on the current state: max_time_s, or quiet (no break for quiet_time_s after
+  /// first contact, and the plate force below quiet_force_fraction of its recorded peak).
+  [[nodiscard]] bool end_reached() const;
 
   ImpactConfig config_;
   Simulation sim_;
@@ -136,6 +140,9 @@ class ImpactRun {
   double wave_threshold_m_s2_ = 0.0;
   double recording_s_ = 0.0;
   ImpactRunState state_;
+  // Derived from state_ (recomputed by restore, not checkpointed):
+  double recorded_peak_plate_force_N_ = 0.0;  ///< max of state_.series.plate_force_N
+  bool finished_ = false;                     ///< end_reached() after the last step
 };
 
 /// The hardest plate collision of an impact, a bound: the smallest (lightest) sphere hitting the
