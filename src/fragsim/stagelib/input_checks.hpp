@@ -40,15 +40,15 @@ inline void check_unit_quaternions(const io::ArtifactReader& r, const std::strin
     const double norm = q[i].norm();
     if (!(std::abs(norm - 1.0) <= kUnitQuaternionTolerance))
       refuse_row(r, dataset, i,
-                 "quaternion of norm " + number_text(norm, 17) + ", expected a unit quaternion (| |q| - 1 | <= " +
-                     number_text(kUnitQuaternionTolerance, 17) + ")");
+                 "quaternion of norm " + number_text(norm, kRoundTripDigits) + ", expected a unit quaternion (| |q| - 1 | <= " +
+                     number_text(kUnitQuaternionTolerance, kRoundTripDigits) + ")");
   }
 }
 
 inline void check_positive(const io::ArtifactReader& r, const std::string& dataset, const std::vector<double>& v,
                            const std::string& unit) {
   for (std::size_t i = 0; i < v.size(); ++i)
-    if (!(v[i] > 0.0)) refuse_row(r, dataset, i, number_text(v[i], 17) + " " + unit + ", expected > 0");
+    if (!(v[i] > 0.0)) refuse_row(r, dataset, i, number_text(v[i], kRoundTripDigits) + " " + unit + ", expected > 0");
 }
 
 /// A scalar attribute, finite (the reader checks that), within (lower, upper) or [lower, upper].
@@ -56,7 +56,7 @@ inline double checked_attribute(const io::ArtifactReader& r, const std::string& 
                                 double lower, double upper, bool open_lower, const std::string& expected) {
   const double v = r.double_attribute(object, name);
   const bool ok = (open_lower ? v > lower : v >= lower) && v < upper;
-  if (!ok) refuse_attribute(r, object, name, number_text(v, 17) + ", expected " + expected);
+  if (!ok) refuse_attribute(r, object, name, number_text(v, kRoundTripDigits) + ", expected " + expected);
   return v;
 }
 

@@ -31,7 +31,7 @@ void check_no_coincident(const io::ArtifactReader& r, const ParticleStore& p) {
       const double d = (p.position_m[j] - p.position_m[i]).norm();
       if (d < 0.5 * (p.radius_m[i] + p.radius_m[j]))
         refuse_row(r, "particles/position_m", static_cast<std::size_t>(j),
-                   "sphere id " + std::to_string(p.id[j]) + " lies " + number_text(d, 17) + " m from sphere id " +
+                   "sphere id " + std::to_string(p.id[j]) + " lies " + number_text(d, kRoundTripDigits) + " m from sphere id " +
                        std::to_string(p.id[i]) + " (row " + std::to_string(i) +
                        "), closer than half their radii's sum: no packing holds them (a damaged or duplicated row)");
     }
@@ -68,7 +68,7 @@ void check_extent(const io::ArtifactReader& r, const std::vector<Vec3>& x, const
                               : (d.array().abs() <= half_extent.array()).all();
     if (!inside)
       refuse_row(r, "particles/position_m", i,
-                 "centre (" + number_text(x[i].x(), 17) + ", " + number_text(x[i].y(), 17) + ", " + number_text(x[i].z(), 17) +
+                 "centre (" + number_text(x[i].x(), kRoundTripDigits) + ", " + number_text(x[i].y(), kRoundTripDigits) + ", " + number_text(x[i].z(), kRoundTripDigits) +
                      ") m lies outside " + what);
   }
 }
@@ -120,7 +120,7 @@ Agglomerate read_agglomerate(const io::ArtifactReader& r) {
   // lengths of the centre); a box length either side of the centre is far from any real packing.
   const double box = checked_attribute(r, "/", "box_length_m", 0.0, HUGE_VAL, true, "> 0 m");
   check_extent(r, a.particles.position_m, centre, Vec3::Constant(box), false,
-               "the packing's box (box_length_m = " + number_text(box, 17) + " m either side of the centre)");
+               "the packing's box (box_length_m = " + number_text(box, kRoundTripDigits) + " m either side of the centre)");
   return a;
 }
 
@@ -204,7 +204,7 @@ BondedSpecimen read_specimen(const io::ArtifactReader& r) {
   for (std::size_t k = 0; k < m; ++k) {
     if (!(b.rotation_threshold_rad[k] < std::numbers::pi))
       refuse_row(r, "beams/rotation_threshold_rad", k,
-                 number_text(b.rotation_threshold_rad[k], 17) + " rad, expected < pi (a bending or twist angle)");
+                 number_text(b.rotation_threshold_rad[k], kRoundTripDigits) + " rad, expected < pi (a bending or twist angle)");
     if (b.intact[k] > 1) refuse_row(r, "beams/intact", k, std::to_string(b.intact[k]) + ", expected 0 or 1");
   }
   // The carved shape, centred on the centre of mass: the carving keeps centres inside it, and the
@@ -218,8 +218,8 @@ BondedSpecimen read_specimen(const io::ArtifactReader& r) {
   for (int a = 0; a < 3; ++a) size[a] = checked_attribute(r, "/", axes[a], 0.0, HUGE_VAL, true, "> 0 m");
   const Vec3 half = 0.5 * size + Vec3::Constant(2.0 * max_radius(s.particles));
   check_extent(r, s.particles.position_m, Vec3::Zero(), half, shape == "sphere",
-               "the specimen's recorded extent (" + shape + " " + number_text(size.x(), 17) + " x " +
-                   number_text(size.y(), 17) + " x " + number_text(size.z(), 17) + " m about its centre of mass, plus " +
+               "the specimen's recorded extent (" + shape + " " + number_text(size.x(), kRoundTripDigits) + " x " +
+                   number_text(size.y(), kRoundTripDigits) + " x " + number_text(size.z(), kRoundTripDigits) + " m about its centre of mass, plus " +
                    "two sphere radii)");
   return s;
 }
