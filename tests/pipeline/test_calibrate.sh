@@ -39,11 +39,12 @@ grep -v '%  ' "$TMP/calibrate.log" | sed 's/^/   /'
 echo "   (calibrate: $(($(date +%s) - t0)) s)"
 
 echo "-- assertions on calibration.h5"
-"$PY" - "$D/calibration.h5" "$D/specimen_bar.h5" <<'EOF'
-import math, sys
+"$PY" - "$D/calibration.h5" "$D/specimen_bar.h5" "$P/beams.toml" <<'EOF'
+import math, sys, tomllib
 import h5py, numpy as np
 
-cal_path, spec_path = sys.argv[1:3]
+cal_path, spec_path, beams_toml = sys.argv[1:4]
+beams = tomllib.load(open(beams_toml, "rb"))  # the law and (P5) reading the calibration must keep
 fails = 0
 def check(desc, ok):
     global fails
@@ -111,7 +112,8 @@ b = f["beams"].attrs
 check("calibrated /beams = last iteration's micro parameters",
       (b["youngs_modulus_Pa"], b["shear_modulus_Pa"], b["strain_threshold_scale"], b["rotation_threshold_scale_rad"])
       == (Eb[-1], Gb[-1], e0[-1], th0[-1]) and b["weibull_shape"] == 3.0 and b["diameter_m"] == d[-1]
-      and d[0] == 5e-4 and b["bending_variant"] == "study_literal" and b["strain_term"] == "squared")
+      and d[0] == 5e-4 and b["bending_variant"] == beams["elastic"]["bending_variant"]
+      and b["strain_term"] == beams["thresholds"]["strain_term"])
 
 # Curves and the quasi-static check.
 nr = int(f["curves"].attrs["n_rates"])

@@ -428,15 +428,17 @@ def param_cases(src, rng):
 VARIANT = 'params/variants/fuzz.toml'
 
 
-def variant_cases():
+def variant_cases(src):
     """--variant files (applied after the scale; the keys named in full): the identity variant
-    (study_literal + viscous, the base values) must change nothing; real and broken variants."""
-    identity = '[beams.elastic]\nbending_variant = "study_literal"\n[particles.contacts]\ndamping_law = "viscous"\n' \
+    (the base files' own beam law and damping law) must change nothing; real and broken variants."""
+    base = load_params(src)
+    law, damping = base['beams'][1]['elastic.bending_variant'], base['particles'][1]['contacts.damping_law']
+    identity = f'[beams.elastic]\nbending_variant = "{law}"\n[particles.contacts]\ndamping_law = "{damping}"\n' \
                '[impact.design]\nspeeds_m_s = [120.0]\nrealizations = 3\nweibull_shapes = [3.0]\n'
     out = []
     for stage, desc, text, key, value, kind in [
-            ('bond', 'the identity variant (study_literal, viscous)', identity, None, None, 'valid'),
-            ('impact', 'the identity variant (study_literal, viscous)', identity, None, None, 'valid'),
+            ('bond', f'the identity variant ({law}, {damping})', identity, None, None, 'valid'),
+            ('impact', f'the identity variant ({law}, {damping})', identity, None, None, 'valid'),
             ('bond', 'an empty variant', '', None, None, 'valid'),
             ('bond', 'binary garbage', None, None, None, 'garbage'),
             ('calibrate', 'strain_term = "stretching"', '[beams.thresholds]\nstrain_term = "stretching"\n',
@@ -593,7 +595,7 @@ def stale_cases():
 def all_cases(src):
     rng = random.Random(SEED)
     cases = control_cases() + param_cases(src, rng) + cli_cases() + design_cases() + h5_cases(rng) + stale_cases() + \
-        variant_cases()
+        variant_cases(src)
     for i, c in enumerate(cases):
         tag = {'control': 'none', 'param': getattr(c, 'kind', ''), 'cli': 'cli', 'design': 'design',
                'h5': c.mut[0] if c.group == 'h5' else '', 'stale': 'stale', 'variant': 'variant'}[c.group]
