@@ -9,6 +9,8 @@
 #   make fragments, fit  label every impact; the statistics and macros per Weibull shape
 #   make figures, figN   every figure of SPEC §5 (N = 2..11, the study's numbering)
 #   make paper           the report (PDF) after verifying the provenance of what it uses
+#   make tradeoff        the speed-accuracy map (params/tradeoff.toml): tradeoff.h5, figure 12 and
+#                        the report's section (issue 11; not part of `make`)
 # Variables:
 #   SCALE   smoke | paper | any params/scale/<name>.toml            (default smoke)
 #   RUN     launcher prefixed to every stage command, e.g. RUN="srun -n1 -c2"
@@ -92,6 +94,7 @@ include pipeline/survey.mk
 include pipeline/impact.mk
 include pipeline/analysis.mk
 include pipeline/figures.mk
+include pipeline/tradeoff.mk
 -include pipeline/report.mk
 
 demo: build

@@ -27,6 +27,8 @@ REPORT_LIB := pipeline/report/texlib.py
 REPORT_MACROS := $(addprefix $(REPORT_DIR)/,params.tex calibration.tex impact.tex cost.tex fits.tex table1.tex)
 # The model variants' impact table, when `make variants` has made it (pipeline/survey.mk).
 REPORT_MACROS += $(wildcard $(REPORT_DIR)/variants.tex)
+# The speed-accuracy map's section, when `make tradeoff` has made it (pipeline/tradeoff.mk).
+REPORT_MACROS += $(wildcard $(REPORT_DIR)/tradeoff.tex)
 REPORT_SOURCES := $(wildcard paper/*.tex)
 REPORT_VERIFY_ARTIFACTS = $(FITS) $(CALIBRATION) $(FIG_IMPACT_ARTIFACT) $(SPECIMEN_SPHERE)
 

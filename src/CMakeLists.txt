@@ -38,6 +38,7 @@ if(TARGET fragsim_io)
     fragsim/stagelib/fragments_artifact.cpp
     fragsim/stagelib/fit_artifact.cpp
     fragsim/stagelib/survey_artifact.cpp
+    fragsim/stagelib/tradeoff_artifact.cpp
     fragsim/stagelib/tensile_settings.cpp)
   target_link_libraries(fragsim_stagelib PUBLIC fragsim_io fragsim_specimen fragsim_util fragsim_scene_impact CLI11::CLI11)
 endif()

@@ -69,6 +69,9 @@ int main(int argc, char** argv) {
         c.integrator = r.choice<IntegratorKind>("impact.scene.integrator",
                                                 {{"verlet", IntegratorKind::velocity_verlet}, {"gear_pc6", IntegratorKind::gear_pc6}});
         c.dt_s = r.require<double>("impact.scene.dt_s", Range::greater_than(0));
+        c.dt_fraction = r.require<double>("impact.scene.dt_fraction", Range{0.0, 1.0, true, false});
+        c.breaking = r.require<bool>("impact.scene.breaking");
+        c.neighbor_skin_diameters = r.require<double>("impact.scene.neighbor_skin_diameters", Range::greater_than(0));
         c.quiet_time_s = r.require<double>("impact.scene.quiet_time_s", Range::greater_than(0));
         const double quiet_contact_times =
             r.require<double>("impact.scene.quiet_contact_times", Range::at_least(0));
@@ -86,11 +89,15 @@ int main(int argc, char** argv) {
         c.wave_axis_radius_m = r.require<double>("impact.wave.axis_radius_m", Range::greater_than(0));
         c.wave_threshold_fraction = r.require<double>("impact.wave.threshold_fraction", Range::open(0, 1));
         r.finish();
-        // A run without end is refused before it starts.
-        if (const double steps = std::ceil(c.max_time_s / c.dt_s); !(steps <= kMaxRunSteps))
-          r.refuse("impact.scene.dt_s", "the run to impact.scene.max_time_s = " + number_text(c.max_time_s) + " s would take " +
-                                            number_text(steps) + " steps, more than the " + number_text(kMaxRunSteps) +
-                                            " any scene of the study needs");
+        const char* dt_key = c.dt_fraction > 0.0 ? "impact.scene.dt_fraction" : "impact.scene.dt_s";
+        // A run without end is refused before it starts (dt_fraction: once the step is resolved).
+        const auto refuse_endless = [&](double dt_s) {
+          if (const double steps = std::ceil(c.max_time_s / dt_s); !(steps <= kMaxRunSteps))
+            r.refuse(dt_key, "the run to impact.scene.max_time_s = " + number_text(c.max_time_s) + " s would take " +
+                                 number_text(steps) + " steps of " + number_text(dt_s) + " s, more than the " +
+                                 number_text(kMaxRunSteps) + " any scene of the study needs");
+        };
+        if (c.dt_fraction == 0.0) refuse_endless(c.dt_s);
 
 
         const io::ArtifactReader spec_in(specimen_path, stagelib::kSpecimenSchema, stagelib::kSpecimenVersion);
@@ -158,13 +165,15 @@ int main(int argc, char** argv) {
           try {
             return scenes::ImpactRun(std::move(specimen), mat, c);
           } catch (const UnstableTimeStep& e) {
-            stagelib::refuse_unstable_step(e, r, m, "impact.scene.dt_s");
+            stagelib::refuse_unstable_step(e, r, m, dt_key);
           }
         }();
+        refuse_endless(run.config().dt_s);
         // A series that cannot hold the pulse and the energy balance.
-        if (const double rows = c.max_time_s / (c.dt_s * static_cast<double>(c.series_interval_steps)); rows < kMinSeriesRows)
+        if (const double rows = c.max_time_s / (run.config().dt_s * static_cast<double>(c.series_interval_steps));
+            rows < kMinSeriesRows)
           r.refuse("impact.recording.series_interval_steps",
-                   "it records the series every " + number_text(c.series_interval_steps * c.dt_s) + " s, " + number_text(rows) +
+                   "it records the series every " + number_text(c.series_interval_steps * run.config().dt_s) + " s, " + number_text(rows) +
                        " rows up to impact.scene.max_time_s; the energy balance and the plate force need at least " +
                        number_text(kMinSeriesRows));
 
@@ -207,7 +216,7 @@ int main(int argc, char** argv) {
         std::signal(SIGTERM, on_stop_signal);
         std::fprintf(stderr, "impact: v = %g m/s, realization %lld, %zu spheres, %zu beams, %s, dt = %g s (critical %g s)\n",
                      speed, static_cast<long long>(realization), run.simulation().particles().size(),
-                     run.simulation().beams().size(), std::string(to_string(c.integrator)).c_str(), c.dt_s,
+                     run.simulation().beams().size(), std::string(to_string(c.integrator)).c_str(), run.config().dt_s,
                      run.simulation().time_step().dt_critical_s);
         Progress progress("impact v" + std::to_string(static_cast<int>(speed)) + " r" + std::to_string(realization),
                           run.max_steps());

@@ -16,6 +16,11 @@
 // as make variables: SPEEDS, REALIZATIONS, SHAPES (numbers in shortest round-trip form, so that
 // distinct values give distinct targets) and TWO_PART_SPEED (empty, with a note, when the
 // two-part fit's speed is not one of the speeds).
+//
+//   fragsim-params --tradeoff-design --params params/tradeoff.toml [--scale FILE] -o TRADEOFF_MK
+//
+// The same for the speed-accuracy map's design (params/tradeoff.toml [elastic], [ensemble]): the
+// TRADEOFF_* make variables of pipeline/tradeoff.mk.
 // Exit status: 0 done (stamp current), 1 bad parameters or unwritable stamp, 2 bad command line.
 #include <CLI/CLI.hpp>
 
@@ -75,6 +80,41 @@ std::string design_make_text(const fragsim::io::ParamSet& set) {
   return text;
 }
 
+/// The speed-accuracy design (params/tradeoff.toml, issue 11) as make variables: TRADEOFF_* lists of
+/// numbers in shortest round-trip form (one target each).
+std::string tradeoff_make_text(const fragsim::io::ParamSet& set) {
+  fragsim::io::ParamReader r(set, {"tradeoff.elastic", "tradeoff.ensemble"});
+  std::string text;
+  const auto list = [&](const std::string& var, const std::string& key, Range range) {
+    const auto values = r.require<std::vector<double>>(key, range);
+    for (std::size_t k = 1; k < values.size(); ++k)
+      if (!(values[k] > values[k - 1]))
+        r.reject(key, "distinct values in ascending order", word(values[k - 1]) + " then " + word(values[k]));
+    text += var + " :=";
+    for (double v : values) text += " " + word(v);
+    text += "\n";
+  };
+  const auto number = [&](const std::string& var, const std::string& key, Range range) {
+    text += var + " := " + word(r.require<double>(key, range)) + "\n";
+  };
+  const Range fraction{0.0, 1.0, false, false};
+  number("TRADEOFF_ELASTIC_SPEED", "tradeoff.elastic.speed_m_s", Range::greater_than(0));
+  list("TRADEOFF_ELASTIC_VERLET_DT", "tradeoff.elastic.verlet_dt_fractions", fraction);
+  list("TRADEOFF_ELASTIC_GEAR_DT", "tradeoff.elastic.gear_dt_fractions", fraction);
+  const double ref = r.require<double>("tradeoff.elastic.reference_dt_fraction", fraction);
+  text += "TRADEOFF_REFERENCE_DT := " + word(ref) + " " + word(0.5 * ref) + "\n";
+  number("TRADEOFF_ELASTIC_QUIET", "tradeoff.elastic.quiet_contact_times", Range::greater_than(0));
+  number("TRADEOFF_ENSEMBLE_SPEED", "tradeoff.ensemble.speed_m_s", Range::greater_than(0));
+  text += "TRADEOFF_REALIZATIONS := " +
+          std::to_string(r.require<std::int64_t>("tradeoff.ensemble.realizations", Range::closed(2, 1e6))) + "\n";
+  list("TRADEOFF_ENSEMBLE_VERLET_DT", "tradeoff.ensemble.verlet_dt_fractions", fraction);
+  list("TRADEOFF_ENSEMBLE_GEAR_DT", "tradeoff.ensemble.gear_dt_fractions", fraction);
+  list("TRADEOFF_ENSEMBLE_QUIET", "tradeoff.ensemble.quiet_contact_times", Range::greater_than(0));
+  list("TRADEOFF_ENSEMBLE_SKIN", "tradeoff.ensemble.neighbor_skin_diameters", Range::greater_than(0));
+  r.finish();
+  return text;
+}
+
 std::optional<std::string> file_text(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) return std::nullopt;
@@ -109,18 +149,26 @@ int main(int argc, char** argv) {
   app.add_option("--params", params, "parameter files, as given to the stage")->required();
   app.add_option("--scale", scale, "scale file, as given to the stage");
   app.add_option("--variant", variant, "model variant file, as given to the stage");
+  std::vector<std::string> sets;
+  app.add_option("--set", sets, "dotted.key=value overrides, as given to the stage");
+  bool tradeoff = false;
+  auto* tradeoff_opt =
+      app.add_flag("--tradeoff-design", tradeoff, "write the speed-accuracy design (params/tradeoff.toml) as make variables");
+  tradeoff_opt->excludes(stage_opt)->excludes(design_opt);
   app.add_option("-o,--output", output, "the stamp (rewritten only when its text changes)")->required();
   CLI11_PARSE(app, argc, argv);
-  if (stage.empty() && !design) {
-    std::fprintf(stderr, "fragsim-params: one of --stage or --design is required\n");
+  if (stage.empty() && !design && !tradeoff) {
+    std::fprintf(stderr, "fragsim-params: one of --stage, --design or --tradeoff-design is required\n");
     return 2;
   }
   try {
     fragsim::io::ParamSet set = fragsim::io::load_params(params, scale, fragsim::io::OverrideScope::loaded_sections);
     if (variant) set.apply_overrides(*variant, fragsim::io::OverrideScope::loaded_sections);
+    fragsim::stagelib::apply_set_overrides(set, sets);
     set.refuse_keys_outside(fragsim::stagelib::all_param_scopes());
-    const std::string text =
-        design ? design_make_text(set) : set.canonical_text(fragsim::stagelib::stage_param_scope(stage, specimen));
+    const std::string text = design     ? design_make_text(set)
+                             : tradeoff ? tradeoff_make_text(set)
+                                        : set.canonical_text(fragsim::stagelib::stage_param_scope(stage, specimen));
     if (file_text(output) != text) write_atomically(output, text);
     return 0;
   } catch (const std::exception& e) {

@@ -50,7 +50,10 @@ endif()
 # Their timeouts leave room for a warm-up build when this folder is behind its sources.
 fragsim_pipeline_test(dag test_dag.sh 1800)
 fragsim_pipeline_test(make_dryrun test_make_dryrun.sh 1800)
-set_tests_properties(pipeline_dag pipeline_make_dryrun PROPERTIES RUN_SERIAL TRUE RESOURCE_LOCK fragsim_build_tree)
+# 5b. the speed-accuracy map through the Makefile at the tiny scale (issue 11): make tradeoff, its
+# artifact, figure 12, the report section, a cost-only knob that changes nothing (~60 s)
+fragsim_pipeline_test(tradeoff test_tradeoff.sh 1800)
+set_tests_properties(pipeline_dag pipeline_make_dryrun pipeline_tradeoff PROPERTIES RUN_SERIAL TRUE RESOURCE_LOCK fragsim_build_tree)
 # (its BUILD is a scratch folder with links to the stage executables: no lock needed)
 fragsim_pipeline_test(make_build_error test_make_build_error.sh 120)
 # 6. fragsim-verify on a pack -> bond chain: passes intact; replaced, truncated, missing and modified files fail naming the file (~10 s)

@@ -130,3 +130,59 @@ TEST(HertzReference, CvodeContactTimeMatchesClosedForm) {
   for (double u : h.elastic_energy_J) peak = std::max(peak, u);
   EXPECT_NEAR(peak / (0.5 * M * 100.0 * 100.0), 1.0, 1e-3);  // all kinetic energy stored at x_max
 }
+
+// Each scene computes only what it needs (issue 11): with (P5) off the run must be the run with
+// thresholds no beam can reach, bit for bit; the neighbour skin is cost only; dt_fraction gives
+// that fraction of the critical step.
+TEST(ImpactSceneKnobs, BreakingOffEqualsUnreachableThresholds) {
+  ImpactMaterial unreachable = study_material();
+  unreachable.strain_threshold = {1e30, 3.0};
+  unreachable.rotation_threshold_rad = {1e30, 3.0};
+  ImpactConfig on = config(IntegratorKind::velocity_verlet);
+  on.max_time_s = 20e-6;
+  ImpactConfig off = on;
+  off.breaking = false;
+  ImpactRun a(small_ball(), unreachable, on), b(small_ball(), study_material(), off);
+  while (!a.finished()) a.step();
+  while (!b.finished()) b.step();
+  EXPECT_EQ(a.simulation().break_events().size(), 0u);
+  EXPECT_EQ(b.simulation().break_events().size(), 0u);
+  EXPECT_TRUE(same_bits(a.series().plate_force_N, b.series().plate_force_N));
+  EXPECT_TRUE(same_bits(a.series().center_of_mass_z_m, b.series().center_of_mass_z_m));
+  EXPECT_TRUE(same_bits(a.simulation().particles().position_m, b.simulation().particles().position_m));
+}
+
+TEST(ImpactSceneKnobs, NeighbourSkinChangesNoResult) {
+  ImpactConfig thin = config(IntegratorKind::velocity_verlet);
+  thin.max_time_s = 20e-6;
+  thin.neighbor_skin_diameters = 0.02;
+  ImpactConfig thick = thin;
+  thick.neighbor_skin_diameters = 1.0;
+  ImpactRun a(small_ball(), study_material(), thin), b(small_ball(), study_material(), thick);
+  while (!a.finished()) a.step();
+  while (!b.finished()) b.step();
+  EXPECT_GT(a.simulation().break_events().size(), 0u);
+  EXPECT_EQ(a.simulation().break_events().size(), b.simulation().break_events().size());
+  EXPECT_TRUE(same_bits(a.series().kinetic_J, b.series().kinetic_J));
+  EXPECT_TRUE(same_bits(a.simulation().particles().position_m, b.simulation().particles().position_m));
+}
+
+TEST(ImpactSceneKnobs, DtFractionIsThatFractionOfTheCriticalStep) {
+  ImpactConfig c = config(IntegratorKind::gear_pc6);
+  c.dt_fraction = 0.3;
+  const ImpactRun run(small_ball(), study_material(), c);
+  EXPECT_NEAR(run.config().dt_s / run.simulation().time_step().dt_critical_s, 0.3, 1e-12);
+  EXPECT_EQ(run.simulation().config().dt_s, run.config().dt_s);
+}
+
+TEST(ImpactSceneKnobs, CentreOfMassSeriesFollowsTheFreeFlightBeforeContact) {
+  ImpactConfig c = config(IntegratorKind::velocity_verlet);
+  c.initial_gap_m = 120.0 * 2e-8 * 200;  // 200 steps of free flight at 120 m/s
+  c.max_time_s = 3e-6;
+  ImpactRun run(small_ball(), study_material(), c);
+  for (int k = 0; k < 100; ++k) run.step();
+  const auto& s = run.series();
+  ASSERT_GE(s.time_s.size(), 3u);
+  for (std::size_t k = 1; k < s.time_s.size(); ++k)
+    EXPECT_NEAR(s.center_of_mass_z_m[k] - s.center_of_mass_z_m[0], -120.0 * s.time_s[k], 1e-15);
+}

@@ -24,6 +24,7 @@ void write_series(io::ArtifactWriter& w, const scenes::ImpactSeries& s) {
   w.write("series/plate_force_N", Doubles(s.plate_force_N), "N");
   w.write("series/broken_count", std::span<const std::int64_t>(s.broken_count), "1");
   w.write("series/beam_nonconservative_work_J", Doubles(s.beam_nonconservative_work_J), "J");
+  w.write("series/center_of_mass_z_m", Doubles(s.center_of_mass_z_m), "m");
 }
 
 scenes::ImpactSeries read_series(const io::ArtifactReader& r) {
@@ -39,6 +40,7 @@ scenes::ImpactSeries read_series(const io::ArtifactReader& r) {
   s.plate_force_N = r.read<double>("series/plate_force_N", "N", n);
   s.broken_count = r.read<std::int64_t>("series/broken_count", "1", n);
   s.beam_nonconservative_work_J = r.read<double>("series/beam_nonconservative_work_J", "J", n);
+  s.center_of_mass_z_m = r.read<double>("series/center_of_mass_z_m", "m", n);
   return s;
 }
 

@@ -114,6 +114,8 @@ int run_stage(const std::string& stage, int argc, char** argv,
   app.add_option("--scale", args.scale, "scale file overriding counts and sizes")->check(CLI::ExistingFile);
   app.add_option("--variant", args.variant, "model variant file (params/variants/), applied after the scale")
       ->check(CLI::ExistingFile);
+  app.add_option("--set", args.sets,
+                 "override one existing key after the scale and the variant: dotted.key=value (TOML value; repeatable)");
   app.add_option("--out,-o", args.output, "artifact to write")->required();
   app.add_option("--threads", args.threads, "OpenMP threads (0: default)")->check(CLI::NonNegativeNumber);
   if (extra) extra(app, args);
@@ -151,13 +153,15 @@ std::vector<std::string> stage_param_scope(std::string_view stage, std::string_v
   if (stage == "impact") return {"particles", "impact.scene", "impact.recording", "impact.wave"};  // not [design]
   if (stage == "label") return {"analysis.cracks", "analysis.first_damage", "analysis.run_length"};
   if (stage == "fit") return {"analysis"};
+  if (stage == "tradeoff") return {"tradeoff.analysis"};
   throw std::invalid_argument("no stage '" + std::string(stage) +
-                              "' (expected pack, bond, calibrate, survey, impact, label or fit)");
+                              "' (expected pack, bond, calibrate, survey, impact, label, fit or tradeoff)");
 }
 
 std::vector<std::string> all_param_scopes() {
-  std::vector<std::string> all = {"impact.design"};  // the DAG's (fragsim-params --design)
-  for (const char* stage : {"calibrate", "survey", "impact", "label", "fit"})
+  // the DAG's (fragsim-params --design, --tradeoff-design)
+  std::vector<std::string> all = {"impact.design", "tradeoff.elastic", "tradeoff.ensemble"};
+  for (const char* stage : {"calibrate", "survey", "impact", "label", "fit", "tradeoff"})
     for (auto& s : stage_param_scope(stage)) all.push_back(std::move(s));
   for (const char* stage : {"pack", "bond"})
     for (const char* shape : {"sphere", "bar"})
@@ -165,9 +169,19 @@ std::vector<std::string> all_param_scopes() {
   return all;
 }
 
+void apply_set_overrides(io::ParamSet& set, const std::vector<std::string>& sets) {
+  for (const std::string& s : sets) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == s.size())
+      throw io::ParamError("--set '" + s + "': expected dotted.key=value (a TOML value: 0.5, true, \"verlet\")");
+    set.override_value(s.substr(0, eq), s.substr(eq + 1), "--set " + s.substr(0, eq));
+  }
+}
+
 io::ParamSet load_stage_params(const StageArgs& args) {
   io::ParamSet set = io::load_params(args.params, args.scale, io::OverrideScope::loaded_sections);
   if (args.variant) set.apply_overrides(*args.variant, io::OverrideScope::loaded_sections);
+  apply_set_overrides(set, args.sets);
   set.refuse_keys_outside(all_param_scopes());
   return set;
 }

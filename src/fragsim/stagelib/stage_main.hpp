@@ -20,6 +20,9 @@ struct StageArgs {
   std::vector<std::filesystem::path> params;  ///< base files, each its own section
   std::optional<std::filesystem::path> scale;  ///< counts and sizes override
   std::optional<std::filesystem::path> variant;  ///< model variant override, after the scale
+  /// "dotted.key=toml value" overrides of existing keys, after the variant, in order (--set): one
+  /// knob changed from the command line, as the speed-accuracy map's rules do (issue 11)
+  std::vector<std::string> sets;
   std::vector<std::filesystem::path> inputs;   ///< input artifacts
   std::filesystem::path output;
   int threads = 0;  ///< OpenMP threads (0: OMP_NUM_THREADS or all cores)
@@ -57,7 +60,11 @@ std::vector<std::string> stage_param_scope(std::string_view stage, std::string_v
 /// Every stage's scopes together, and the DAG's impact.design: what some reader reads.
 std::vector<std::string> all_param_scopes();
 
-/// Loads args.params (+ scale, + variant) for a stage that depends on exactly those files, and
+/// Applies "dotted.key=toml value" overrides (--set) in order; a malformed one, or one naming a
+/// key no loaded file has, fails naming the option and the key.
+void apply_set_overrides(io::ParamSet& set, const std::vector<std::string>& sets);
+
+/// Loads args.params (+ scale, + variant, + --set) for a stage that depends on exactly those files, and
 /// refuses keys no stage reads (ParamSet::refuse_keys_outside).
 io::ParamSet load_stage_params(const StageArgs& args);
 

@@ -65,7 +65,7 @@ PreparedImpact prepare_impact(BondedSpecimen s, const ImpactMaterial& material, 
   PreparedImpact out;
   out.plate_z_m = bottom - config.initial_gap_m;
   out.model.beams = material.beam;
-  out.model.breaking = true;
+  out.model.breaking = config.breaking;
   out.model.contacts = material.sphere_contact;
   out.model.contacts_between_bonded = material.contacts_between_bonded;
   out.model.plate = Plate{out.plate_z_m, material.plate_contact};
@@ -74,6 +74,13 @@ PreparedImpact prepare_impact(BondedSpecimen s, const ImpactMaterial& material, 
   // Hardest contact the step must resolve.
   out.config.contact_overlap_ref_m = plate_collision_bound(p, material.plate_contact, config.speed_m_s).overlap_m;
   out.config.contacts_per_sphere = 1;
+  double radius_sum_m = 0.0;
+  for (double r : p.radius_m) radius_sum_m += r;
+  out.config.neighbor_skin_m = config.neighbor_skin_diameters * 2.0 * radius_sum_m / static_cast<double>(p.size());
+  if (config.dt_fraction > 0.0)
+    out.config.dt_s = fraction_of_critical_step(
+        config.dt_fraction, config.integrator,
+        estimate_max_frequency(p, s.beams, out.model, out.config.contact_overlap_ref_m, out.config.contacts_per_sphere));
   out.specimen = std::move(s);
   return out;
 }
@@ -85,6 +92,7 @@ ImpactRun::ImpactRun(BondedSpecimen specimen, const ImpactMaterial& material, co
         return Simulation(std::move(prep.specimen.particles), std::move(prep.specimen.beams), prep.model,
                           prep.config);
       }()) {
+  config_.dt_s = sim_.config().dt_s;  // resolved from dt_fraction, if given
   const ParticleStore& p = sim_.particles();
   plate_z_m_ = sim_.forces().model().plate->top_z_m;
   initial_positions_m_ = p.position_m;
@@ -94,6 +102,7 @@ ImpactRun::ImpactRun(BondedSpecimen specimen, const ImpactMaterial& material, co
     z_hi = std::max(z_hi, p.position_m[i].z() + p.radius_m[i]);
     mass += p.mass_kg[i];
   }
+  mass_kg_ = mass;
   diameter_m_ = config.specimen_diameter_m > 0.0 ? config.specimen_diameter_m : z_hi - z_lo;
   const double density = mass / (std::numbers::pi * std::pow(diameter_m_, 3) / 6.0);
   bar_wave_speed_m_s_ = std::sqrt(material.macro_youngs_modulus_Pa / density);
@@ -155,6 +164,10 @@ void ImpactRun::record() {
   s.plate_force_N.push_back(sim_.step_index() > 0 ? sim_.forces().plate_force_N() : 0.0);
   recorded_peak_plate_force_N_ = std::max(recorded_peak_plate_force_N_, s.plate_force_N.back());
   s.beam_nonconservative_work_J.push_back(sim_.beam_nonconservative_work_J());
+  const ParticleStore& p = sim_.particles();
+  double moment_kg_m = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) moment_kg_m += p.mass_kg[i] * p.position_m[i].z();
+  s.center_of_mass_z_m.push_back(moment_kg_m / mass_kg_);
   s.broken_count.push_back(static_cast<std::int64_t>(sim_.break_events().size()));
 }
 

@@ -31,6 +31,11 @@ struct ImpactConfig {
   bool random_orientation = true;
   IntegratorKind integrator = IntegratorKind::velocity_verlet;
   double dt_s = 1e-8;
+  /// > 0: the step is this fraction of the integrator's critical step, replacing dt_s (ImpactRun's
+  /// config() then holds the resolved dt_s)
+  double dt_fraction = 0.0;
+  bool breaking = true;  ///< (P5) on; off: unbreakable beams, the speed-accuracy map's elastic scene
+  double neighbor_skin_diameters = 0.2;  ///< neighbour-list skin over the mean sphere diameter (cost only)
   double quiet_time_s = 50e-6;  ///< end when no beam broke for this long after first contact
   /// ... and the plate force is below this fraction of its recorded peak (the contact is over)
   double quiet_force_fraction = 0.01;
@@ -49,6 +54,7 @@ struct ImpactConfig {
 struct ImpactSeries {
   std::vector<double> time_s, kinetic_J, beam_elastic_J, contact_elastic_J, dissipated_J,
       broken_released_J, break_contact_J, plate_force_N;
+  std::vector<double> center_of_mass_z_m;  ///< of all spheres (the trajectory the map compares)
   /// Work of a non-conservative beam law on the spheres (Simulation::beam_nonconservative_work_J).
   std::vector<double> beam_nonconservative_work_J;
   std::vector<std::int64_t> broken_count;
@@ -138,6 +144,7 @@ class ImpactRun {
   double diameter_m_ = 0.0;
   double bar_wave_speed_m_s_ = 0.0;
   double wave_threshold_m_s2_ = 0.0;
+  double mass_kg_ = 0.0;
   double recording_s_ = 0.0;
   ImpactRunState state_;
   // Derived from state_ (recomputed by restore, not checkpointed):

@@ -1,0 +1,84 @@
+# The speed-accuracy map (issue 11): `make tradeoff` -> $(DATA)/tradeoff.h5, figure 12 and the
+# report's section ($(DATA)/report/tradeoff.tex, which the report \input's once it exists). Every
+# run is the impact or label stage as the main design runs it, with one knob changed by --set
+# (no second copy of the physics); the design is params/tradeoff.toml (with the scale's [tradeoff]
+# overrides) through fragsim-params --tradeoff-design. Layout under $(DATA)/tradeoff/:
+#   elastic/<integrator>/dt<fraction>.h5    the elastic scene (breaking off), realization 0
+#   elastic/reference/dt<fraction>.h5       Verlet at the reference dt and at half of it
+#   ensemble/<knob>/<value>/r<r>.h5         the breaking impact (impact/ and fragments/ beside)
+#   ensemble/reference/r<r>.h5              params/ as it is
+# Each run has its own parameter stamp (its --set included): changing one knob's values reruns
+# only the runs it names.
+
+TRADEOFF_PARAMS := params/tradeoff.toml
+TRADEOFF_DIR := $(DATA)/tradeoff
+
+$(DATA)/tradeoff.mk: $(TRADEOFF_PARAMS) $(SCALE_FILE) $(VARIANT_FILE) | build $(DATA)
+	+@$(BIN)/fragsim-params --tradeoff-design --params $(TRADEOFF_PARAMS) --scale $(SCALE_FILE) $(if $(VARIANT_FILE),--variant $(VARIANT_FILE)) -o $@
+TRADEOFF_GOALS := tradeoff fig12 $(DATA)/tradeoff.h5 $(DATA)/report/tradeoff.tex
+# (also once the report has the section: the report then depends on the map)
+ifneq ($(filter $(TRADEOFF_GOALS),$(MAKECMDGOALS))$(wildcard $(DATA)/report/tradeoff.tex),)
+-include $(DATA)/tradeoff.mk
+endif
+
+# tradeoff_impact(target, speed, realization, sets): one impact run with --set overrides, and its
+# parameter stamp (the impact's scope, overrides applied) beside the target.
+define TRADEOFF_IMPACT_RULE
+$(1).params: $(BIN)/fragsim-params FORCE
+	$$(call param_stamp,--stage impact $(addprefix --set ,$(4)),$(IMPACT_PARAMS))
+$(1): $(SPECIMENS)/specimen_sphere.h5 $(DATA)/calibration.h5 $(BIN)/fragsim-impact $(1).params
+	@mkdir -p $$(@D)
+	$(RUN) $(BIN)/fragsim-impact $(addprefix --params ,$(IMPACT_PARAMS)) $(STAGE_FLAGS) $(addprefix --set ,$(4)) --specimen $(SPECIMENS)/specimen_sphere.h5 --calibration $(DATA)/calibration.h5 --speed $(2) --realization $(3) -o $$@
+endef
+
+# The elastic scene: unbreakable beams, the series every 10 steps, no snapshots, the run to the
+# end of the contact (quiet_contact_times after first contact and the plate force below 1 %).
+TRADEOFF_ELASTIC_SETS = impact.scene.breaking=false impact.recording.series_interval_steps=10 \
+  impact.recording.snapshot_interval_steps=0 impact.scene.quiet_contact_times=$(TRADEOFF_ELASTIC_QUIET)
+elastic_run = $(TRADEOFF_DIR)/elastic/$(1)/dt$(2).h5
+define TRADEOFF_ELASTIC_RULE
+$(call TRADEOFF_IMPACT_RULE,$(call elastic_run,$(1),$(2)),$(TRADEOFF_ELASTIC_SPEED),0,$(TRADEOFF_ELASTIC_SETS) 'impact.scene.integrator="$(3)"' impact.scene.dt_fraction=$(2))
+endef
+$(foreach f,$(TRADEOFF_ELASTIC_VERLET_DT),$(eval $(call TRADEOFF_ELASTIC_RULE,verlet,$(f),verlet)))
+$(foreach f,$(TRADEOFF_ELASTIC_GEAR_DT),$(eval $(call TRADEOFF_ELASTIC_RULE,gear_pc6,$(f),gear_pc6)))
+$(foreach f,$(TRADEOFF_REFERENCE_DT),$(eval $(call TRADEOFF_ELASTIC_RULE,reference,$(f),verlet)))
+TRADEOFF_ELASTIC := $(foreach f,$(TRADEOFF_ELASTIC_VERLET_DT),$(call elastic_run,verlet,$(f))) \
+  $(foreach f,$(TRADEOFF_ELASTIC_GEAR_DT),$(call elastic_run,gear_pc6,$(f)))
+TRADEOFF_ELASTIC_REFERENCE := $(foreach f,$(TRADEOFF_REFERENCE_DT),$(call elastic_run,reference,$(f)))
+
+# The breaking impact: each setting's realizations, labelled as the main design's are.
+TRADEOFF_R = $(shell seq 0 $$(( $(TRADEOFF_REALIZATIONS) - 1 )))
+ensemble_dir = $(TRADEOFF_DIR)/ensemble/$(1)$(if $(2),/$(2))
+# tradeoff_setting(knob, value, sets): the impacts, their fragments, and the --ensemble arguments
+define TRADEOFF_SETTING
+$(foreach r,$(TRADEOFF_R),$(call TRADEOFF_IMPACT_RULE,$(call ensemble_dir,$(1),$(2))/impact/r$(r).h5,$(TRADEOFF_ENSEMBLE_SPEED),$(r),$(3)))
+$(call ensemble_dir,$(1),$(2))/fragments/r%.h5: $(call ensemble_dir,$(1),$(2))/impact/r%.h5 $(BIN)/fragsim-label $(STAMPS)/label.toml
+	@mkdir -p $$(@D)
+	$(RUN) $(BIN)/fragsim-label --params $(ANALYSIS_PARAMS) $(STAGE_FLAGS) --in $$< -o $$@
+TRADEOFF_FRAGMENTS_$(1)_$(2) := $(foreach r,$(TRADEOFF_R),$(call ensemble_dir,$(1),$(2))/fragments/r$(r).h5)
+TRADEOFF_FRAGMENTS += $$(TRADEOFF_FRAGMENTS_$(1)_$(2))
+$(if $(2),TRADEOFF_ENSEMBLE_ARGS += $$(foreach f,$$(TRADEOFF_FRAGMENTS_$(1)_$(2)),--ensemble $(1)=$(2)@$$(f)))
+endef
+$(eval $(call TRADEOFF_SETTING,reference,,))
+$(foreach f,$(TRADEOFF_ENSEMBLE_VERLET_DT),$(eval $(call TRADEOFF_SETTING,dt_fraction,$(f),impact.scene.dt_fraction=$(f))))
+$(foreach f,$(TRADEOFF_ENSEMBLE_GEAR_DT),$(eval $(call TRADEOFF_SETTING,gear_dt_fraction,$(f),'impact.scene.integrator="gear_pc6"' impact.scene.dt_fraction=$(f))))
+$(foreach q,$(TRADEOFF_ENSEMBLE_QUIET),$(eval $(call TRADEOFF_SETTING,quiet_contact_times,$(q),impact.scene.quiet_contact_times=$(q))))
+$(foreach s,$(TRADEOFF_ENSEMBLE_SKIN),$(eval $(call TRADEOFF_SETTING,neighbor_skin_diameters,$(s),impact.scene.neighbor_skin_diameters=$(s))))
+
+$(STAMPS)/tradeoff.toml: $(BIN)/fragsim-params FORCE
+	$(call param_stamp,--stage tradeoff,$(TRADEOFF_PARAMS))
+
+$(DATA)/tradeoff.h5: $(TRADEOFF_ELASTIC) $(TRADEOFF_ELASTIC_REFERENCE) $(TRADEOFF_FRAGMENTS) $(BIN)/fragsim-tradeoff $(STAMPS)/tradeoff.toml
+	$(RUN) $(BIN)/fragsim-tradeoff --params $(TRADEOFF_PARAMS) $(STAGE_FLAGS) --elastic-reference $(TRADEOFF_ELASTIC_REFERENCE) $(addprefix --elastic ,$(TRADEOFF_ELASTIC)) $(addprefix --reference ,$(TRADEOFF_FRAGMENTS_reference_)) $(TRADEOFF_ENSEMBLE_ARGS) -o $@
+
+$(eval $(call FIGURE_RULE,12,fig12_tradeoff,$(DATA)/tradeoff.h5))
+# (FIGURE_RULE adds figure 12 to the report's figures; the report shows it only with the section)
+REPORT_FIGURES := $(filter-out $(FIGURES_DIR)/fig12_tradeoff.pdf,$(REPORT_FIGURES)) $(if $(wildcard $(DATA)/report/tradeoff.tex),$(FIGURES_DIR)/fig12_tradeoff.pdf)
+FIGURE_FILES := $(filter-out $(FIGURES_DIR)/fig12_tradeoff.%,$(FIGURE_FILES))
+
+$(DATA)/report/tradeoff.tex $(DATA)/report/tradeoff.md &: $(DATA)/tradeoff.h5 pipeline/report/tradeoff.py pipeline/report/texlib.py
+	@mkdir -p $(@D)
+	/usr/bin/python3 -B pipeline/report/tradeoff.py --tex $(DATA)/report/tradeoff.tex --markdown $(DATA)/report/tradeoff.md $(DATA)/tradeoff.h5
+
+.PHONY: tradeoff
+tradeoff: $(DATA)/tradeoff.h5 fig12 $(DATA)/report/tradeoff.tex

@@ -1,0 +1,93 @@
+// Schema "fragsim.tradeoff" v1: the speed-accuracy map (issue 11), written by `tradeoff` from the
+// impacts (and their fragments) that pipeline/tradeoff.mk runs with one knob changed each; and the
+// reading of those runs and of their cost records. Layout in docs/artifacts.md. Plain structs: the
+// artifact code does not depend on the analysis library.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "fragsim/io/artifact.hpp"
+
+namespace fragsim::stagelib {
+
+inline constexpr const char* kTradeoffSchema = "fragsim.tradeoff";
+inline constexpr std::int64_t kTradeoffVersion = 1;
+
+/// What the run that wrote an artifact cost (`<artifact>.cost`, written by run_stage). A run that
+/// resumed from a checkpoint recorded its last segment only: its figures are scaled to the whole
+/// run by steps (and `scaled` says so).
+struct RunCost {
+  double wall_s = 0.0, cpu_s = 0.0;
+  bool scaled = false;
+};
+RunCost read_run_cost(const std::filesystem::path& artifact, std::int64_t total_steps);
+
+/// One impact of the elastic scene (breaking off), as the map reads it.
+struct ElasticRunRecord {
+  std::string integrator;
+  double dt_s = 0.0, dt_critical_s = 0.0, end_time_s = 0.0, diameter_m = 0.0;
+  std::int64_t steps = 0;
+  std::vector<double> time_s, plate_force_N, center_of_mass_z_m, elastic_J;  ///< elastic: beams + contacts
+  double contact_time_s = 0.0, energy_balance_error = 0.0;
+  RunCost cost;
+};
+/// Refuses an impact with broken beams (not the elastic scene) or without a measured contact time.
+ElasticRunRecord read_elastic_run(const io::ArtifactReader& impact);
+
+/// One realization of the breaking impact: its fragments artifact and the impact it labels.
+struct EnsembleRunRecord {
+  double speed_m_s = 0.0, dt_s = 0.0, end_time_s = 0.0;
+  double largest = 0.0, broken_fraction = 0.0, fragments = 0.0, dissipated_fraction = 0.0;
+  std::vector<double> mass_fractions;
+  std::int64_t particles = 0;
+  RunCost cost;
+};
+EnsembleRunRecord read_ensemble_run(const io::ArtifactReader& fragments, const io::ArtifactReader& impact);
+
+struct ElasticRowRecord {
+  std::int64_t integrator = 0;  ///< 0 Verlet, 1 Gear PC6
+  double dt_fraction = 0.0, dt_s = 0.0, cpu_s = 0.0, wall_s = 0.0, simulated_s = 0.0;
+  double force_rms = 0.0, com_max_D = 0.0, contact_time = 0.0, peak_elastic = 0.0, energy_balance = 0.0;
+};
+
+struct MeanSeRecord {
+  double mean = 0.0, se = 0.0;
+};
+
+struct EnsembleRowRecord {
+  std::int64_t knob = 0;  ///< index into TradeoffRecord::knob_names
+  double value = 0.0;     ///< the knob's value (the reference: its dt as a fraction of the critical step)
+  std::int64_t realizations = 0;
+  double cpu_s_per_impact = 0.0, wall_s_per_impact = 0.0, cpu_s_per_simulated_us = 0.0;
+  MeanSeRecord largest, broken_fraction, fragments, dissipated_fraction;
+  double z_largest = 0.0, z_broken_fraction = 0.0, z_fragments = 0.0, z_dissipated_fraction = 0.0;
+  double histogram_distance = 0.0, max_abs_z = 0.0;
+};
+
+struct RealizationRowRecord {
+  std::int64_t realizations = 0;
+  double cpu_s = 0.0;  ///< of that many reference impacts
+  MeanSeRecord largest, broken_fraction, fragments, dissipated_fraction;
+};
+
+struct TradeoffRecord {
+  double elastic_speed_m_s = 0.0, ensemble_speed_m_s = 0.0;
+  std::vector<ElasticRowRecord> elastic;
+  double reference_dt_s = 0.0, reference_cpu_s = 0.0;  ///< the finer reference run
+  double floor_force_rms = 0.0, floor_com_max_D = 0.0, floor_contact_time = 0.0, floor_peak_elastic = 0.0;
+  std::vector<std::string> knob_names;  ///< [0] is "reference"
+  std::vector<EnsembleRowRecord> ensemble;
+  std::vector<RealizationRowRecord> realizations;
+  double significance = 0.0;
+  int bins_per_decade = 0;
+  double histogram_m_min = 0.0;
+  /// Realizations the mean m_1 needs for a standard error of 0.01 and 0.02 (the reference's spread).
+  std::int64_t largest_realizations_se_001 = 0, largest_realizations_se_002 = 0;
+};
+
+void write_tradeoff(const std::filesystem::path& target, const TradeoffRecord& t, io::Provenance provenance);
+
+}  // namespace fragsim::stagelib

@@ -1,0 +1,106 @@
+#!/usr/bin/env bash
+# Pipeline test (issue 11): `make SCALE=tiny tradeoff` from clean in a scratch DATA_ROOT runs the
+# speed-accuracy map of the tiny scale's [tradeoff] (params/scale/tiny.toml): the elastic scene per
+# integrator and dt plus the two reference runs, the breaking impact's ensembles, the tradeoff
+# stage, figure 12 and the report's section. Checks:
+# - tradeoff.h5: one elastic row per (integrator, dt), one ensemble row per setting (the reference
+#   first), finite costs and errors; the elastic runs broke nothing and the reference floor is below
+#   every run's error;
+# - Verlet's force error falls with dt (0.3 against 0.95 of the critical step);
+# - the neighbour skin changes no result: its ensemble equals the reference bit for bit (z = 0,
+#   F(m) distance 0), the scene's skip of a cost-only knob measured, not assumed;
+# - the elastic scene's --set overrides reached the runs (breaking off, dt fraction, integrator);
+# - figure 12 and tradeoff.tex / tradeoff.md exist; a second `make tradeoff` runs nothing;
+# - a malformed --set is refused naming the option and the key.
+# Usage: test_tradeoff.sh STAGE_BIN_DIR SOURCE_DIR
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" tradeoff "$@"
+source "$(dirname "${BASH_SOURCE[0]}")/make_lib.sh"
+
+warm_up_build
+echo "-- make tradeoff (from clean)"
+rc=0
+mk tradeoff > "$TMP/make1.log" 2>&1 || rc=$?
+expect "make tradeoff exits 0 (got $rc)" [ $rc = 0 ]
+[ $rc = 0 ] || tail -30 "$TMP/make1.log" | sed 's/^/     /'
+rebase_exe_stamp
+T=$DATA/tradeoff.h5
+expect "tradeoff.h5 written" [ -f "$T" ]
+expect "figure 12 written" test -f "$DATA/figures/fig12_tradeoff.pdf" -a -f "$DATA/figures/fig12_tradeoff.png"
+expect "the report section written" test -f "$DATA/report/tradeoff.tex" -a -f "$DATA/report/tradeoff.md"
+
+cat > "$TMP/check.py" << 'PYEOF'
+import sys
+import h5py
+import numpy as np
+
+path, data = sys.argv[1], sys.argv[2]
+ok = True
+def check(cond, what):
+    global ok
+    print(("ok:   " if cond else "FAIL: ") + what)
+    ok &= bool(cond)
+
+with h5py.File(path) as f:
+    check(f.attrs["fragsim_schema"] in (b"fragsim.tradeoff", "fragsim.tradeoff"), "schema fragsim.tradeoff")
+    el = {k: f["elastic"][k][()] for k in f["elastic"]}
+    en = {k: f["ensemble"][k][()] for k in f["ensemble"]}
+    names = f["ensemble"].attrs["knob_names"]
+    names = (names.decode() if isinstance(names, bytes) else names).split(",")
+    floor = f["elastic"].attrs["floor_force_rms_error"]
+    # tiny [tradeoff]: Verlet 0.3, 0.95; Gear 0.5; ensembles: reference, dt 0.95, quiet 1, skin 0.6
+    check(len(el["integrator"]) == 3, f"3 elastic rows ({len(el['integrator'])})")
+    check(sorted(zip(el["integrator"], np.round(el["dt_fraction"], 6))) == [(0, 0.3), (0, 0.95), (1, 0.5)],
+          f"elastic rows (integrator, dt fraction) {list(zip(el['integrator'], el['dt_fraction']))}")
+    for k in ("cpu_s", "force_rms_error", "com_max_error_D", "contact_time_error", "peak_elastic_error"):
+        check(np.all(np.isfinite(el[k])) and np.all(el[k] >= 0), f"elastic {k} finite, >= 0: {el[k]}")
+    check(np.all(el["force_rms_error"] > floor), f"every run's force error {el['force_rms_error']} above the reference floor {floor:.3g}")
+    v = {round(float(d), 6): e for i, d, e in zip(el["integrator"], el["dt_fraction"], el["force_rms_error"]) if i == 0}
+    check(v[0.3] < v[0.95], f"Verlet's force error falls with dt: {v[0.3]:.3g} at 0.3 < {v[0.95]:.3g} at 0.95")
+    check(names[0] == "reference" and en["knob"][0] == 0, f"ensemble row 0 is the reference ({names})")
+    check(sorted(names[1:]) == ["dt_fraction", "neighbor_skin_diameters", "quiet_contact_times"], f"knobs {names}")
+    check(np.all(en["realizations"] == 2), f"2 realizations per setting ({en['realizations']})")
+    check(np.all(en["cpu_s_per_impact"] > 0), "costs > 0")
+    ref = 0
+    skin = int(np.flatnonzero(en["knob"] == names.index("neighbor_skin_diameters"))[0])
+    for q in ("largest", "broken_fraction", "fragments", "dissipated_fraction"):
+        check(en[q + "_mean"][skin] == en[q + "_mean"][ref] and en[q + "_se"][skin] == en[q + "_se"][ref],
+              f"skin 0.6: {q} identical to the reference ({en[q + '_mean'][skin]!r} vs {en[q + '_mean'][ref]!r})")
+    check(en["max_abs_z"][skin] == 0.0 and en["histogram_distance"][skin] == 0.0, "skin 0.6: z = 0, F(m) distance 0")
+    check(en["max_abs_z"][ref] == 0.0, "the reference against itself: z = 0")
+    re = f["realizations"]
+    check(list(re["count"][()]) == [2], f"realization curve counts {list(re['count'][()])}")
+
+# the --set overrides reached the elastic runs
+with h5py.File(f"{data}/tradeoff/elastic/gear_pc6/dt0.5.h5") as g:
+    txt = g["provenance"].attrs["params_toml"]
+    txt = txt.decode() if isinstance(txt, bytes) else txt
+    check('impact.scene.breaking = false' in txt, "the elastic run's parameters say breaking = false")
+    check('impact.scene.integrator = "gear_pc6"' in txt, "... integrator gear_pc6")
+    check(abs(g.attrs["dt_s"] / g.attrs["dt_critical_s"] - 0.5) < 1e-12, "... dt = 0.5 of its critical step")
+    check(g.attrs["n_broken"] == 0, "... and nothing broke")
+sys.exit(0 if ok else 1)
+PYEOF
+check "tradeoff.h5 and the elastic runs (the lines above)" /usr/bin/python3 "$TMP/check.py" "$T" "$DATA"
+
+echo "-- a second make tradeoff runs nothing"
+mk tradeoff > "$TMP/make2.log" 2>&1 || true
+expect "no stage ran ($(grep -c 'fragsim-[a-z]* --params' "$TMP/make2.log" || true) commands)" \
+  [ "$(grep -c 'fragsim-[a-z]* --params' "$TMP/make2.log" || true)" = 0 ]
+
+echo "-- a malformed --set is refused"
+rc=0
+"$STAGES/fragsim-tradeoff" --params "$SRC/params/tradeoff.toml" --set tradeoff.analysis.nope=1 \
+  --elastic-reference "$DATA/tradeoff/elastic/reference/dt0.1.h5" "$DATA/tradeoff/elastic/reference/dt0.05.h5" \
+  --elastic "$DATA/tradeoff/elastic/verlet/dt0.3.h5" --reference "$DATA/tradeoff/ensemble/reference/fragments/r0.h5" \
+  -o "$TMP/bad.h5" > "$TMP/bad.log" 2>&1 || rc=$?
+names_key() { [ "$1" = 1 ] && grep -q -- "$2" "$3" && grep -q -- "$4" "$3"; }
+expect "an unknown --set key exits 1 naming it (rc $rc: $(head -c 200 "$TMP/bad.log"))" \
+  names_key $rc "tradeoff.analysis.nope" "$TMP/bad.log" "--set"
+expect "and writes no artifact" [ ! -e "$TMP/bad.h5" ]
+rc=0
+"$STAGES/fragsim-tradeoff" --params "$SRC/params/tradeoff.toml" --set "tradeoff.analysis.significance" \
+  --elastic-reference "$DATA/tradeoff/elastic/reference/dt0.1.h5" "$DATA/tradeoff/elastic/reference/dt0.05.h5" \
+  --elastic "$DATA/tradeoff/elastic/verlet/dt0.3.h5" --reference "$DATA/tradeoff/ensemble/reference/fragments/r0.h5" \
+  -o "$TMP/bad.h5" > "$TMP/bad2.log" 2>&1 || rc=$?
+expect "a --set without '=' exits 1 saying so (rc $rc)" names_key $rc "expected dotted.key=value" "$TMP/bad2.log" "--set"
+finish
