@@ -31,9 +31,11 @@ $(1): $(SPECIMENS)/specimen_sphere.h5 $(DATA)/calibration.h5 $(BIN)/fragsim-impa
 	$(RUN) $(BIN)/fragsim-impact $(addprefix --params ,$(IMPACT_PARAMS)) $(STAGE_FLAGS) $(addprefix --set ,$(4)) --specimen $(SPECIMENS)/specimen_sphere.h5 --calibration $(DATA)/calibration.h5 --speed $(2) --realization $(3) -o $$@
 endef
 
-# The elastic scene: unbreakable beams, the series every 10 steps, no snapshots, the run to the
-# end of the contact (quiet_contact_times after first contact and the plate force below 1 %).
-TRADEOFF_ELASTIC_SETS = impact.scene.breaking=false impact.recording.series_interval_steps=10 \
+# The elastic scene: unbreakable beams, the series at every step (the lattice's highest modes, a few
+# steps long, are in the plate force: any coarser sampling would measure its own interpolation),
+# no snapshots, the run to the end of the contact (quiet_contact_times after first contact and the
+# plate force below 1 %). The map's cost leaves the recording out (phase_recording_s).
+TRADEOFF_ELASTIC_SETS = impact.scene.breaking=false impact.recording.series_interval_steps=1 \
   impact.recording.snapshot_interval_steps=0 impact.scene.quiet_contact_times=$(TRADEOFF_ELASTIC_QUIET)
 elastic_run = $(TRADEOFF_DIR)/elastic/$(1)/dt$(2).h5
 define TRADEOFF_ELASTIC_RULE
@@ -51,7 +53,7 @@ TRADEOFF_R = $(shell seq 0 $$(( $(TRADEOFF_REALIZATIONS) - 1 )))
 ensemble_dir = $(TRADEOFF_DIR)/ensemble/$(1)$(if $(2),/$(2))
 # tradeoff_setting(knob, value, sets): the impacts, their fragments, and the --ensemble arguments
 define TRADEOFF_SETTING
-$(foreach r,$(TRADEOFF_R),$(call TRADEOFF_IMPACT_RULE,$(call ensemble_dir,$(1),$(2))/impact/r$(r).h5,$(TRADEOFF_ENSEMBLE_SPEED),$(r),$(3)))
+$(foreach r,$(TRADEOFF_R),$(eval $(call TRADEOFF_IMPACT_RULE,$(call ensemble_dir,$(1),$(2))/impact/r$(r).h5,$(TRADEOFF_ENSEMBLE_SPEED),$(r),$(3))))
 $(call ensemble_dir,$(1),$(2))/fragments/r%.h5: $(call ensemble_dir,$(1),$(2))/impact/r%.h5 $(BIN)/fragsim-label $(STAMPS)/label.toml
 	@mkdir -p $$(@D)
 	$(RUN) $(BIN)/fragsim-label --params $(ANALYSIS_PARAMS) $(STAGE_FLAGS) --in $$< -o $$@

@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
                                   number_text(coarse.dt_s) + " s and " + fine.integrator + " " + number_text(fine.dt_s) + " s)");
         const analysis::ElasticReference ref = analysis::richardson_reference(elastic_run(coarse), elastic_run(fine), 2);
         t.reference_dt_s = fine.dt_s;
-        t.reference_cpu_s = fine.cost.cpu_s;
+        t.reference_cpu_s = std::max(0.0, fine.cost.cpu_s - fine.cost.recording_s);
         t.floor_force_rms = ref.floor_force_rms;
         t.floor_com_max_D = ref.floor_com_max_D;
         t.floor_contact_time = ref.floor_contact_time;
@@ -148,9 +148,11 @@ int main(int argc, char** argv) {
         for (const std::filesystem::path& p : elastic) {
           const stagelib::ElasticRunRecord run = open_elastic(p);
           const analysis::ElasticErrors e = analysis::elastic_errors(elastic_run(run), ref.run);
-          t.elastic.push_back({run.integrator == "gear_pc6" ? 1 : 0, run.dt_s / run.dt_critical_s, run.dt_s, run.cost.cpu_s,
-                               run.cost.wall_s, run.end_time_s, e.force_rms, e.com_max_D, e.contact_time, e.peak_elastic,
-                               e.energy_balance});
+          // The cost without the recording (every step is recorded here, for the comparison only).
+          t.elastic.push_back({run.integrator == "gear_pc6" ? 1 : 0, run.dt_s / run.dt_critical_s, run.dt_s, run.end_time_s,
+                               std::max(0.0, run.cost.cpu_s - run.cost.recording_s),
+                               std::max(0.0, run.cost.wall_s - run.cost.recording_s), e.force_rms, e.com_max_D,
+                               e.contact_time, e.peak_elastic, e.energy_balance});
         }
 
         // The breaking impact: each setting's ensemble against the reference's.

@@ -62,11 +62,14 @@ def main():
     for k in order:
         per_us = el["cpu_s"][k] / (el["simulated_s"][k] * 1e6)
         name = INTEGRATORS[int(el["integrator"][k])]
+        force = el["force_rms_error"][k]
+        force_md = f"{force:.2e}" if force > floor else f"< {floor:.1e} (floor)"
+        force_tex = t.num(force) if force > floor else f"$<$ {t.num(floor)}"
         md.append(f"| {name} | {el['dt_fraction'][k]:.3g} | {el['dt_s'][k]:.3g} | {el['cpu_s'][k]:.1f} | {per_us:.3g} | "
-                  f"{el['force_rms_error'][k]:.2e} | {el['com_max_error_D'][k]:.2e} | {el['contact_time_error'][k]:.2e} | "
+                  f"{force_md} | {el['com_max_error_D'][k]:.2e} | {el['contact_time_error'][k]:.2e} | "
                   f"{el['peak_elastic_error'][k]:.2e} | {el['energy_balance_error'][k]:.1e} |")
         tex.append(f"{name} & {el['dt_fraction'][k]:.3g} & {el['cpu_s'][k]:.1f} & {per_us:.3g} & "
-                   f"{t.num(el['force_rms_error'][k])} & {t.num(el['com_max_error_D'][k])} & "
+                   f"{force_tex} & {t.num(el['com_max_error_D'][k])} & "
                    f"{t.num(el['contact_time_error'][k])} & {t.num(el['energy_balance_error'][k])} \\\\")
     tex += ["\\bottomrule", "\\end{tabular}", "", "\\medskip",
             "\\begin{tabular}{lrrrlllll}", "\\toprule",

@@ -4,8 +4,8 @@
 # integrator and dt plus the two reference runs, the breaking impact's ensembles, the tradeoff
 # stage, figure 12 and the report's section. Checks:
 # - tradeoff.h5: one elastic row per (integrator, dt), one ensemble row per setting (the reference
-#   first), finite costs and errors; the elastic runs broke nothing and the reference floor is below
-#   every run's error;
+#   first), finite costs and errors; the elastic runs broke nothing and the reference's floor lies
+#   10x below Verlet's errors (it resolves them);
 # - Verlet's force error falls with dt (0.3 against 0.95 of the critical step);
 # - the neighbour skin changes no result: its ensemble equals the reference bit for bit (z = 0,
 #   F(m) distance 0), the scene's skip of a cost-only knob measured, not assumed;
@@ -53,7 +53,10 @@ with h5py.File(path) as f:
           f"elastic rows (integrator, dt fraction) {list(zip(el['integrator'], el['dt_fraction']))}")
     for k in ("cpu_s", "force_rms_error", "com_max_error_D", "contact_time_error", "peak_elastic_error"):
         check(np.all(np.isfinite(el[k])) and np.all(el[k] >= 0), f"elastic {k} finite, >= 0: {el[k]}")
-    check(np.all(el["force_rms_error"] > floor), f"every run's force error {el['force_rms_error']} above the reference floor {floor:.3g}")
+    # the reference resolves Verlet's errors (Gear PC6's lie below its floor: reported as such)
+    verlet = el["integrator"] == 0
+    check(np.all(el["force_rms_error"][verlet] > 10 * floor),
+          f"Verlet's force errors {el['force_rms_error'][verlet]} above 10x the reference floor {floor:.3g}")
     v = {round(float(d), 6): e for i, d, e in zip(el["integrator"], el["dt_fraction"], el["force_rms_error"]) if i == 0}
     check(v[0.3] < v[0.95], f"Verlet's force error falls with dt: {v[0.3]:.3g} at 0.3 < {v[0.95]:.3g} at 0.95")
     check(names[0] == "reference" and en["knob"][0] == 0, f"ensemble row 0 is the reference ({names})")
@@ -90,7 +93,7 @@ expect "no stage ran ($(grep -c 'fragsim-[a-z]* --params' "$TMP/make2.log" || tr
 echo "-- a malformed --set is refused"
 rc=0
 "$STAGES/fragsim-tradeoff" --params "$SRC/params/tradeoff.toml" --set tradeoff.analysis.nope=1 \
-  --elastic-reference "$DATA/tradeoff/elastic/reference/dt0.1.h5" "$DATA/tradeoff/elastic/reference/dt0.05.h5" \
+  --elastic-reference "$DATA/tradeoff/elastic/reference/dt0.01.h5" "$DATA/tradeoff/elastic/reference/dt0.005.h5" \
   --elastic "$DATA/tradeoff/elastic/verlet/dt0.3.h5" --reference "$DATA/tradeoff/ensemble/reference/fragments/r0.h5" \
   -o "$TMP/bad.h5" > "$TMP/bad.log" 2>&1 || rc=$?
 names_key() { [ "$1" = 1 ] && grep -q -- "$2" "$3" && grep -q -- "$4" "$3"; }
@@ -99,7 +102,7 @@ expect "an unknown --set key exits 1 naming it (rc $rc: $(head -c 200 "$TMP/bad.
 expect "and writes no artifact" [ ! -e "$TMP/bad.h5" ]
 rc=0
 "$STAGES/fragsim-tradeoff" --params "$SRC/params/tradeoff.toml" --set "tradeoff.analysis.significance" \
-  --elastic-reference "$DATA/tradeoff/elastic/reference/dt0.1.h5" "$DATA/tradeoff/elastic/reference/dt0.05.h5" \
+  --elastic-reference "$DATA/tradeoff/elastic/reference/dt0.01.h5" "$DATA/tradeoff/elastic/reference/dt0.005.h5" \
   --elastic "$DATA/tradeoff/elastic/verlet/dt0.3.h5" --reference "$DATA/tradeoff/ensemble/reference/fragments/r0.h5" \
   -o "$TMP/bad.h5" > "$TMP/bad2.log" 2>&1 || rc=$?
 expect "a --set without '=' exits 1 saying so (rc $rc)" names_key $rc "expected dotted.key=value" "$TMP/bad2.log" "--set"

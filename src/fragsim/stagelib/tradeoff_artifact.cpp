@@ -28,6 +28,7 @@ RunCost read_run_cost(const std::filesystem::path& artifact, std::int64_t total_
     if (key == "wall_s") c.wall_s = value, wall = true;
     if (key == "cpu_s") c.cpu_s = value, cpu = true;
     if (key == "resumed_from_step") resumed = static_cast<std::int64_t>(value);
+    if (key == "phase_recording_s") c.recording_s = value;
   }
   if (!wall || !cpu || !(c.wall_s >= 0.0) || !(c.cpu_s >= 0.0))
     throw io::ArtifactError(file.string() + ": expected wall_s and cpu_s >= 0");
@@ -35,6 +36,7 @@ RunCost read_run_cost(const std::filesystem::path& artifact, std::int64_t total_
     const double whole = static_cast<double>(total_steps) / static_cast<double>(total_steps - resumed);
     c.wall_s *= whole;
     c.cpu_s *= whole;
+    c.recording_s *= whole;
     c.scaled = true;
   }
   return c;
@@ -102,7 +104,7 @@ void write_tradeoff(const std::filesystem::path& target, const TradeoffRecord& t
     using R = ElasticRowRecord;
     column("elastic/dt_fraction", e, [](const R& r) { return r.dt_fraction; }, "1");
     column("elastic/dt_s", e, [](const R& r) { return r.dt_s; }, "s");
-    column("elastic/cpu_s", e, [](const R& r) { return r.cpu_s; }, "s");
+    column("elastic/cpu_s", e, [](const R& r) { return r.cpu_s; }, "s");  // recording left out
     column("elastic/wall_s", e, [](const R& r) { return r.wall_s; }, "s");
     column("elastic/simulated_s", e, [](const R& r) { return r.simulated_s; }, "s");
     column("elastic/force_rms_error", e, [](const R& r) { return r.force_rms; }, "1");

@@ -78,9 +78,10 @@ PreparedImpact prepare_impact(BondedSpecimen s, const ImpactMaterial& material, 
   for (double r : p.radius_m) radius_sum_m += r;
   out.config.neighbor_skin_m = config.neighbor_skin_diameters * 2.0 * radius_sum_m / static_cast<double>(p.size());
   if (config.dt_fraction > 0.0)
-    out.config.dt_s = fraction_of_critical_step(
-        config.dt_fraction, config.integrator,
-        estimate_max_frequency(p, s.beams, out.model, out.config.contact_overlap_ref_m, out.config.contacts_per_sphere));
+    out.config.dt_s =
+        config.dt_fraction *
+        critical_step_s(config.integrator, estimate_max_frequency(p, s.beams, out.model, out.config.contact_overlap_ref_m,
+                                                                  out.config.contacts_per_sphere));
   out.specimen = std::move(s);
   return out;
 }
