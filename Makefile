@@ -15,6 +15,7 @@
 #   SCALE   smoke | paper | any params/scale/<name>.toml            (default smoke)
 #   RUN     launcher prefixed to every stage command, e.g. RUN="srun -n1 -c2"
 #   THREADS OpenMP threads per stage (0: the runtime's default)
+#   VARIANT, PRESET  a model variant (params/variants/) and a speed-accuracy preset (params/preset/)
 #   DATA_ROOT  where artifacts go (default data; artifacts under $(DATA_ROOT)/$(SCALE))
 #   BUILD, JOBS, CMAKE_FLAGS  build folder, parallel build jobs, CMake options
 BUILD ?= build
@@ -30,11 +31,18 @@ DATA_ROOT ?= data
 # scale's, shared by every variant ($(SPECIMENS)): a variant never changes a specimen.
 VARIANT ?=
 VARIANT_FILE := $(if $(VARIANT),params/variants/$(VARIANT).toml)
+# A preset (params/preset/<name>.toml: fast, default, reference; README "Speed and accuracy") sets
+# the knobs that trade speed for accuracy, applied after the variant; its artifacts go under
+# $(DATA)/preset/<name> (the specimens stay the scale's).
+PRESET ?=
+PRESET_FILE := $(if $(PRESET),params/preset/$(PRESET).toml)
+OVERLAY_FILES := $(VARIANT_FILE) $(PRESET_FILE)
+OVERLAY_FLAGS := $(addprefix --variant ,$(OVERLAY_FILES))
 SPECIMENS := $(DATA_ROOT)/$(SCALE)
-DATA := $(SPECIMENS)$(if $(VARIANT),/variants/$(VARIANT))
+DATA := $(SPECIMENS)$(if $(VARIANT),/variants/$(VARIANT))$(if $(PRESET),/preset/$(PRESET))
 SCALE_FILE := params/scale/$(SCALE).toml
 BIN := $(BUILD)/stages
-STAGE_FLAGS = --scale $(SCALE_FILE) $(if $(VARIANT_FILE),--variant $(VARIANT_FILE)) --threads $(THREADS)
+STAGE_FLAGS = --scale $(SCALE_FILE) $(OVERLAY_FLAGS) --threads $(THREADS)
 SPECIMEN_FLAGS = --scale $(SCALE_FILE) --threads $(THREADS)
 # Parameter stamps: $(STAMPS)/<stage>.toml holds the canonical text of the parameters a stage
 # reads (fragsim-params, the stage's own scope), rewritten only when that text changes. Stages
@@ -43,7 +51,7 @@ SPECIMEN_FLAGS = --scale $(SCALE_FILE) --threads $(THREADS)
 # a dry run compares the stamps' real timestamps.
 STAMPS := $(DATA)/params
 SPECIMEN_STAMPS := $(SPECIMENS)/params
-param_stamp = +@$(BIN)/fragsim-params $(1) $(addprefix --params ,$(2)) --scale $(SCALE_FILE) $(if $(VARIANT_FILE),--variant $(VARIANT_FILE)) -o $@
+param_stamp = +@$(BIN)/fragsim-params $(1) $(addprefix --params ,$(2)) --scale $(SCALE_FILE) $(OVERLAY_FLAGS) -o $@
 specimen_param_stamp = +@$(BIN)/fragsim-params $(1) $(addprefix --params ,$(2)) --scale $(SCALE_FILE) -o $@
 .PHONY: FORCE
 FORCE:
@@ -85,6 +93,11 @@ endif
 ifneq ($(VARIANT),)
 ifeq ($(wildcard $(VARIANT_FILE)),)
 $(error no variant file $(VARIANT_FILE): VARIANT must name a file in params/variants/)
+endif
+endif
+ifneq ($(PRESET),)
+ifeq ($(wildcard $(PRESET_FILE)),)
+$(error no preset file $(PRESET_FILE): PRESET must name a file in params/preset/)
 endif
 endif
 

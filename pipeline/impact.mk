@@ -11,8 +11,8 @@ IMPACT_PARAMS := params/particles.toml params/impact.toml
 # The design through the validated parameter reader (fragsim-params --design): the same errors,
 # naming file and key, as every stage's keys. Goals that run no stage do not read it (make clean
 # builds nothing).
-$(DATA)/design.mk: params/impact.toml $(SCALE_FILE) $(VARIANT_FILE) | build $(DATA)
-	+@$(BIN)/fragsim-params --design --params params/impact.toml --scale $(SCALE_FILE) $(if $(VARIANT_FILE),--variant $(VARIANT_FILE)) -o $@
+$(DATA)/design.mk: params/impact.toml $(SCALE_FILE) $(OVERLAY_FILES) | build $(DATA)
+	+@$(BIN)/fragsim-params --design --params params/impact.toml --scale $(SCALE_FILE) $(OVERLAY_FLAGS) -o $@
 NO_DESIGN_GOALS := clean clean-data deps configure build test bench demo
 ifneq ($(if $(MAKECMDGOALS),$(filter-out $(NO_DESIGN_GOALS),$(MAKECMDGOALS)),all),)
 -include $(DATA)/design.mk

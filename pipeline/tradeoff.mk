@@ -13,22 +13,23 @@
 TRADEOFF_PARAMS := params/tradeoff.toml
 TRADEOFF_DIR := $(DATA)/tradeoff
 
-$(DATA)/tradeoff.mk: $(TRADEOFF_PARAMS) $(SCALE_FILE) $(VARIANT_FILE) | build $(DATA)
-	+@$(BIN)/fragsim-params --tradeoff-design --params $(TRADEOFF_PARAMS) --scale $(SCALE_FILE) $(if $(VARIANT_FILE),--variant $(VARIANT_FILE)) -o $@
+$(DATA)/tradeoff.mk: $(TRADEOFF_PARAMS) $(SCALE_FILE) $(OVERLAY_FILES) | build $(DATA)
+	+@$(BIN)/fragsim-params --tradeoff-design --params $(TRADEOFF_PARAMS) --scale $(SCALE_FILE) $(OVERLAY_FLAGS) -o $@
 TRADEOFF_GOALS := tradeoff fig12 $(DATA)/tradeoff.h5 $(DATA)/report/tradeoff.tex
 # (also once the report has the section: the report then depends on the map)
 ifneq ($(filter $(TRADEOFF_GOALS),$(MAKECMDGOALS))$(wildcard $(DATA)/report/tradeoff.tex),)
 -include $(DATA)/tradeoff.mk
 endif
 
-# tradeoff_impact(target, speed, realization, sets): one impact run with --set overrides, and its
-# parameter stamp (the impact's scope, overrides applied) beside the target.
+# tradeoff_impact(target, speed, realization, sets, overlays): one impact run with --set overrides
+# (after the scale, the variant and the preset file `overlays`, if any: a preset's own row), and
+# its parameter stamp (the impact's scope, everything applied in the same order) beside the target.
 define TRADEOFF_IMPACT_RULE
 $(1).params: $(BIN)/fragsim-params FORCE
-	$$(call param_stamp,--stage impact $(addprefix --set ,$(4)),$(IMPACT_PARAMS))
-$(1): $(SPECIMENS)/specimen_sphere.h5 $(DATA)/calibration.h5 $(BIN)/fragsim-impact $(1).params
+	+@$(BIN)/fragsim-params --stage impact $(addprefix --params ,$(IMPACT_PARAMS)) --scale $(SCALE_FILE) $(OVERLAY_FLAGS) $(addprefix --variant ,$(5)) $(addprefix --set ,$(4)) -o $$@
+$(1): $(SPECIMENS)/specimen_sphere.h5 $(DATA)/calibration.h5 $(BIN)/fragsim-impact $(1).params $(5)
 	@mkdir -p $$(@D)
-	$(RUN) $(BIN)/fragsim-impact $(addprefix --params ,$(IMPACT_PARAMS)) $(STAGE_FLAGS) $(addprefix --set ,$(4)) --specimen $(SPECIMENS)/specimen_sphere.h5 --calibration $(DATA)/calibration.h5 --speed $(2) --realization $(3) -o $$@
+	$(RUN) $(BIN)/fragsim-impact $(addprefix --params ,$(IMPACT_PARAMS)) $(STAGE_FLAGS) $(addprefix --variant ,$(5)) $(addprefix --set ,$(4)) --specimen $(SPECIMENS)/specimen_sphere.h5 --calibration $(DATA)/calibration.h5 --speed $(2) --realization $(3) -o $$@
 endef
 
 # The elastic scene: unbreakable beams, the series at every step (the lattice's highest modes, a few
@@ -44,16 +45,18 @@ endef
 $(foreach f,$(TRADEOFF_ELASTIC_VERLET_DT),$(eval $(call TRADEOFF_ELASTIC_RULE,verlet,$(f),verlet)))
 $(foreach f,$(TRADEOFF_ELASTIC_GEAR_DT),$(eval $(call TRADEOFF_ELASTIC_RULE,gear_pc6,$(f),gear_pc6)))
 $(foreach f,$(TRADEOFF_REFERENCE_DT),$(eval $(call TRADEOFF_ELASTIC_RULE,reference,$(f),verlet)))
+# ... and the default step (impact.scene.dt_s, no dt_fraction): the default's own row
+$(eval $(call TRADEOFF_IMPACT_RULE,$(TRADEOFF_DIR)/elastic/verlet/default.h5,$(TRADEOFF_ELASTIC_SPEED),0,$(TRADEOFF_ELASTIC_SETS) 'impact.scene.integrator="verlet"'))
 TRADEOFF_ELASTIC := $(foreach f,$(TRADEOFF_ELASTIC_VERLET_DT),$(call elastic_run,verlet,$(f))) \
-  $(foreach f,$(TRADEOFF_ELASTIC_GEAR_DT),$(call elastic_run,gear_pc6,$(f)))
+  $(foreach f,$(TRADEOFF_ELASTIC_GEAR_DT),$(call elastic_run,gear_pc6,$(f))) $(TRADEOFF_DIR)/elastic/verlet/default.h5
 TRADEOFF_ELASTIC_REFERENCE := $(foreach f,$(TRADEOFF_REFERENCE_DT),$(call elastic_run,reference,$(f)))
 
 # The breaking impact: each setting's realizations, labelled as the main design's are.
 TRADEOFF_R = $(shell seq 0 $$(( $(TRADEOFF_REALIZATIONS) - 1 )))
 ensemble_dir = $(TRADEOFF_DIR)/ensemble/$(1)$(if $(2),/$(2))
-# tradeoff_setting(knob, value, sets): the impacts, their fragments, and the --ensemble arguments
+# tradeoff_setting(knob, value, sets, overlays): the impacts, their fragments, and the --ensemble arguments
 define TRADEOFF_SETTING
-$(foreach r,$(TRADEOFF_R),$(eval $(call TRADEOFF_IMPACT_RULE,$(call ensemble_dir,$(1),$(2))/impact/r$(r).h5,$(TRADEOFF_ENSEMBLE_SPEED),$(r),$(3))))
+$(foreach r,$(TRADEOFF_R),$(eval $(call TRADEOFF_IMPACT_RULE,$(call ensemble_dir,$(1),$(2))/impact/r$(r).h5,$(TRADEOFF_ENSEMBLE_SPEED),$(r),$(3),$(4))))
 $(call ensemble_dir,$(1),$(2))/fragments/r%.h5: $(call ensemble_dir,$(1),$(2))/impact/r%.h5 $(BIN)/fragsim-label $(STAMPS)/label.toml
 	@mkdir -p $$(@D)
 	$(RUN) $(BIN)/fragsim-label --params $(ANALYSIS_PARAMS) $(STAGE_FLAGS) --in $$< -o $$@
@@ -66,6 +69,10 @@ $(foreach f,$(TRADEOFF_ENSEMBLE_VERLET_DT),$(eval $(call TRADEOFF_SETTING,dt_fra
 $(foreach f,$(TRADEOFF_ENSEMBLE_GEAR_DT),$(eval $(call TRADEOFF_SETTING,gear_dt_fraction,$(f),'impact.scene.integrator="gear_pc6"' impact.scene.dt_fraction=$(f))))
 $(foreach q,$(TRADEOFF_ENSEMBLE_QUIET),$(eval $(call TRADEOFF_SETTING,quiet_contact_times,$(q),impact.scene.quiet_contact_times=$(q))))
 $(foreach s,$(TRADEOFF_ENSEMBLE_SKIN),$(eval $(call TRADEOFF_SETTING,neighbor_skin_diameters,$(s),impact.scene.neighbor_skin_diameters=$(s))))
+# The presets (params/preset/, README) other than the default, each a row of its own (value 0):
+# what `make PRESET=<name>` would run, measured against the default.
+TRADEOFF_PRESETS := $(filter-out default,$(basename $(notdir $(wildcard params/preset/*.toml))))
+$(foreach p,$(TRADEOFF_PRESETS),$(eval $(call TRADEOFF_SETTING,preset_$(p),0,,params/preset/$(p).toml)))
 
 $(STAMPS)/tradeoff.toml: $(BIN)/fragsim-params FORCE
 	$(call param_stamp,--stage tradeoff,$(TRADEOFF_PARAMS))

@@ -139,7 +139,8 @@ int main(int argc, char** argv) {
   CLI::App app{"fragsim-params: the parameters a stage reads, as canonical text (the DAG's stamps)"};
   std::string stage, specimen;
   std::vector<fs::path> params;
-  std::optional<fs::path> scale, variant;
+  std::optional<fs::path> scale;
+  std::vector<fs::path> variants;
   fs::path output;
   bool design = false;
   auto* stage_opt = app.add_option("--stage", stage, "pack, bond, calibrate, survey, impact, label or fit");
@@ -148,7 +149,7 @@ int main(int argc, char** argv) {
   app.add_option("--specimen", specimen, "sphere or bar (pack and bond)");
   app.add_option("--params", params, "parameter files, as given to the stage")->required();
   app.add_option("--scale", scale, "scale file, as given to the stage");
-  app.add_option("--variant", variant, "model variant file, as given to the stage");
+  app.add_option("--variant", variants, "overlay files (model variant, preset), as given to the stage");
   std::vector<std::string> sets;
   app.add_option("--set", sets, "dotted.key=value overrides, as given to the stage");
   bool tradeoff = false;
@@ -163,7 +164,7 @@ int main(int argc, char** argv) {
   }
   try {
     fragsim::io::ParamSet set = fragsim::io::load_params(params, scale, fragsim::io::OverrideScope::loaded_sections);
-    if (variant) set.apply_overrides(*variant, fragsim::io::OverrideScope::loaded_sections);
+    for (const auto& overlay : variants) set.apply_overrides(overlay, fragsim::io::OverrideScope::loaded_sections);
     fragsim::stagelib::apply_set_overrides(set, sets);
     set.refuse_keys_outside(fragsim::stagelib::all_param_scopes());
     const std::string text = design     ? design_make_text(set)

@@ -28,7 +28,7 @@ analysis::ElasticRun elastic_run(const stagelib::ElasticRunRecord& r) {
   e.center_of_mass_z_m = r.center_of_mass_z_m;
   e.elastic_J = r.elastic_J;
   e.peak_elastic_J = r.elastic_J.empty() ? 0.0 : *std::max_element(r.elastic_J.begin(), r.elastic_J.end());
-  e.contact_time_s = r.contact_time_s;
+  e.contact_time_s = analysis::release_time_s(r.time_s, r.plate_force_N, 0.01);
   e.diameter_m = r.diameter_m;
   e.energy_balance_error = r.energy_balance_error;
   return e;
@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
                                   number_text(coarse.dt_s) + " s and " + fine.integrator + " " + number_text(fine.dt_s) + " s)");
         const analysis::ElasticReference ref = analysis::richardson_reference(elastic_run(coarse), elastic_run(fine), 2);
         t.reference_dt_s = fine.dt_s;
-        t.reference_cpu_s = std::max(0.0, fine.cost.cpu_s - fine.cost.recording_s);
+        t.reference_cpu_s = fine.cost.cpu_s * fine.cost.physics_fraction;
         t.floor_force_rms = ref.floor_force_rms;
         t.floor_com_max_D = ref.floor_com_max_D;
         t.floor_contact_time = ref.floor_contact_time;
@@ -150,9 +150,8 @@ int main(int argc, char** argv) {
           const analysis::ElasticErrors e = analysis::elastic_errors(elastic_run(run), ref.run);
           // The cost without the recording (every step is recorded here, for the comparison only).
           t.elastic.push_back({run.integrator == "gear_pc6" ? 1 : 0, run.dt_s / run.dt_critical_s, run.dt_s, run.end_time_s,
-                               std::max(0.0, run.cost.cpu_s - run.cost.recording_s),
-                               std::max(0.0, run.cost.wall_s - run.cost.recording_s), e.force_rms, e.com_max_D,
-                               e.contact_time, e.peak_elastic, e.energy_balance});
+                               run.cost.cpu_s * run.cost.physics_fraction, run.cost.wall_s * run.cost.physics_fraction,
+                               e.force_rms, e.com_max_D, e.contact_time, e.peak_elastic, e.energy_balance});
         }
 
         // The breaking impact: each setting's ensemble against the reference's.

@@ -79,10 +79,13 @@ def main():
         m = en["knob"] == k
         if not m.any():
             continue
-        label, colour, marker = KNOB_STYLE.get(name, (name, "0.3", "x"))
+        if name.startswith("preset_"):
+            label, colour, marker = ("preset " + name[len("preset_"):], "C4", "P" if "fast" in name else "X")
+        else:
+            label, colour, marker = KNOB_STYLE.get(name, (name, "0.3", "x"))
         x, y = en["cpu_s_per_impact"][m], en["max_abs_z"][m]
         ax.plot(x, y, marker, color=colour, ms=8 if name == "reference" else 6, label=label)
-        if name != "reference":
+        if name != "reference" and not name.startswith("preset_"):
             for xi, yi, v in zip(x, y, en["value"][m]):
                 ax.annotate(f"{v:g}", (xi, yi), textcoords="offset points", xytext=(4, 3), fontsize=7, color=colour)
     ax.axhline(significance, color="0.3", ls="--", label=f"{significance:g} standard errors")

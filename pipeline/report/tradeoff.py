@@ -22,6 +22,10 @@ KNOBS = {"reference": "reference (params/)", "dt_fraction": "Verlet dt / critica
          "neighbor_skin_diameters": "neighbour skin / diameter"}
 
 
+def knob_label(name):
+    return "preset " + name[len("preset_"):] if name.startswith("preset_") else KNOBS.get(name, name)
+
+
 def columns(a, group):
     return {k: a.dataset(f"{group}/{k}") for k in a.file[group]}
 
@@ -65,10 +69,10 @@ def main():
         force = el["force_rms_error"][k]
         force_md = f"{force:.2e}" if force > floor else f"< {floor:.1e} (floor)"
         force_tex = t.num(force) if force > floor else f"$<$ {t.num(floor)}"
-        md.append(f"| {name} | {el['dt_fraction'][k]:.3g} | {el['dt_s'][k]:.3g} | {el['cpu_s'][k]:.1f} | {per_us:.3g} | "
+        md.append(f"| {name} | {el['dt_fraction'][k]:.3g} | {el['dt_s'][k]:.3g} | {el['cpu_s'][k]:.3g} | {per_us:.3g} | "
                   f"{force_md} | {el['com_max_error_D'][k]:.2e} | {el['contact_time_error'][k]:.2e} | "
                   f"{el['peak_elastic_error'][k]:.2e} | {el['energy_balance_error'][k]:.1e} |")
-        tex.append(f"{name} & {el['dt_fraction'][k]:.3g} & {el['cpu_s'][k]:.1f} & {per_us:.3g} & "
+        tex.append(f"{name} & {el['dt_fraction'][k]:.3g} & {el['cpu_s'][k]:.3g} & {per_us:.3g} & "
                    f"{force_tex} & {t.num(el['com_max_error_D'][k])} & "
                    f"{t.num(el['contact_time_error'][k])} & {t.num(el['energy_balance_error'][k])} \\\\")
     tex += ["\\bottomrule", "\\end{tabular}", "", "\\medskip",
@@ -81,14 +85,14 @@ def main():
            "|" + "---|" * 13]
     for k in range(len(en["knob"])):
         name = knobs[int(en["knob"][k])]
-        value = "" if name == "reference" else f"{en['value'][k]:g}"
+        value = "" if name == "reference" or name.startswith("preset_") else f"{en['value'][k]:g}"
         ms = lambda q, d: f"{en[q + '_mean'][k]:.{d}f} ± {en[q + '_se'][k]:.{d}f}"  # noqa: E731
-        md.append(f"| {KNOBS.get(name, name)} | {value} | {int(en['realizations'][k])} | {en['cpu_s_per_impact'][k]:.1f} | "
-                  f"{ms('largest', 3)} | {ms('broken_fraction', 3)} | {ms('fragments', 0)} | {ms('dissipated_fraction', 4)} | "
+        md.append(f"| {knob_label(name)} | {value} | {int(en['realizations'][k])} | {en['cpu_s_per_impact'][k]:.1f} | "
+                  f"{ms('largest', 3)} | {ms('broken_fraction', 3)} | {ms('fragments', 0)} | {en['dissipated_fraction_mean'][k]:.3g} ± {en['dissipated_fraction_se'][k]:.2g} | "
                   f"{en['z_largest'][k]:+.2f} | {en['z_broken_fraction'][k]:+.2f} | {en['z_fragments'][k]:+.2f} | "
                   f"{en['z_dissipated_fraction'][k]:+.2f} | {en['histogram_distance'][k]:.2f} |")
         pmx = lambda q, d: f"${en[q + '_mean'][k]:.{d}f} \\pm {en[q + '_se'][k]:.{d}f}$"  # noqa: E731
-        tex.append(f"{t.tex_text(KNOBS.get(name, name))} & {value} & {int(en['realizations'][k])} & "
+        tex.append(f"{t.tex_text(knob_label(name))} & {value} & {int(en['realizations'][k])} & "
                    f"{en['cpu_s_per_impact'][k]:.1f} & {pmx('largest', 3)} & {pmx('broken_fraction', 3)} & "
                    f"{pmx('fragments', 0)} & {en['max_abs_z'][k]:.2f} & {en['histogram_distance'][k]:.2f} \\\\")
     tex += ["\\bottomrule", "\\end{tabular}", "", "\\medskip",
@@ -99,9 +103,9 @@ def main():
            "| n | CPU s | se m_1 | se broken | se fragments | se dissipated |", "|" + "---|" * 6]
     for k in range(len(re["count"])):
         md.append(f"| {int(re['count'][k])} | {re['cpu_s'][k]:.1f} | {re['largest_se'][k]:.4f} | "
-                  f"{re['broken_fraction_se'][k]:.4f} | {re['fragments_se'][k]:.1f} | {re['dissipated_fraction_se'][k]:.5f} |")
+                  f"{re['broken_fraction_se'][k]:.4f} | {re['fragments_se'][k]:.1f} | {re['dissipated_fraction_se'][k]:.2g} |")
         tex.append(f"{int(re['count'][k])} & {re['cpu_s'][k]:.1f} & {re['largest_se'][k]:.4f} & "
-                   f"{re['broken_fraction_se'][k]:.4f} & {re['fragments_se'][k]:.1f} & {re['dissipated_fraction_se'][k]:.5f} \\\\")
+                   f"{re['broken_fraction_se'][k]:.4f} & {re['fragments_se'][k]:.1f} & {re['dissipated_fraction_se'][k]:.2g} \\\\")
     tex += ["\\bottomrule", "\\end{tabular}", "\\end{center}",
             f"The mean $m_1$ needs {n001} realizations for a standard error of 0.01 and {n002} for 0.02 at the",
             "reference's spread (Fig.~\\ref{fig:tradeoff}).",

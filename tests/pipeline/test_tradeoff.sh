@@ -47,10 +47,13 @@ with h5py.File(path) as f:
     names = f["ensemble"].attrs["knob_names"]
     names = (names.decode() if isinstance(names, bytes) else names).split(",")
     floor = f["elastic"].attrs["floor_force_rms_error"]
-    # tiny [tradeoff]: Verlet 0.3, 0.95; Gear 0.5; ensembles: reference, dt 0.95, quiet 1, skin 0.6
-    check(len(el["integrator"]) == 3, f"3 elastic rows ({len(el['integrator'])})")
-    check(sorted(zip(el["integrator"], np.round(el["dt_fraction"], 6))) == [(0, 0.3), (0, 0.95), (1, 0.5)],
-          f"elastic rows (integrator, dt fraction) {list(zip(el['integrator'], el['dt_fraction']))}")
+    # tiny [tradeoff]: Verlet 0.3, 0.95 and the default dt_s; Gear 0.5; ensembles: reference, dt 0.95,
+    # quiet 1, skin 0.6 and the presets other than the default (fast, reference)
+    check(len(el["integrator"]) == 4, f"4 elastic rows ({len(el['integrator'])})")
+    rows = sorted(zip(el["integrator"], np.round(el["dt_fraction"], 6)))
+    default = [k for k in range(4) if el["integrator"][k] == 0 and round(float(el["dt_fraction"][k]), 6) not in (0.3, 0.95)]
+    check(rows[1:] == [(0, 0.3), (0, 0.95), (1, 0.5)] and len(default) == 1 and el["dt_s"][default[0]] == 1e-8,
+          f"elastic rows (integrator, dt fraction) {rows}, one Verlet at the default dt_s = 1e-8 s")
     for k in ("cpu_s", "force_rms_error", "com_max_error_D", "contact_time_error", "peak_elastic_error"):
         check(np.all(np.isfinite(el[k])) and np.all(el[k] >= 0), f"elastic {k} finite, >= 0: {el[k]}")
     # the reference resolves Verlet's errors (Gear PC6's lie below its floor: reported as such)
@@ -60,7 +63,8 @@ with h5py.File(path) as f:
     v = {round(float(d), 6): e for i, d, e in zip(el["integrator"], el["dt_fraction"], el["force_rms_error"]) if i == 0}
     check(v[0.3] < v[0.95], f"Verlet's force error falls with dt: {v[0.3]:.3g} at 0.3 < {v[0.95]:.3g} at 0.95")
     check(names[0] == "reference" and en["knob"][0] == 0, f"ensemble row 0 is the reference ({names})")
-    check(sorted(names[1:]) == ["dt_fraction", "neighbor_skin_diameters", "quiet_contact_times"], f"knobs {names}")
+    check(sorted(names[1:]) == ["dt_fraction", "neighbor_skin_diameters", "preset_fast", "preset_reference",
+                                "quiet_contact_times"], f"knobs {names}")
     check(np.all(en["realizations"] == 2), f"2 realizations per setting ({en['realizations']})")
     check(np.all(en["cpu_s_per_impact"] > 0), "costs > 0")
     ref = 0
@@ -106,4 +110,15 @@ rc=0
   --elastic "$DATA/tradeoff/elastic/verlet/dt0.3.h5" --reference "$DATA/tradeoff/ensemble/reference/fragments/r0.h5" \
   -o "$TMP/bad.h5" > "$TMP/bad2.log" 2>&1 || rc=$?
 expect "a --set without '=' exits 1 saying so (rc $rc)" names_key $rc "expected dotted.key=value" "$TMP/bad2.log" "--set"
+
+echo "-- presets (params/preset/): make PRESET=<name> applies the file after the scale, under its own folder"
+mk -n PRESET=fast impacts > "$TMP/preset.log" 2>&1 || true
+expect "PRESET=fast: the impact runs with --variant params/preset/fast.toml" \
+  grep -q -- "fragsim-impact .*--variant params/preset/fast.toml.* -o $DATA/preset/fast/impact/v120/r0.h5" "$TMP/preset.log"
+expect "PRESET=fast: its calibration too, under data/tiny/preset/fast" \
+  grep -q -- "fragsim-calibrate .*--variant params/preset/fast.toml.* -o $DATA/preset/fast/calibration.h5" "$TMP/preset.log"
+expect "PRESET=fast: the specimens stay the scale's (nothing to pack)" bash -c "! grep -q 'fragsim-pack' '$TMP/preset.log'"
+rc=0
+mk -n PRESET=nope impacts > "$TMP/preset_bad.log" 2>&1 || rc=$?
+expect "PRESET=nope: make refuses, naming the missing file (rc $rc)" grep -q "no preset file params/preset/nope.toml" "$TMP/preset_bad.log"
 finish

@@ -134,3 +134,17 @@ TEST(Tradeoff, ParetoFrontKeepsOnlyUndominatedPoints) {
   const std::vector<std::size_t> front = pareto_front(cost, err);
   EXPECT_EQ(front, (std::vector<std::size_t>{0, 1, 3}));
 }
+
+TEST(Tradeoff, ReleaseTimeInterpolatesTheCrossingWhateverTheSampling) {
+  // A triangle pulse: up to 10 N at t = 1, down to 0 at t = 3; 1 % of the peak is crossed at
+  // t = 3 - 0.1 * 2 / 10 = 2.98 on the way down, whatever the samples.
+  const auto pulse = [](double t) { return t < 1.0 ? 10.0 * t : std::max(0.0, 10.0 * (3.0 - t) / 2.0); };
+  for (double dt : {0.1, 0.013, 0.0007}) {
+    std::vector<double> t, f;
+    for (double x = 0.0; x <= 4.0; x += dt) t.push_back(x), f.push_back(pulse(x));
+    // the sampled peak may miss 10 N by up to 5 dt; the crossing of 1 % of it moves by as much / 500
+    EXPECT_NEAR(release_time_s(t, f, 0.01), 2.98, 0.1 * dt + 1e-12) << "dt " << dt;
+  }
+  const std::vector<double> t = {0.0, 1.0}, f = {0.0, 1.0};
+  EXPECT_TRUE(std::isnan(release_time_s(t, f, 0.01)));  // never released
+}

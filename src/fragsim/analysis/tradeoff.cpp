@@ -16,6 +16,18 @@ double interpolate(std::span<const double> t, std::span<const double> y, double 
   return y[k - 1] + w * (y[k] - y[k - 1]);
 }
 
+double release_time_s(std::span<const double> time_s, std::span<const double> force_N, double fraction) {
+  if (force_N.empty() || time_s.size() != force_N.size()) return NAN;
+  const auto peak = static_cast<std::size_t>(std::max_element(force_N.begin(), force_N.end()) - force_N.begin());
+  const double level = fraction * force_N[peak];
+  for (std::size_t k = peak + 1; k < force_N.size(); ++k)
+    if (force_N[k] < level) {
+      const double w = (force_N[k - 1] - level) / (force_N[k - 1] - force_N[k]);
+      return time_s[k - 1] + w * (time_s[k] - time_s[k - 1]);
+    }
+  return NAN;
+}
+
 double richardson(double coarse, double fine, int order) {
   const double f = std::ldexp(1.0, order);  // 2^p
   return (f * fine - coarse) / (f - 1.0);

@@ -18,11 +18,16 @@ double interpolate(std::span<const double> t, std::span<const double> y, double 
 /// at h (coarse) and h/2 (fine): (2^p fine - coarse) / (2^p - 1).
 double richardson(double coarse, double fine, int order);
 
+/// When the force falls below `fraction` of its peak after the peak (the end of the contact, t_1%
+/// with fraction 0.01), interpolated linearly between the samples around the crossing: unlike the
+/// first sample below it, it does not move with the sampling step. NaN when it never does.
+double release_time_s(std::span<const double> time_s, std::span<const double> force_N, double fraction);
+
 /// One run of the elastic scene (unbreakable beams) as the map compares it: the series on its own
 /// samples and the summary quantities. Every run starts from the same state (realization 0).
 struct ElasticRun {
   std::vector<double> time_s, plate_force_N, center_of_mass_z_m, elastic_J;  ///< elastic: beams + contacts
-  double contact_time_s = 0.0;   ///< first contact until the plate force is below 1 % of its peak
+  double contact_time_s = 0.0;   ///< the release time (release_time_s at 1 %), from t = 0
   double peak_elastic_J = 0.0;   ///< max of elastic_J
   double diameter_m = 0.0;       ///< D: the unit of the centre-of-mass error
   double energy_balance_error = 0.0;  ///< the run's own max |E(t) - E(0)| / E(0)

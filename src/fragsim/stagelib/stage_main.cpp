@@ -112,7 +112,9 @@ int run_stage(const std::string& stage, int argc, char** argv,
   StageArgs args;
   app.add_option("--params", args.params, "base parameter file (repeatable)")->required()->check(CLI::ExistingFile);
   app.add_option("--scale", args.scale, "scale file overriding counts and sizes")->check(CLI::ExistingFile);
-  app.add_option("--variant", args.variant, "model variant file (params/variants/), applied after the scale")
+  app.add_option("--variant", args.variants,
+                 "overlay after the scale, repeatable, in order: a model variant (params/variants/) or a preset "
+                 "(params/preset/)")
       ->check(CLI::ExistingFile);
   app.add_option("--set", args.sets,
                  "override one existing key after the scale and the variant: dotted.key=value (TOML value; repeatable)");
@@ -180,7 +182,7 @@ void apply_set_overrides(io::ParamSet& set, const std::vector<std::string>& sets
 
 io::ParamSet load_stage_params(const StageArgs& args) {
   io::ParamSet set = io::load_params(args.params, args.scale, io::OverrideScope::loaded_sections);
-  if (args.variant) set.apply_overrides(*args.variant, io::OverrideScope::loaded_sections);
+  for (const auto& overlay : args.variants) set.apply_overrides(overlay, io::OverrideScope::loaded_sections);
   apply_set_overrides(set, args.sets);
   set.refuse_keys_outside(all_param_scopes());
   return set;

@@ -19,7 +19,9 @@ namespace fragsim::stagelib {
 struct StageArgs {
   std::vector<std::filesystem::path> params;  ///< base files, each its own section
   std::optional<std::filesystem::path> scale;  ///< counts and sizes override
-  std::optional<std::filesystem::path> variant;  ///< model variant override, after the scale
+  /// overlays after the scale, in order: a model variant (params/variants/) and a preset
+  /// (params/preset/), each overriding existing keys
+  std::vector<std::filesystem::path> variants;
   /// "dotted.key=toml value" overrides of existing keys, after the variant, in order (--set): one
   /// knob changed from the command line, as the speed-accuracy map's rules do (issue 11)
   std::vector<std::string> sets;
@@ -64,7 +66,7 @@ std::vector<std::string> all_param_scopes();
 /// key no loaded file has, fails naming the option and the key.
 void apply_set_overrides(io::ParamSet& set, const std::vector<std::string>& sets);
 
-/// Loads args.params (+ scale, + variant, + --set) for a stage that depends on exactly those files, and
+/// Loads args.params (+ scale, + variants, + --set) for a stage that depends on exactly those files, and
 /// refuses keys no stage reads (ParamSet::refuse_keys_outside).
 io::ParamSet load_stage_params(const StageArgs& args);
 

@@ -20,6 +20,7 @@ RunCost read_run_cost(const std::filesystem::path& artifact, std::int64_t total_
   RunCost c;
   bool wall = false, cpu = false;
   std::int64_t resumed = -1;
+  double phases_s = 0.0, physics_s = 0.0;
   for (std::string line; std::getline(in, line);) {
     std::istringstream words(line);
     std::string key, eq;
@@ -28,15 +29,20 @@ RunCost read_run_cost(const std::filesystem::path& artifact, std::int64_t total_
     if (key == "wall_s") c.wall_s = value, wall = true;
     if (key == "cpu_s") c.cpu_s = value, cpu = true;
     if (key == "resumed_from_step") resumed = static_cast<std::int64_t>(value);
-    if (key == "phase_recording_s") c.recording_s = value;
+    if (key.rfind("phase_", 0) == 0) {
+      phases_s += value;
+      if (key == "phase_neighbors_s" || key == "phase_beams_s" || key == "phase_contacts_s" ||
+          key == "phase_integration_s")
+        physics_s += value;
+    }
   }
   if (!wall || !cpu || !(c.wall_s >= 0.0) || !(c.cpu_s >= 0.0))
     throw io::ArtifactError(file.string() + ": expected wall_s and cpu_s >= 0");
+  if (phases_s > 0.0) c.physics_fraction = physics_s / phases_s;
   if (resumed > 0 && total_steps > resumed) {  // the last segment only: scaled to the whole run
     const double whole = static_cast<double>(total_steps) / static_cast<double>(total_steps - resumed);
     c.wall_s *= whole;
     c.cpu_s *= whole;
-    c.recording_s *= whole;
     c.scaled = true;
   }
   return c;

@@ -21,7 +21,9 @@ inline constexpr std::int64_t kTradeoffVersion = 1;
 /// run by steps (and `scaled` says so).
 struct RunCost {
   double wall_s = 0.0, cpu_s = 0.0;
-  double recording_s = 0.0;  ///< wall time spent recording the series and snapshots (phase_recording_s)
+  /// The share of the run's phase times (phase_*_s) spent stepping the physics (neighbours,
+  /// beams, contacts, integration), not recording or checkpointing; 1 without phase times.
+  double physics_fraction = 1.0;
   bool scaled = false;
 };
 RunCost read_run_cost(const std::filesystem::path& artifact, std::int64_t total_steps);
@@ -51,7 +53,7 @@ EnsembleRunRecord read_ensemble_run(const io::ArtifactReader& fragments, const i
 struct ElasticRowRecord {
   std::int64_t integrator = 0;  ///< 0 Verlet, 1 Gear PC6
   double dt_fraction = 0.0, dt_s = 0.0, simulated_s = 0.0;
-  double cpu_s = 0.0, wall_s = 0.0;  ///< the run's, less its recording (phase_recording_s)
+  double cpu_s = 0.0, wall_s = 0.0;  ///< the run's, times its physics_fraction (the recording left out)
   double force_rms = 0.0, com_max_D = 0.0, contact_time = 0.0, peak_elastic = 0.0, energy_balance = 0.0;
 };
 
