@@ -6,7 +6,8 @@ usage: fig12_tradeoff.py --out STEM TRADEOFF.h5   (writes STEM.pdf and STEM.png)
 (a) the elastic scene (unbreakable beams, realization 0): the rms error of the plate-force history
     against the Richardson-extrapolated reference, against the CPU seconds per simulated
     microsecond, one curve per integrator over its dt fractions (labelled); the reference's own
-    error floor as a dotted line; the Pareto front (no run both cheaper and more accurate) ringed;
+    error floor as a dotted line, errors below it (not resolved) drawn open at the floor; the
+    Pareto front (no run both cheaper and more accurate) ringed, among the resolved runs;
 (b) the breaking impact: each setting's largest |difference| from the reference ensemble's means
     (m_1, broken fraction, fragment count, dissipated fraction), in standard errors, against its
     CPU seconds per impact, one marker per knob; the significance level as a dashed line (above
@@ -53,24 +54,28 @@ def main():
     fig, axes = plt.subplots(1, 3, figsize=(13.5, 4.2))
     ax = axes[0]
     cost = el["cpu_s"] / (el["simulated_s"] * 1e6)
-    err = np.maximum(el["force_rms_error"], 1e-16)
+    # an error below the reference's own (the floor) is not resolved: drawn open, at the floor
+    resolved = el["force_rms_error"] > floor
+    err = np.where(resolved, el["force_rms_error"], floor)
     for code, (name, colour, marker) in INTEGRATOR.items():
         m = el["integrator"] == code
         if not m.any():
             continue
         order = np.argsort(el["dt_fraction"][m])
-        x, y, fr = cost[m][order], err[m][order], el["dt_fraction"][m][order]
-        ax.plot(x, y, marker=marker, color=colour, label=name)
+        x, y, fr, ok = cost[m][order], err[m][order], el["dt_fraction"][m][order], resolved[m][order]
+        ax.plot(x, y, color=colour, label=name)
+        ax.plot(x[ok], y[ok], marker, color=colour)
+        ax.plot(x[~ok], y[~ok], marker, mfc="none", color=colour)
         for xi, yi, fi in zip(x, y, fr):
-            ax.annotate(f"{fi:g}", (xi, yi), textcoords="offset points", xytext=(4, 3), fontsize=7, color=colour)
-    front = pareto(cost, err)
+            ax.annotate(f"{fi:.2g}", (xi, yi), textcoords="offset points", xytext=(4, 3), fontsize=7, color=colour)
+    front = [k for k in pareto(cost, err) if resolved[k]]
     ax.plot(cost[front], err[front], "o", ms=12, mfc="none", mec="0.3", label="Pareto front")
     ax.axhline(max(floor, 1e-16), color="0.5", ls=":", label="reference floor")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("CPU s per simulated µs")
     ax.set_ylabel("plate-force rms error (relative)")
-    ax.set_title("elastic scene: integrator × dt", fontsize=10)
+    ax.set_title("elastic scene: integrator × dt", fontsize=10, loc="right")
     ax.legend(fontsize=8)
     panel_letter(ax, 0)
 
@@ -92,7 +97,7 @@ def main():
     ax.set_xlabel("CPU s per impact")
     ax.set_ylabel("max |mean − reference| / standard error")
     r = int(en["realizations"][0])
-    ax.set_title(f"breaking impact at {speed:g} m/s, {r} realizations each", fontsize=10)
+    ax.set_title(f"breaking impact, {speed:g} m/s, {r} realizations each", fontsize=10, loc="right")
     ax.legend(fontsize=7)
     panel_letter(ax, 1)
 
@@ -108,7 +113,7 @@ def main():
     ax.set_yscale("log")
     ax.set_xlabel("CPU s (n impacts)")
     ax.set_ylabel("standard error of mean $m_1$")
-    ax.set_title("realizations", fontsize=10)
+    ax.set_title("realizations", fontsize=10, loc="right")
     ax.legend(fontsize=8)
     panel_letter(ax, 2)
     fig.tight_layout()
