@@ -377,6 +377,8 @@ def param_cases(src, rng):
         for k in keys[i % len(keys):] + keys[:i % len(keys)]:
             v = scale_flat[k]
             stem = k.split('.')[0]
+            if stem not in consumer:
+                continue  # [tradeoff]: read by fragsim-params --tradeoff-design (tests/pipeline/test_tradeoff.sh)
             if kind == 'missing' and not (k.startswith('impact.design') or k == 'bonding.sphere.diameter_m'):
                 continue  # the base values: the real scale's sizes (minutes); only these are cheap
             lit = literal(v) if kind in ('unknown', 'duplicate', 'missing') else \
@@ -657,6 +659,9 @@ class Runner:
             path = os.path.join(folder, SCALE if stem == 'scale' else f'params/{stem}.toml')
             with open(path, 'w') as f:
                 f.write(text)
+        # params/tradeoff.toml, unmutated: no stage here reads it, but the scale's [tradeoff] section
+        # is skipped only beside the base file it belongs to (as in params/)
+        shutil.copyfile(os.path.join(self.src, 'params', 'tradeoff.toml'), os.path.join(folder, 'params', 'tradeoff.toml'))
 
     def make_base(self):
         os.makedirs(self.base)
@@ -1111,7 +1116,7 @@ def design_command(src, stages):
         return default
     cmd = re.sub(r'\$\(if \$\(VARIANT_FILE\),[^()]*(\$\(VARIANT_FILE\))?[^()]*\)', '', m.group(1))
     cmd = re.sub(r'\s*>\s*\$@\.tmp\s*&&\s*mv \$@\.tmp \$@\s*$', '', cmd)  # to stdout
-    for var, value in (('$(SCALE_FILE)', SCALE), ('$(VARIANT_FILE)', ''), ('$(BIN)', stages),
+    for var, value in (('$(SCALE_FILE)', SCALE), ('$(VARIANT_FILE)', ''), ('$(OVERLAY_FLAGS)', ''), ('$(BIN)', stages),
                        ('$(BUILD)', os.path.dirname(stages)), ('$@', 'out/design.mk')):
         cmd = cmd.replace(var, value)
     return default if '$' in cmd or '>' in cmd else shlex.split(cmd)

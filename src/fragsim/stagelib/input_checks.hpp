@@ -4,6 +4,8 @@
 // the stage verifies the content hash after these (ArtifactReader::verify_content_hash).
 #pragma once
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstddef>
 #include <string>
@@ -49,6 +51,22 @@ inline void check_positive(const io::ArtifactReader& r, const std::string& datas
                            const std::string& unit) {
   for (std::size_t i = 0; i < v.size(); ++i)
     if (!(v[i] > 0.0)) refuse_row(r, dataset, i, number_text(v[i], kRoundTripDigits) + " " + unit + ", expected > 0");
+}
+
+/// Particle ids (a specimen's, carried by every later artifact): each >= 0 and none twice, so that
+/// a row stays the sphere it names (a damaged id is refused naming its row).
+inline void check_particle_ids(const io::ArtifactReader& r, const std::string& dataset, const std::vector<std::int64_t>& id) {
+  std::vector<std::size_t> order(id.size());
+  for (std::size_t i = 0; i < id.size(); ++i) {
+    if (id[i] < 0) refuse_row(r, dataset, i, std::to_string(id[i]) + ", expected a particle id >= 0");
+    order[i] = i;
+  }
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return id[a] < id[b]; });
+  for (std::size_t k = 1; k < order.size(); ++k)
+    if (id[order[k]] == id[order[k - 1]])
+      refuse_row(r, dataset, std::max(order[k], order[k - 1]),
+                 std::to_string(id[order[k]]) + ", the id of row " + std::to_string(std::min(order[k], order[k - 1])) +
+                     " too: expected distinct ids");
 }
 
 /// A scalar attribute, finite (the reader checks that), within (lower, upper) or [lower, upper].

@@ -45,6 +45,7 @@ ParticleStore read_particles(const io::ArtifactReader& r) {
   const auto q = r.read_quat("particles/orientation", "1", n);
   const auto radius = r.read<double>("particles/radius_m", "m", n);
   const auto mass = r.read<double>("particles/mass_kg", "kg", n);
+  check_particle_ids(r, "particles/id", id);
   check_positive(r, "particles/radius_m", radius, "m");
   check_positive(r, "particles/mass_kg", mass, "kg");
   check_unit_quaternions(r, "particles/orientation", q);
