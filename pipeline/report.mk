@@ -11,7 +11,9 @@
 #    params.tex (parameter table), calibration.tex, impact.tex, cost.tex (compute cost from the
 #    stages' .cost records), fits.tex (\input's $(RESULTS_TEX), the Weibull shape of each scan).
 # 3. The PDF: latexmk in the source root, TEXINPUTS = paper/, $(DATA)/report/ and the figures'
-#    folder, so one paper/report.tex serves every scale. Its log goes to a file; on failure the
+#    folder, so one paper/report.tex serves every scale. `-g`: make has decided the PDF is out of
+#    date, so latexmk must not skip the run by its own file list (it misses a section file that
+#    \IfFileExists did not find last time, such as tradeoff.tex or variants.tex once made). Its log goes to a file; on failure the
 #    LaTeX error (else the log's tail) is printed. An undefined macro, a missing figure and an
 #    undefined reference all fail the build.
 
@@ -82,7 +84,7 @@ REPORT_MACROS += $(REPORT_CRACKS)
 $(REPORT_PDF): paper/report.tex $(REPORT_SOURCES) $(REPORT_MACROS) $(RESULTS_TEX) $(REPORT_FIGURES) $(REPORT_VERIFIED)
 	@mkdir -p $(@D)
 	@echo "latexmk paper/report.tex -> $@ (log: $(REPORT_DIR)/latexmk.log)"
-	@TEXINPUTS=$(REPORT_TEXINPUTS) $(LATEXMK) -norc -pdf -interaction=nonstopmode -halt-on-error \
+	@TEXINPUTS=$(REPORT_TEXINPUTS) $(LATEXMK) -norc -g -pdf -interaction=nonstopmode -halt-on-error \
 	  -output-directory=$(REPORT_DIR) -jobname=fragsim_report paper/report.tex > $(REPORT_DIR)/latexmk.log 2>&1 || \
 	  { grep -m3 -A7 '^!' $(REPORT_DIR)/fragsim_report.log 2> /dev/null || tail -n 40 $(REPORT_DIR)/latexmk.log; \
 	    echo "report: LaTeX failed (logs: $(REPORT_DIR)/latexmk.log, $(REPORT_DIR)/fragsim_report.log)"; exit 1; }
