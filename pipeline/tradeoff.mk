@@ -87,7 +87,7 @@ FIGURE_FILES := $(filter-out $(FIGURES_DIR)/fig12_tradeoff.%,$(FIGURE_FILES))
 
 $(DATA)/report/tradeoff.tex $(DATA)/report/tradeoff.md &: $(DATA)/tradeoff.h5 pipeline/report/tradeoff.py pipeline/report/texlib.py
 	@mkdir -p $(@D)
-	/usr/bin/python3 -B pipeline/report/tradeoff.py --tex $(DATA)/report/tradeoff.tex --markdown $(DATA)/report/tradeoff.md $(DATA)/tradeoff.h5
+	$(REPORT_PYTHON) pipeline/report/tradeoff.py --tex $(DATA)/report/tradeoff.tex --markdown $(DATA)/report/tradeoff.md $(DATA)/tradeoff.h5
 
 .PHONY: tradeoff
 tradeoff: $(DATA)/tradeoff.h5 fig12 $(DATA)/report/tradeoff.tex

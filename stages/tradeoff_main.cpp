@@ -153,6 +153,17 @@ int main(int argc, char** argv) {
                                run.cost.cpu_s * run.cost.physics_fraction, run.cost.wall_s * run.cost.physics_fraction,
                                e.force_rms, e.com_max_D, e.contact_time, e.peak_elastic, e.energy_balance});
         }
+        {  // the Pareto front among the runs the reference resolves (an error below its floor is unknown)
+          std::vector<std::size_t> resolved;
+          std::vector<double> cost, error;
+          for (std::size_t k = 0; k < t.elastic.size(); ++k)
+            if (t.elastic[k].force_rms > t.floor_force_rms) {
+              resolved.push_back(k);
+              cost.push_back(t.elastic[k].cpu_s / (t.elastic[k].simulated_s * 1e6));
+              error.push_back(t.elastic[k].force_rms);
+            }
+          for (std::size_t j : analysis::pareto_front(cost, error)) t.elastic[resolved[j]].pareto = true;
+        }
 
         // The breaking impact: each setting's ensemble against the reference's.
         const auto load = [&](const std::vector<std::filesystem::path>& paths) {
@@ -208,8 +219,7 @@ int main(int argc, char** argv) {
           return out;
         };
         t.knob_names.push_back("reference");
-        // The reference's value: its dt as a fraction of the critical step (the knob it shares with most rows).
-        t.ensemble.push_back(row(0, 0.0, ref_runs));
+        t.ensemble.push_back(row(0, 0.0, ref_runs));  // the reference: knob 0, value 0
         for (const Setting& s : settings) {
           auto it = std::find(t.knob_names.begin(), t.knob_names.end(), s.knob);
           if (it == t.knob_names.end()) it = t.knob_names.insert(t.knob_names.end(), s.knob);

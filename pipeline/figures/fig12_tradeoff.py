@@ -29,17 +29,6 @@ KNOB_STYLE = {
 }
 
 
-def pareto(cost, err):
-    """Indices of the Pareto-optimal points in ascending cost."""
-    order = np.lexsort((err, cost))
-    front, best = [], np.inf
-    for k in order:
-        if err[k] < best:
-            front.append(k)
-            best = err[k]
-    return front
-
-
 def main():
     args = parse_args(__doc__, "the tradeoff artifact", count=1)
     with open_artifact(args.inputs[0], "fragsim.tradeoff") as f:
@@ -68,7 +57,7 @@ def main():
         ax.plot(x[~ok], y[~ok], marker, mfc="none", color=colour)
         for xi, yi, fi in zip(x, y, fr):
             ax.annotate(f"{fi:.2g}", (xi, yi), textcoords="offset points", xytext=(4, 3), fontsize=7, color=colour)
-    front = [k for k in pareto(cost, err) if resolved[k]]
+    front = el["pareto"].astype(bool)  # the tradeoff stage's (analysis::pareto_front, resolved runs)
     ax.plot(cost[front], err[front], "o", ms=12, mfc="none", mec="0.3", label="Pareto front")
     ax.axhline(max(floor, 1e-16), color="0.5", ls=":", label="reference floor")
     ax.set_xscale("log")

@@ -43,7 +43,6 @@ RunCost read_run_cost(const std::filesystem::path& artifact, std::int64_t total_
     const double whole = static_cast<double>(total_steps) / static_cast<double>(total_steps - resumed);
     c.wall_s *= whole;
     c.cpu_s *= whole;
-    c.scaled = true;
   }
   return c;
 }
@@ -104,8 +103,10 @@ void write_tradeoff(const std::filesystem::path& target, const TradeoffRecord& t
   // /elastic: one row per (integrator, dt fraction)
   {
     std::vector<std::int64_t> integrator;
-    for (const ElasticRowRecord& r : t.elastic) integrator.push_back(r.integrator);
+    std::vector<std::uint8_t> pareto;
+    for (const ElasticRowRecord& r : t.elastic) integrator.push_back(r.integrator), pareto.push_back(r.pareto);
     w.write("elastic/integrator", std::span<const std::int64_t>(integrator), "1");
+    w.write("elastic/pareto", std::span<const std::uint8_t>(pareto), "1");
     const auto& e = t.elastic;
     using R = ElasticRowRecord;
     column("elastic/dt_fraction", e, [](const R& r) { return r.dt_fraction; }, "1");

@@ -18,13 +18,12 @@ inline constexpr std::int64_t kTradeoffVersion = 1;
 
 /// What the run that wrote an artifact cost (`<artifact>.cost`, written by run_stage). A run that
 /// resumed from a checkpoint recorded its last segment only: its figures are scaled to the whole
-/// run by steps (and `scaled` says so).
+/// run by steps.
 struct RunCost {
   double wall_s = 0.0, cpu_s = 0.0;
   /// The share of the run's phase times (phase_*_s) spent stepping the physics (neighbours,
   /// beams, contacts, integration), not recording or checkpointing; 1 without phase times.
   double physics_fraction = 1.0;
-  bool scaled = false;
 };
 RunCost read_run_cost(const std::filesystem::path& artifact, std::int64_t total_steps);
 
@@ -55,6 +54,7 @@ struct ElasticRowRecord {
   double dt_fraction = 0.0, dt_s = 0.0, simulated_s = 0.0;
   double cpu_s = 0.0, wall_s = 0.0;  ///< the run's, times its physics_fraction (the recording left out)
   double force_rms = 0.0, com_max_D = 0.0, contact_time = 0.0, peak_elastic = 0.0, energy_balance = 0.0;
+  bool pareto = false;  ///< on the Pareto front of (CPU s per simulated us, force error), resolved rows only
 };
 
 struct MeanSeRecord {
