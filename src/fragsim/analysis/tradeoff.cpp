@@ -101,15 +101,6 @@ ElasticErrors elastic_errors(const ElasticRun& run, const ElasticRun& reference)
   return e;
 }
 
-MeanSe mean_se(std::span<const double> values) {
-  if (values.size() < 2) throw std::invalid_argument("a standard error needs at least two values");
-  const double n = static_cast<double>(values.size());
-  const double mean = std::accumulate(values.begin(), values.end(), 0.0) / n;
-  double ss = 0.0;
-  for (double v : values) ss += (v - mean) * (v - mean);
-  return {mean, std::sqrt(ss / (n - 1.0) / n), values.size()};
-}
-
 double difference_in_se(const MeanSe& a, const MeanSe& b) {
   const double se = std::hypot(a.se, b.se);
   const double d = a.mean - b.mean;
@@ -146,7 +137,7 @@ double histogram_distance(const std::vector<EnsembleMember>& a, const std::vecto
     std::vector<double> ca, cb;
     for (const auto& h : ha) ca.push_back(h[j]);
     for (const auto& h : hb) cb.push_back(h[j]);
-    const MeanSe sa = mean_se(ca), sb = mean_se(cb);
+    const MeanSe sa = mean_and_se(ca), sb = mean_and_se(cb);
     if (sa.mean == 0.0 && sb.mean == 0.0) continue;
     const double z = difference_in_se(sa, sb);
     sum += std::isfinite(z) ? z * z : 1e300;
@@ -157,10 +148,10 @@ double histogram_distance(const std::vector<EnsembleMember>& a, const std::vecto
 
 namespace {
 template <class F>
-MeanSe field_mean_se(const std::vector<EnsembleMember>& e, F field) {
+MeanSe field_mean_and_se(const std::vector<EnsembleMember>& e, F field) {
   std::vector<double> v;
   for (const EnsembleMember& m : e) v.push_back(field(m));
-  return mean_se(v);
+  return mean_and_se(v);
 }
 }  // namespace
 
@@ -169,8 +160,8 @@ EnsembleComparison compare_ensembles(const std::vector<EnsembleMember>& setting,
                                      int bins_per_decade) {
   EnsembleComparison c;
   const auto compare = [&](auto field, MeanSe& stats, double& z) {
-    stats = field_mean_se(setting, field);
-    z = difference_in_se(stats, field_mean_se(reference, field));
+    stats = field_mean_and_se(setting, field);
+    z = difference_in_se(stats, field_mean_and_se(reference, field));
     c.max_abs_z = std::max(c.max_abs_z, std::abs(z));
   };
   compare([](const EnsembleMember& m) { return m.largest; }, c.largest, c.z_largest);
@@ -190,10 +181,10 @@ std::vector<RealizationRow> realization_curve(const std::vector<EnsembleMember>&
     const std::vector<EnsembleMember> first(reference.begin(), reference.begin() + static_cast<std::ptrdiff_t>(n));
     RealizationRow r;
     r.realizations = n;
-    r.largest = field_mean_se(first, [](const EnsembleMember& m) { return m.largest; });
-    r.broken_fraction = field_mean_se(first, [](const EnsembleMember& m) { return m.broken_fraction; });
-    r.fragments = field_mean_se(first, [](const EnsembleMember& m) { return m.fragments; });
-    r.dissipated_fraction = field_mean_se(first, [](const EnsembleMember& m) { return m.dissipated_fraction; });
+    r.largest = field_mean_and_se(first, [](const EnsembleMember& m) { return m.largest; });
+    r.broken_fraction = field_mean_and_se(first, [](const EnsembleMember& m) { return m.broken_fraction; });
+    r.fragments = field_mean_and_se(first, [](const EnsembleMember& m) { return m.fragments; });
+    r.dissipated_fraction = field_mean_and_se(first, [](const EnsembleMember& m) { return m.dissipated_fraction; });
     rows.push_back(r);
   }
   return rows;

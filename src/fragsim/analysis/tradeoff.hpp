@@ -9,6 +9,8 @@
 #include <span>
 #include <vector>
 
+#include "fragsim/analysis/statistics.hpp"  // MeanSe, mean_and_se
+
 namespace fragsim::analysis {
 
 /// y(t) at `t_query` by linear interpolation of samples with ascending `t`; NaN outside [t0, tn].
@@ -61,13 +63,6 @@ struct EnsembleMember {
   double dissipated_fraction = 0.0; ///< dissipated energy / E(0)
   std::vector<double> mass_fractions;  ///< every fragment's m
 };
-
-struct MeanSe {
-  double mean = 0.0, se = 0.0;  ///< se = sample standard deviation / sqrt(n)
-  std::size_t n = 0;
-};
-/// Needs at least two values.
-MeanSe mean_se(std::span<const double> values);
 
 /// (a - b) / sqrt(se_a^2 + se_b^2), Welch's statistic; 0 when both ensembles agree exactly (no
 /// spread and equal means), +-inf when the means differ without spread.
