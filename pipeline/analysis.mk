@@ -13,11 +13,14 @@ $(STAMPS)/label.toml: $(BIN)/fragsim-params FORCE
 $(STAMPS)/fit.toml: $(BIN)/fragsim-params FORCE
 	$(call param_stamp,--stage fit,$(ANALYSIS_PARAMS))
 
-define LABEL_RULE
-$(call fragments_of,$(1)): $(call shape_dir,$(1))/fragments/%.h5: $(call shape_dir,$(1))/impact/%.h5 $(BIN)/fragsim-label $(STAMPS)/label.toml
+# LABEL_LIST_RULE(shape, fragments): label's rule for those fragments of shape k (the tradeoff's
+# scan labels its extra realizations with it); LABEL_RULE: the design's.
+define LABEL_LIST_RULE
+$(2): $(call shape_dir,$(1))/fragments/%.h5: $(call shape_dir,$(1))/impact/%.h5 $(BIN)/fragsim-label $(STAMPS)/label.toml
 	@mkdir -p $$(@D)
 	$(RUN) $(BIN)/fragsim-label --params $(ANALYSIS_PARAMS) $(STAGE_FLAGS) --in $$< -o $$@
 endef
+LABEL_RULE = $(call LABEL_LIST_RULE,$(1),$(call fragments_of,$(1)))
 $(foreach k,$(SHAPES),$(eval $(call LABEL_RULE,$(k))))
 
 # The design's speed of the two-part fit (TWO_PART_SPEED from design.mk, issue 15; empty: none)

@@ -27,10 +27,15 @@ shape_dir = $(if $(filter $(1),$(PRIMARY_SHAPE)),$(DATA),$(DATA)/k$(1))
 $(STAMPS)/impact.toml: $(BIN)/fragsim-params FORCE
 	$(call param_stamp,--stage impact,$(IMPACT_PARAMS))
 
-define IMPACT_RULE
+# IMPACT_RUN_RULE(speed, realization, shape): the rule alone (the tradeoff's scan runs more
+# realizations with it); IMPACT_RULE: the design's, listed in IMPACTS.
+define IMPACT_RUN_RULE
 $(call shape_dir,$(3))/impact/v$(1)/r$(2).h5: $(SPECIMENS)/specimen_sphere.h5 $(DATA)/calibration.h5 $(BIN)/fragsim-impact $(STAMPS)/impact.toml
 	@mkdir -p $$(@D)
 	$(RUN) $(BIN)/fragsim-impact $(addprefix --params ,$(IMPACT_PARAMS)) $(STAGE_FLAGS) --specimen $(SPECIMENS)/specimen_sphere.h5 --calibration $(DATA)/calibration.h5 --speed $(1) --realization $(2) --weibull-shape $(3) -o $$@
+endef
+define IMPACT_RULE
+$(call IMPACT_RUN_RULE,$(1),$(2),$(3))
 IMPACTS_k$(3) += $(call shape_dir,$(3))/impact/v$(1)/r$(2).h5
 IMPACTS += $(call shape_dir,$(3))/impact/v$(1)/r$(2).h5
 endef

@@ -7,10 +7,15 @@
 #   elastic/reference/dt<fraction>.h5       Verlet at the reference dt and at half of it
 #   ensemble/<knob>/<value>/r<r>.h5         the breaking impact (impact/ and fragments/ beside)
 #   ensemble/reference/r<r>.h5              params/ as it is
+#   tensile/rate<R>.h5, tensile/mass<M>.h5  the calibration's tensile test (survey stage, one rate)
+#   tensile/reference.h5                    at the reference rate, mass scale 1
+# and the scan (v_th, tau, m_1 against realizations) under the main layout: the design's impacts
+# and fragments of its first Weibull shape, with more realizations run there (impact.mk's recipe).
 # Each run has its own parameter stamp (its --set included): changing one knob's values reruns
 # only the runs it names.
 
 TRADEOFF_PARAMS := params/tradeoff.toml
+TRADEOFF_STAGE_PARAMS := $(TRADEOFF_PARAMS) $(ANALYSIS_PARAMS)  # the stage analyses the scan as fit does
 TRADEOFF_DIR := $(DATA)/tradeoff
 
 $(DATA)/tradeoff.mk: $(TRADEOFF_PARAMS) $(SCALE_FILE) $(OVERLAY_FILES) | build $(DATA)
@@ -74,11 +79,40 @@ $(foreach s,$(TRADEOFF_ENSEMBLE_SKIN),$(eval $(call TRADEOFF_SETTING,neighbor_sk
 TRADEOFF_PRESETS := $(filter-out default,$(basename $(notdir $(wildcard params/preset/*.toml))))
 $(foreach p,$(TRADEOFF_PRESETS),$(eval $(call TRADEOFF_SETTING,preset_$(p),0,,params/preset/$(p).toml)))
 
-$(STAMPS)/tradeoff.toml: $(BIN)/fragsim-params FORCE
-	$(call param_stamp,--stage tradeoff,$(TRADEOFF_PARAMS))
+# The calibration's tensile test: the survey stage (the default model: no variant flags) at one rate,
+# one knob changed by --set; each run with its own stamp.
+define TRADEOFF_TENSILE_RULE
+$(1).params: $(BIN)/fragsim-params FORCE
+	+@$(BIN)/fragsim-params --stage survey $(addprefix --params ,$(SURVEY_PARAMS)) --scale $(SCALE_FILE) $(OVERLAY_FLAGS) $(addprefix --set ,$(2)) -o $$@
+$(1): $(SPECIMENS)/specimen_bar.h5 $(BIN)/fragsim-survey $(1).params
+	@mkdir -p $$(@D)
+	$(RUN) $(BIN)/fragsim-survey $(addprefix --params ,$(SURVEY_PARAMS)) $(STAGE_FLAGS) $(addprefix --set ,$(2)) --in $(SPECIMENS)/specimen_bar.h5 -o $$@
+endef
+tensile_rate_sets = 'calibrate.survey.strain_rates_1_s=[$(1)]' calibrate.test.mass_scale=$(2)
+$(foreach v,$(TRADEOFF_TENSILE_RATES),$(eval $(call TRADEOFF_TENSILE_RULE,$(TRADEOFF_DIR)/tensile/rate$(v).h5,$(call tensile_rate_sets,$(v),1.0))))
+$(foreach m,$(TRADEOFF_TENSILE_MASS_SCALES),$(eval $(call TRADEOFF_TENSILE_RULE,$(TRADEOFF_DIR)/tensile/mass$(m).h5,$(call tensile_rate_sets,$(TRADEOFF_TENSILE_MASS_SCALE_RATE),$(m)))))
+$(eval $(call TRADEOFF_TENSILE_RULE,$(TRADEOFF_DIR)/tensile/reference.h5,$(call tensile_rate_sets,$(TRADEOFF_TENSILE_REFERENCE_RATE),1.0)))
+TRADEOFF_TENSILE := $(foreach v,$(TRADEOFF_TENSILE_RATES),$(TRADEOFF_DIR)/tensile/rate$(v).h5) \
+  $(foreach m,$(TRADEOFF_TENSILE_MASS_SCALES),$(TRADEOFF_DIR)/tensile/mass$(m).h5)
+TRADEOFF_TENSILE_ARGS := $(foreach v,$(TRADEOFF_TENSILE_RATES),--tensile strain_rate_1_s=$(v)@$(TRADEOFF_DIR)/tensile/rate$(v).h5) \
+  $(foreach m,$(TRADEOFF_TENSILE_MASS_SCALES),--tensile mass_scale=$(m)@$(TRADEOFF_DIR)/tensile/mass$(m).h5)
 
-$(DATA)/tradeoff.h5: $(TRADEOFF_ELASTIC) $(TRADEOFF_ELASTIC_REFERENCE) $(TRADEOFF_FRAGMENTS) $(BIN)/fragsim-tradeoff $(STAMPS)/tradeoff.toml
-	$(RUN) $(BIN)/fragsim-tradeoff --params $(TRADEOFF_PARAMS) $(STAGE_FLAGS) --elastic-reference $(TRADEOFF_ELASTIC_REFERENCE) $(addprefix --elastic ,$(TRADEOFF_ELASTIC)) $(addprefix --reference ,$(TRADEOFF_FRAGMENTS_reference_)) $(TRADEOFF_ENSEMBLE_ARGS) -o $@
+# The scan with TRADEOFF_SCAN_REALIZATIONS per speed: the design's first shape (PRIMARY_SHAPE), its
+# own impacts and fragments, and beyond its REALIZATIONS more of the same runs in the same layout
+# (impact.mk's recipe, label's rule; not in IMPACTS: the design's fit does not read them).
+TRADEOFF_SCAN_R = $(shell seq 0 $$(( $(TRADEOFF_SCAN_REALIZATIONS) - 1 )))
+TRADEOFF_SCAN_EXTRA_R = $(filter-out $(REALIZATION_INDICES),$(TRADEOFF_SCAN_R))
+$(foreach v,$(SPEEDS),$(foreach r,$(TRADEOFF_SCAN_EXTRA_R),$(eval $(call IMPACT_RUN_RULE,$(v),$(r),$(PRIMARY_SHAPE)))))
+TRADEOFF_SCAN_EXTRA := $(foreach v,$(SPEEDS),$(foreach r,$(TRADEOFF_SCAN_EXTRA_R),$(call shape_dir,$(PRIMARY_SHAPE))/fragments/v$(v)/r$(r).h5))
+$(if $(TRADEOFF_SCAN_EXTRA),$(eval $(call LABEL_LIST_RULE,$(PRIMARY_SHAPE),$(TRADEOFF_SCAN_EXTRA))))
+# each speed's realizations in order (the stage takes the first n of each)
+TRADEOFF_SCAN := $(foreach v,$(SPEEDS),$(foreach r,$(TRADEOFF_SCAN_R),$(call shape_dir,$(PRIMARY_SHAPE))/fragments/v$(v)/r$(r).h5))
+
+$(STAMPS)/tradeoff.toml: $(BIN)/fragsim-params FORCE
+	$(call param_stamp,--stage tradeoff,$(TRADEOFF_STAGE_PARAMS))
+
+$(DATA)/tradeoff.h5: $(TRADEOFF_ELASTIC) $(TRADEOFF_ELASTIC_REFERENCE) $(TRADEOFF_FRAGMENTS) $(TRADEOFF_TENSILE) $(TRADEOFF_DIR)/tensile/reference.h5 $(TRADEOFF_SCAN) $(BIN)/fragsim-tradeoff $(STAMPS)/tradeoff.toml
+	$(RUN) $(BIN)/fragsim-tradeoff $(addprefix --params ,$(TRADEOFF_STAGE_PARAMS)) $(STAGE_FLAGS) --elastic-reference $(TRADEOFF_ELASTIC_REFERENCE) $(addprefix --elastic ,$(TRADEOFF_ELASTIC)) $(addprefix --reference ,$(TRADEOFF_FRAGMENTS_reference_)) $(TRADEOFF_ENSEMBLE_ARGS) --tensile-reference $(TRADEOFF_DIR)/tensile/reference.h5 $(TRADEOFF_TENSILE_ARGS) $(addprefix --scan ,$(TRADEOFF_SCAN)) -o $@
 
 $(eval $(call FIGURE_RULE,12,fig12_tradeoff,$(DATA)/tradeoff.h5))
 # (FIGURE_RULE adds figure 12 to the report's figures; the report shows it only with the section)

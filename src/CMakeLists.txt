@@ -39,8 +39,10 @@ if(TARGET fragsim_io)
     fragsim/stagelib/fit_artifact.cpp
     fragsim/stagelib/survey_artifact.cpp
     fragsim/stagelib/tradeoff_artifact.cpp
-    fragsim/stagelib/tensile_settings.cpp)
-  target_link_libraries(fragsim_stagelib PUBLIC fragsim_io fragsim_specimen fragsim_util fragsim_scene_impact CLI11::CLI11)
+    fragsim/stagelib/tensile_settings.cpp
+    fragsim/stagelib/analysis_params.cpp)
+  target_link_libraries(fragsim_stagelib PUBLIC fragsim_io fragsim_specimen fragsim_util fragsim_scene_impact
+                        fragsim_analysis CLI11::CLI11)
 endif()
 
 # Scenes (tensile test, impact): engine set-ups and their measurements, no I/O. Each folder owns

@@ -8,13 +8,12 @@
 #include <algorithm>
 #include <cstdio>
 #include <numbers>
-#include <optional>
 #include <sstream>
 #include <stdexcept>
-#include <tuple>
 
 #include "fragsim/analysis/cracks.hpp"
 #include "fragsim/analysis/fits.hpp"
+#include "fragsim/stagelib/analysis_params.hpp"
 #include "fragsim/stagelib/fit_artifact.hpp"
 #include "fragsim/stagelib/fragments_artifact.hpp"
 #include "fragsim/stagelib/stage_main.hpp"
@@ -25,68 +24,8 @@ using io::Range;
 
 namespace {
 
-/// The file of section "analysis" (for messages in ParamReader's style: file, key as written there).
+/// The file of section "analysis" (named in the messages about labelled [cracks] parameters).
 std::string analysis_file = "params/analysis.toml";
-
-[[noreturn]] void bad_key(const std::string& key, const std::string& expected) {
-  const std::string local = key.substr(key.find('.') + 1);  // "analysis.combined.x" -> "combined.x"
-  throw io::ParamError(analysis_file + ": key '" + local + "': " + expected);
-}
-
-/// [lower, upper] from a two-element array, lower < upper, `start` (if any) inside it.
-std::pair<double, double> limits(io::ParamReader& r, const std::string& key, std::optional<double> start,
-                                 Range range, const std::string& start_key = {}) {
-  const auto v = r.require<std::vector<double>>(key, range);
-  if (v.size() != 2 || !(v[0] < v[1])) bad_key(key, "expected [lower, upper] with lower < upper");
-  if (start && !(*start >= v[0] && *start <= v[1]))
-    bad_key(key, "expected limits around the start value " + start_key + " = " + number_text(*start) + ", got [" +
-                     number_text(v[0]) + ", " + number_text(v[1]) + "]");
-  return {v[0], v[1]};
-}
-
-analysis::AnalysisConfig read_config(io::ParamReader& r) {
-  analysis::AnalysisConfig c;
-  c.rule = r.choice<analysis::ThresholdRule>("analysis.regimes.vth_rule", {{"m2m1_peak", analysis::ThresholdRule::m2m1_peak},
-                                                                           {"largest_level", analysis::ThresholdRule::largest_level}});
-  c.largest_level = r.require<double>("analysis.regimes.largest_level", Range::open(0.0, 1.0));
-  c.onset_level = r.require<double>("analysis.regimes.onset_level", Range::open(0.0, 1.0));
-  c.bins_per_decade = static_cast<int>(r.require<std::int64_t>("analysis.bins.per_decade", Range::closed(1, 100)));
-  c.range_min_particles = r.require<double>("analysis.power_law.min_particles", Range::greater_than(0.0));
-  c.range_max_mass = r.require<double>("analysis.power_law.max_mass", Range{0.0, 1.0, false, true});
-  c.min_fragments = r.require<std::int64_t>("analysis.power_law.min_fragments", Range::at_least(2));
-  c.combined_min_particles = r.require<double>("analysis.combined.min_particles", Range::greater_than(0.0));
-  auto& s = c.combined_start;
-  s.tau = r.require<double>("analysis.combined.tau_start", Range::any());
-  s.m_o = r.require<double>("analysis.combined.m_o_start", Range::greater_than(0.0));
-  s.m_l = r.require<double>("analysis.combined.m_l_start", Range::greater_than(0.0));
-  s.k_l = r.require<double>("analysis.combined.k_l_start", Range::greater_than(0.0));
-  auto& l = c.combined_limits;
-  std::tie(l.tau_min, l.tau_max) = limits(r, "analysis.combined.tau_limits", s.tau, Range::any(), "analysis.combined.tau_start");
-  std::tie(l.m_o_min, l.m_o_max) = limits(r, "analysis.combined.m_o_limits", s.m_o, Range::greater_than(0.0), "analysis.combined.m_o_start");
-  std::tie(l.m_l_min, l.m_l_max) = limits(r, "analysis.combined.m_l_limits", s.m_l, Range::greater_than(0.0), "analysis.combined.m_l_start");
-  std::tie(l.k_l_min, l.k_l_max) = limits(r, "analysis.combined.k_l_limits", s.k_l, Range::greater_than(0.0), "analysis.combined.k_l_start");
-  c.q3_shape_start = r.require<double>("analysis.q3.shape_start", Range::greater_than(0.0));
-  std::tie(c.q3_limits.s_c_min, c.q3_limits.s_c_max) =
-      limits(r, "analysis.q3.s_c_limits", std::nullopt, Range::greater_than(0.0));  // s_c starts from the data
-  std::tie(c.q3_limits.k_s_min, c.q3_limits.k_s_max) =
-      limits(r, "analysis.q3.k_s_limits", c.q3_shape_start, Range::greater_than(0.0));
-  {
-    const auto v = r.require<std::vector<double>>("analysis.q3.large_size_range", Range{0.0, 1.0, false, true});
-    if (v.size() != 2 || !(v[0] < v[1]))
-      bad_key("analysis.q3.large_size_range", "expected [lower, upper] sizes with 0 < lower < upper <= 1");
-    c.q3_large_size_lo = v[0];
-    c.q3_large_size_hi = v[1];
-  }
-  c.two_part_split_mass = r.require<double>("analysis.two_part.split_mass", Range::open(0.0, 1.0));
-  c.two_part_min_particles = r.require<double>("analysis.two_part.min_particles", Range::greater_than(0.0));
-  c.two_part_min_large_fragments = r.require<std::int64_t>("analysis.two_part.min_large_fragments", Range::at_least(3));
-  c.max_iterations = static_cast<int>(r.require<std::int64_t>("analysis.solver.max_iterations", Range::closed(1, 100000)));
-  c.bootstrap_resamples = r.require<std::int64_t>("analysis.bootstrap.resamples", Range::closed(0, 1000000));
-  c.bootstrap_seed = static_cast<std::uint64_t>(r.require<std::int64_t>("analysis.bootstrap.seed", Range::at_least(0)));
-  c.confidence = r.require<double>("analysis.bootstrap.confidence", Range::open(0.0, 1.0));
-  c.bootstrap_min_realizations = r.require<std::int64_t>("analysis.bootstrap.min_realizations", Range::at_least(2));
-  return c;
-}
 
 stagelib::FitEntryRecord entry(const analysis::FitResult& f) {
   stagelib::FitEntryRecord e;
@@ -158,7 +97,7 @@ int main(int argc, char** argv) {
           if (p.stem() == "analysis") analysis_file = p.string();
         const io::ParamSet set = stagelib::load_stage_params(args);
         io::ParamReader r(set, stagelib::stage_param_scope("fit"));
-        const analysis::AnalysisConfig c = read_config(r);
+        const analysis::AnalysisConfig c = stagelib::read_analysis_config(r);
         const stagelib::CracksParams cracks_params = stagelib::read_cracks_params(r);  // label's section
         (void)stagelib::read_run_length_params(r);  // label's too: checked here, used by label only
         r.finish();

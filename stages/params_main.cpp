@@ -83,7 +83,7 @@ std::string design_make_text(const fragsim::io::ParamSet& set) {
 /// The speed-accuracy design (params/tradeoff.toml, issue 11) as make variables: TRADEOFF_* lists of
 /// numbers in shortest round-trip form (one target each).
 std::string tradeoff_make_text(const fragsim::io::ParamSet& set) {
-  fragsim::io::ParamReader r(set, {"tradeoff.elastic", "tradeoff.ensemble"});
+  fragsim::io::ParamReader r(set, {"tradeoff.elastic", "tradeoff.ensemble", "tradeoff.tensile", "tradeoff.scan"});
   std::string text;
   const auto list = [&](const std::string& var, const std::string& key, Range range) {
     const auto values = r.require<std::vector<double>>(key, range);
@@ -111,6 +111,13 @@ std::string tradeoff_make_text(const fragsim::io::ParamSet& set) {
   list("TRADEOFF_ENSEMBLE_GEAR_DT", "tradeoff.ensemble.gear_dt_fractions", fraction);
   list("TRADEOFF_ENSEMBLE_QUIET", "tradeoff.ensemble.quiet_contact_times", Range::greater_than(0));
   list("TRADEOFF_ENSEMBLE_SKIN", "tradeoff.ensemble.neighbor_skin_diameters", Range::greater_than(0));
+  list("TRADEOFF_TENSILE_RATES", "tradeoff.tensile.strain_rates_1_s", Range::greater_than(0));
+  list("TRADEOFF_TENSILE_MASS_SCALES", "tradeoff.tensile.mass_scales", Range::greater_than(0));
+  number("TRADEOFF_TENSILE_MASS_SCALE_RATE", "tradeoff.tensile.mass_scale_rate_1_s", Range::greater_than(0));
+  number("TRADEOFF_TENSILE_REFERENCE_RATE", "tradeoff.tensile.reference_strain_rate_1_s", Range::greater_than(0));
+  text += "TRADEOFF_SCAN_REALIZATIONS := " +
+          std::to_string(r.require<std::int64_t>("tradeoff.scan.realizations", Range::closed(2, 1e6))) + "\n";
+  (void)r.require<std::vector<std::int64_t>>("tradeoff.scan.subsets", Range::at_least(2));  // the stage checks them
   r.finish();
   return text;
 }

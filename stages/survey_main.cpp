@@ -22,19 +22,25 @@ int main(int argc, char** argv) {
       "survey", argc, argv,
       [&](CLI::App& app, stagelib::StageArgs& args) {
         app.add_option("--in", args.inputs, "bar specimen artifact from bond")->required()->expected(1);
-        app.add_option("--bending-variant", variant, "beam law: euler_bernoulli, printed, study_literal")->required();
-        app.add_option("--strain-term", strain_term, "(P5) first term: squared or stretching")->required();
-        app.add_option("--hertz-between-bonded", between_bonded, "1: Hertz (P1) between bonded spheres too")
-            ->required()
+        app.add_option("--bending-variant", variant,
+                       "beam law: euler_bernoulli, printed, study_literal (default: params' beams.elastic.bending_variant)");
+        app.add_option("--strain-term", strain_term,
+                       "(P5) first term: squared or stretching (default: params' beams.thresholds.strain_term)");
+        app.add_option("--hertz-between-bonded", between_bonded,
+                       "1: Hertz (P1) between bonded spheres too (default: params' particles.contacts.hertz_between_bonded)")
             ->check(CLI::Range(0, 1));
       },
       [&](const stagelib::StageArgs& args) {
-        // The command line picks the variant: it overrides the three keys and is recorded with them.
+        // The command line picks the variant: it overrides the three keys and is recorded with them
+        // (a flag left out keeps the parameter files' value: the default model, as the tradeoff runs it).
         io::ParamSet set = stagelib::load_stage_params(args);
-        set.override_value("beams.elastic.bending_variant", "\"" + variant + "\"", "--bending-variant");
-        set.override_value("beams.thresholds.strain_term", "\"" + strain_term + "\"", "--strain-term");
-        set.override_value("particles.contacts.hertz_between_bonded", between_bonded == 1 ? "true" : "false",
-                           "--hertz-between-bonded");
+        if (!variant.empty())
+          set.override_value("beams.elastic.bending_variant", "\"" + variant + "\"", "--bending-variant");
+        if (!strain_term.empty())
+          set.override_value("beams.thresholds.strain_term", "\"" + strain_term + "\"", "--strain-term");
+        if (between_bonded >= 0)
+          set.override_value("particles.contacts.hertz_between_bonded", between_bonded == 1 ? "true" : "false",
+                             "--hertz-between-bonded");
         io::ParamReader r(set, stagelib::stage_param_scope("survey"));
         const stagelib::Material m = stagelib::read_material(r);
         const stagelib::TensileSettings settings = stagelib::read_tensile_settings(r);
@@ -56,8 +62,9 @@ int main(int argc, char** argv) {
         std::vector<stagelib::SurveyRun> runs;
         for (double rate : rates) {
           test.strain_rate_1_s = rate;
-          std::fprintf(stderr, "survey: %s, %s, bonded Hertz %s: rate %g 1/s, %zu spheres\n", variant.c_str(),
-                       strain_term.c_str(), between_bonded ? "on" : "off", rate, bar.particles.size());
+          std::fprintf(stderr, "survey: %s, %s, bonded Hertz %s: rate %g 1/s, mass scale %g, %zu spheres\n",
+                       bending_variant_name(m.beam.variant), m.beam.compression_breaks ? "squared" : "stretching",
+                       m.contacts_between_bonded ? "on" : "off", rate, test.mass_scale, bar.particles.size());
           stagelib::SurveyRun run;
           run.strain_rate_1_s = rate;
           try {

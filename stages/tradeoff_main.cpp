@@ -1,18 +1,26 @@
 // tradeoff: the speed-accuracy map (issue 11). Reads the elastic scene's impacts (one per
-// integrator and dt, plus two reference runs at the finest dt) and the breaking impact's ensembles
+// integrator and dt, plus two reference runs at the finest dt), the breaking impact's ensembles
 // (fragments artifacts, each with the impact it labels: the reference settings and one knob changed
-// per setting), and writes each setting's cost and error (data/$(SCALE)/tradeoff.h5).
-//   fragsim-tradeoff --params params/tradeoff.toml --elastic-reference COARSE FINE --elastic RUN...
-//       --reference FRAGMENTS... --ensemble KNOB=VALUE@FRAGMENTS... -o tradeoff.h5
+// per setting), the calibration's tensile tests (survey artifacts of one rate, one knob changed
+// each) and the main design's scan with more realizations (v_th, tau and m_1 against the number of
+// realizations, analysed as the fit stage does), and writes each setting's cost and error
+// (data/$(SCALE)/tradeoff.h5).
+//   fragsim-tradeoff --params params/tradeoff.toml --params params/analysis.toml
+//       --elastic-reference COARSE FINE --elastic RUN... --reference FRAGMENTS...
+//       --ensemble KNOB=VALUE@FRAGMENTS... --tensile-reference SURVEY --tensile KNOB=VALUE@SURVEY...
+//       --scan FRAGMENTS... (in realization order within each speed) -o tradeoff.h5
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
 
+#include "fragsim/analysis/fits.hpp"
 #include "fragsim/analysis/tradeoff.hpp"
+#include "fragsim/stagelib/analysis_params.hpp"
 #include "fragsim/stagelib/fragments_artifact.hpp"
 #include "fragsim/stagelib/impact_artifacts.hpp"
 #include "fragsim/stagelib/stage_main.hpp"
+#include "fragsim/stagelib/survey_artifact.hpp"
 #include "fragsim/stagelib/tradeoff_artifact.hpp"
 #include "fragsim/util/number_text.hpp"
 
@@ -43,6 +51,7 @@ stagelib::MeanSeRecord record(const analysis::MeanSe& s) { return {s.mean, s.se}
 /// A fragments artifact and the impact it labels (its recorded input, content hash checked).
 struct LoadedRun {
   stagelib::EnsembleRunRecord run;
+  analysis::ImpactFragments fragments;  ///< as the fit stage reads them
   std::vector<io::InputArtifact> inputs;
 };
 LoadedRun load_ensemble_run(const std::filesystem::path& fragments_path) {
@@ -56,22 +65,26 @@ LoadedRun load_ensemble_run(const std::filesystem::path& fragments_path) {
   if (impact.content_hash() != in[0].content_hash)
     throw io::ArtifactError(impact.path().string() + ": content hash differs from the one " + fragments_path.string() +
                             " was labelled from: relabel it");
-  return {stagelib::read_ensemble_run(f, impact), {f.as_input(), impact.as_input()}};
+  const stagelib::FragmentsRecord record = stagelib::read_fragments(f);
+  analysis::ImpactFragments fragments{record.speed_m_s, static_cast<std::uint64_t>(record.realization_seed),
+                                      static_cast<std::int64_t>(record.particle_id.size()), record.mass_fraction,
+                                      record.particles};
+  return {stagelib::read_ensemble_run(f, impact), std::move(fragments), {f.as_input(), impact.as_input()}};
 }
 
 struct Setting {
   std::string knob;
   double value = 0.0;
-  std::vector<std::filesystem::path> fragments;
+  std::vector<std::filesystem::path> fragments;  ///< the artifacts given for it
 };
 
 /// "knob=value@path" entries grouped by (knob, value), in the order first given.
-std::vector<Setting> parse_settings(const std::vector<std::string>& entries) {
+std::vector<Setting> parse_settings(const std::vector<std::string>& entries, const std::string& option) {
   std::vector<Setting> out;
   for (const std::string& e : entries) {
     const auto eq = e.find('='), at = e.find('@');
     if (eq == std::string::npos || at == std::string::npos || !(eq > 0 && at > eq + 1 && at + 1 < e.size()))
-      throw io::ParamError("--ensemble '" + e + "': expected knob=value@fragments.h5");
+      throw io::ParamError(option + " '" + e + "': expected knob=value@artifact.h5");
     const std::string knob = e.substr(0, eq), value_text = e.substr(eq + 1, at - eq - 1);
     std::size_t used = 0;
     double value = NAN;
@@ -80,12 +93,17 @@ std::vector<Setting> parse_settings(const std::vector<std::string>& entries) {
     } catch (const std::exception&) {
     }
     if (used != value_text.size() || !std::isfinite(value))
-      throw io::ParamError("--ensemble '" + e + "': value '" + value_text + "' is no finite number");
+      throw io::ParamError(option + " '" + e + "': value '" + value_text + "' is no finite number");
     auto it = std::find_if(out.begin(), out.end(), [&](const Setting& s) { return s.knob == knob && s.value == value; });
     if (it == out.end()) it = out.insert(out.end(), Setting{knob, value, {}});
     it->fragments.emplace_back(e.substr(at + 1));
   }
   return out;
+}
+
+/// Realizations a standard error `target` needs when n of them gave `se` (se ~ 1/sqrt(n)).
+std::int64_t realizations_for_se(std::size_t n, double se, double target) {
+  return static_cast<std::int64_t>(std::ceil(static_cast<double>(n) * (se / target) * (se / target)));
 }
 
 double mean_of(const std::vector<double>& v) {
@@ -97,8 +115,9 @@ double mean_of(const std::vector<double>& v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::filesystem::path> elastic, elastic_reference, reference;
-  std::vector<std::string> ensemble;
+  std::vector<std::filesystem::path> elastic, elastic_reference, reference, scan;
+  std::filesystem::path tensile_reference;
+  std::vector<std::string> ensemble, tensile;
   return stagelib::run_stage(
       "tradeoff", argc, argv,
       [&](CLI::App& app, stagelib::StageArgs&) {
@@ -110,6 +129,13 @@ int main(int argc, char** argv) {
         app.add_option("--reference", reference, "fragments of the reference ensemble (the settings of params/)")
             ->required()->check(CLI::ExistingFile);
         app.add_option("--ensemble", ensemble, "knob=value@fragments.h5: one realization of a setting (repeatable)");
+        app.add_option("--tensile-reference", tensile_reference,
+                       "the reference tensile test (a survey artifact of one rate)")->check(CLI::ExistingFile);
+        app.add_option("--tensile", tensile,
+                       "knob=value@survey.h5: the tensile test with strain_rate_1_s or mass_scale changed (repeatable)");
+        app.add_option("--scan", scan,
+                       "fragments of the main design's scan, each speed's realizations in order (repeatable)")
+            ->check(CLI::ExistingFile);
       },
       [&](const stagelib::StageArgs& args) {
         const io::ParamSet set = stagelib::load_stage_params(args);
@@ -117,8 +143,24 @@ int main(int argc, char** argv) {
         const int bins_per_decade =
             static_cast<int>(r.require<std::int64_t>("tradeoff.analysis.mass_bins_per_decade", Range::closed(1, 100)));
         const double significance = r.require<double>("tradeoff.analysis.significance", Range::greater_than(0));
+        const auto vth_targets = r.require<std::vector<double>>("tradeoff.analysis.vth_se_targets_m_s", Range::greater_than(0));
+        const auto tau_targets = r.require<std::vector<double>>("tradeoff.analysis.tau_se_targets", Range::greater_than(0));
+        const auto scan_realizations = r.require<std::int64_t>("tradeoff.scan.realizations", Range::closed(2, 1e6));
+        const auto scan_subsets = r.require<std::vector<std::int64_t>>("tradeoff.scan.subsets", Range::closed(2, 1e6));
+        const analysis::AnalysisConfig fit_config = stagelib::read_analysis_config(r);
+        (void)stagelib::read_cracks_params(r);      // label's sections of the same file: checked, not used
+        (void)stagelib::read_run_length_params(r);
+        for (std::int64_t n : scan_subsets) {
+          if (n < fit_config.bootstrap_min_realizations)
+            r.refuse("tradeoff.scan.subsets", "a subset of " + std::to_string(n) + " realizations: below "
+                     "analysis.bootstrap.min_realizations = " + std::to_string(fit_config.bootstrap_min_realizations) +
+                     ", it gets no bootstrap of v_th and tau");
+          if (n > scan_realizations)
+            r.refuse("tradeoff.scan.subsets", "a subset of " + std::to_string(n) + " realizations, more than "
+                     "tradeoff.scan.realizations = " + std::to_string(scan_realizations));
+        }
         r.finish();
-        const std::vector<Setting> settings = parse_settings(ensemble);
+        const std::vector<Setting> settings = parse_settings(ensemble, "--ensemble");
         std::vector<io::InputArtifact> inputs;
         stagelib::TradeoffRecord t;
         t.significance = significance;
@@ -238,12 +280,118 @@ int main(int argc, char** argv) {
         t.largest_realizations_se_001 = analysis::realizations_for(sd, 0.01);
         t.largest_realizations_se_002 = analysis::realizations_for(sd, 0.02);
 
+        // The calibration's tensile test: each knob value against the reference test.
+        if (!tensile.empty() && tensile_reference.empty())
+          throw io::ParamError("--tensile: needs --tensile-reference (the test its errors are measured against)");
+        const auto open_tensile = [&](const std::filesystem::path& p) {
+          const io::ArtifactReader a(p, stagelib::kSurveySchema, stagelib::kSurveyVersion);
+          a.verify_content_hash();
+          inputs.push_back(a.as_input());
+          return stagelib::read_tensile_run(a);
+        };
+        if (!tensile_reference.empty()) {
+          t.tensile_reference = open_tensile(tensile_reference);
+          const stagelib::TensileRunRecord& ref = t.tensile_reference;
+          for (const Setting& s : parse_settings(tensile, "--tensile")) {
+            std::int64_t knob = -1;
+            if (s.knob == "strain_rate_1_s") knob = 0;
+            if (s.knob == "mass_scale") knob = 1;
+            if (knob < 0 || s.fragments.size() != 1)
+              throw io::ParamError("--tensile " + s.knob + "=" + number_text(s.value) +
+                                   ": expected strain_rate_1_s or mass_scale, one survey artifact each");
+            stagelib::TensileRowRecord row;
+            row.knob = knob;
+            row.value = s.value;
+            row.run = open_tensile(s.fragments.front());
+            const auto rel = [](double x, double x_ref) { return std::abs(x - x_ref) / std::abs(x_ref); };
+            row.youngs_modulus_error = rel(row.run.youngs_modulus_Pa, ref.youngs_modulus_Pa);
+            row.poisson_ratio_error = std::abs(row.run.poisson_ratio - ref.poisson_ratio);
+            row.strength_error = rel(row.run.strength_Pa, ref.strength_Pa);
+            row.failure_strain_error = rel(row.run.failure_strain, ref.failure_strain);
+            t.tensile.push_back(row);
+          }
+        }
+
+        // The scan with more realizations: v_th, tau and m_1 from the first n of each speed.
+        if (!scan.empty()) {
+          std::vector<double> speeds;
+          std::vector<std::vector<LoadedRun>> by_speed;  // in the order given: realization order
+          for (const auto& p : scan) {
+            LoadedRun l = load_ensemble_run(p);
+            inputs.insert(inputs.end(), l.inputs.begin(), l.inputs.end());
+            auto it = std::find(speeds.begin(), speeds.end(), l.run.speed_m_s);
+            if (it == speeds.end()) {
+              speeds.push_back(l.run.speed_m_s);
+              by_speed.emplace_back();
+              it = speeds.end() - 1;
+            }
+            by_speed[static_cast<std::size_t>(it - speeds.begin())].push_back(std::move(l));
+          }
+          for (std::size_t k = 0; k < speeds.size(); ++k)
+            if (static_cast<std::int64_t>(by_speed[k].size()) != scan_realizations)
+              r.refuse("tradeoff.scan.realizations", "--scan gives " + std::to_string(by_speed[k].size()) +
+                       " realizations at " + number_text(speeds[k]) + " m/s, not " + std::to_string(scan_realizations));
+          std::vector<std::int64_t> subsets = scan_subsets;
+          std::sort(subsets.begin(), subsets.end());
+          subsets.erase(std::unique(subsets.begin(), subsets.end()), subsets.end());
+          const analysis::StudyAnalysis* largest_subset = nullptr;
+          std::vector<analysis::StudyAnalysis> analyses;
+          analyses.reserve(subsets.size());
+          for (std::int64_t n : subsets) {
+            std::vector<analysis::ImpactFragments> impacts;
+            double cpu = 0.0;
+            for (const auto& runs : by_speed)
+              for (std::int64_t j = 0; j < n; ++j) {
+                impacts.push_back(runs[static_cast<std::size_t>(j)].fragments);
+                cpu += runs[static_cast<std::size_t>(j)].run.cost.cpu_s;
+              }
+            analyses.push_back(analysis::analyze_study(std::move(impacts), fit_config));
+            const analysis::StudyAnalysis& a = analyses.back();
+            largest_subset = &a;
+            const analysis::ThresholdResult& v = a.threshold;
+            t.scan.push_back({n, cpu, std::string(analysis::to_string(v.estimate.status)), v.estimate.speed_m_s,
+                              v.bootstrapped ? v.boot.lo : 0.0, v.bootstrapped ? v.boot.hi : 0.0,
+                              v.bootstrapped ? v.boot.se : 0.0});
+            for (const analysis::VelocityAnalysis& va : a.velocities) {
+              stagelib::ScanSpeedRecord row{n, va.speed_m_s, record(va.regimes.largest),
+                                            std::string(analysis::to_string(va.power_law.status)), 0.0, 0.0};
+              if (va.power_law.has_values()) {
+                const analysis::Estimate& tau = va.power_law.param("tau");
+                row.tau = tau.value;
+                row.tau_boot_se = tau.bootstrapped ? tau.boot_se : 0.0;
+              }
+              t.scan_speeds.push_back(row);
+            }
+          }
+          // What a target standard error needs, from the largest subset's bootstrap (se ~ 1/sqrt(n)).
+          const std::size_t n_max = static_cast<std::size_t>(subsets.back());
+          if (largest_subset->threshold.bootstrapped && largest_subset->threshold.boot.se > 0.0)
+            for (double target : vth_targets)
+              t.realizations_needed.push_back(
+                  {"v_th_m_s", target, realizations_for_se(n_max, largest_subset->threshold.boot.se, target)});
+          for (const analysis::VelocityAnalysis& va : largest_subset->velocities) {
+            if (va.speed_m_s != t.ensemble_speed_m_s || !va.power_law.has_values()) continue;
+            const analysis::Estimate& tau = va.power_law.param("tau");
+            if (!tau.bootstrapped || !(tau.boot_se > 0.0)) continue;
+            for (double target : tau_targets)
+              t.realizations_needed.push_back(
+                  {"tau@" + number_text(va.speed_m_s), target, realizations_for_se(n_max, tau.boot_se, target)});
+          }
+        }
+
         std::fprintf(stderr, "tradeoff: %zu elastic runs (reference floor %.2g), %zu ensembles of the breaking impact\n",
                      t.elastic.size(), t.floor_force_rms, t.ensemble.size());
         for (const auto& e : t.ensemble)
           std::fprintf(stderr, "tradeoff:   %-24s %-8g R = %lld  %.1f CPU-s/impact  max |z| = %.2f  F(m) %.2f\n",
                        t.knob_names[static_cast<std::size_t>(e.knob)].c_str(), e.value, static_cast<long long>(e.realizations),
                        e.cpu_s_per_impact, e.max_abs_z, e.histogram_distance);
+        for (const auto& e : t.tensile)
+          std::fprintf(stderr, "tradeoff:   tensile %-16s %-8g %.2f CPU-s  E %+.2e  nu %+.2e  strength %+.2e\n",
+                       e.knob == 0 ? "strain_rate_1_s" : "mass_scale", e.value, e.run.cost.cpu_s, e.youngs_modulus_error,
+                       e.poisson_ratio_error, e.strength_error);
+        for (const auto& e : t.scan)
+          std::fprintf(stderr, "tradeoff:   scan R = %-3lld %.0f CPU-s  v_th %s %.1f m/s, bootstrap se %.2f m/s\n",
+                       static_cast<long long>(e.realizations), e.cpu_s, e.vth_status.c_str(), e.vth_m_s, e.vth_boot_se_m_s);
         stagelib::write_tradeoff(args.output, t, stagelib::make_provenance("tradeoff", r, inputs, {}));
       });
 }

@@ -11,6 +11,11 @@
 #   F(m) distance 0), the scene's skip of a cost-only knob measured, not assumed;
 # - the elastic scene's --set overrides reached the runs (breaking off, dt fraction, integrator);
 # - figure 12 and tradeoff.tex / tradeoff.md exist; a second `make tradeoff` runs nothing;
+# - the calibration's tensile test (survey stage, one knob per run): finite errors against the
+#   reference rate, a faster rate is further from it, and mass scale M at rate R equals rate
+#   R sqrt(M) at mass scale 1 (a time rescaling: same steps, results within rounding);
+# - the scan with more realizations: the design's r0 reused, r1..r4 run under the main layout, one
+#   row per subset with its cost;
 # - a malformed --set is refused naming the option and the key.
 # Usage: test_tradeoff.sh STAGE_BIN_DIR SOURCE_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" tradeoff "$@"
@@ -76,6 +81,29 @@ with h5py.File(path) as f:
     check(en["max_abs_z"][ref] == 0.0, "the reference against itself: z = 0")
     re = f["realizations"]
     check(list(re["count"][()]) == [2], f"realization curve counts {list(re['count'][()])}")
+    # the tensile test (tiny [tradeoff]: rates 100, 400 at mass scale 1; mass scale 16 at 100; reference 25)
+    te = {k: f["tensile"][k][()] for k in f["tensile"]}
+    check(list(te["knob"]) == [0, 0, 1] and list(te["value"]) == [100.0, 400.0, 16.0],
+          f"tensile rows (knob, value) {list(zip(te['knob'], te['value']))}")
+    check(f["tensile"].attrs["reference_strain_rate_1_s"] == 25.0 and f["tensile"].attrs["reference_mass_scale"] == 1.0,
+          "tensile reference: 25 /s, mass scale 1")
+    for k in ("youngs_modulus_error", "poisson_ratio_error", "strength_error", "failure_strain_error", "cpu_s"):
+        check(np.all(np.isfinite(te[k])) and np.all(te[k] >= 0), f"tensile {k} finite, >= 0: {te[k]}")
+    check(np.all(te["failed"] == 1), "every tensile test broke the bar")
+    check(te["strength_error"][1] > te["strength_error"][0],
+          f"a faster rate lies further from the reference: strength error {te['strength_error'][1]:.3g} at 400 /s "
+          f"> {te['strength_error'][0]:.3g} at 100 /s")
+    check(te["steps"][2] == te["steps"][1] and abs(te["dt_s"][2] / te["dt_s"][1] - 4.0) < 1e-12,
+          f"mass scale 16 at 100 /s: the steps of 400 /s ({te['steps'][2]} vs {te['steps'][1]}), dt x 4")
+    for k in ("youngs_modulus_Pa", "poisson_ratio", "strength_Pa", "failure_strain"):
+        rel = abs(te[k][2] - te[k][1]) / abs(te[k][1])
+        check(rel < 1e-6, f"mass scale 16 at 100 /s = 400 /s at mass scale 1: {k} within {rel:.1e}")
+    # the scan: 5 realizations of the design's one speed, the subset [5]
+    sc = {k: f["scan"][k][()] for k in f["scan"] if isinstance(f["scan"][k], h5py.Dataset)}
+    check(list(sc["realizations"]) == [5] and sc["cpu_s"][0] > 0, f"scan rows {list(sc['realizations'])}, cpu {sc['cpu_s']}")
+    sp = {k: f["scan/speeds"][k][()] for k in f["scan/speeds"]}
+    check(list(sp["speed_m_s"]) == [120.0] and 0 < sp["largest_mean"][0] <= 1 and sp["largest_se"][0] > 0,
+          f"scan at 120 m/s: m_1 {sp['largest_mean']} +- {sp['largest_se']}")
 
 # the --set overrides reached the elastic runs
 with h5py.File(f"{data}/tradeoff/elastic/gear_pc6/dt0.5.h5") as g:
@@ -88,6 +116,12 @@ with h5py.File(f"{data}/tradeoff/elastic/gear_pc6/dt0.5.h5") as g:
 sys.exit(0 if ok else 1)
 PYEOF
 check "tradeoff.h5 and the elastic runs (the lines above)" /usr/bin/python3 "$TMP/check.py" "$T" "$DATA"
+
+expect "the scan's r0 is the design's impact, run once ($(grep -c -- "-o $DATA/impact/v120/r0.h5" "$TMP/make1.log") runs)" \
+  [ "$(grep -c -- "fragsim-impact .*-o $DATA/impact/v120/r0.h5" "$TMP/make1.log")" = 1 ]
+for r in 1 2 3 4; do
+  expect "the scan ran realization $r under the main layout" grep -q -- "fragsim-impact .*--realization $r --weibull-shape 3 -o $DATA/impact/v120/r$r.h5" "$TMP/make1.log"
+done
 
 echo "-- a second make tradeoff runs nothing"
 mk tradeoff > "$TMP/make2.log" 2>&1 || true

@@ -155,14 +155,14 @@ std::vector<std::string> stage_param_scope(std::string_view stage, std::string_v
   if (stage == "impact") return {"particles", "impact.scene", "impact.recording", "impact.wave"};  // not [design]
   if (stage == "label") return {"analysis.cracks", "analysis.first_damage", "analysis.run_length"};
   if (stage == "fit") return {"analysis"};
-  if (stage == "tradeoff") return {"tradeoff.analysis"};
+  if (stage == "tradeoff") return {"tradeoff.analysis", "tradeoff.scan", "analysis"};
   throw std::invalid_argument("no stage '" + std::string(stage) +
                               "' (expected pack, bond, calibrate, survey, impact, label, fit or tradeoff)");
 }
 
 std::vector<std::string> all_param_scopes() {
   // the DAG's (fragsim-params --design, --tradeoff-design)
-  std::vector<std::string> all = {"impact.design", "tradeoff.elastic", "tradeoff.ensemble"};
+  std::vector<std::string> all = {"impact.design", "tradeoff.elastic", "tradeoff.ensemble", "tradeoff.tensile"};
   for (const char* stage : {"calibrate", "survey", "impact", "label", "fit", "tradeoff"})
     for (auto& s : stage_param_scope(stage)) all.push_back(std::move(s));
   for (const char* stage : {"pack", "bond"})

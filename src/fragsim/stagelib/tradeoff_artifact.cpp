@@ -91,6 +91,24 @@ EnsembleRunRecord read_ensemble_run(const io::ArtifactReader& fragments, const i
   return e;
 }
 
+TensileRunRecord read_tensile_run(const io::ArtifactReader& r) {
+  const std::vector<double> rate = r.read<double>("rates/strain_rate_1_s", "1/s");
+  if (rate.size() != 1)
+    throw io::ArtifactError(r.path().string() + ": " + std::to_string(rate.size()) +
+                            " strain rates; the map reads survey runs of one rate each");
+  TensileRunRecord t;
+  t.strain_rate_1_s = rate[0];
+  t.youngs_modulus_Pa = r.read<double>("rates/youngs_modulus_Pa", "Pa", 1)[0];
+  t.poisson_ratio = r.read<double>("rates/poisson_ratio", "1", 1)[0];
+  t.strength_Pa = r.read<double>("rates/strength_Pa", "Pa", 1)[0];
+  t.failure_strain = r.read<double>("rates/failure_strain", "1", 1)[0];
+  t.dt_s = r.read<double>("rates/dt_s", "s", 1)[0];
+  t.steps = r.read<std::int64_t>("rates/steps", "1", 1)[0];
+  t.failed = r.read<std::int64_t>("rates/failed", "1", 1)[0] != 0;
+  t.cost = read_run_cost(r.path(), t.steps);
+  return t;
+}
+
 void write_tradeoff(const std::filesystem::path& target, const TradeoffRecord& t, io::Provenance provenance) {
   provenance.schema_name = kTradeoffSchema;
   provenance.schema_version = kTradeoffVersion;
@@ -177,6 +195,73 @@ void write_tradeoff(const std::filesystem::path& target, const TradeoffRecord& t
     mean_se("realizations", "dissipated_fraction", e, [](const R& r) { return r.dissipated_fraction; }, "1");
     w.set_attribute("realizations", "largest_realizations_for_se_0.01", t.largest_realizations_se_001);
     w.set_attribute("realizations", "largest_realizations_for_se_0.02", t.largest_realizations_se_002);
+  }
+  // /tensile: the calibration's tensile test, one row per (knob, value), against /tensile's reference
+  {
+    const auto& e = t.tensile;
+    using R = TensileRowRecord;
+    std::vector<std::int64_t> knob, steps, failed;
+    for (const R& r : e) knob.push_back(r.knob), steps.push_back(r.run.steps), failed.push_back(r.run.failed);
+    w.write("tensile/knob", std::span<const std::int64_t>(knob), "1");
+    w.write("tensile/steps", std::span<const std::int64_t>(steps), "1");
+    w.write("tensile/failed", std::span<const std::int64_t>(failed), "1");
+    column("tensile/value", e, [](const R& r) { return r.value; }, "1");
+    column("tensile/strain_rate_1_s", e, [](const R& r) { return r.run.strain_rate_1_s; }, "1/s");
+    column("tensile/dt_s", e, [](const R& r) { return r.run.dt_s; }, "s");
+    column("tensile/cpu_s", e, [](const R& r) { return r.run.cost.cpu_s; }, "s");
+    column("tensile/wall_s", e, [](const R& r) { return r.run.cost.wall_s; }, "s");
+    column("tensile/youngs_modulus_Pa", e, [](const R& r) { return r.run.youngs_modulus_Pa; }, "Pa");
+    column("tensile/poisson_ratio", e, [](const R& r) { return r.run.poisson_ratio; }, "1");
+    column("tensile/strength_Pa", e, [](const R& r) { return r.run.strength_Pa; }, "Pa");
+    column("tensile/failure_strain", e, [](const R& r) { return r.run.failure_strain; }, "1");
+    column("tensile/youngs_modulus_error", e, [](const R& r) { return r.youngs_modulus_error; }, "1");
+    column("tensile/poisson_ratio_error", e, [](const R& r) { return r.poisson_ratio_error; }, "1");
+    column("tensile/strength_error", e, [](const R& r) { return r.strength_error; }, "1");
+    column("tensile/failure_strain_error", e, [](const R& r) { return r.failure_strain_error; }, "1");
+    const TensileRunRecord& ref = t.tensile_reference;
+    w.set_attribute("tensile", "knobs", "0 strain_rate_1_s, 1 mass_scale");
+    w.set_attribute("tensile", "reference_strain_rate_1_s", ref.strain_rate_1_s);
+    w.set_attribute("tensile", "reference_mass_scale", t.tensile_reference_mass_scale);
+    w.set_attribute("tensile", "reference_cpu_s", ref.cost.cpu_s);
+    w.set_attribute("tensile", "reference_youngs_modulus_Pa", ref.youngs_modulus_Pa);
+    w.set_attribute("tensile", "reference_poisson_ratio", ref.poisson_ratio);
+    w.set_attribute("tensile", "reference_strength_Pa", ref.strength_Pa);
+    w.set_attribute("tensile", "reference_failure_strain", ref.failure_strain);
+  }
+  // /scan: v_th per subset of realizations; /scan/speeds: m_1 and tau per (subset, speed);
+  // /scan/needed: realizations per speed for a target standard error
+  {
+    using R = ScanRowRecord;
+    const auto& e = t.scan;
+    std::vector<std::int64_t> n;
+    std::string status;
+    for (const R& r : e) n.push_back(r.realizations), status += (status.empty() ? "" : ",") + r.vth_status;
+    w.write("scan/realizations", std::span<const std::int64_t>(n), "1");
+    column("scan/cpu_s", e, [](const R& r) { return r.cpu_s; }, "s");
+    column("scan/vth_m_s", e, [](const R& r) { return r.vth_m_s; }, "m/s");
+    column("scan/vth_boot_lo_m_s", e, [](const R& r) { return r.vth_boot_lo_m_s; }, "m/s");
+    column("scan/vth_boot_hi_m_s", e, [](const R& r) { return r.vth_boot_hi_m_s; }, "m/s");
+    column("scan/vth_boot_se_m_s", e, [](const R& r) { return r.vth_boot_se_m_s; }, "m/s");
+    w.set_attribute("scan", "vth_status", status);
+    using S = ScanSpeedRecord;
+    const auto& sp = t.scan_speeds;
+    std::vector<std::int64_t> sn;
+    std::string tau_status;
+    for (const S& r : sp) sn.push_back(r.realizations), tau_status += (tau_status.empty() ? "" : ",") + r.tau_status;
+    w.write("scan/speeds/realizations", std::span<const std::int64_t>(sn), "1");
+    column("scan/speeds/speed_m_s", sp, [](const S& r) { return r.speed_m_s; }, "m/s");
+    mean_se("scan/speeds", "largest", sp, [](const S& r) { return r.largest; }, "1");
+    column("scan/speeds/tau", sp, [](const S& r) { return r.tau; }, "1");
+    column("scan/speeds/tau_boot_se", sp, [](const S& r) { return r.tau_boot_se; }, "1");
+    w.set_attribute("scan/speeds", "tau_status", tau_status);
+    using N = RealizationsNeededRecord;
+    const auto& need = t.realizations_needed;
+    std::string quantity;
+    std::vector<std::int64_t> count;
+    for (const N& r : need) quantity += (quantity.empty() ? "" : ",") + r.quantity, count.push_back(r.realizations);
+    w.write("scan/needed/realizations", std::span<const std::int64_t>(count), "1");
+    column("scan/needed/target_se", need, [](const N& r) { return r.target; }, "1");
+    w.set_attribute("scan/needed", "quantity", quantity);
   }
   w.commit();
 }

@@ -14,7 +14,7 @@
 namespace fragsim::stagelib {
 
 inline constexpr const char* kTradeoffSchema = "fragsim.tradeoff";
-inline constexpr std::int64_t kTradeoffVersion = 1;
+inline constexpr std::int64_t kTradeoffVersion = 2;  // 2: /tensile (the calibration's knobs), /scan (v_th, tau)
 
 /// What the run that wrote an artifact cost (`<artifact>.cost`, written by run_stage). A run that
 /// resumed from a checkpoint recorded its last segment only: its figures are scaled to the whole
@@ -49,6 +49,17 @@ struct EnsembleRunRecord {
 };
 EnsembleRunRecord read_ensemble_run(const io::ArtifactReader& fragments, const io::ArtifactReader& impact);
 
+/// One tensile test of the survey stage (its one rate), as the map reads it.
+struct TensileRunRecord {
+  double strain_rate_1_s = 0.0, dt_s = 0.0;
+  std::int64_t steps = 0;
+  bool failed = false;  ///< the bar broke (stress fell below the stop fraction after its peak)
+  double youngs_modulus_Pa = 0.0, poisson_ratio = 0.0, strength_Pa = 0.0, failure_strain = 0.0;
+  RunCost cost;
+};
+/// Refuses a survey artifact of more than one rate (the map runs one per knob value).
+TensileRunRecord read_tensile_run(const io::ArtifactReader& survey);
+
 struct ElasticRowRecord {
   std::int64_t integrator = 0;  ///< 0 Verlet, 1 Gear PC6
   double dt_fraction = 0.0, dt_s = 0.0, simulated_s = 0.0;
@@ -77,6 +88,40 @@ struct RealizationRowRecord {
   MeanSeRecord largest, broken_fraction, fragments, dissipated_fraction;
 };
 
+/// A tensile test with one knob changed (0 strain rate, 1 mass scale), against the reference test.
+struct TensileRowRecord {
+  std::int64_t knob = 0;
+  double value = 0.0;
+  TensileRunRecord run;
+  /// |x - x_ref| / x_ref for E, strength and failure strain; |nu - nu_ref| for nu.
+  double youngs_modulus_error = 0.0, poisson_ratio_error = 0.0, strength_error = 0.0, failure_strain_error = 0.0;
+};
+
+/// One speed of the scan analysed with its first `realizations` realizations.
+struct ScanSpeedRecord {
+  std::int64_t realizations = 0;
+  double speed_m_s = 0.0;
+  MeanSeRecord largest;
+  std::string tau_status;       ///< the binned power law's (fit stage's "power_law")
+  double tau = 0.0, tau_boot_se = 0.0;  ///< boot_se 0: not bootstrapped
+};
+
+/// The scan analysed with its first `realizations` realizations per speed.
+struct ScanRowRecord {
+  std::int64_t realizations = 0;
+  double cpu_s = 0.0;  ///< of those impacts (every speed)
+  std::string vth_status;
+  double vth_m_s = 0.0, vth_boot_lo_m_s = 0.0, vth_boot_hi_m_s = 0.0, vth_boot_se_m_s = 0.0;
+};
+
+/// Realizations per speed that a standard error `target` needs, from the largest subset's:
+/// ceil(n (se_n / target)^2).
+struct RealizationsNeededRecord {
+  std::string quantity;  ///< "v_th_m_s", or "tau@<speed>"
+  double target = 0.0;
+  std::int64_t realizations = 0;
+};
+
 struct TradeoffRecord {
   double elastic_speed_m_s = 0.0, ensemble_speed_m_s = 0.0;
   std::vector<ElasticRowRecord> elastic;
@@ -90,6 +135,12 @@ struct TradeoffRecord {
   double histogram_m_min = 0.0;
   /// Realizations the mean m_1 needs for a standard error of 0.01 and 0.02 (the reference's spread).
   std::int64_t largest_realizations_se_001 = 0, largest_realizations_se_002 = 0;
+  TensileRunRecord tensile_reference;
+  double tensile_reference_mass_scale = 1.0;
+  std::vector<TensileRowRecord> tensile;
+  std::vector<ScanRowRecord> scan;
+  std::vector<ScanSpeedRecord> scan_speeds;
+  std::vector<RealizationsNeededRecord> realizations_needed;
 };
 
 void write_tradeoff(const std::filesystem::path& target, const TradeoffRecord& t, io::Provenance provenance);
