@@ -216,6 +216,42 @@ BENCHMARK(BM_ImpactStep)
     ->Unit(benchmark::kMillisecond)->UseRealTime()
     ->Iterations(kImpactSteps);
 
+/// What each scene's skips save (README "What each scene computes"): one force evaluation
+/// (ForceField::compute, no integration) of the same state, the block 300 steps into the early
+/// impact (beams loaded, contacts and plate active), with the impact's model (0) and with one
+/// interaction left out or added: 1 breaking off (the tradeoff's elastic scene), 2 no plate (the
+/// tensile test), 3 Hertz between bonded pairs too (particles.contacts.hertz_between_bonded),
+/// 4 no contacts (beams only), 5 no beams (the packing: contacts and plate only).
+void BM_ForcePhaseSkips(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  Simulation sim = falling_on_plate(study_sized_block(), IntegratorKind::velocity_verlet);
+  for (int k = 0; k < 300; ++k) sim.step();
+  ParticleStore p = sim.particles();
+  BeamStore b = sim.beams();
+  ForceModel model = sim.forces().model();
+  static const char* const kLabels[] = {"impact", "breaking off", "no plate", "bonded-pair Hertz on",
+                                        "no contacts", "no beams"};
+  switch (state.range(0)) {
+    case 1: model.breaking = false; break;
+    case 2: model.plate.reset(); break;
+    case 3: model.contacts_between_bonded = true; break;
+    case 4: model.contacts.reset(); break;
+    case 5: model.beams.reset(); break;
+    default: break;
+  }
+  ForceField field(model, p, model.beams ? b : BeamStore{}, 0.05e-3);
+  BeamStore none;
+  BeamStore& beams = model.beams ? b : none;
+  field.compute(p, beams, 0.0, nullptr);  // beams that (P5) breaks in this state break once, here
+  for (auto _ : state) field.compute(p, beams, 0.0, nullptr);
+  state.SetLabel(kLabels[state.range(0)]);
+  state.counters["threads"] = static_cast<double>(state.range(1));
+  state.counters["contacts"] = static_cast<double>(field.contact_count());
+}
+BENCHMARK(BM_ForcePhaseSkips)
+    ->ArgsProduct({{0, 1, 2, 3, 4, 5}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
 /// Puts sphere perm[k] in slot k, remaps the beams' ends and sorts the beams by their ends (as
 /// the bond stage stores them).
 void reorder_specimen(BondedSpecimen& s, const std::vector<std::size_t>& perm) {

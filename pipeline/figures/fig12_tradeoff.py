@@ -13,9 +13,18 @@ usage: fig12_tradeoff.py --out STEM TRADEOFF.h5   (writes STEM.pdf and STEM.png)
     CPU seconds per impact, one marker per knob; the significance level as a dashed line (above
     it a change is detectable with these realizations);
 (c) the statistical error of the mean m_1 (standard error) against the CPU seconds of the
-    reference ensemble's first n realizations, with the 1/sqrt(n) line through the last point.
+    reference ensemble's first n realizations, with the 1/sqrt(n) line through the last point;
+(d) the calibration's tensile test: the larger relative error of Young's modulus and strength
+    against the reference test (the slowest rate, mass scale 1), against the test's CPU seconds,
+    one curve per knob (strain rate at mass scale 1; mass scale), each point labelled with its
+    value; errors below 1e-6 (an unchanged result, 0, included) drawn open at that floor;
+(e) the bootstrap standard error of v_th against the CPU seconds of the main design's scan with
+    its first n realizations per speed (the bootstrapped subsets only), with the 1/sqrt(n) line
+    through the last point;
+(f) the same for tau at the ensemble speed (panel b's), against the same subsets' CPU seconds.
 """
 import numpy as np
+from matplotlib.ticker import FuncFormatter
 
 from common import open_artifact, panel_letter, parse_args, plt, save, text_attr
 
@@ -28,6 +37,78 @@ KNOB_STYLE = {
     "neighbor_skin_diameters": ("neighbour skin / diameter", "C1", "D"),
 }
 
+TENSILE_KNOBS = {0: ("strain rate, mass scale 1", "C0", "o"), 1: ("mass scale", "C1", "s")}
+PLAIN = FuncFormatter(lambda v, _: f"{v:.4g}")
+ERROR_FLOOR = 1e-6  # tensile errors below this (an unchanged result: exactly 0) are drawn open at it
+
+
+def columns(f, group):
+    """The datasets of `group` as {name: array} ({} when the artifact has no such group)."""
+    if group not in f:
+        return {}
+    return {k: v[()] for k, v in f[group].items() if hasattr(v, "shape")}
+
+
+def empty_panel(ax, message):
+    ax.text(0.5, 0.5, message, transform=ax.transAxes, ha="center", va="center", fontsize=9, color="0.3")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def tensile_panel(ax, te):
+    """(d): max(relative error of E, of strength) against CPU seconds, one curve per knob."""
+    ax.set_xlabel("CPU s per tensile test")
+    ax.set_ylabel("max relative error of $E$, strength")
+    ax.set_title("tensile test (calibration): rate, mass scale", fontsize=10, loc="right")
+    if not len(te.get("knob", [])):
+        empty_panel(ax, "no rows")
+        return
+    raw = np.maximum(te["youngs_modulus_error"], te["strength_error"])
+    resolved = raw > ERROR_FLOOR
+    err = np.where(resolved, raw, ERROR_FLOOR)
+    for code, (name, colour, marker) in TENSILE_KNOBS.items():
+        m = te["knob"] == code
+        if not m.any():
+            continue
+        if code == 1:
+            rates = np.unique(te["strain_rate_1_s"][m])
+            if len(rates) == 1:
+                name = f"mass scale, at {rates[0]:g}/s"
+        order = np.argsort(te["value"][m])
+        x, y, v, ok = te["cpu_s"][m][order], err[m][order], te["value"][m][order], resolved[m][order]
+        ax.plot(x, y, color=colour, label=name)
+        ax.plot(x[ok], y[ok], marker, color=colour)
+        ax.plot(x[~ok], y[~ok], marker, mfc="none", color=colour)
+        for xi, yi, vi in zip(x, y, v):
+            label, offset = (f"{vi:g}/s", (4, 3)) if code == 0 else (f"×{vi:g}", (4, -9))  # apart where they meet
+            ax.annotate(label, (xi, yi), textcoords="offset points", xytext=offset, fontsize=7, color=colour)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.legend(fontsize=8)
+
+
+def se_panel(ax, n, cpu, se, message):
+    """(e), (f): a bootstrap standard error against the CPU seconds of n realizations per speed,
+    with the 1/sqrt(n) line through the last point; `message` when there is nothing to draw."""
+    ax.set_xlabel("CPU s (scan, n realizations per speed)")
+    if n is None or not len(n):
+        empty_panel(ax, message)
+        return
+    order = np.argsort(n)
+    n, cpu, se = n[order], cpu[order], se[order]
+    ax.plot(cpu, se, "o-", color="k", label="scan, first n realizations")
+    for xi, yi, ni in zip(cpu, se, n):
+        ax.annotate(f"n={ni}", (xi, yi), textcoords="offset points", xytext=(4, 3), fontsize=7)
+    line = se[-1] * np.sqrt(n[-1] / n)
+    ax.plot(cpu, line, ":", color="0.5", label=r"$\propto 1/\sqrt{n}$")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    for axis, values in ((ax.xaxis, cpu), (ax.yaxis, np.concatenate([se, line]))):
+        if values.max() < 10 * values.min():  # less than a decade: plain numbers, not 1.2×10^-1
+            axis.set_major_formatter(PLAIN)
+            axis.set_minor_formatter(PLAIN)
+    ax.legend(fontsize=8)
+
 
 def main():
     args = parse_args(__doc__, "the tradeoff artifact", count=1)
@@ -39,8 +120,12 @@ def main():
         significance = float(f["ensemble"].attrs["significance"])
         speed = float(f["ensemble"].attrs["speed_m_s"])
         re = {k: f["realizations"][k][()] for k in f["realizations"]}
+        te = columns(f, "tensile")
+        sc = columns(f, "scan")
+        ss = columns(f, "scan/speeds")
 
-    fig, axes = plt.subplots(1, 3, figsize=(13.5, 4.2))
+    fig, axes = plt.subplots(2, 3, figsize=(13.5, 8.4))
+    axes = axes.ravel()
     ax = axes[0]
     cost = el["cpu_s"] / (el["simulated_s"] * 1e6)
     # an error below the reference's own (the floor) is not resolved: drawn open, at the floor
@@ -105,6 +190,34 @@ def main():
     ax.set_title("realizations", fontsize=10, loc="right")
     ax.legend(fontsize=8)
     panel_letter(ax, 2)
+
+    tensile_panel(axes[3], te)
+    panel_letter(axes[3], 3)
+
+    n_scan = sc.get("realizations", np.zeros(0, int))
+    cpu_scan = sc.get("cpu_s", np.zeros(0))
+    if not len(n_scan):
+        se_panel(axes[4], None, None, None, "no rows")
+    else:
+        se = sc["vth_boot_se_m_s"]
+        m = se > 0
+        se_panel(axes[4], n_scan[m], cpu_scan[m], se[m], "v_th not bootstrapped at this scale")
+    axes[4].set_ylabel("bootstrap standard error of $v_{th}$ (m/s)")
+    axes[4].set_title("$v_{th}$: realizations per speed", fontsize=10, loc="right")
+    panel_letter(axes[4], 4)
+
+    if not len(ss.get("realizations", [])) or not len(n_scan):
+        se_panel(axes[5], None, None, None, "no rows")
+    else:
+        at = np.isclose(ss["speed_m_s"], speed) & (ss["tau_boot_se"] > 0)
+        cpu_of = dict(zip(n_scan.tolist(), cpu_scan.tolist()))  # /scan row of the same n
+        at &= np.array([int(r) in cpu_of for r in ss["realizations"]], dtype=bool)
+        n = ss["realizations"][at]
+        se_panel(axes[5], n, np.array([cpu_of[int(r)] for r in n]), ss["tau_boot_se"][at],
+                 "tau not bootstrapped at this scale")
+    axes[5].set_ylabel(r"bootstrap standard error of $\tau$")
+    axes[5].set_title(rf"$\tau$ at {speed:g} m/s: realizations per speed", fontsize=10, loc="right")
+    panel_letter(axes[5], 5)
     fig.tight_layout()
     save(fig, args.out)
 
