@@ -16,6 +16,7 @@
 #   RUN     launcher prefixed to every stage command, e.g. RUN="srun -n1 -c2"
 #   THREADS OpenMP threads per stage (0: the runtime's default)
 #   VARIANT, PRESET  a model variant (params/variants/) and a speed-accuracy preset (params/preset/)
+#   RESOLUTION, RESOLUTION_FILE  a resolution of the speed-accuracy map (set by `make tradeoff`)
 #   DATA_ROOT  where artifacts go (default data; artifacts under $(DATA_ROOT)/$(SCALE))
 #   BUILD, JOBS, CMAKE_FLAGS  build folder, parallel build jobs, CMake options
 BUILD ?= build
@@ -36,14 +37,22 @@ VARIANT_FILE := $(if $(VARIANT),params/variants/$(VARIANT).toml)
 # $(DATA)/preset/<name> (the specimens stay the scale's).
 PRESET ?=
 PRESET_FILE := $(if $(PRESET),params/preset/$(PRESET).toml)
-OVERLAY_FILES := $(VARIANT_FILE) $(PRESET_FILE)
+# A resolution (the speed-accuracy map's rows, issue 11; pipeline/tradeoff.mk runs them): the overlay
+# RESOLUTION_FILE (D1, d and the packings' counts, written by fragsim-params --tradeoff-design) is
+# applied after the scale to every stage, the specimens included, which go under
+# $(DATA_ROOT)/$(SCALE)/resolution/$(RESOLUTION).
+RESOLUTION ?=
+RESOLUTION_FILE ?=
+OVERLAY_FILES := $(RESOLUTION_FILE) $(VARIANT_FILE) $(PRESET_FILE)
 OVERLAY_FLAGS := $(addprefix --variant ,$(OVERLAY_FILES))
-SPECIMENS := $(DATA_ROOT)/$(SCALE)
-DATA := $(SPECIMENS)$(if $(VARIANT),/variants/$(VARIANT))$(if $(PRESET),/preset/$(PRESET))
+# data_of(specimens folder): the folder of the variant's and preset's artifacts on those specimens
+data_of = $(1)$(if $(VARIANT),/variants/$(VARIANT))$(if $(PRESET),/preset/$(PRESET))
+SPECIMENS := $(DATA_ROOT)/$(SCALE)$(if $(RESOLUTION),/resolution/$(RESOLUTION))
+DATA := $(call data_of,$(SPECIMENS))
 SCALE_FILE := params/scale/$(SCALE).toml
 BIN := $(BUILD)/stages
 STAGE_FLAGS = --scale $(SCALE_FILE) $(OVERLAY_FLAGS) --threads $(THREADS)
-SPECIMEN_FLAGS = --scale $(SCALE_FILE) --threads $(THREADS)
+SPECIMEN_FLAGS = --scale $(SCALE_FILE) $(addprefix --variant ,$(RESOLUTION_FILE)) --threads $(THREADS)
 # Parameter stamps: $(STAMPS)/<stage>.toml holds the canonical text of the parameters a stage
 # reads (fragsim-params, the stage's own scope), rewritten only when that text changes. Stages
 # depend on their stamp, not on the parameter files: a touch, a comment, or a key only another
@@ -52,7 +61,7 @@ SPECIMEN_FLAGS = --scale $(SCALE_FILE) --threads $(THREADS)
 STAMPS := $(DATA)/params
 SPECIMEN_STAMPS := $(SPECIMENS)/params
 param_stamp = +@$(BIN)/fragsim-params $(1) $(addprefix --params ,$(2)) --scale $(SCALE_FILE) $(OVERLAY_FLAGS) -o $@
-specimen_param_stamp = +@$(BIN)/fragsim-params $(1) $(addprefix --params ,$(2)) --scale $(SCALE_FILE) -o $@
+specimen_param_stamp = +@$(BIN)/fragsim-params $(1) $(addprefix --params ,$(2)) --scale $(SCALE_FILE) $(addprefix --variant ,$(RESOLUTION_FILE)) -o $@
 .PHONY: FORCE
 FORCE:
 
@@ -93,6 +102,11 @@ endif
 ifneq ($(VARIANT),)
 ifeq ($(wildcard $(VARIANT_FILE)),)
 $(error no variant file $(VARIANT_FILE): VARIANT must name a file in params/variants/)
+endif
+endif
+ifneq ($(RESOLUTION),)
+ifeq ($(wildcard $(RESOLUTION_FILE)),)
+$(error RESOLUTION=$(RESOLUTION) needs its overlay RESOLUTION_FILE (no file '$(RESOLUTION_FILE)'): `make tradeoff` writes and passes it)
 endif
 endif
 ifneq ($(PRESET),)

@@ -18,9 +18,12 @@ TRADEOFF_PARAMS := params/tradeoff.toml
 TRADEOFF_STAGE_PARAMS := $(TRADEOFF_PARAMS) $(ANALYSIS_PARAMS)  # the stage analyses the scan as fit does
 TRADEOFF_DIR := $(DATA)/tradeoff
 
-$(DATA)/tradeoff.mk: $(TRADEOFF_PARAMS) $(SCALE_FILE) $(OVERLAY_FILES) | build $(DATA)
-	+@$(BIN)/fragsim-params --tradeoff-design --params $(TRADEOFF_PARAMS) --scale $(SCALE_FILE) $(OVERLAY_FLAGS) -o $@
-TRADEOFF_GOALS := tradeoff fig12 $(DATA)/tradeoff.h5 $(DATA)/report/tradeoff.tex
+# (the design reader also writes the resolution rows' overlays, from the geometry of these files;
+# a resolution's own sub-make, below, has none)
+TRADEOFF_GEOMETRY_PARAMS := params/particles.toml params/beams.toml params/packing.toml params/bonding.toml
+$(DATA)/tradeoff.mk: $(TRADEOFF_PARAMS) $(TRADEOFF_GEOMETRY_PARAMS) $(SCALE_FILE) $(OVERLAY_FILES) | build $(DATA)
+	+@$(BIN)/fragsim-params --tradeoff-design $(addprefix --params ,$(TRADEOFF_PARAMS) $(TRADEOFF_GEOMETRY_PARAMS)) --scale $(SCALE_FILE) $(OVERLAY_FLAGS) $(if $(RESOLUTION),--set 'tradeoff.resolution.elements_across=[]') --resolution-dir $(TRADEOFF_DIR)/resolution -o $@
+TRADEOFF_GOALS := tradeoff fig12 $(DATA)/tradeoff.h5 $(DATA)/report/tradeoff.tex tradeoff-resolution-runs
 # (also once the report has the section: the report then depends on the map)
 ifneq ($(filter $(TRADEOFF_GOALS),$(MAKECMDGOALS))$(wildcard $(DATA)/report/tradeoff.tex),)
 -include $(DATA)/tradeoff.mk
@@ -108,11 +111,38 @@ $(if $(TRADEOFF_SCAN_EXTRA),$(eval $(call LABEL_LIST_RULE,$(PRIMARY_SHAPE),$(TRA
 # each speed's realizations in order (the stage takes the first n of each)
 TRADEOFF_SCAN := $(foreach v,$(SPEEDS),$(foreach r,$(TRADEOFF_SCAN_R),$(call shape_dir,$(PRIMARY_SHAPE))/fragments/v$(v)/r$(r).h5))
 
+# Resolution (elements across the sphere at fixed D and material): per TRADEOFF_RESOLUTIONS name
+# (n<elements>) a sub-make with RESOLUTION set builds that resolution's specimens, its own
+# calibration (the micro parameters recalibrated to the targets), the reference ensemble's impacts
+# and fragments, and the tensile test at the reference rate with the study's micro parameters (held
+# fixed), under $(SPECIMENS)/resolution/<name>. The scale's own resolution is the reference above.
+# One sub-make at a time (each runs the build node: two at once would race in the build folder).
+resolution_data = $(call data_of,$(DATA_ROOT)/$(SCALE)/resolution/$(1))
+resolution_outputs = $(call resolution_data,$(1))/calibration.h5 $(call resolution_data,$(1))/tradeoff/tensile/reference.h5 \
+  $(foreach r,$(TRADEOFF_R),$(call resolution_data,$(1))/tradeoff/ensemble/reference/fragments/r$(r).h5)
+ifeq ($(RESOLUTION),)
+define TRADEOFF_RESOLUTION_RULE
+$(call resolution_outputs,$(1)) &: $(TRADEOFF_DIR)/resolution/$(1).toml FORCE | $(2)
+	+$(MAKE) --no-print-directory SCALE=$(SCALE) VARIANT=$(VARIANT) PRESET=$(PRESET) DATA_ROOT=$(DATA_ROOT) THREADS=$(THREADS) RUN='$(RUN)' BUILD=$(BUILD) JOBS=$(JOBS) RESOLUTION=$(1) RESOLUTION_FILE=$(TRADEOFF_DIR)/resolution/$(1).toml tradeoff-resolution-runs
+endef
+$(TRADEOFF_DIR)/resolution/%.toml: $(DATA)/tradeoff.mk
+	@test -f $@ || { echo "$@: not written by fragsim-params --tradeoff-design"; exit 1; }
+TRADEOFF_RESOLUTION_PREVIOUS :=
+$(foreach n,$(TRADEOFF_RESOLUTIONS),$(eval $(call TRADEOFF_RESOLUTION_RULE,$(n),$(TRADEOFF_RESOLUTION_PREVIOUS)))$(eval TRADEOFF_RESOLUTION_PREVIOUS := $(call resolution_outputs,$(n))))
+TRADEOFF_RESOLUTION_INPUTS := $(foreach n,$(TRADEOFF_RESOLUTIONS),$(call resolution_outputs,$(n)))
+# the stage's --resolution arguments: the scale's own resolution first, then each row's
+resolution_args = --resolution calibration=$(2)@$(3) --resolution tensile=$(2)@$(4) $(foreach f,$(5),--resolution fragments=$(2)@$(f))
+TRADEOFF_RESOLUTION_ARGS := $(call resolution_args,,$(TRADEOFF_RESOLUTION_DEFAULT),$(DATA)/calibration.h5,$(TRADEOFF_DIR)/tensile/reference.h5,$(TRADEOFF_FRAGMENTS_reference_)) \
+  $(foreach n,$(TRADEOFF_RESOLUTIONS),$(call resolution_args,,$(TRADEOFF_RESOLUTION_ELEMENTS_$(n)),$(call resolution_data,$(n))/calibration.h5,$(call resolution_data,$(n))/tradeoff/tensile/reference.h5,$(foreach r,$(TRADEOFF_R),$(call resolution_data,$(n))/tradeoff/ensemble/reference/fragments/r$(r).h5)))
+endif
+.PHONY: tradeoff-resolution-runs
+tradeoff-resolution-runs: $(DATA)/calibration.h5 $(TRADEOFF_DIR)/tensile/reference.h5 $(TRADEOFF_FRAGMENTS_reference_)
+
 $(STAMPS)/tradeoff.toml: $(BIN)/fragsim-params FORCE
 	$(call param_stamp,--stage tradeoff,$(TRADEOFF_STAGE_PARAMS))
 
-$(DATA)/tradeoff.h5: $(TRADEOFF_ELASTIC) $(TRADEOFF_ELASTIC_REFERENCE) $(TRADEOFF_FRAGMENTS) $(TRADEOFF_TENSILE) $(TRADEOFF_DIR)/tensile/reference.h5 $(TRADEOFF_SCAN) $(BIN)/fragsim-tradeoff $(STAMPS)/tradeoff.toml
-	$(RUN) $(BIN)/fragsim-tradeoff $(addprefix --params ,$(TRADEOFF_STAGE_PARAMS)) $(STAGE_FLAGS) --elastic-reference $(TRADEOFF_ELASTIC_REFERENCE) $(addprefix --elastic ,$(TRADEOFF_ELASTIC)) $(addprefix --reference ,$(TRADEOFF_FRAGMENTS_reference_)) $(TRADEOFF_ENSEMBLE_ARGS) --tensile-reference $(TRADEOFF_DIR)/tensile/reference.h5 $(TRADEOFF_TENSILE_ARGS) $(addprefix --scan ,$(TRADEOFF_SCAN)) -o $@
+$(DATA)/tradeoff.h5: $(TRADEOFF_ELASTIC) $(TRADEOFF_ELASTIC_REFERENCE) $(TRADEOFF_FRAGMENTS) $(TRADEOFF_TENSILE) $(TRADEOFF_DIR)/tensile/reference.h5 $(TRADEOFF_SCAN) $(TRADEOFF_RESOLUTION_INPUTS) $(BIN)/fragsim-tradeoff $(STAMPS)/tradeoff.toml
+	$(RUN) $(BIN)/fragsim-tradeoff $(addprefix --params ,$(TRADEOFF_STAGE_PARAMS)) $(STAGE_FLAGS) --elastic-reference $(TRADEOFF_ELASTIC_REFERENCE) $(addprefix --elastic ,$(TRADEOFF_ELASTIC)) $(addprefix --reference ,$(TRADEOFF_FRAGMENTS_reference_)) $(TRADEOFF_ENSEMBLE_ARGS) --tensile-reference $(TRADEOFF_DIR)/tensile/reference.h5 $(TRADEOFF_TENSILE_ARGS) $(addprefix --scan ,$(TRADEOFF_SCAN)) $(TRADEOFF_RESOLUTION_ARGS) -o $@
 
 $(eval $(call FIGURE_RULE,12,fig12_tradeoff,$(DATA)/tradeoff.h5))
 # (FIGURE_RULE adds figure 12 to the report's figures; the report shows it only with the section)

@@ -26,6 +26,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -80,10 +81,58 @@ std::string design_make_text(const fragsim::io::ParamSet& set) {
   return text;
 }
 
+std::optional<std::string> file_text(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return std::nullopt;
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+/// Writes `text` to `file` through a temporary in the same folder and a rename (never half-written).
+void write_atomically(const fs::path& file, const std::string& text) {
+  if (file.has_parent_path()) fs::create_directories(file.parent_path());
+  const fs::path tmp = file.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.close();
+    if (!out) throw std::runtime_error(tmp.string() + ": cannot write the parameter stamp");
+  }
+  fs::rename(tmp, file);
+}
+
+/// The scale's resolution: spheres of diameter D1 across the impact sphere's D.
+double elements_across(const fragsim::io::ParamSet& set) {
+  fragsim::io::ParamReader g(set, {"particles.spheres", "bonding.sphere"});
+  return g.require<double>("bonding.sphere.diameter_m", Range::greater_than(0)) /
+         g.require<double>("particles.spheres.diameter_large_m", Range::greater_than(0));
+}
+
+/// The resolution overlay for `elements` spheres across the sphere's D (issue 11): D1 = D /
+/// elements, the beam diameter d scaled with D1 (d / D1 held) and both packings' counts with its
+/// inverse cube (the solid volume held); the sphere's D, the bar's size, the material and every
+/// ratio unchanged. Needs the files of these sections (--params) beside params/tradeoff.toml.
+std::string resolution_overlay(const fragsim::io::ParamSet& set, double elements) {
+  fragsim::io::ParamReader g(set, {"particles.spheres", "beams.elastic", "packing.sphere", "packing.bar", "bonding.sphere"});
+  const double d1 = g.require<double>("particles.spheres.diameter_large_m", Range::greater_than(0));
+  const double d = g.require<double>("beams.elastic.diameter_m", Range::greater_than(0));
+  const double diameter = g.require<double>("bonding.sphere.diameter_m", Range::greater_than(0));
+  const auto sphere_count = g.require<std::int64_t>("packing.sphere.count", Range::at_least(1));
+  const auto bar_count = g.require<std::int64_t>("packing.bar.count", Range::at_least(1));
+  const double d1_new = diameter / elements, length = d1_new / d1, volume = 1.0 / (length * length * length);
+  const auto count = [&](std::int64_t n) { return std::to_string(std::llround(static_cast<double>(n) * volume)); };
+  return "# " + word(elements) + " spheres across the sphere of " + word(diameter) + " m, written by fragsim-params\n"
+         "# --tradeoff-design: the scale's D1 and d times " + word(length) + ", its packings' counts times " +
+         word(volume) + "\n[particles]\nspheres.diameter_large_m = " + word(d1_new) + "\n"
+         "[beams]\nelastic.diameter_m = " + word(d * d1_new / d1) + "\n"
+         "[packing]\nsphere.count = " + count(sphere_count) + "\nbar.count = " + count(bar_count) + "\n";
+}
+
 /// The speed-accuracy design (params/tradeoff.toml, issue 11) as make variables: TRADEOFF_* lists of
-/// numbers in shortest round-trip form (one target each).
-std::string tradeoff_make_text(const fragsim::io::ParamSet& set) {
-  fragsim::io::ParamReader r(set, {"tradeoff.elastic", "tradeoff.ensemble", "tradeoff.tensile", "tradeoff.scan"});
+/// numbers in shortest round-trip form (one target each). The resolution rows' overlays are
+/// written into `resolution_dir` as n<elements>.toml (each rewritten only when its text changes).
+std::string tradeoff_make_text(const fragsim::io::ParamSet& set, const fs::path& resolution_dir) {
+  fragsim::io::ParamReader r(set, {"tradeoff.elastic", "tradeoff.ensemble", "tradeoff.tensile", "tradeoff.scan",
+                                   "tradeoff.resolution"});
   std::string text;
   const auto list = [&](const std::string& var, const std::string& key, Range range) {
     const auto values = r.require<std::vector<double>>(key, range);
@@ -118,28 +167,29 @@ std::string tradeoff_make_text(const fragsim::io::ParamSet& set) {
   text += "TRADEOFF_SCAN_REALIZATIONS := " +
           std::to_string(r.require<std::int64_t>("tradeoff.scan.realizations", Range::closed(2, 1e6))) + "\n";
   (void)r.require<std::vector<std::int64_t>>("tradeoff.scan.subsets", Range::at_least(2));  // the stage checks them
+  const auto elements = r.require<std::vector<double>>("tradeoff.resolution.elements_across", Range::at_least(2));
+  std::string names;
+  const double elements_default = elements_across(set);
+  for (std::size_t k = 0; k < elements.size(); ++k) {
+    if (k > 0 && !(elements[k] > elements[k - 1]))
+      r.reject("tradeoff.resolution.elements_across", "distinct values in ascending order",
+               word(elements[k - 1]) + " then " + word(elements[k]));
+    const std::string name = "n" + word(elements[k]);
+    const std::string overlay = resolution_overlay(set, elements[k]);
+    if (std::abs(elements[k] - elements_default) <= 1e-9 * elements_default)
+      r.refuse("tradeoff.resolution.elements_across", word(elements[k]) + " is the scale's own resolution (D / D1 = " +
+               word(elements_default) + "): the reference ensemble, measured already");
+    const fs::path file = resolution_dir / (name + ".toml");
+    if (file_text(file) != overlay) write_atomically(file, overlay);
+    names += " " + name;
+    text += "TRADEOFF_RESOLUTION_ELEMENTS_" + name + " := " + word(elements[k]) + "\n";
+  }
+  text += "TRADEOFF_RESOLUTIONS :=" + names + "\n";
+  text += "TRADEOFF_RESOLUTION_DEFAULT := " + word(elements_default) + "\n";
   r.finish();
   return text;
 }
 
-std::optional<std::string> file_text(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return std::nullopt;
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-/// Writes `text` to `file` through a temporary in the same folder and a rename (never half-written).
-void write_atomically(const fs::path& file, const std::string& text) {
-  if (file.has_parent_path()) fs::create_directories(file.parent_path());
-  const fs::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.close();
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write the parameter stamp");
-  }
-  fs::rename(tmp, file);
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -163,19 +213,23 @@ int main(int argc, char** argv) {
   auto* tradeoff_opt =
       app.add_flag("--tradeoff-design", tradeoff, "write the speed-accuracy design (params/tradeoff.toml) as make variables");
   tradeoff_opt->excludes(stage_opt)->excludes(design_opt);
+  fs::path resolution_dir;
+  app.add_option("--resolution-dir", resolution_dir,
+                 "with --tradeoff-design: the folder of the resolution overlays (default: the output's folder)");
   app.add_option("-o,--output", output, "the stamp (rewritten only when its text changes)")->required();
   CLI11_PARSE(app, argc, argv);
   if (stage.empty() && !design && !tradeoff) {
     std::fprintf(stderr, "fragsim-params: one of --stage, --design or --tradeoff-design is required\n");
     return 2;
   }
+  if (resolution_dir.empty()) resolution_dir = output.parent_path();
   try {
     fragsim::io::ParamSet set = fragsim::io::load_params(params, scale, fragsim::io::OverrideScope::loaded_sections);
     for (const auto& overlay : variants) set.apply_overrides(overlay, fragsim::io::OverrideScope::loaded_sections);
     fragsim::stagelib::apply_set_overrides(set, sets);
     set.refuse_keys_outside(fragsim::stagelib::all_param_scopes());
     const std::string text = design     ? design_make_text(set)
-                             : tradeoff ? tradeoff_make_text(set)
+                             : tradeoff ? tradeoff_make_text(set, resolution_dir)
                                         : set.canonical_text(fragsim::stagelib::stage_param_scope(stage, specimen));
     if (file_text(output) != text) write_atomically(output, text);
     return 0;

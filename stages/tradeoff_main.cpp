@@ -8,7 +8,9 @@
 //   fragsim-tradeoff --params params/tradeoff.toml --params params/analysis.toml
 //       --elastic-reference COARSE FINE --elastic RUN... --reference FRAGMENTS...
 //       --ensemble KNOB=VALUE@FRAGMENTS... --tensile-reference SURVEY --tensile KNOB=VALUE@SURVEY...
-//       --scan FRAGMENTS... (in realization order within each speed) -o tradeoff.h5
+//       --scan FRAGMENTS... (in realization order within each speed)
+//       --resolution calibration=N@CAL --resolution tensile=N@SURVEY --resolution fragments=N@FRAGMENTS...
+//       (N: elements across the sphere; the scale's own resolution first) -o tradeoff.h5
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +19,7 @@
 #include "fragsim/analysis/fits.hpp"
 #include "fragsim/analysis/tradeoff.hpp"
 #include "fragsim/stagelib/analysis_params.hpp"
+#include "fragsim/stagelib/calibration_artifact.hpp"
 #include "fragsim/stagelib/fragments_artifact.hpp"
 #include "fragsim/stagelib/impact_artifacts.hpp"
 #include "fragsim/stagelib/stage_main.hpp"
@@ -117,7 +120,7 @@ double mean_of(const std::vector<double>& v) {
 int main(int argc, char** argv) {
   std::vector<std::filesystem::path> elastic, elastic_reference, reference, scan;
   std::filesystem::path tensile_reference;
-  std::vector<std::string> ensemble, tensile;
+  std::vector<std::string> ensemble, tensile, resolution;
   return stagelib::run_stage(
       "tradeoff", argc, argv,
       [&](CLI::App& app, stagelib::StageArgs&) {
@@ -133,6 +136,9 @@ int main(int argc, char** argv) {
                        "the reference tensile test (a survey artifact of one rate)")->check(CLI::ExistingFile);
         app.add_option("--tensile", tensile,
                        "knob=value@survey.h5: the tensile test with strain_rate_1_s or mass_scale changed (repeatable)");
+        app.add_option("--resolution", resolution,
+                       "calibration=N@calibration.h5, tensile=N@survey.h5, fragments=N@fragments.h5: a resolution of N "
+                       "elements across the sphere (repeatable; the scale's own first)");
         app.add_option("--scan", scan,
                        "fragments of the main design's scan, each speed's realizations in order (repeatable)")
             ->check(CLI::ExistingFile);
@@ -369,13 +375,86 @@ int main(int argc, char** argv) {
             for (double target : vth_targets)
               t.realizations_needed.push_back(
                   {"v_th_m_s", target, realizations_for_se(n_max, largest_subset->threshold.boot.se, target)});
-          for (const analysis::VelocityAnalysis& va : largest_subset->velocities) {
-            if (va.speed_m_s != t.ensemble_speed_m_s || !va.power_law.has_values()) continue;
+          // tau at the ensemble speed if bootstrapped there, else at the lowest speed where it is (a
+          // small sphere has too few intermediate fragments at moderate speeds)
+          const auto tau_of = [](const analysis::VelocityAnalysis& va) -> const analysis::Estimate* {
+            if (!va.power_law.has_values()) return nullptr;
             const analysis::Estimate& tau = va.power_law.param("tau");
-            if (!tau.bootstrapped || !(tau.boot_se > 0.0)) continue;
+            return tau.bootstrapped && tau.boot_se > 0.0 ? &tau : nullptr;
+          };
+          const analysis::VelocityAnalysis* tau_at = nullptr;
+          for (const analysis::VelocityAnalysis& va : largest_subset->velocities)
+            if (tau_of(va) && (tau_at == nullptr || va.speed_m_s == t.ensemble_speed_m_s)) tau_at = &va;
+          if (tau_at != nullptr) {
+            t.scan_tau_speed_m_s = tau_at->speed_m_s;
             for (double target : tau_targets)
-              t.realizations_needed.push_back(
-                  {"tau@" + number_text(va.speed_m_s), target, realizations_for_se(n_max, tau.boot_se, target)});
+              t.realizations_needed.push_back({"tau@" + number_text(tau_at->speed_m_s), target,
+                                               realizations_for_se(n_max, tau_of(*tau_at)->boot_se, target)});
+          }
+        }
+
+        // Resolution: each its own calibration, the tensile test with fixed micro parameters, and the
+        // reference ensemble on its specimens; the first given is the scale's own, the others against it.
+        {
+          std::vector<double> order;  // elements across, in the order first given
+          std::map<double, Setting> calibration, fixed, fragments;
+          for (const Setting& s : parse_settings(resolution, "--resolution")) {
+            std::map<double, Setting>* into = s.knob == "calibration" ? &calibration
+                                              : s.knob == "tensile"   ? &fixed
+                                              : s.knob == "fragments" ? &fragments
+                                                                      : nullptr;
+            if (into == nullptr)
+              throw io::ParamError("--resolution " + s.knob + "=...: expected calibration, tensile or fragments");
+            (*into)[s.value] = s;
+            if (std::find(order.begin(), order.end(), s.value) == order.end()) order.push_back(s.value);
+          }
+          std::vector<analysis::EnsembleMember> base;
+          for (double n : order) {
+            if (!calibration.contains(n) || !fixed.contains(n) || fragments[n].fragments.size() < 2 ||
+                calibration[n].fragments.size() != 1 || fixed[n].fragments.size() != 1)
+              throw io::ParamError("--resolution " + number_text(n) +
+                                   ": expected one calibration, one tensile test and at least two fragments artifacts");
+            stagelib::ResolutionRowRecord row;
+            row.elements_across = n;
+            const io::ArtifactReader cal(calibration[n].fragments.front(), stagelib::kCalibrationSchema,
+                                         stagelib::kCalibrationVersion);
+            cal.verify_content_hash();
+            inputs.push_back(cal.as_input());
+            const stagelib::CalibratedMaterial m = stagelib::read_calibrated_material(cal);
+            row.calibration_cpu_s = stagelib::read_run_cost(cal.path(), 0).cpu_s;
+            row.beam_youngs_modulus_Pa = m.beam.youngs_modulus_Pa;
+            row.beam_diameter_m = m.beam.section.diameter_m;
+            row.strain_threshold_scale = m.strain_threshold.scale;
+            row.rotation_threshold_scale_rad = m.rotation_threshold_rad.scale;
+            row.calibrated_youngs_modulus_Pa = m.macro_youngs_modulus_Pa;
+            row.calibrated_poisson_ratio = m.macro_poisson_ratio;
+            row.calibrated_strength_Pa = m.macro_strength_Pa;
+            row.calibrated_failure_strain = m.macro_failure_strain;
+            row.fixed_micro = open_tensile(fixed[n].fragments.front());
+            std::vector<analysis::EnsembleMember> members;
+            std::vector<double> cpu;
+            for (const auto& p : fragments[n].fragments) {
+              LoadedRun l = load_ensemble_run(p);
+              inputs.insert(inputs.end(), l.inputs.begin(), l.inputs.end());
+              members.push_back(member(l.run));
+              cpu.push_back(l.run.cost.cpu_s);
+              row.particles = l.run.particles;
+            }
+            row.realizations = static_cast<std::int64_t>(members.size());
+            row.cpu_s_per_impact = mean_of(cpu);
+            if (base.empty()) base = members;
+            // z against the scale's own resolution (m_1, broken fraction and dissipated energy are
+            // fractions, comparable across resolutions; the fragment count is not)
+            const analysis::EnsembleComparison c =
+                analysis::compare_ensembles(members, base, t.histogram_m_min, bins_per_decade);
+            row.largest = record(c.largest);
+            row.broken_fraction = record(c.broken_fraction);
+            row.fragments = record(c.fragments);
+            row.dissipated_fraction = record(c.dissipated_fraction);
+            row.z_largest = c.z_largest;
+            row.z_broken_fraction = c.z_broken_fraction;
+            row.z_dissipated_fraction = c.z_dissipated_fraction;
+            t.resolution.push_back(row);
           }
         }
 
@@ -389,6 +468,12 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "tradeoff:   tensile %-16s %-8g %.2f CPU-s  E %+.2e  nu %+.2e  strength %+.2e\n",
                        e.knob == 0 ? "strain_rate_1_s" : "mass_scale", e.value, e.run.cost.cpu_s, e.youngs_modulus_error,
                        e.poisson_ratio_error, e.strength_error);
+        for (const auto& e : t.resolution)
+          std::fprintf(stderr, "tradeoff:   resolution %-5g %lld spheres, %.1f CPU-s/impact, E_b %.3g GPa, m_1 %.3f +- %.3f "
+                       "(z %+.2f), fixed micro: E %.3g GPa, nu %.3f, strength %.4g MPa\n",
+                       e.elements_across, static_cast<long long>(e.particles), e.cpu_s_per_impact,
+                       e.beam_youngs_modulus_Pa * 1e-9, e.largest.mean, e.largest.se, e.z_largest,
+                       e.fixed_micro.youngs_modulus_Pa * 1e-9, e.fixed_micro.poisson_ratio, e.fixed_micro.strength_Pa * 1e-6);
         for (const auto& e : t.scan)
           std::fprintf(stderr, "tradeoff:   scan R = %-3lld %.0f CPU-s  v_th %s %.1f m/s, bootstrap se %.2f m/s\n",
                        static_cast<long long>(e.realizations), e.cpu_s, e.vth_status.c_str(), e.vth_m_s, e.vth_boot_se_m_s);

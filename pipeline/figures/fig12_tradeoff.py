@@ -21,7 +21,9 @@ usage: fig12_tradeoff.py --out STEM TRADEOFF.h5   (writes STEM.pdf and STEM.png)
 (e) the bootstrap standard error of v_th against the CPU seconds of the main design's scan with
     its first n realizations per speed (the bootstrapped subsets only), with the 1/sqrt(n) line
     through the last point;
-(f) the same for tau at the ensemble speed (panel b's), against the same subsets' CPU seconds.
+(f) the same for tau at the ensemble speed (panel b's), or where the stage quotes it (/scan@tau_speed_m_s:
+    the lowest speed where tau was bootstrapped, when it was not at the ensemble speed), against the
+    same subsets' CPU seconds.
 """
 import numpy as np
 from matplotlib.ticker import FuncFormatter
@@ -122,6 +124,9 @@ def main():
         re = {k: f["realizations"][k][()] for k in f["realizations"]}
         te = columns(f, "tensile")
         sc = columns(f, "scan")
+        # tau's speed: the ensemble speed, or the lowest where tau was bootstrapped (the stage's choice)
+        tau_speed = float(f["scan"].attrs.get("tau_speed_m_s", 0.0)) if "scan" in f else 0.0
+        tau_speed = tau_speed if tau_speed > 0 else speed
         ss = columns(f, "scan/speeds")
 
     fig, axes = plt.subplots(2, 3, figsize=(13.5, 8.4))
@@ -209,14 +214,14 @@ def main():
     if not len(ss.get("realizations", [])) or not len(n_scan):
         se_panel(axes[5], None, None, None, "no rows")
     else:
-        at = np.isclose(ss["speed_m_s"], speed) & (ss["tau_boot_se"] > 0)
+        at = np.isclose(ss["speed_m_s"], tau_speed) & (ss["tau_boot_se"] > 0)
         cpu_of = dict(zip(n_scan.tolist(), cpu_scan.tolist()))  # /scan row of the same n
         at &= np.array([int(r) in cpu_of for r in ss["realizations"]], dtype=bool)
         n = ss["realizations"][at]
         se_panel(axes[5], n, np.array([cpu_of[int(r)] for r in n]), ss["tau_boot_se"][at],
                  "tau not bootstrapped at this scale")
     axes[5].set_ylabel(r"bootstrap standard error of $\tau$")
-    axes[5].set_title(rf"$\tau$ at {speed:g} m/s: realizations per speed", fontsize=10, loc="right")
+    axes[5].set_title(rf"$\tau$ at {tau_speed:g} m/s: realizations per speed", fontsize=10, loc="right")
     panel_letter(axes[5], 5)
     fig.tight_layout()
     save(fig, args.out)

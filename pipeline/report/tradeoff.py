@@ -152,23 +152,27 @@ def scan_section(a, md, tex, speed):
     vth_status = statuses(a, "scan", "vth_status", n_rows)
     n_sp = count(sp, "realizations")
     tau_status = statuses(a, "scan/speeds", "tau_status", n_sp)
-    at = {int(sp["realizations"][k]): k for k in range(n_sp) if abs(sp["speed_m_s"][k] - speed) <= 1e-9 * abs(speed)}
+    # tau where the stage quotes it: the ensemble speed, or the lowest speed where it was bootstrapped
+    tau_speed = a.attr("scan", "tau_speed_m_s") or speed
+    def at_speed(v):
+        return {int(sp["realizations"][k]): k for k in range(n_sp) if abs(sp["speed_m_s"][k] - v) <= 1e-9 * abs(v)}
+    at, at_tau = at_speed(speed), at_speed(tau_speed)
     conf = a.params().get("analysis.bootstrap.confidence")
     interval = f"{100 * conf:g} % interval" if isinstance(conf, float) else "bootstrap interval"
     interval_tex = interval.replace(" %", "\\,\\%")
     md += ["", "**Statistical error against realizations.** The main design's scan analysed as the fit stage analyses it, "
-           f"with the first n realizations of each speed: v_th with its bootstrap {interval} and standard error, and at "
-           f"{speed:g} m/s the mean m_1 ± its standard error and tau ± its bootstrap standard error (a blank interval, "
-           "a value without ±: not bootstrapped; otherwise the result's status).", "",
-           f"| n | CPU s | v_th (m/s) | {interval} (m/s) | se v_th (m/s) | m_1 at {speed:g} m/s | tau at {speed:g} m/s |",
+           f"with the first n realizations of each speed: v_th with its bootstrap {interval} and standard error, at "
+           f"{speed:g} m/s the mean m_1 ± its standard error, and at {tau_speed:g} m/s tau ± its bootstrap standard "
+           "error (a blank interval, a value without ±: not bootstrapped; otherwise the result's status).", "",
+           f"| n | CPU s | v_th (m/s) | {interval} (m/s) | se v_th (m/s) | m_1 at {speed:g} m/s | tau at {tau_speed:g} m/s |",
            "|" + "---|" * 7]
     tex += ["The main design's scan, analysed as the fit stage analyses it with the first $n$ realizations of",
-            f"each speed: $v_{{th}}$ with its bootstrap {interval_tex} and standard error, and at",
-            f"{speed:g}~m/s the mean $m_1$ with its standard error and $\\tau$ with its bootstrap standard error (a blank",
+            f"each speed: $v_{{th}}$ with its bootstrap {interval_tex} and standard error, at {speed:g}~m/s the mean",
+            f"$m_1$ with its standard error, and at {tau_speed:g}~m/s $\\tau$ with its bootstrap standard error (a blank",
             "interval, a value without $\\pm$: not bootstrapped; otherwise the result's status).",
             "\\begin{center}\\small", "\\begin{tabular}{rrlllll}", "\\toprule",
             f"$n$ & CPU s & $v_{{th}}$ (m/s) & {interval_tex} & s.e. $v_{{th}}$ & $m_1$ at {speed:g}~m/s & "
-            f"$\\tau$ at {speed:g}~m/s \\\\", "\\midrule"]
+            f"$\\tau$ at {tau_speed:g}~m/s \\\\", "\\midrule"]
     for k in range(n_rows):
         n = int(sc["realizations"][k])
         v, lo, hi, se = (sc[q][k] for q in ("vth_m_s", "vth_boot_lo_m_s", "vth_boot_hi_m_s", "vth_boot_se_m_s"))
@@ -181,18 +185,19 @@ def scan_section(a, md, tex, speed):
         else:
             v_md, v_tex = status_text(vth_status[k], v, False), status_text(vth_status[k], v, True)
             i_md = i_tex = s_md = s_tex = ""
+        m_md = m_tex = tau_md = tau_tex = "not in the scan"
         if n in at:
             j = at[n]
             m_md = f"{sp['largest_mean'][j]:.3f} ± {sp['largest_se'][j]:.3f}"
             m_tex = t.pm(sp["largest_mean"][j], sp["largest_se"][j])
+        if n in at_tau:
+            j = at_tau[n]
             tau, tse = sp["tau"][j], sp["tau_boot_se"][j]
             if tau_status[j] == "ok":
                 tau_md = f"{tau:.3f} ± {tse:.3f}" if tse > 0 else f"{tau:.3f}"
                 tau_tex = t.pm(tau, tse)
             else:
                 tau_md, tau_tex = status_text(tau_status[j], tau, False), status_text(tau_status[j], tau, True)
-        else:
-            m_md = m_tex = tau_md = tau_tex = "not in the scan"
         md.append(f"| {n} | {sc['cpu_s'][k]:.1f} | {v_md} | {i_md} | {s_md} | {m_md} | {tau_md} |")
         tex.append(f"{n} & {sc['cpu_s'][k]:.1f} & {v_tex} & {i_tex} & {s_tex} & {m_tex} & {tau_tex} \\\\")
     tex += ["\\bottomrule", "\\end{tabular}", "\\end{center}"]
@@ -218,6 +223,55 @@ def scan_section(a, md, tex, speed):
            "1/sqrt(n)): " + " ".join(md_s)]
     tex += [f"From the bootstrap standard errors with {largest} realizations per speed (a standard error falls",
             "as $1/\\sqrt{n}$): " + " ".join(tex_s), ""]
+
+
+def resolution_section(a, md, tex, speed):
+    """Elements across the sphere at fixed D and material: each resolution recalibrated (its micro
+    parameters and macroscopic figures), its tensile test with the study's micro parameters held
+    fixed, and the reference ensemble on its specimens against the scale's own resolution (row 0)."""
+    rs = rows(a, "resolution")
+    tex += ["\\subsection{Resolution}\\label{sec:tradeoff-resolution}"]
+    if count(rs, "elements_across") < 2:
+        md += ["", "**Resolution.** Not measured at this scale."]
+        tex += ["Resolution: not measured at this scale.", ""]
+        return
+    rate = a.attr("resolution", "fixed_micro_strain_rate_1_s")
+    md += ["", f"**Resolution** (spheres across the sphere at fixed D and material; the first row is the scale's own). "
+           "Recalibrated: each resolution's own calibration on its own bar (the beam modulus E_b, the beam diameter d "
+           f"and the threshold scales fitted to the targets) and the reference ensemble at {speed:g} m/s on its own "
+           f"specimens (z: against the first row). Held fixed: the tensile test at {rate:g}/s with the study's micro "
+           "parameters at every resolution.", "",
+           "| across | spheres | R | CPU s per impact | E_b (GPa) | d (mm) | eps0 | E (GPa) | nu | strength (MPa) "
+           "| m_1 | z m_1 | broken fraction | z broken | fixed micro: E (GPa) | nu | strength (MPa) |",
+           "|" + "---|" * 17]
+    tex += ["Spheres across the impact sphere at fixed $D$ and material; the first row is the scale's own.",
+            "Recalibrated: each resolution's own calibration on its own bar ($E_b$, $d$ and the threshold scales",
+            f"fitted to the targets) and the reference ensemble at {speed:g}~m/s on its own specimens ($z$ against",
+            f"the first row). Held fixed: the tensile test at {rate:g}/s with the study's micro parameters.",
+            "\\begin{center}\\footnotesize", "\\begin{tabular}{rrrrrrrrrlrrrrr}", "\\toprule",
+            "& & & \\multicolumn{6}{c}{recalibrated} & & & & \\multicolumn{3}{c}{micro held fixed} \\\\",
+            "\\cmidrule(lr){4-9}\\cmidrule(lr){13-15}",
+            "across & spheres & CPU s & $E_b$ & $d$ & $\\varepsilon_0$ & $E$ & $\\nu$ & strength & $m_1$ & $z$ & "
+            "broken & $E$ & $\\nu$ & strength \\\\",
+            "& & /impact & (GPa) & (mm) & & (GPa) & & (MPa) & & & & (GPa) & & (MPa) \\\\", "\\midrule"]
+    for k in range(len(rs["elements_across"])):
+        n = rs["elements_across"][k]
+        md.append(f"| {n:g} | {int(rs['particles'][k])} | {int(rs['realizations'][k])} | {rs['cpu_s_per_impact'][k]:.3g} | "
+                  f"{rs['beam_youngs_modulus_Pa'][k] / 1e9:.3g} | {rs['beam_diameter_m'][k] * 1e3:.3g} | "
+                  f"{rs['strain_threshold_scale'][k]:.4g} | {rs['calibrated_youngs_modulus_Pa'][k] / 1e9:.3g} | "
+                  f"{rs['calibrated_poisson_ratio'][k]:.3f} | {rs['calibrated_strength_Pa'][k] / 1e6:.4g} | "
+                  f"{rs['largest_mean'][k]:.3f} ± {rs['largest_se'][k]:.3f} | {rs['z_largest'][k]:+.2f} | "
+                  f"{rs['broken_fraction_mean'][k]:.3f} ± {rs['broken_fraction_se'][k]:.3f} | {rs['z_broken_fraction'][k]:+.2f} | "
+                  f"{rs['fixed_micro_youngs_modulus_Pa'][k] / 1e9:.3g} | {rs['fixed_micro_poisson_ratio'][k]:.3f} | "
+                  f"{rs['fixed_micro_strength_Pa'][k] / 1e6:.4g} |")
+        tex.append(f"{n:g} & {int(rs['particles'][k])} & {rs['cpu_s_per_impact'][k]:.3g} & "
+                   f"{t.num(rs['beam_youngs_modulus_Pa'][k] / 1e9)} & {t.num(rs['beam_diameter_m'][k] * 1e3)} & "
+                   f"{t.num(rs['strain_threshold_scale'][k])} & {t.num(rs['calibrated_youngs_modulus_Pa'][k] / 1e9)} & "
+                   f"{t.num(rs['calibrated_poisson_ratio'][k])} & {t.num(rs['calibrated_strength_Pa'][k] / 1e6)} & "
+                   f"{t.pm(rs['largest_mean'][k], rs['largest_se'][k])} & {rs['z_largest'][k]:+.2f} & "
+                   f"{t.num(rs['broken_fraction_mean'][k])} & {t.num(rs['fixed_micro_youngs_modulus_Pa'][k] / 1e9)} & "
+                   f"{t.num(rs['fixed_micro_poisson_ratio'][k])} & {t.num(rs['fixed_micro_strength_Pa'][k] / 1e6)} \\\\")
+    tex += ["\\bottomrule", "\\end{tabular}", "\\end{center}", ""]
 
 
 def main():
@@ -301,6 +355,7 @@ def main():
             "reference's spread (Fig.~\\ref{fig:tradeoff}).", ""]
     tensile_section(a, md, tex)
     scan_section(a, md, tex, speed_en)
+    resolution_section(a, md, tex, speed_en)
     tex += ["\\begin{figure}[htbp]\\centering",
             "\\includegraphics[width=\\textwidth]{fig12_tradeoff.pdf}",
             "\\caption{Speed against accuracy (\\texttt{make tradeoff}): (a) the elastic scene's plate-force error",

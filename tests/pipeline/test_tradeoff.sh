@@ -16,6 +16,9 @@
 #   R sqrt(M) at mass scale 1 (a time rescaling: same steps, results within rounding);
 # - the scan with more realizations: the design's r0 reused, r1..r4 run under the main layout, one
 #   row per subset with its cost;
+# - resolution: the tiny scale's own (6 across) and 5 across, the latter in a sub-make with its own
+#   overlay (D1 = 0.6 mm, counts x 0.579), specimens, calibration and ensemble under resolution/n5;
+#   fewer spheres, and its tensile test with the study's micro parameters;
 # - a malformed --set is refused naming the option and the key.
 # Usage: test_tradeoff.sh STAGE_BIN_DIR SOURCE_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" tradeoff "$@"
@@ -101,6 +104,14 @@ with h5py.File(path) as f:
     # the scan: 5 realizations of the design's one speed, the subset [5]
     sc = {k: f["scan"][k][()] for k in f["scan"] if isinstance(f["scan"][k], h5py.Dataset)}
     check(list(sc["realizations"]) == [5] and sc["cpu_s"][0] > 0, f"scan rows {list(sc['realizations'])}, cpu {sc['cpu_s']}")
+    rs = {k: f["resolution"][k][()] for k in f["resolution"]}
+    check(list(rs["elements_across"]) == [6.0, 5.0] and list(rs["realizations"]) == [2, 2],
+          f"resolution rows: elements across {list(rs['elements_across'])}, realizations {list(rs['realizations'])}")
+    check(rs["particles"][1] < rs["particles"][0], f"5 across has fewer spheres than 6 ({list(rs['particles'])})")
+    for k in ("cpu_s_per_impact", "calibration_cpu_s", "beam_youngs_modulus_Pa", "fixed_micro_youngs_modulus_Pa",
+              "calibrated_youngs_modulus_Pa", "largest_mean"):
+        check(np.all(np.isfinite(rs[k])) and np.all(rs[k] > 0), f"resolution {k} finite, > 0: {rs[k]}")
+    check(rs["z_largest"][0] == 0.0, "the scale's own resolution against itself: z = 0")
     sp = {k: f["scan/speeds"][k][()] for k in f["scan/speeds"]}
     check(list(sp["speed_m_s"]) == [120.0] and 0 < sp["largest_mean"][0] <= 1 and sp["largest_se"][0] > 0,
           f"scan at 120 m/s: m_1 {sp['largest_mean']} +- {sp['largest_se']}")
@@ -122,6 +133,13 @@ expect "the scan's r0 is the design's impact, run once ($(grep -c -- "-o $DATA/i
 for r in 1 2 3 4; do
   expect "the scan ran realization $r under the main layout" grep -q -- "fragsim-impact .*--realization $r --weibull-shape 3 -o $DATA/impact/v120/r$r.h5" "$TMP/make1.log"
 done
+
+expect "the resolution's overlay: D1 = d = 0.6 mm (d / D1 held), the counts x (5/6)^3 (250 -> 145)" \
+  bash -c "grep -q '^spheres.diameter_large_m = 0.0006' '$DATA/tradeoff/resolution/n5.toml' &&
+           grep -q '^elastic.diameter_m = 0.0006' '$DATA/tradeoff/resolution/n5.toml' &&
+           grep -q '^sphere.count = 145$' '$DATA/tradeoff/resolution/n5.toml'"
+expect "the resolution ran its own pack, bond and calibration under resolution/n5" \
+  grep -q -- "fragsim-calibrate .*--variant $DATA/tradeoff/resolution/n5.toml .*-o $DATA/resolution/n5/calibration.h5" "$TMP/make1.log"
 
 echo "-- a second make tradeoff runs nothing"
 mk tradeoff > "$TMP/make2.log" 2>&1 || true

@@ -162,7 +162,8 @@ std::vector<std::string> stage_param_scope(std::string_view stage, std::string_v
 
 std::vector<std::string> all_param_scopes() {
   // the DAG's (fragsim-params --design, --tradeoff-design)
-  std::vector<std::string> all = {"impact.design", "tradeoff.elastic", "tradeoff.ensemble", "tradeoff.tensile"};
+  std::vector<std::string> all = {"impact.design", "tradeoff.elastic", "tradeoff.ensemble", "tradeoff.tensile",
+                                  "tradeoff.resolution"};
   for (const char* stage : {"calibrate", "survey", "impact", "label", "fit", "tradeoff"})
     for (auto& s : stage_param_scope(stage)) all.push_back(std::move(s));
   for (const char* stage : {"pack", "bond"})

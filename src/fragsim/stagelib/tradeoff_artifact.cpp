@@ -243,6 +243,7 @@ void write_tradeoff(const std::filesystem::path& target, const TradeoffRecord& t
     column("scan/vth_boot_hi_m_s", e, [](const R& r) { return r.vth_boot_hi_m_s; }, "m/s");
     column("scan/vth_boot_se_m_s", e, [](const R& r) { return r.vth_boot_se_m_s; }, "m/s");
     w.set_attribute("scan", "vth_status", status);
+    w.set_attribute("scan", "tau_speed_m_s", t.scan_tau_speed_m_s);
     using S = ScanSpeedRecord;
     const auto& sp = t.scan_speeds;
     std::vector<std::int64_t> sn;
@@ -262,6 +263,39 @@ void write_tradeoff(const std::filesystem::path& target, const TradeoffRecord& t
     w.write("scan/needed/realizations", std::span<const std::int64_t>(count), "1");
     column("scan/needed/target_se", need, [](const N& r) { return r.target; }, "1");
     w.set_attribute("scan/needed", "quantity", quantity);
+  }
+  // /resolution: one row per resolution, the scale's own first
+  {
+    using R = ResolutionRowRecord;
+    const auto& e = t.resolution;
+    std::vector<std::int64_t> particles, realizations;
+    for (const R& r : e) particles.push_back(r.particles), realizations.push_back(r.realizations);
+    w.write("resolution/particles", std::span<const std::int64_t>(particles), "1");
+    w.write("resolution/realizations", std::span<const std::int64_t>(realizations), "1");
+    column("resolution/elements_across", e, [](const R& r) { return r.elements_across; }, "1");
+    column("resolution/cpu_s_per_impact", e, [](const R& r) { return r.cpu_s_per_impact; }, "s");
+    column("resolution/calibration_cpu_s", e, [](const R& r) { return r.calibration_cpu_s; }, "s");
+    column("resolution/beam_youngs_modulus_Pa", e, [](const R& r) { return r.beam_youngs_modulus_Pa; }, "Pa");
+    column("resolution/beam_diameter_m", e, [](const R& r) { return r.beam_diameter_m; }, "m");
+    column("resolution/strain_threshold_scale", e, [](const R& r) { return r.strain_threshold_scale; }, "1");
+    column("resolution/rotation_threshold_scale_rad", e, [](const R& r) { return r.rotation_threshold_scale_rad; }, "rad");
+    column("resolution/calibrated_youngs_modulus_Pa", e, [](const R& r) { return r.calibrated_youngs_modulus_Pa; }, "Pa");
+    column("resolution/calibrated_poisson_ratio", e, [](const R& r) { return r.calibrated_poisson_ratio; }, "1");
+    column("resolution/calibrated_strength_Pa", e, [](const R& r) { return r.calibrated_strength_Pa; }, "Pa");
+    column("resolution/calibrated_failure_strain", e, [](const R& r) { return r.calibrated_failure_strain; }, "1");
+    column("resolution/fixed_micro_youngs_modulus_Pa", e, [](const R& r) { return r.fixed_micro.youngs_modulus_Pa; }, "Pa");
+    column("resolution/fixed_micro_poisson_ratio", e, [](const R& r) { return r.fixed_micro.poisson_ratio; }, "1");
+    column("resolution/fixed_micro_strength_Pa", e, [](const R& r) { return r.fixed_micro.strength_Pa; }, "Pa");
+    column("resolution/fixed_micro_failure_strain", e, [](const R& r) { return r.fixed_micro.failure_strain; }, "1");
+    mean_se("resolution", "largest", e, [](const R& r) { return r.largest; }, "1");
+    mean_se("resolution", "broken_fraction", e, [](const R& r) { return r.broken_fraction; }, "1");
+    mean_se("resolution", "fragments", e, [](const R& r) { return r.fragments; }, "1");
+    mean_se("resolution", "dissipated_fraction", e, [](const R& r) { return r.dissipated_fraction; }, "1");
+    column("resolution/z_largest", e, [](const R& r) { return r.z_largest; }, "1");
+    column("resolution/z_broken_fraction", e, [](const R& r) { return r.z_broken_fraction; }, "1");
+    column("resolution/z_dissipated_fraction", e, [](const R& r) { return r.z_dissipated_fraction; }, "1");
+    if (!e.empty())
+      w.set_attribute("resolution", "fixed_micro_strain_rate_1_s", e.front().fixed_micro.strain_rate_1_s);
   }
   w.commit();
 }

@@ -14,7 +14,7 @@
 namespace fragsim::stagelib {
 
 inline constexpr const char* kTradeoffSchema = "fragsim.tradeoff";
-inline constexpr std::int64_t kTradeoffVersion = 2;  // 2: /tensile (the calibration's knobs), /scan (v_th, tau)
+inline constexpr std::int64_t kTradeoffVersion = 2;  // 2: /tensile (the calibration's knobs), /scan (v_th, tau), /resolution
 
 /// What the run that wrote an artifact cost (`<artifact>.cost`, written by run_stage). A run that
 /// resumed from a checkpoint recorded its last segment only: its figures are scaled to the whole
@@ -122,6 +122,24 @@ struct RealizationsNeededRecord {
   std::int64_t realizations = 0;
 };
 
+/// One resolution (elements across the sphere at fixed D and material): its own calibration (the
+/// micro parameters recalibrated), the tensile test with the study's micro parameters (held fixed),
+/// and the reference ensemble on its specimens, against the scale's own resolution (row 0).
+struct ResolutionRowRecord {
+  double elements_across = 0.0;
+  std::int64_t particles = 0, realizations = 0;  ///< the sphere's spheres; the ensemble's impacts
+  double cpu_s_per_impact = 0.0;
+  double calibration_cpu_s = 0.0;
+  /// recalibrated: the calibration's beam modulus E_b, beam diameter d, threshold scales, and its
+  /// macroscopic E, nu, strength, failure strain
+  double beam_youngs_modulus_Pa = 0.0, beam_diameter_m = 0.0, strain_threshold_scale = 0.0, rotation_threshold_scale_rad = 0.0;
+  double calibrated_youngs_modulus_Pa = 0.0, calibrated_poisson_ratio = 0.0, calibrated_strength_Pa = 0.0,
+         calibrated_failure_strain = 0.0;
+  TensileRunRecord fixed_micro;  ///< held fixed: the tensile test with the study's micro parameters
+  MeanSeRecord largest, broken_fraction, fragments, dissipated_fraction;
+  double z_largest = 0.0, z_broken_fraction = 0.0, z_dissipated_fraction = 0.0;  ///< against row 0
+};
+
 struct TradeoffRecord {
   double elastic_speed_m_s = 0.0, ensemble_speed_m_s = 0.0;
   std::vector<ElasticRowRecord> elastic;
@@ -141,6 +159,8 @@ struct TradeoffRecord {
   std::vector<ScanRowRecord> scan;
   std::vector<ScanSpeedRecord> scan_speeds;
   std::vector<RealizationsNeededRecord> realizations_needed;
+  double scan_tau_speed_m_s = 0.0;  ///< where tau's standard error is quoted (0: bootstrapped nowhere)
+  std::vector<ResolutionRowRecord> resolution;  ///< [0]: the scale's own resolution
 };
 
 void write_tradeoff(const std::filesystem::path& target, const TradeoffRecord& t, io::Provenance provenance);
