@@ -11,7 +11,9 @@ usage: fig12_tradeoff.py --out STEM TRADEOFF.h5   (writes STEM.pdf and STEM.png)
 (b) the breaking impact: each setting's largest |difference| from the reference ensemble's means
     (m_1, broken fraction, fragment count, dissipated fraction), in standard errors, against its
     CPU seconds per impact, one marker per knob; the significance level as a dashed line (above
-    it a change is detectable with these realizations);
+    it a change is detectable with these realizations); the resolutions (spheres across D, each
+    recalibrated, on its own specimens) against the scale's own, over m_1, broken fraction and
+    dissipated fraction;
 (c) the statistical error of the mean m_1 (standard error) against the CPU seconds of the
     reference ensemble's first n realizations, with the 1/sqrt(n) line through the last point;
 (d) the calibration's tensile test: the larger relative error of Young's modulus and strength
@@ -124,6 +126,7 @@ def main():
         re = {k: f["realizations"][k][()] for k in f["realizations"]}
         te = columns(f, "tensile")
         sc = columns(f, "scan")
+        rs = columns(f, "resolution")
         # tau's speed: the ensemble speed, or the lowest where tau was bootstrapped (the stage's choice)
         tau_speed = float(f["scan"].attrs.get("tau_speed_m_s", 0.0)) if "scan" in f else 0.0
         tau_speed = tau_speed if tau_speed > 0 else speed
@@ -172,6 +175,14 @@ def main():
         if name != "reference" and not name.startswith("preset_"):
             for xi, yi, v in zip(x, y, en["value"][m]):
                 ax.annotate(f"{v:g}", (xi, yi), textcoords="offset points", xytext=(4, 3), fontsize=7, color=colour)
+    # resolution rows (recalibrated, own specimens): m_1, broken fraction, dissipated energy against
+    # the scale's own resolution (the fragment count is not comparable across resolutions)
+    if len(rs.get("elements_across", [])) > 1:
+        z = np.max(np.abs([rs["z_largest"], rs["z_broken_fraction"], rs["z_dissipated_fraction"]]), axis=0)[1:]
+        x = rs["cpu_s_per_impact"][1:]
+        ax.plot(x, z, "v", color="C5", label="resolution (spheres across D)")
+        for xi, yi, v in zip(x, z, rs["elements_across"][1:]):
+            ax.annotate(f"{v:g}", (xi, yi), textcoords="offset points", xytext=(4, 3), fontsize=7, color="C5")
     ax.axhline(significance, color="0.3", ls="--", label=f"{significance:g} standard errors")
     ax.set_xlabel("CPU s per impact")
     ax.set_ylabel("max |mean − reference| / standard error")
