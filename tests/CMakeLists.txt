@@ -24,6 +24,7 @@ fragsim_test(test_engine_validation
   validation/test_waves.cpp
   validation/test_disorder.cpp
   validation/test_determinism.cpp
+  validation/test_scaling.cpp
   validation/test_printed_beam.cpp
 )
 
