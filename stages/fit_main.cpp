@@ -24,9 +24,6 @@ using io::Range;
 
 namespace {
 
-/// The file of section "analysis" (named in the messages about labelled [cracks] parameters).
-std::string analysis_file = "params/analysis.toml";
-
 stagelib::FitEntryRecord entry(const analysis::FitResult& f) {
   stagelib::FitEntryRecord e;
   e.status = std::string(analysis::to_string(f.status));
@@ -90,11 +87,12 @@ int main(int argc, char** argv) {
             ->check(CLI::PositiveNumber);
       },
       [&](const stagelib::StageArgs& args) {
+        std::string analysis_file = "params/analysis.toml";
         if (!stagelib::valid_macro_prefix(macro_prefix))
           throw std::invalid_argument("--macro-prefix '" + macro_prefix +
                                       "': expected letters only (A-Z, a-z), e.g. 'kthree' -> \\kthreefsv, \\kthreevth");
         for (const auto& p : args.params)
-          if (p.stem() == "analysis") analysis_file = p.string();
+          if (p.stem() == "analysis") analysis_file = p.string();  // named in the [cracks] message below
         const io::ParamSet set = stagelib::load_stage_params(args);
         io::ParamReader r(set, stagelib::stage_param_scope("fit"));
         const analysis::AnalysisConfig c = stagelib::read_analysis_config(r);
