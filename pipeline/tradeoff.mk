@@ -131,9 +131,10 @@ TRADEOFF_RESOLUTION_PREVIOUS :=
 $(foreach n,$(TRADEOFF_RESOLUTIONS),$(eval $(call TRADEOFF_RESOLUTION_RULE,$(n),$(TRADEOFF_RESOLUTION_PREVIOUS)))$(eval TRADEOFF_RESOLUTION_PREVIOUS := $(call resolution_outputs,$(n))))
 TRADEOFF_RESOLUTION_INPUTS := $(foreach n,$(TRADEOFF_RESOLUTIONS),$(call resolution_outputs,$(n)))
 # the stage's --resolution arguments: the scale's own resolution first, then each row's
-resolution_args = --resolution calibration=$(2)@$(3) --resolution tensile=$(2)@$(4) $(foreach f,$(5),--resolution fragments=$(2)@$(f))
-TRADEOFF_RESOLUTION_ARGS := $(call resolution_args,,$(TRADEOFF_RESOLUTION_DEFAULT),$(DATA)/calibration.h5,$(TRADEOFF_DIR)/tensile/reference.h5,$(TRADEOFF_FRAGMENTS_reference_)) \
-  $(foreach n,$(TRADEOFF_RESOLUTIONS),$(call resolution_args,,$(TRADEOFF_RESOLUTION_ELEMENTS_$(n)),$(call resolution_data,$(n))/calibration.h5,$(call resolution_data,$(n))/tradeoff/tensile/reference.h5,$(foreach r,$(TRADEOFF_R),$(call resolution_data,$(n))/tradeoff/ensemble/reference/fragments/r$(r).h5)))
+# resolution_args(elements across, calibration, tensile test, fragments)
+resolution_args = --resolution calibration=$(1)@$(2) --resolution tensile=$(1)@$(3) $(foreach f,$(4),--resolution fragments=$(1)@$(f))
+TRADEOFF_RESOLUTION_ARGS := $(call resolution_args,$(TRADEOFF_RESOLUTION_DEFAULT),$(DATA)/calibration.h5,$(TRADEOFF_DIR)/tensile/reference.h5,$(TRADEOFF_FRAGMENTS_reference_)) \
+  $(foreach n,$(TRADEOFF_RESOLUTIONS),$(call resolution_args,$(TRADEOFF_RESOLUTION_ELEMENTS_$(n)),$(call resolution_data,$(n))/calibration.h5,$(call resolution_data,$(n))/tradeoff/tensile/reference.h5,$(foreach r,$(TRADEOFF_R),$(call resolution_data,$(n))/tradeoff/ensemble/reference/fragments/r$(r).h5)))
 endif
 .PHONY: tradeoff-resolution-runs
 tradeoff-resolution-runs: $(DATA)/calibration.h5 $(TRADEOFF_DIR)/tensile/reference.h5 $(TRADEOFF_FRAGMENTS_reference_)

@@ -319,6 +319,8 @@ int main(int argc, char** argv) {
         }
 
         // The scan with more realizations: v_th, tau and m_1 from the first n of each speed.
+        if (!scan.empty() && scan_subsets.empty())
+          r.refuse("tradeoff.scan.subsets", "--scan gives the scan's runs, but no subset of realizations to analyse them with");
         if (!scan.empty()) {
           std::vector<double> speeds;
           std::vector<std::vector<LoadedRun>> by_speed;  // in the order given: realization order
