@@ -122,8 +122,7 @@ int main(int argc, char** argv) {
             throw io::ArtifactError(path.string() + ": labelled with other [cracks] parameters than " + analysis_file +
                                     " has (label it again, or fit with the file it was labelled with):\n" +
                                     cracks_lines(in.provenance().params_toml) + "against\n" + our_cracks);
-          impacts.push_back({f.speed_m_s, static_cast<std::uint64_t>(f.realization_seed),
-                             static_cast<std::int64_t>(f.particle_id.size()), f.mass_fraction, f.particles});
+          impacts.push_back(stagelib::impact_fragments(f));
           cracks.push_back({f.speed_m_s, static_cast<std::uint64_t>(f.realization_seed), f.cracks.estimate_cracks,
                             f.cracks.estimate_spacing_rad});
           inputs.push_back(in.as_input());

@@ -162,7 +162,12 @@ std::string tradeoff_make_text(const fragsim::io::ParamSet& set, const fs::path&
   list("TRADEOFF_ENSEMBLE_SKIN", "tradeoff.ensemble.neighbor_skin_diameters", Range::greater_than(0));
   list("TRADEOFF_TENSILE_RATES", "tradeoff.tensile.strain_rates_1_s", Range::greater_than(0));
   list("TRADEOFF_TENSILE_MASS_SCALES", "tradeoff.tensile.mass_scales", Range::greater_than(0));
-  number("TRADEOFF_TENSILE_MASS_SCALE_RATE", "tradeoff.tensile.mass_scale_rate_1_s", Range::greater_than(0));
+  {  // the mass scales run at the calibration's own rate (the first of its loop's)
+    fragsim::io::ParamReader loop(set, {"calibrate.loop"});
+    const auto rates = loop.require<std::vector<double>>("calibrate.loop.strain_rates_1_s", Range::greater_than(0));
+    if (rates.empty()) loop.reject("calibrate.loop.strain_rates_1_s", "at least one rate", "[]");
+    text += "TRADEOFF_TENSILE_MASS_SCALE_RATE := " + word(rates.front()) + "\n";
+  }
   number("TRADEOFF_TENSILE_REFERENCE_RATE", "tradeoff.tensile.reference_strain_rate_1_s", Range::greater_than(0));
   text += "TRADEOFF_SCAN_REALIZATIONS := " +
           std::to_string(r.require<std::int64_t>("tradeoff.scan.realizations", Range::closed(2, 1e6))) + "\n";

@@ -69,10 +69,7 @@ LoadedRun load_ensemble_run(const std::filesystem::path& fragments_path) {
     throw io::ArtifactError(impact.path().string() + ": content hash differs from the one " + fragments_path.string() +
                             " was labelled from: relabel it");
   const stagelib::FragmentsRecord record = stagelib::read_fragments(f);
-  analysis::ImpactFragments fragments{record.speed_m_s, static_cast<std::uint64_t>(record.realization_seed),
-                                      static_cast<std::int64_t>(record.particle_id.size()), record.mass_fraction,
-                                      record.particles};
-  return {stagelib::read_ensemble_run(f, impact), std::move(fragments), {f.as_input(), impact.as_input()}};
+  return {stagelib::ensemble_run(record, impact), stagelib::impact_fragments(record), {f.as_input(), impact.as_input()}};
 }
 
 struct Setting {
@@ -102,11 +99,6 @@ std::vector<Setting> parse_settings(const std::vector<std::string>& entries, con
     it->fragments.emplace_back(e.substr(at + 1));
   }
   return out;
-}
-
-/// Realizations a standard error `target` needs when n of them gave `se` (se ~ 1/sqrt(n)).
-std::int64_t realizations_for_se(std::size_t n, double se, double target) {
-  return static_cast<std::int64_t>(std::ceil(static_cast<double>(n) * (se / target) * (se / target)));
 }
 
 double mean_of(const std::vector<double>& v) {
@@ -376,7 +368,7 @@ int main(int argc, char** argv) {
           if (largest_subset->threshold.bootstrapped && largest_subset->threshold.boot.se > 0.0)
             for (double target : vth_targets)
               t.realizations_needed.push_back(
-                  {"v_th_m_s", target, realizations_for_se(n_max, largest_subset->threshold.boot.se, target)});
+                  {"v_th_m_s", target, analysis::realizations_for(largest_subset->threshold.boot.se * std::sqrt(static_cast<double>(n_max)), target)});
           // tau at the ensemble speed if bootstrapped there, else at the lowest speed where it is (a
           // small sphere has too few intermediate fragments at moderate speeds)
           const auto tau_of = [](const analysis::VelocityAnalysis& va) -> const analysis::Estimate* {
@@ -391,7 +383,7 @@ int main(int argc, char** argv) {
             t.scan_tau_speed_m_s = tau_at->speed_m_s;
             for (double target : tau_targets)
               t.realizations_needed.push_back({"tau@" + number_text(tau_at->speed_m_s), target,
-                                               realizations_for_se(n_max, tau_of(*tau_at)->boot_se, target)});
+                                               analysis::realizations_for(tau_of(*tau_at)->boot_se * std::sqrt(static_cast<double>(n_max)), target)});
           }
         }
 

@@ -167,14 +167,17 @@ echo "-- the design reader refuses bad [tradeoff] values naming the file and key
 design_refuses() {  # DESC TOML_LINE KEY
   printf '[tradeoff]\n%s\n' "$2" > "$TMP/bad_scale.toml"
   local rc=0
-  "$STAGES/fragsim-params" --tradeoff-design --params "$SRC/params/tradeoff.toml" --scale "$TMP/bad_scale.toml" \
-    -o "$TMP/bad_design.mk" > "$TMP/design.log" 2>&1 || rc=$?
+  "$STAGES/fragsim-params" --tradeoff-design \
+    $(for f in tradeoff particles beams packing bonding calibrate; do echo "--params $SRC/params/$f.toml"; done) \
+    --scale "$TMP/bad_scale.toml" --resolution-dir "$TMP/bad_resolution" -o "$TMP/bad_design.mk" > "$TMP/design.log" 2>&1 || rc=$?
   expect "$1: exit 1 naming $3 ($(head -c 160 "$TMP/design.log"))" names_key $rc "$3" "$TMP/design.log" "bad_scale.toml"
 }
 design_refuses "one realization" "ensemble.realizations = 1" "ensemble.realizations"
 design_refuses "dt fractions out of order" "elastic.verlet_dt_fractions = [0.5, 0.3]" "elastic.verlet_dt_fractions"
 design_refuses "a dt fraction of 1" "ensemble.verlet_dt_fractions = [1.0]" "ensemble.verlet_dt_fractions"
 design_refuses "an unknown key" "ensemble.realisations = 4" "ensemble.realisations"
+design_refuses "the base files' own resolution (D 16 mm / D1 0.5 mm) as a row" "resolution.elements_across = [32.0]" "resolution.elements_across"
+design_refuses "resolutions out of order" "resolution.elements_across = [14.0, 9.0]" "resolution.elements_across"
 
 echo "-- presets (params/preset/): make PRESET=<name> applies the file after the scale, under its own folder"
 mk -n PRESET=fast impacts > "$TMP/preset.log" 2>&1 || true

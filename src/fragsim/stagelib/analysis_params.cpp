@@ -70,4 +70,9 @@ analysis::AnalysisConfig read_analysis_config(io::ParamReader& r) {
   return c;
 }
 
+analysis::ImpactFragments impact_fragments(const FragmentsRecord& f) {
+  return {f.speed_m_s, static_cast<std::uint64_t>(f.realization_seed), static_cast<std::int64_t>(f.particle_id.size()),
+          f.mass_fraction, f.particles};
+}
+
 }  // namespace fragsim::stagelib

@@ -75,8 +75,7 @@ ElasticRunRecord read_elastic_run(const io::ArtifactReader& r) {
   return e;
 }
 
-EnsembleRunRecord read_ensemble_run(const io::ArtifactReader& fragments, const io::ArtifactReader& impact) {
-  const FragmentsRecord f = read_fragments(fragments);
+EnsembleRunRecord ensemble_run(const FragmentsRecord& f, const io::ArtifactReader& impact) {
   EnsembleRunRecord e;
   e.speed_m_s = f.speed_m_s;
   e.largest = f.largest;

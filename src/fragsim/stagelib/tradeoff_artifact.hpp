@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "fragsim/io/artifact.hpp"
+#include "fragsim/stagelib/fragments_artifact.hpp"
 
 namespace fragsim::stagelib {
 
@@ -47,7 +48,8 @@ struct EnsembleRunRecord {
   std::int64_t particles = 0;
   RunCost cost;
 };
-EnsembleRunRecord read_ensemble_run(const io::ArtifactReader& fragments, const io::ArtifactReader& impact);
+/// From the fragments artifact's record (read_fragments) and the impact it labels.
+EnsembleRunRecord ensemble_run(const FragmentsRecord& fragments, const io::ArtifactReader& impact);
 
 /// One tensile test of the survey stage (its one rate), as the map reads it.
 struct TensileRunRecord {
