@@ -18,9 +18,10 @@ TRADEOFF_PARAMS := params/tradeoff.toml
 TRADEOFF_STAGE_PARAMS := $(TRADEOFF_PARAMS) $(ANALYSIS_PARAMS)  # the stage analyses the scan as fit does
 TRADEOFF_DIR := $(DATA)/tradeoff
 
-# (the design reader also writes the resolution rows' overlays, from the geometry of these files;
-# a resolution's own sub-make, below, has none)
-TRADEOFF_GEOMETRY_PARAMS := params/particles.toml params/beams.toml params/packing.toml params/bonding.toml
+# (the design reader also writes the resolution rows' overlays, from the geometry of these files, and
+# takes the mass scales' rate from calibrate.toml; a resolution's own sub-make, below, has none)
+TRADEOFF_GEOMETRY_PARAMS := params/particles.toml params/beams.toml params/packing.toml params/bonding.toml \
+  params/calibrate.toml
 $(DATA)/tradeoff.mk: $(TRADEOFF_PARAMS) $(TRADEOFF_GEOMETRY_PARAMS) $(SCALE_FILE) $(OVERLAY_FILES) | build $(DATA)
 	+@$(BIN)/fragsim-params --tradeoff-design $(addprefix --params ,$(TRADEOFF_PARAMS) $(TRADEOFF_GEOMETRY_PARAMS)) --scale $(SCALE_FILE) $(OVERLAY_FLAGS) $(if $(RESOLUTION),--set 'tradeoff.resolution.elements_across=[]') --resolution-dir $(TRADEOFF_DIR)/resolution -o $@
 TRADEOFF_GOALS := tradeoff fig12 $(DATA)/tradeoff.h5 $(DATA)/report/tradeoff.tex tradeoff-resolution-runs

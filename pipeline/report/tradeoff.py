@@ -92,7 +92,7 @@ def tensile_section(a, md, tex):
     rates = te["strain_rate_1_s"][te["knob"] == 0]
     slowest = "the slowest rate" if all(r > ref_rate for r in rates) else "the rate"
     mass_rates = sorted(set(te["strain_rate_1_s"][te["knob"] == 1].tolist()))
-    # the mass scale's one rate in the text (the design's mass_scale_rate_1_s), else each row's in its value
+    # the mass scale's one rate in the text (the calibration's), else each row's in its value
     at_rate = f"at {mass_rates[0]:g}/s" if len(mass_rates) == 1 else "at the rate given"
     unbroken = not all(te["failed"])
     md += ["", f"**The calibration's tensile test.** The survey stage's tensile test on the bar (the study's micro "
