@@ -110,7 +110,7 @@ void expect_scaled(IntegratorKind integrator, const Scaling& k, DampingLaw dampi
     break_diffs += ba[e].beam != bb[e].beam || k.time() * ba[e].time_s != bb[e].time_s || ba[e].strain != bb[e].strain;
   EXPECT_EQ(break_diffs, 0u);
   EXPECT_EQ(ref.beams().intact, scaled.beams().intact);
-  EXPECT_GT(ref.forces().contact_count() + 0u, 0u) << "the scene must have unbonded contacts";
+  EXPECT_GT(ref.forces().contact_count(), 0u) << "the scene must have unbonded contacts";
 }
 
 TEST(DimensionalScaling, LengthsTimesSixteenScaleTheImpactExactly) {

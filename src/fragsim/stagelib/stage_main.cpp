@@ -113,8 +113,8 @@ int run_stage(const std::string& stage, int argc, char** argv,
   app.add_option("--params", args.params, "base parameter file (repeatable)")->required()->check(CLI::ExistingFile);
   app.add_option("--scale", args.scale, "scale file overriding counts and sizes")->check(CLI::ExistingFile);
   app.add_option("--variant", args.variants,
-                 "overlay after the scale, repeatable, in order: a model variant (params/variants/) or a preset "
-                 "(params/preset/)")
+                 "overlay after the scale, repeatable, in order: a resolution of the speed-accuracy map, a model "
+                 "variant (params/variants/), a preset (params/preset/)")
       ->check(CLI::ExistingFile);
   app.add_option("--set", args.sets,
                  "override one existing key after the scale and the variant: dotted.key=value (TOML value; repeatable)");
