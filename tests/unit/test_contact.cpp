@@ -135,6 +135,10 @@ TEST(HertzContact, PairAntisymmetryIsBitwise) {
     const ContactLoad b = eval_ji(law, s);
     for (int k = 0; k < 3; ++k) EXPECT_EQ(b.force_on_i_N[k], -a.force_on_i_N[k]) << "trial " << trial;
     EXPECT_EQ(b.dissipated_power_W, a.dissipated_power_W) << "trial " << trial;
+    // One evaluation serves both ends (the force field's bonded pairs): its torque on j is the
+    // (j, i) evaluation's torque on its i, bit for bit.
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(a.torque_on_j_N_m[k], b.torque_on_i_N_m[k]) << "trial " << trial;
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(b.torque_on_j_N_m[k], a.torque_on_i_N_m[k]) << "trial " << trial;
     // Angular momentum: the tangential force acts at the contact point c = x_i + arm_i n =
     // x_j - arm_j n, so sum of x x F + tau = 0. Rounding: 32 eps of |x| |F| + |tau|.
     const Vec3 total = a.torque_on_i_N_m + b.torque_on_i_N_m + s.xi.cross(a.force_on_i_N) +

@@ -60,10 +60,12 @@ inline double hertz_speed_for_overlap(double k_hertz, double mass_eff, double ov
   return std::sqrt(4.0 * k_hertz * std::pow(overlap, 2.5) / (5.0 * mass_eff));
 }
 
-/// Force and torque on sphere i from one contact, and the power the contact dissipates.
+/// Force and torque on sphere i from one contact, the friction torque on j (the force on j is
+/// -force_on_i_N), and the power the contact dissipates.
 struct ContactLoad {
   Vec3 force_on_i_N = Vec3::Zero();
   Vec3 torque_on_i_N_m = Vec3::Zero();
+  Vec3 torque_on_j_N_m = Vec3::Zero();
   double dissipated_power_W = 0.0;
 };
 
@@ -110,6 +112,7 @@ inline ContactLoad sphere_contact(const HertzContactLaw& law, const ContactBody&
       const Vec3 f_t = (magnitude / speed_t) * v_t;  // drags i along j's relative motion
       out.force_on_i_N += f_t;
       out.torque_on_i_N_m = (arm_i * n).cross(f_t);
+      out.torque_on_j_N_m = (arm_j * n).cross(f_t);  // -f_t at -arm_j n
       out.dissipated_power_W += magnitude * speed_t;
     }
   }

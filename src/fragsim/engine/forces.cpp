@@ -11,6 +11,7 @@ ForceField::ForceField(ForceModel model, const ParticleStore& p, const BeamStore
   beam_loads_.assign(b.size(), BeamLoad{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()});
   sphere_power_W_.assign(p.size(), 0.0);
   if (model_.plate) sphere_plate_force_N_.assign(p.size(), 0.0);
+  if (model_.contacts && model_.contacts_between_bonded) bonded_contact_power_W_.assign(b.size(), 0.0);
 }
 
 void ForceField::build_incidence(std::size_t n, const BeamStore& b) {
@@ -42,7 +43,7 @@ void ForceField::refresh_neighbors(const ParticleStore& p, const BeamStore& b) {
   if (neighbor_builds_seen_ == neighbors_.builds()) return;
   neighbor_builds_seen_ = neighbors_.builds();
   neighbor_beam_.assign(neighbors_.total_entries(), -1);
-  if (!model_.beams || model_.contacts_between_bonded) return;
+  if (!model_.beams) return;  // bonded pairs: the beam phase (or nothing) handles them
   const std::int64_t n = static_cast<std::int64_t>(p.size());
 #pragma omp parallel for schedule(static) if (n >= kMinParallelLoop)
   for (std::int64_t i = 0; i < n; ++i) {
@@ -66,6 +67,29 @@ void ForceField::gather_beam_loads(std::int64_t i, Vec3& f, Vec3& t, Vec3& f_nc)
       if constexpr (kNonconservative) f_nc -= beam_nonconservative_force_N_[e >> 1];
     }
   }
+}
+
+bool ForceField::add_bonded_contact(const ParticleStore& p, const BeamStore& b, std::int64_t k,
+                                    BeamLoad& load) {
+  const std::int32_t i = b.end_i[k], j = b.end_j[k];
+  const Vec3 r = neighbors_.displacement(p.position_m[i], p.position_m[j]);
+  const double dist2 = r.squaredNorm();
+  const double reach = p.radius_m[i] + p.radius_m[j];
+  if (dist2 >= reach * reach) {
+    bonded_contact_power_W_[k] = 0.0;
+    return false;
+  }
+  const double dist = std::sqrt(dist2);
+  const ContactBody body_i{p.position_m[i], p.velocity_m_s[i], p.angular_velocity_rad_s[i], p.radius_m[i],
+                           p.mass_kg[i]};
+  const ContactBody body_j{p.position_m[j], p.velocity_m_s[j], p.angular_velocity_rad_s[j], p.radius_m[j],
+                           p.mass_kg[j]};
+  const ContactLoad c = sphere_contact(*model_.contacts, body_i, body_j, r / dist, reach - dist);
+  load.force_on_j_N -= c.force_on_i_N;
+  load.torque_on_i_N_m += c.torque_on_i_N_m;
+  load.torque_on_j_N_m += c.torque_on_j_N_m;
+  bonded_contact_power_W_[k] = c.dissipated_power_W;
+  return true;
 }
 
 namespace {
@@ -109,6 +133,7 @@ BreakEvent ForceField::break_beam(const ParticleStore& p, BeamStore& b, std::int
   b.intact[k] = 0;
   beam_loads_[k] = BeamLoad{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
   if (!beam_nonconservative_force_N_.empty()) beam_nonconservative_force_N_[k] = Vec3::Zero();
+  if (!bonded_contact_power_W_.empty()) bonded_contact_power_W_[k] = 0.0;
   double contact_energy = 0.0;
   if (model_.contacts && !model_.contacts_between_bonded) {
     const double reach = p.radius_m[i] + p.radius_m[j];
@@ -129,6 +154,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
   const std::int64_t n_beams = static_cast<std::int64_t>(b.size());
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   PhaseClock clock;
+  std::size_t bonded_contacts_seen = 0;
 
   // Phase 1: beams, kBeamBatch at a time through the vectorised law (beam_lanes.hpp), each
   // beam's loads into its own slot (no shared writes).
@@ -142,9 +168,10 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
       sphere_nonconservative_power_previous_W_.assign(p.size(), 0.0);
       sphere_nonconservative_force_N_.assign(p.size(), Vec3::Zero());
     }
+    const bool bonded_contacts = model_.contacts && model_.contacts_between_bonded;
     const std::int64_t n_batches = (n_beams + kBeamBatch - 1) / kBeamBatch;
     std::vector<BreakEvent> found;
-#pragma omp parallel if (n_beams >= kMinParallelLoop)
+#pragma omp parallel reduction(+ : bonded_contacts_seen) if (n_beams >= kMinParallelLoop)
     {
       std::vector<BreakEvent> local;
       BeamBatch batch;
@@ -167,6 +194,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
           load.force_on_j_N = Vec3(batch.force_on_j[0][l], batch.force_on_j[1][l], batch.force_on_j[2][l]);
           load.torque_on_i_N_m = Vec3(batch.torque_i[0][l], batch.torque_i[1][l], batch.torque_i[2][l]);
           load.torque_on_j_N_m = Vec3(batch.torque_j[0][l], batch.torque_j[1][l], batch.torque_j[2][l]);
+          if (bonded_contacts && add_bonded_contact(p, b, k, load)) ++bonded_contacts_seen;
           if (nonconservative)
             beam_nonconservative_force_N_[k] =
                 Vec3(batch.nonconservative_force_on_j[0][l], batch.nonconservative_force_on_j[1][l],
@@ -206,13 +234,15 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
       sphere_nonconservative_power_previous_W_[i] = sphere_nonconservative_force_N_[i].dot(p.velocity_m_s[i]);
       sphere_nonconservative_force_N_[i] = f_nc;
     }
+    if (!bonded_contact_power_W_.empty())
+      for (std::int32_t e : incident_beams(i)) power += 0.5 * bonded_contact_power_W_[e >> 1];
     const ContactBody body_i{p.position_m[i], p.velocity_m_s[i], p.angular_velocity_rad_s[i],
                              p.radius_m[i], p.mass_kg[i]};
     if (model_.contacts) {
       const auto list = neighbors_.neighbors(i);
       const std::int32_t* joining = neighbor_beam_.data() + (list.data() - neighbors_.neighbors(0).data());
       for (std::size_t k = 0; k < list.size(); ++k) {
-        if (joining[k] >= 0 && b.intact[joining[k]]) continue;  // bonded pairs interact by the beam
+        if (joining[k] >= 0 && b.intact[joining[k]]) continue;  // bonded: the beam, and its Hertz in the beam phase
         const std::int32_t j = list[k];
         const Vec3 r = neighbors_.displacement(p.position_m[i], p.position_m[j]);
         const double dist2 = r.squaredNorm();
@@ -243,7 +273,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
     p.torque_N_m[i] = t;
     sphere_power_W_[i] = power;
   }
-  contact_count_ = contacts_seen / 2;
+  contact_count_ = contacts_seen / 2 + bonded_contacts_seen;
   double total = 0.0, plate = 0.0;
   if (model_.plate) {
     for (std::int64_t i = 0; i < n; ++i) {  // fixed order: the same sums for any thread count
@@ -276,6 +306,13 @@ ElasticEnergy ForceField::elastic_energy(const ParticleStore& p, const BeamStore
                        ->evaluate(p.position_m[i], p.position_m[j], end_frame(p.orientation[i], b.rest_frame_i[k]),
                                   end_frame(p.orientation[j], b.rest_frame_j[k]), b.rest_length_m[k])
                        .energy_J;
+      if (model_.contacts && model_.contacts_between_bonded) {
+        const double reach = p.radius_m[i] + p.radius_m[j];
+        const double dist = neighbors_.displacement(p.position_m[i], p.position_m[j]).norm();
+        if (dist < reach)
+          e.contacts_J += model_.contacts->elastic_energy(1.0 / (1.0 / p.radius_m[i] + 1.0 / p.radius_m[j]),
+                                                          reach - dist);
+      }
     }
   }
   if (model_.contacts) {

@@ -124,6 +124,10 @@ class ForceField {
   /// non-conservative part of its beams' forces into f_nc.
   template <bool kNonconservative>
   void gather_beam_loads(std::int64_t i, Vec3& f, Vec3& t, Vec3& f_nc) const;
+  /// Hertz (P1) between the ends of intact beam k (contacts_between_bonded), added to its loads:
+  /// evaluated once per pair in the beam phase instead of from both sides in the contact loop.
+  /// Returns whether the ends overlap.
+  bool add_bonded_contact(const ParticleStore& p, const BeamStore& b, std::int64_t k, BeamLoad& load);
 
   ForceModel model_;
   NeighborList neighbors_;
@@ -133,6 +137,7 @@ class ForceField {
   std::vector<std::int32_t> incidence_;
   std::vector<BeamLoad> beam_loads_;
   std::vector<Vec3> beam_nonconservative_force_N_;  ///< per beam, on end j; only for such a law
+  std::vector<double> bonded_contact_power_W_;  ///< per beam, its ends' Hertz damping (contacts_between_bonded)
   std::vector<double> sphere_power_W_;
   std::vector<double> sphere_nonconservative_power_W_, sphere_nonconservative_power_previous_W_;
   std::vector<Vec3> sphere_nonconservative_force_N_;  ///< per sphere, at the last compute
