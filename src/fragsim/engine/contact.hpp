@@ -13,6 +13,11 @@ inline double effective_modulus(double E1, double nu1, double E2, double nu2) {
   return 1.0 / ((1.0 - nu1 * nu1) / E1 + (1.0 - nu2 * nu2) / E2);
 }
 
+/// Reduced radius R_i R_j / (R_i + R_j) of two spheres in contact (Johnson 1985).
+inline double reduced_radius(double radius_i_m, double radius_j_m) {
+  return 1.0 / (1.0 / radius_i_m + 1.0 / radius_j_m);
+}
+
 /// How the contact damps (SPEC §1.1; the coefficients' units follow the law).
 enum class DampingLaw : std::uint8_t {
   /// gamma dimensionless, c = gamma sqrt(m_eff k_H) xi^{1/4} (Tsuji et al. 1992): a restitution
@@ -83,7 +88,7 @@ struct ContactBody {
 /// The result for (j, i) is the exact negative of the one for (i, j) (tests/unit/test_contact).
 inline ContactLoad sphere_contact(const HertzContactLaw& law, const ContactBody& i,
                                   const ContactBody& j, const Vec3& n, double overlap) {
-  const double radius_eff = 1.0 / (1.0 / i.radius + 1.0 / j.radius);
+  const double radius_eff = reduced_radius(i.radius, j.radius);
   const double mass_eff = 1.0 / (1.0 / i.mass + 1.0 / j.mass);
   const double k_hertz = law.hertz_stiffness(radius_eff);
   const double sqrt_xi = std::sqrt(overlap);

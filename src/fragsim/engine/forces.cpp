@@ -11,7 +11,7 @@ ForceField::ForceField(ForceModel model, const ParticleStore& p, const BeamStore
   beam_loads_.assign(b.size(), BeamLoad{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()});
   sphere_power_W_.assign(p.size(), 0.0);
   if (model_.plate) sphere_plate_force_N_.assign(p.size(), 0.0);
-  if (model_.contacts && model_.contacts_between_bonded) bonded_contact_power_W_.assign(b.size(), 0.0);
+  if (model_.contacts) beam_pair_power_W_.assign(b.size(), 0.0);
 }
 
 void ForceField::build_incidence(std::size_t n, const BeamStore& b) {
@@ -42,15 +42,16 @@ void ForceField::refresh_neighbors(const ParticleStore& p, const BeamStore& b) {
   if (neighbors_.needs_rebuild(p)) neighbors_.build(p);
   if (neighbor_builds_seen_ == neighbors_.builds()) return;
   neighbor_builds_seen_ = neighbors_.builds();
-  neighbor_beam_.assign(neighbors_.total_entries(), -1);
-  if (!model_.beams) return;  // bonded pairs: the beam phase (or nothing) handles them
+  if (!model_.beams || b.size() == 0) return;
+  std::vector<std::uint8_t> unjoined(neighbors_.total_entries());
   const std::int64_t n = static_cast<std::int64_t>(p.size());
 #pragma omp parallel for schedule(static) if (n >= kMinParallelLoop)
   for (std::int64_t i = 0; i < n; ++i) {
     const auto list = neighbors_.neighbors(i);
-    const std::size_t first = static_cast<std::size_t>(list.data() - neighbors_.neighbors(0).data());
-    for (std::size_t k = 0; k < list.size(); ++k) neighbor_beam_[first + k] = beam_between(i, list[k], b);
+    const std::size_t first = neighbors_.first_entry(i);
+    for (std::size_t k = 0; k < list.size(); ++k) unjoined[first + k] = beam_between(i, list[k], b) < 0;
   }
+  neighbors_.retain(unjoined);
 }
 
 template <bool kNonconservative>
@@ -69,14 +70,14 @@ void ForceField::gather_beam_loads(std::int64_t i, Vec3& f, Vec3& t, Vec3& f_nc)
   }
 }
 
-bool ForceField::add_bonded_contact(const ParticleStore& p, const BeamStore& b, std::int64_t k,
+bool ForceField::add_pair_contact(const ParticleStore& p, const BeamStore& b, std::int64_t k,
                                     BeamLoad& load) {
   const std::int32_t i = b.end_i[k], j = b.end_j[k];
   const Vec3 r = neighbors_.displacement(p.position_m[i], p.position_m[j]);
   const double dist2 = r.squaredNorm();
   const double reach = p.radius_m[i] + p.radius_m[j];
   if (dist2 >= reach * reach) {
-    bonded_contact_power_W_[k] = 0.0;
+    beam_pair_power_W_[k] = 0.0;
     return false;
   }
   const double dist = std::sqrt(dist2);
@@ -88,7 +89,7 @@ bool ForceField::add_bonded_contact(const ParticleStore& p, const BeamStore& b, 
   load.force_on_j_N -= c.force_on_i_N;
   load.torque_on_i_N_m += c.torque_on_i_N_m;
   load.torque_on_j_N_m += c.torque_on_j_N_m;
-  bonded_contact_power_W_[k] = c.dissipated_power_W;
+  beam_pair_power_W_[k] = c.dissipated_power_W;
   return true;
 }
 
@@ -133,15 +134,8 @@ BreakEvent ForceField::break_beam(const ParticleStore& p, BeamStore& b, std::int
   b.intact[k] = 0;
   beam_loads_[k] = BeamLoad{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
   if (!beam_nonconservative_force_N_.empty()) beam_nonconservative_force_N_[k] = Vec3::Zero();
-  if (!bonded_contact_power_W_.empty()) bonded_contact_power_W_[k] = 0.0;
-  double contact_energy = 0.0;
-  if (model_.contacts && !model_.contacts_between_bonded) {
-    const double reach = p.radius_m[i] + p.radius_m[j];
-    const double dist = neighbors_.displacement(p.position_m[i], p.position_m[j]).norm();
-    if (dist < reach)
-      contact_energy = model_.contacts->elastic_energy(
-          1.0 / (1.0 / p.radius_m[i] + 1.0 / p.radius_m[j]), reach - dist);
-  }
+  const double contact_energy =
+      model_.contacts && !model_.contacts_between_bonded ? pair_contact_energy_J(p, i, j) : 0.0;
   return BreakEvent{time_s, k, 0.5 * (p.position_m[i] + p.position_m[j]), r.deformation.strain,
                     std::max(r.deformation.angle_i_rad, r.deformation.angle_j_rad),
                     dominant_break_mode(r.deformation, b.strain_threshold[k], b.rotation_threshold_rad[k],
@@ -154,7 +148,10 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
   const std::int64_t n_beams = static_cast<std::int64_t>(b.size());
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   PhaseClock clock;
-  std::size_t bonded_contacts_seen = 0;
+  std::size_t pair_contacts_seen = 0;
+  // The list first: it leaves out the pairs the beam phase handles.
+  if (model_.contacts) refresh_neighbors(p, b);
+  times_.neighbors_s += clock.lap();
 
   // Phase 1: beams, kBeamBatch at a time through the vectorised law (beam_lanes.hpp), each
   // beam's loads into its own slot (no shared writes).
@@ -168,10 +165,11 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
       sphere_nonconservative_power_previous_W_.assign(p.size(), 0.0);
       sphere_nonconservative_force_N_.assign(p.size(), Vec3::Zero());
     }
-    const bool bonded_contacts = model_.contacts && model_.contacts_between_bonded;
+    const bool pair_contacts = model_.contacts.has_value();  // Hertz of broken beams' ends
+    const bool bonded_contacts = pair_contacts && model_.contacts_between_bonded;
     const std::int64_t n_batches = (n_beams + kBeamBatch - 1) / kBeamBatch;
     std::vector<BreakEvent> found;
-#pragma omp parallel reduction(+ : bonded_contacts_seen) if (n_beams >= kMinParallelLoop)
+#pragma omp parallel reduction(+ : pair_contacts_seen) if (n_beams >= kMinParallelLoop)
     {
       std::vector<BreakEvent> local;
       BeamBatch batch;
@@ -181,20 +179,25 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
       for (std::int64_t batch_index = 0; batch_index < n_batches; ++batch_index) {
         const std::int64_t k0 = batch_index * kBeamBatch;
         const int lanes = static_cast<int>(std::min<std::int64_t>(kBeamBatch, n_beams - k0));
-        if (gather_batch(p, b, k0, lanes, batch) == 0) continue;  // all broken
-        evaluate_batch(constants, batch);
+        const int intact = gather_batch(p, b, k0, lanes, batch);
+        if (intact == 0 && !pair_contacts) continue;  // all broken, nothing to do
+        if (intact > 0) evaluate_batch(constants, batch);
         for (int l = 0; l < lanes; ++l) {
           const std::int64_t k = k0 + l;
-          if (!b.intact[k]) continue;
-          if (breaking && lane_breaks(batch, l, constants)) {
+          BeamLoad& load = beam_loads_[k];
+          if (b.intact[k] && breaking && lane_breaks(batch, l, constants))
             local.push_back(break_beam(p, b, static_cast<std::int32_t>(k), time_s));
+          if (!b.intact[k]) {  // its ends now touch as two spheres
+            if (pair_contacts) {
+              load = BeamLoad{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+              if (add_pair_contact(p, b, k, load)) ++pair_contacts_seen;
+            }
             continue;
           }
-          BeamLoad& load = beam_loads_[k];
           load.force_on_j_N = Vec3(batch.force_on_j[0][l], batch.force_on_j[1][l], batch.force_on_j[2][l]);
           load.torque_on_i_N_m = Vec3(batch.torque_i[0][l], batch.torque_i[1][l], batch.torque_i[2][l]);
           load.torque_on_j_N_m = Vec3(batch.torque_j[0][l], batch.torque_j[1][l], batch.torque_j[2][l]);
-          if (bonded_contacts && add_bonded_contact(p, b, k, load)) ++bonded_contacts_seen;
+          if (bonded_contacts && add_pair_contact(p, b, k, load)) ++pair_contacts_seen;
           if (nonconservative)
             beam_nonconservative_force_N_[k] =
                 Vec3(batch.nonconservative_force_on_j[0][l], batch.nonconservative_force_on_j[1][l],
@@ -212,8 +215,6 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
   }
 
   times_.beams_s += clock.lap();
-  if (model_.contacts) refresh_neighbors(p, b);
-  times_.neighbors_s += clock.lap();
 
   // Phase 2: per sphere, gather its beams in fixed order, then its contacts, plate and fields.
   std::size_t contacts_seen = 0;
@@ -234,15 +235,13 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
       sphere_nonconservative_power_previous_W_[i] = sphere_nonconservative_force_N_[i].dot(p.velocity_m_s[i]);
       sphere_nonconservative_force_N_[i] = f_nc;
     }
-    if (!bonded_contact_power_W_.empty())
-      for (std::int32_t e : incident_beams(i)) power += 0.5 * bonded_contact_power_W_[e >> 1];
+    if (!beam_pair_power_W_.empty())
+      for (std::int32_t e : incident_beams(i)) power += 0.5 * beam_pair_power_W_[e >> 1];
     const ContactBody body_i{p.position_m[i], p.velocity_m_s[i], p.angular_velocity_rad_s[i],
                              p.radius_m[i], p.mass_kg[i]};
     if (model_.contacts) {
       const auto list = neighbors_.neighbors(i);
-      const std::int32_t* joining = neighbor_beam_.data() + (list.data() - neighbors_.neighbors(0).data());
-      for (std::size_t k = 0; k < list.size(); ++k) {
-        if (joining[k] >= 0 && b.intact[joining[k]]) continue;  // bonded: the beam, and its Hertz in the beam phase
+      for (std::size_t k = 0; k < list.size(); ++k) {  // no pair a beam joins: see refresh_neighbors
         const std::int32_t j = list[k];
         const Vec3 r = neighbors_.displacement(p.position_m[i], p.position_m[j]);
         const double dist2 = r.squaredNorm();
@@ -273,7 +272,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
     p.torque_N_m[i] = t;
     sphere_power_W_[i] = power;
   }
-  contact_count_ = contacts_seen / 2 + bonded_contacts_seen;
+  contact_count_ = contacts_seen / 2 + pair_contacts_seen;
   double total = 0.0, plate = 0.0;
   if (model_.plate) {
     for (std::int64_t i = 0; i < n; ++i) {  // fixed order: the same sums for any thread count
@@ -296,41 +295,32 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
   times_.contacts_s += clock.lap();
 }
 
+double ForceField::pair_contact_energy_J(const ParticleStore& p, std::int32_t i, std::int32_t j) const {
+  const double reach = p.radius_m[i] + p.radius_m[j];
+  const double dist = neighbors_.displacement(p.position_m[i], p.position_m[j]).norm();
+  if (dist >= reach) return 0.0;
+  return model_.contacts->elastic_energy(reduced_radius(p.radius_m[i], p.radius_m[j]), reach - dist);
+}
+
 ElasticEnergy ForceField::elastic_energy(const ParticleStore& p, const BeamStore& b) {
   ElasticEnergy e;
   if (model_.beams) {
     for (std::size_t k = 0; k < b.size(); ++k) {
-      if (!b.intact[k]) continue;
       const std::int32_t i = b.end_i[k], j = b.end_j[k];
+      if (model_.contacts && (!b.intact[k] || model_.contacts_between_bonded))
+        e.contacts_J += pair_contact_energy_J(p, i, j);  // the beam phase's pairs
+      if (!b.intact[k]) continue;
       e.beams_J += model_.beams
                        ->evaluate(p.position_m[i], p.position_m[j], end_frame(p.orientation[i], b.rest_frame_i[k]),
                                   end_frame(p.orientation[j], b.rest_frame_j[k]), b.rest_length_m[k])
                        .energy_J;
-      if (model_.contacts && model_.contacts_between_bonded) {
-        const double reach = p.radius_m[i] + p.radius_m[j];
-        const double dist = neighbors_.displacement(p.position_m[i], p.position_m[j]).norm();
-        if (dist < reach)
-          e.contacts_J += model_.contacts->elastic_energy(1.0 / (1.0 / p.radius_m[i] + 1.0 / p.radius_m[j]),
-                                                          reach - dist);
-      }
     }
   }
   if (model_.contacts) {
     refresh_neighbors(p, b);
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const auto list = neighbors_.neighbors(i);
-      const std::int32_t* joining = neighbor_beam_.data() + (list.data() - neighbors_.neighbors(0).data());
-      for (std::size_t k = 0; k < list.size(); ++k) {
-        const std::int32_t j = list[k];
-        if (static_cast<std::size_t>(j) <= i) continue;
-        if (joining[k] >= 0 && b.intact[joining[k]]) continue;
-        const double reach = p.radius_m[i] + p.radius_m[j];
-        const double dist = neighbors_.displacement(p.position_m[i], p.position_m[j]).norm();
-        if (dist >= reach) continue;
-        const double r_eff = 1.0 / (1.0 / p.radius_m[i] + 1.0 / p.radius_m[j]);
-        e.contacts_J += model_.contacts->elastic_energy(r_eff, reach - dist);
-      }
-    }
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (const std::int32_t j : neighbors_.neighbors(i))
+        if (static_cast<std::size_t>(j) > i) e.contacts_J += pair_contact_energy_J(p, static_cast<std::int32_t>(i), j);
   }
   if (model_.plate) {
     for (std::size_t i = 0; i < p.size(); ++i) {

@@ -118,26 +118,27 @@ class ForceField {
   std::int32_t beam_between(std::size_t i, std::int32_t j, const BeamStore& b) const;
   /// Breaks beam k (P5): clears it, zeroes its loads, and describes the break.
   BreakEvent break_beam(const ParticleStore& p, BeamStore& b, std::int32_t k, double time_s);
-  /// Rebuilds the neighbour list when needed, and with it the beam joining each listed pair.
+  /// Rebuilds the neighbour list when needed, without the pairs a beam joins (intact or broken:
+  /// the beam phase handles those, so a pair's path never depends on when the list was built).
   void refresh_neighbors(const ParticleStore& p, const BeamStore& b);
   /// Sums sphere i's beam loads into f, t (fixed incidence order); with kNonconservative also the
   /// non-conservative part of its beams' forces into f_nc.
   template <bool kNonconservative>
   void gather_beam_loads(std::int64_t i, Vec3& f, Vec3& t, Vec3& f_nc) const;
-  /// Hertz (P1) between the ends of intact beam k (contacts_between_bonded), added to its loads:
-  /// evaluated once per pair in the beam phase instead of from both sides in the contact loop.
-  /// Returns whether the ends overlap.
-  bool add_bonded_contact(const ParticleStore& p, const BeamStore& b, std::int64_t k, BeamLoad& load);
+  /// Hertz energy (2/5) k_H xi^{5/2} of spheres i and j (0 apart).
+  [[nodiscard]] double pair_contact_energy_J(const ParticleStore& p, std::int32_t i, std::int32_t j) const;
+  /// Hertz (P1) between the ends of beam k, added to its loads: once per pair, for both ends.
+  /// Broken beams always; intact ones with contacts_between_bonded. Returns whether they overlap.
+  bool add_pair_contact(const ParticleStore& p, const BeamStore& b, std::int64_t k, BeamLoad& load);
 
   ForceModel model_;
   NeighborList neighbors_;
-  std::vector<std::int32_t> neighbor_beam_;  ///< parallel to the neighbour list entries
   std::size_t neighbor_builds_seen_ = 0;
   std::vector<std::int64_t> incidence_offsets_;
   std::vector<std::int32_t> incidence_;
   std::vector<BeamLoad> beam_loads_;
   std::vector<Vec3> beam_nonconservative_force_N_;  ///< per beam, on end j; only for such a law
-  std::vector<double> bonded_contact_power_W_;  ///< per beam, its ends' Hertz damping (contacts_between_bonded)
+  std::vector<double> beam_pair_power_W_;  ///< per beam, its ends' contact damping (add_pair_contact)
   std::vector<double> sphere_power_W_;
   std::vector<double> sphere_nonconservative_power_W_, sphere_nonconservative_power_previous_W_;
   std::vector<Vec3> sphere_nonconservative_force_N_;  ///< per sphere, at the last compute

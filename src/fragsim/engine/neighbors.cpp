@@ -262,4 +262,17 @@ void NeighborList::build(const ParticleStore& p) {
   for (const auto& part : found) list_.insert(list_.end(), part.begin(), part.end());
 }
 
+void NeighborList::retain(const std::vector<std::uint8_t>& keep_entry) {
+  std::size_t kept = 0;
+  std::int64_t start = 0;
+  for (std::size_t i = 0; i + 1 < offsets_.size(); ++i) {
+    const std::int64_t end = offsets_[i + 1];
+    for (std::int64_t e = start; e < end; ++e)
+      if (keep_entry[static_cast<std::size_t>(e)]) list_[kept++] = list_[static_cast<std::size_t>(e)];
+    start = end;
+    offsets_[i + 1] = static_cast<std::int64_t>(kept);
+  }
+  list_.resize(kept);
+}
+
 }  // namespace fragsim

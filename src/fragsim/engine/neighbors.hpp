@@ -31,6 +31,11 @@ class NeighborList {
     return box_ ? box_->minimum_image(x_j - x_i) : Vec3(x_j - x_i);
   }
   [[nodiscard]] std::size_t builds() const { return builds_; }
+  /// Keeps the entries whose flag is set (one per entry, in list order) and drops the rest; the
+  /// kept ones stay in ascending order. For pairs another phase handles (ForceField's beams).
+  void retain(const std::vector<std::uint8_t>& keep_entry);
+  /// Entry index of sphere i's first neighbour (entries are sphere by sphere).
+  [[nodiscard]] std::size_t first_entry(std::size_t i) const { return static_cast<std::size_t>(offsets_[i]); }
   [[nodiscard]] std::size_t total_entries() const { return list_.size(); }
 
  private:
