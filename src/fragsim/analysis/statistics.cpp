@@ -112,13 +112,6 @@ std::vector<std::size_t> resample(Rng& rng, std::size_t n) {
   return idx;
 }
 
-std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t z = seed + 0x9e3779b97f4a7c15ULL * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
 Interval percentile_interval(std::vector<double> v, double confidence) {
   Interval r;
   r.n = v.size();

@@ -58,8 +58,7 @@ Q3Curve q3_curve(const std::vector<std::vector<double>>& sizes, const std::vecto
 std::size_t uniform_index(Rng& rng, std::size_t n);
 /// One bootstrap resample of n units: n indices drawn with replacement.
 std::vector<std::size_t> resample(Rng& rng, std::size_t n);
-/// splitmix64 of seed + stream: independent seeds for the streams of one base seed.
-std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream);
+using fragsim::stream_seed;  // engine/weibull.hpp
 
 /// Percentile interval of bootstrap replicates: the (1-c)/2 and (1+c)/2 quantiles (linear
 /// interpolation between order statistics, type 7) and their standard deviation.

@@ -149,9 +149,9 @@ BeamLaw::Result BeamLaw::evaluate(const Vec3& x_i, const Vec3& x_j, const Quat& 
   out.deformation.angle_i_rad = std::atan2(std::sqrt(st.sin2_i), st.cos_i);
   out.deformation.angle_j_rad = std::atan2(std::sqrt(st.sin2_j), st.cos_j);
   out.deformation.twist_rad = st.phi;
-  out.energy_J = 0.5 * youngs_modulus_Pa * section.area_m2() * inv_l0 * stretch * stretch +
-                 0.5 * shear_modulus_Pa * section.polar_moment_m4() * inv_l0 * st.phi * st.phi +
-                 youngs_modulus_Pa * section.second_moment_m4() * inv_l0 * st.bend_energy_form;
+  const BeamConstants c = constants();
+  out.energy_J = 0.5 * c.EA_N * inv_l0 * stretch * stretch + 0.5 * c.GJ_N_m2 * inv_l0 * st.phi * st.phi +
+                 c.EI_N_m2 * inv_l0 * st.bend_energy_form;
   return out;
 }
 

@@ -65,6 +65,24 @@ inline double hertz_speed_for_overlap(double k_hertz, double mass_eff, double ov
   return std::sqrt(4.0 * k_hertz * std::pow(overlap, 2.5) / (5.0 * mass_eff));
 }
 
+/// Normal force of one contact: elastic (P1) plus damping on the approach speed dxi/dt, never
+/// attractive. The one normal law of sphere–sphere and sphere–plate contacts.
+struct NormalForce {
+  double elastic_N;       ///< k_H xi^{3/2}
+  double total_N;         ///< max(elastic + gamma_n c dxi/dt, 0)
+  double damping_scale;   ///< c of the damping (DampingLaw), for the friction too
+};
+inline NormalForce hertz_normal_force(const HertzContactLaw& law, double radius_eff, double mass_eff,
+                                      double overlap, double approach_speed) {
+  const double k_hertz = law.hertz_stiffness(radius_eff);
+  const double sqrt_xi = std::sqrt(overlap);
+  const double elastic = k_hertz * overlap * sqrt_xi;
+  const double damping_scale = law.damping_scale(mass_eff, k_hertz, std::sqrt(sqrt_xi));
+  double total = elastic + law.damping_normal * damping_scale * approach_speed;
+  if (total < 0.0) total = 0.0;
+  return {elastic, total, damping_scale};
+}
+
 /// Force and torque on sphere i from one contact, the friction torque on j (the force on j is
 /// -force_on_i_N), and the power the contact dissipates.
 struct ContactLoad {
@@ -88,27 +106,22 @@ struct ContactBody {
 /// The result for (j, i) is the exact negative of the one for (i, j) (tests/unit/test_contact).
 inline ContactLoad sphere_contact(const HertzContactLaw& law, const ContactBody& i,
                                   const ContactBody& j, const Vec3& n, double overlap) {
-  const double radius_eff = reduced_radius(i.radius, j.radius);
   const double mass_eff = 1.0 / (1.0 / i.mass + 1.0 / j.mass);
-  const double k_hertz = law.hertz_stiffness(radius_eff);
-  const double sqrt_xi = std::sqrt(overlap);
-  const double elastic = k_hertz * overlap * sqrt_xi;
-  const double damping_coeff = law.damping_scale(mass_eff, k_hertz, std::sqrt(sqrt_xi));
 
   // Contact-point velocities; lever arms reach the middle of the overlap.
   const double arm_i = i.radius - 0.5 * overlap;
   const double arm_j = j.radius - 0.5 * overlap;
   const Vec3 v_rel = (j.velocity + j.angular_velocity.cross((-arm_j) * n)) -
                      (i.velocity + i.angular_velocity.cross(arm_i * n));
-  const double v_normal = v_rel.dot(n);  // = -dxi/dt
-  double normal = elastic - law.damping_normal * damping_coeff * v_normal;
-  if (normal < 0.0) normal = 0.0;
+  const double approach = -v_rel.dot(n);  // dxi/dt
+  const NormalForce f_n = hertz_normal_force(law, reduced_radius(i.radius, j.radius), mass_eff, overlap, approach);
+  const double normal = f_n.total_N, damping_coeff = f_n.damping_scale;
 
   ContactLoad out;
   out.force_on_i_N = -normal * n;
-  out.dissipated_power_W = (elastic - normal) * v_normal;  // damping force times approach speed
+  out.dissipated_power_W = (normal - f_n.elastic_N) * approach;  // damping force times approach speed
   if (law.friction_coefficient > 0.0 && law.damping_tangential > 0.0) {
-    const Vec3 v_t = v_rel - v_normal * n;
+    const Vec3 v_t = v_rel + approach * n;  // v_rel minus its normal part
     const double speed_t = v_t.norm();
     if (speed_t > 0.0) {
       const double viscous = law.damping_tangential * damping_coeff * speed_t;
@@ -136,16 +149,11 @@ inline ContactLoad plate_contact(const Plate& plate, const ContactBody& i, doubl
   ContactLoad out;
   if (elastic_energy) *elastic_energy = 0.0;
   if (overlap <= 0.0) return out;
-  const double k_hertz = plate.law.hertz_stiffness(i.radius);
-  const double sqrt_xi = std::sqrt(overlap);
-  const double elastic = k_hertz * overlap * sqrt_xi;
-  const double damping_coeff = plate.law.damping_scale(i.mass, k_hertz, std::sqrt(sqrt_xi));
-  const double v_normal = -i.velocity.z();  // approach speed dxi/dt
-  double normal = elastic + plate.law.damping_normal * damping_coeff * v_normal;
-  if (normal < 0.0) normal = 0.0;
-  out.force_on_i_N = Vec3(0.0, 0.0, normal);
-  out.dissipated_power_W = (normal - elastic) * v_normal;
-  if (elastic_energy) *elastic_energy = 0.4 * elastic * overlap;
+  const double approach = -i.velocity.z();  // dxi/dt
+  const NormalForce f_n = hertz_normal_force(plate.law, i.radius, i.mass, overlap, approach);
+  out.force_on_i_N = Vec3(0.0, 0.0, f_n.total_N);
+  out.dissipated_power_W = (f_n.total_N - f_n.elastic_N) * approach;
+  if (elastic_energy) *elastic_energy = 0.4 * f_n.elastic_N * overlap;
   return out;
 }
 

@@ -16,9 +16,8 @@ struct BeamModes {
 
 /// Largest mass-normalised eigenvalues (omega^2) of one beam's modes.
 BeamModes beam_modes(const BeamLaw& law, double L, double m_i, double m_j, double I_i, double I_j) {
-  const double EA = law.youngs_modulus_Pa * law.section.area_m2();
-  const double GJ = law.shear_modulus_Pa * law.section.polar_moment_m4();
-  const double EI = law.youngs_modulus_Pa * law.section.second_moment_m4();
+  const BeamConstants c = law.constants();
+  const double EA = c.EA_N, GJ = c.GJ_N_m2, EI = c.EI_N_m2;
   BeamModes m{};
   m.axial = EA / L * (1.0 / m_i + 1.0 / m_j);
   m.torsion = GJ / L * (1.0 / I_i + 1.0 / I_j);

@@ -21,6 +21,15 @@ class Rng {
   std::mt19937_64 engine_;
 };
 
+/// Independent seeds for the streams of one base seed: splitmix64 (Steele, Lea & Flood 2014) of
+/// seed + golden-ratio multiples of the stream index.
+inline std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) {
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (stream + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
 /// (P6): P(x) = (k/x0)(x/x0)^(k-1) exp(-(x/x0)^k).
 struct WeibullDistribution {
   double scale;  ///< x0

@@ -6,14 +6,6 @@
 
 namespace fragsim::scenes {
 
-std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) {
-  // splitmix64 (Steele, Lea & Flood 2014) of seed + golden-ratio multiples of the stream index.
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-
 namespace {
 /// Uniform random rotation from three uniforms (Shoemake 1992).
 Quat uniform_rotation(Rng& rng) {

@@ -172,7 +172,6 @@ struct PreparedImpact {
 PreparedImpact prepare_impact(BondedSpecimen specimen, const ImpactMaterial& material,
                               const ImpactConfig& config);
 
-/// Independent seeds for the streams of one realization (splitmix64 of seed and stream).
-std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream);
+using fragsim::stream_seed;  // engine/weibull.hpp: the streams of one realization
 
 }  // namespace fragsim::scenes
