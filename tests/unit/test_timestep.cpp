@@ -58,6 +58,7 @@ Eigen::MatrixXd fd_stiffness(const ParticleStore& p0, const BeamStore& b, const 
   BeamStore beams = b;
   ForceField field(model, p, beams, 0.1 * kL);
   auto loads = [&](ParticleStore& q) {
+    field.update_neighbors(q, beams);
     field.compute(q, beams, 0.0, nullptr);
     Eigen::VectorXd f(6 * n);
     for (int i = 0; i < n; ++i) {
@@ -460,6 +461,7 @@ std::string nan_message(IntegratorKind kind, std::size_t slot, int before) {
   Simulation sim = chain_simulation(kind);
   sim.run(before);
   sim.mutable_particles().velocity_m_s[slot].x() = std::numeric_limits<double>::quiet_NaN();
+  sim.particles_changed();
   try {
     sim.step();
   } catch (const NonFiniteState& e) {

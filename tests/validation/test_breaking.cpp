@@ -95,6 +95,7 @@ LoadResult load_until_break(IntegratorKind kind, double eps_per_step, double the
   for (long n = 1; n <= max_steps; ++n) {
     // Orientation of the driven end at the coming evaluation (t_n = n dt).
     sim.mutable_particles().orientation[1] = quat_from_rotation_vector((n * theta_per_step) * rotation_axis);
+    sim.particles_changed();
     sim.step();
     if (!sim.break_events().empty()) {
       out.event = sim.break_events().front();
@@ -253,6 +254,7 @@ TEST(BreakingRule, BrokenBeamTransmitsNothing) {
     const double open = (sim.particles().position_m[1] - sim.particles().position_m[0]).norm() - kSpacing;
     const double approach = 2.0 * open / (after * dt);
     sim.mutable_particles().velocity_m_s[0] = Vec3(v_after.x() + approach, 0.0, 0.0);
+    sim.particles_changed();
     double max_force = 0.0, max_torque = 0.0;
     Vec3 v_prev = v_after;
     double late_dv = 0.0;

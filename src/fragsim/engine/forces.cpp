@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace fragsim {
 
@@ -38,20 +39,27 @@ std::int32_t ForceField::beam_between(std::size_t i, std::int32_t j, const BeamS
   return -1;
 }
 
-void ForceField::refresh_neighbors(const ParticleStore& p, const BeamStore& b) {
-  if (neighbors_.needs_rebuild(p)) neighbors_.build(p);
-  if (neighbor_builds_seen_ == neighbors_.builds()) return;
-  neighbor_builds_seen_ = neighbors_.builds();
+void ForceField::drop_joined_pairs(NeighborList& list, const ParticleStore& p, const BeamStore& b) const {
   if (!model_.beams || b.size() == 0) return;
-  std::vector<std::uint8_t> unjoined(neighbors_.total_entries());
+  std::vector<std::uint8_t> unjoined(list.total_entries());
   const std::int64_t n = static_cast<std::int64_t>(p.size());
 #pragma omp parallel for schedule(static) if (n >= kMinParallelLoop)
   for (std::int64_t i = 0; i < n; ++i) {
-    const auto list = neighbors_.neighbors(i);
-    const std::size_t first = neighbors_.first_entry(i);
-    for (std::size_t k = 0; k < list.size(); ++k) unjoined[first + k] = beam_between(i, list[k], b) < 0;
+    const auto neighbours = list.neighbors(i);
+    const std::size_t first = list.first_entry(i);
+    for (std::size_t k = 0; k < neighbours.size(); ++k) unjoined[first + k] = beam_between(i, neighbours[k], b) < 0;
   }
-  neighbors_.retain(unjoined);
+  list.retain(unjoined);
+}
+
+void ForceField::update_neighbors(const ParticleStore& p, const BeamStore& b) {
+  if (!model_.contacts) return;
+  PhaseClock clock;
+  if (neighbors_.builds() == 0 || neighbors_.needs_rebuild(p)) {
+    neighbors_.build(p);
+    drop_joined_pairs(neighbors_, p, b);
+  }
+  times_.neighbors_s += clock.lap();
 }
 
 template <bool kNonconservative>
@@ -145,17 +153,23 @@ BreakEvent ForceField::break_beam(const ParticleStore& p, BeamStore& b, std::int
 
 void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
                          std::vector<BreakEvent>* breaks) {
-  const std::int64_t n_beams = static_cast<std::int64_t>(b.size());
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  if (model_.contacts && neighbors_.builds() == 0)
+    throw std::logic_error("ForceField::compute: update_neighbors() has not been called");
   PhaseClock clock;
   std::size_t pair_contacts_seen = 0;
-  // The list first: it leaves out the pairs the beam phase handles.
-  if (model_.contacts) refresh_neighbors(p, b);
-  times_.neighbors_s += clock.lap();
+  if (model_.beams) pair_contacts_seen = beam_phase(p, b, time_s, breaks);
+  times_.beams_s += clock.lap();
+  sphere_phase(p, pair_contacts_seen);
+  times_.contacts_s += clock.lap();
+}
 
-  // Phase 1: beams, kBeamBatch at a time through the vectorised law (beam_lanes.hpp), each
-  // beam's loads into its own slot (no shared writes).
-  if (model_.beams) {
+std::size_t ForceField::beam_phase(ParticleStore& p, BeamStore& b, double time_s,
+                                   std::vector<BreakEvent>* breaks) {
+  const std::int64_t n_beams = static_cast<std::int64_t>(b.size());
+  std::size_t pair_contacts_seen = 0;
+  // kBeamBatch beams at a time through the vectorised law (beam_lanes.hpp), each beam's loads,
+  // and its ends' Hertz where it applies, into its own slot (no shared writes).
+  {
     const BeamConstants constants = model_.beams->constants();
     const bool breaking = model_.breaking;
     const bool nonconservative = !model_.beams->conservative();
@@ -214,9 +228,12 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
     }
   }
 
-  times_.beams_s += clock.lap();
+  return pair_contacts_seen;
+}
 
-  // Phase 2: per sphere, gather its beams in fixed order, then its contacts, plate and fields.
+void ForceField::sphere_phase(ParticleStore& p, std::size_t pair_contacts_seen) {
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  // Per sphere: its beams' slots in fixed order, then its contacts, the plate and the fields.
   std::size_t contacts_seen = 0;
   const bool nonconservative = model_.beams && !model_.beams->conservative();
 #pragma omp parallel for schedule(static) reduction(+ : contacts_seen) if (n >= kMinParallelLoop)
@@ -241,7 +258,7 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
                              p.radius_m[i], p.mass_kg[i]};
     if (model_.contacts) {
       const auto list = neighbors_.neighbors(i);
-      for (std::size_t k = 0; k < list.size(); ++k) {  // no pair a beam joins: see refresh_neighbors
+      for (std::size_t k = 0; k < list.size(); ++k) {  // no pair a beam joins: see update_neighbors
         const std::int32_t j = list[k];
         const Vec3 r = neighbors_.displacement(p.position_m[i], p.position_m[j]);
         const double dist2 = r.squaredNorm();
@@ -292,8 +309,8 @@ void ForceField::compute(ParticleStore& p, BeamStore& b, double time_s,
     }
   beam_nonconservative_power_W_ = nc_power;
   beam_nonconservative_power_previous_W_ = nc_power_previous;
-  times_.contacts_s += clock.lap();
 }
+
 
 double ForceField::pair_contact_energy_J(const ParticleStore& p, std::int32_t i, std::int32_t j) const {
   const double reach = p.radius_m[i] + p.radius_m[j];
@@ -302,7 +319,7 @@ double ForceField::pair_contact_energy_J(const ParticleStore& p, std::int32_t i,
   return model_.contacts->elastic_energy(reduced_radius(p.radius_m[i], p.radius_m[j]), reach - dist);
 }
 
-ElasticEnergy ForceField::elastic_energy(const ParticleStore& p, const BeamStore& b) {
+ElasticEnergy ForceField::elastic_energy(const ParticleStore& p, const BeamStore& b) const {
   ElasticEnergy e;
   if (model_.beams) {
     for (std::size_t k = 0; k < b.size(); ++k) {
@@ -317,9 +334,16 @@ ElasticEnergy ForceField::elastic_energy(const ParticleStore& p, const BeamStore
     }
   }
   if (model_.contacts) {
-    refresh_neighbors(p, b);
+    // The force field's list where it is current; a list of its own where the spheres moved on.
+    NeighborList own(neighbors_.skin_m(), neighbors_.box());
+    const bool current = neighbors_.builds() > 0 && !neighbors_.needs_rebuild(p);
+    if (!current) {
+      own.build(p);
+      drop_joined_pairs(own, p, b);
+    }
+    const NeighborList& list = current ? neighbors_ : own;
     for (std::size_t i = 0; i < p.size(); ++i)
-      for (const std::int32_t j : neighbors_.neighbors(i))
+      for (const std::int32_t j : list.neighbors(i))
         if (static_cast<std::size_t>(j) > i) e.contacts_J += pair_contact_energy_J(p, static_cast<std::int32_t>(i), j);
   }
   if (model_.plate) {

@@ -68,8 +68,15 @@ class ForceField {
  public:
   ForceField(ForceModel model, const ParticleStore& p, const BeamStore& b, double skin_m);
 
-  /// Fills p.force_N and p.torque_N_m. With breaking on, beams that meet (P5) break now, transmit
-  /// nothing from this evaluation on, and are appended to `breaks` in ascending beam order.
+  /// Rebuilds the contact neighbour list when a sphere has moved more than half the skin since
+  /// the last build, without the pairs a beam joins (intact or broken: the beam phase handles
+  /// those, so a pair's path never depends on when the list was built). Call before compute().
+  void update_neighbors(const ParticleStore& p, const BeamStore& b);
+
+  /// Fills p.force_N and p.torque_N_m from the list update_neighbors() left: beams and breaking
+  /// (with the Hertz of the pairs they join), then per sphere its contacts, the plate and the
+  /// fields. With breaking on, beams that meet (P5) break now, transmit nothing from this
+  /// evaluation on, and are appended to `breaks` in ascending beam order.
   void compute(ParticleStore& p, BeamStore& b, double time_s, std::vector<BreakEvent>* breaks);
 
   /// Power dissipated by contact damping and friction at the last compute (W), summed in slot
@@ -88,7 +95,7 @@ class ForceField {
   /// Total force of the plate on the spheres at the last compute (N, along +z), summed in slot order.
   [[nodiscard]] double plate_force_N() const { return plate_force_N_; }
 
-  [[nodiscard]] ElasticEnergy elastic_energy(const ParticleStore& p, const BeamStore& b);
+  [[nodiscard]] ElasticEnergy elastic_energy(const ParticleStore& p, const BeamStore& b) const;
 
   /// Wall time of compute()'s phases so far (beams, neighbours, contacts; never reset).
   [[nodiscard]] const PhaseTimes& phase_times() const { return times_; }
@@ -118,9 +125,12 @@ class ForceField {
   std::int32_t beam_between(std::size_t i, std::int32_t j, const BeamStore& b) const;
   /// Breaks beam k (P5): clears it, zeroes its loads, and describes the break.
   BreakEvent break_beam(const ParticleStore& p, BeamStore& b, std::int32_t k, double time_s);
-  /// Rebuilds the neighbour list when needed, without the pairs a beam joins (intact or broken:
-  /// the beam phase handles those, so a pair's path never depends on when the list was built).
-  void refresh_neighbors(const ParticleStore& p, const BeamStore& b);
+  /// Drops from `list` the pairs a beam joins.
+  void drop_joined_pairs(NeighborList& list, const ParticleStore& p, const BeamStore& b) const;
+  /// Beams and breaking; returns how many beams' ends touch (Hertz in the beam phase).
+  std::size_t beam_phase(ParticleStore& p, BeamStore& b, double time_s, std::vector<BreakEvent>* breaks);
+  /// Per sphere: beam slots, contacts, plate, fields; sums the power and the plate force.
+  void sphere_phase(ParticleStore& p, std::size_t pair_contacts_seen);
   /// Sums sphere i's beam loads into f, t (fixed incidence order); with kNonconservative also the
   /// non-conservative part of its beams' forces into f_nc.
   template <bool kNonconservative>
@@ -133,7 +143,6 @@ class ForceField {
 
   ForceModel model_;
   NeighborList neighbors_;
-  std::size_t neighbor_builds_seen_ = 0;
   std::vector<std::int64_t> incidence_offsets_;
   std::vector<std::int32_t> incidence_;
   std::vector<BeamLoad> beam_loads_;

@@ -31,8 +31,13 @@ Simulation::Simulation(ParticleStore particles, BeamStore beams, ForceModel mode
 }
 
 void Simulation::evaluate_forces() {
-  forces_.compute(particles_, beams_, time_s_, &breaks_);
+  compute_forces(time_s_, &breaks_);
   forces_current_ = true;
+}
+
+void Simulation::compute_forces(double time_s, std::vector<BreakEvent>* breaks) {
+  forces_.update_neighbors(particles_, beams_);
+  forces_.compute(particles_, beams_, time_s, breaks);
 }
 
 namespace {
@@ -57,31 +62,33 @@ void Simulation::step() {
   if (!forces_current_) evaluate_forces();
   const double power_before = forces_.dissipated_power_W();
   const double nc_power_before = forces_.beam_nonconservative_power_W();
-  std::int64_t bad = -1;  // the integrator checks its result in its last pass
+
+  // 1. Integration, first half: Verlet's half kick and drift, or Gear's prediction.
   PhaseClock clock;
   if (auto* gear = std::get_if<GearPC6>(&integrator_)) {
     if (!gear->initialized()) start_gear();
     gear->pre_force(particles_, dt, store_changed_);
-    integration_s_ += clock.lap();
-    forces_.compute(particles_, beams_, time_s_ + dt, &breaks_);
-    clock.lap();
-    bad = gear->post_force(particles_, dt);
   } else {
-    auto& verlet = std::get<VelocityVerlet>(integrator_);
-    verlet.pre_force(particles_, dt);
-    integration_s_ += clock.lap();
-    forces_.compute(particles_, beams_, time_s_ + dt, &breaks_);
-    clock.lap();
-    bad = verlet.post_force(particles_, dt);
+    std::get<VelocityVerlet>(integrator_).pre_force(particles_, dt);
   }
+  integration_s_ += clock.lap();
+  // 2. Neighbours; 3. beams and breaking; 4. pair contacts, plate and fields (ForceField).
+  compute_forces(time_s_ + dt, &breaks_);
+  clock.lap();
+  // 5. Integration, second half: Verlet's half kick, or Gear's correction; each checks its result.
+  const std::int64_t bad = std::holds_alternative<GearPC6>(integrator_)
+                               ? std::get<GearPC6>(integrator_).post_force(particles_, dt)
+                               : std::get<VelocityVerlet>(integrator_).post_force(particles_, dt);
   integration_s_ += clock.lap();
   forces_current_ = true;
   store_changed_ = false;
-  // Trapezoidal rule over the step (the power is known at both ends).
+
+  // 6. Energy accounts. Dissipation: the trapezoidal rule over the step (the power is known at
+  // both ends). The non-conservative beam work, (F_k + F_k+1)/2 . (x_k+1 - x_k): Verlet's force
+  // field sees the half-step velocity, (x_k+1 - x_k)/dt itself; Gear's predicted v_k+1, so the
+  // trapezoid over the step's end velocities (first order with Verlet's:
+  // tests/validation/test_printed_beam).
   dissipated_J_ += 0.5 * (power_before + forces_.dissipated_power_W()) * dt;
-  // The non-conservative beam work, (F_k + F_k+1)/2 . (x_k+1 - x_k): Verlet's force field sees the
-  // half-step velocity, (x_k+1 - x_k)/dt itself; Gear's predicted v_k+1, so the trapezoid over the
-  // step's end velocities (first order with Verlet's: tests/validation/test_printed_beam).
   if (std::holds_alternative<VelocityVerlet>(integrator_))
     beam_nonconservative_work_J_ +=
         0.5 * (forces_.beam_nonconservative_power_previous_forces_W() + forces_.beam_nonconservative_power_W()) * dt;
@@ -109,7 +116,7 @@ void Simulation::start_gear() {
     for (int direction = 0; direction < 2; ++direction) {
       for (int s = 0; s < kSteps; ++s) {
         gear.pre_force(particles_, dt);
-        forces_.compute(particles_, beams_, time_s_, nullptr);
+        compute_forces(time_s_, nullptr);
         gear.post_force(particles_, dt);
       }
       gear.reverse_time(particles_, dt);
@@ -118,7 +125,7 @@ void Simulation::start_gear() {
     gear.reseed_low_orders(particles_, dt);
   }
   forces_.set_breaking(breaking);
-  forces_.compute(particles_, beams_, time_s_, nullptr);  // forces of the restored state
+  compute_forces(time_s_, nullptr);  // forces of the restored state
 }
 
 SimulationState Simulation::capture() const {
@@ -170,7 +177,7 @@ void Simulation::restore(const SimulationState& s) {
   if (forces_current_ && forces_.model().beams && !forces_.model().beams->conservative()) {
     const bool breaking = forces_.model().breaking;
     forces_.set_breaking(false);
-    forces_.compute(particles_, beams_, time_s_, nullptr);
+    compute_forces(time_s_, nullptr);
     forces_.set_breaking(breaking);
     particles_.force_N = s.particles.force_N;  // equal bits; kept as saved
     particles_.torque_N_m = s.particles.torque_N_m;

@@ -1,8 +1,10 @@
-// A scene's state and its step: predict -> neighbours -> forces and breaking -> correct (STYLE.md).
+// A scene's state and its step (Simulation::step): integrate (first half) -> neighbours -> beams and
+// breaking -> pair contacts, plate and fields -> integrate (second half) -> energy accounts.
 #pragma once
 
 #include <cstdint>
 #include <stdexcept>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -62,14 +64,14 @@ class Simulation {
   void run(std::int64_t steps);
 
   [[nodiscard]] const ParticleStore& particles() const { return particles_; }
-  /// Write access for scenes (driven layers, prescribed velocities): the next step then checks
-  /// the store for non-finite values and re-seeds Gear's history of changed spheres. Steps
-  /// without such access skip both (they check their own results). The flag is set by the call:
-  /// call it again for every batch of writes, never keep the reference across step().
-  [[nodiscard]] ParticleStore& mutable_particles() {
-    store_changed_ = true;
-    return particles_;
-  }
+  /// Write access for scenes (driven layers, prescribed velocities). After writing, call
+  /// particles_changed(): the next step then checks the store for non-finite values and re-seeds
+  /// Gear's history of the changed spheres. Steps without it skip both (they check their own
+  /// results).
+  [[nodiscard]] ParticleStore& mutable_particles() { return particles_; }
+  void particles_changed() { store_changed_ = true; }
+  /// The store, moved out at the end of a run (the simulation is not stepped again).
+  [[nodiscard]] ParticleStore release_particles() { return std::move(particles_); }
   [[nodiscard]] const BeamStore& beams() const { return beams_; }
   [[nodiscard]] BeamStore& beams() { return beams_; }
   [[nodiscard]] ForceField& forces() { return forces_; }
@@ -91,7 +93,7 @@ class Simulation {
   [[nodiscard]] const std::vector<BreakEvent>& break_events() const { return breaks_; }
 
   [[nodiscard]] KineticEnergy kinetic_energy() const;
-  [[nodiscard]] ElasticEnergy elastic_energy() { return forces_.elastic_energy(particles_, beams_); }
+  [[nodiscard]] ElasticEnergy elastic_energy() const { return forces_.elastic_energy(particles_, beams_); }
 
   /// Forces at the current state without stepping (before the first step, for analysis).
   void evaluate_forces();
@@ -106,6 +108,9 @@ class Simulation {
   void restore(const SimulationState& state);
 
  private:
+  /// Neighbours, then the force field's phases, at the store's state.
+  void compute_forces(double time_s, std::vector<BreakEvent>* breaks);
+
   ParticleStore particles_;
   BeamStore beams_;
   SimulationConfig config_;

@@ -84,7 +84,7 @@ StiffeningResult stiffen_and_relax(ParticleStore& p, BeamStore& b, const HertzCo
     if (progress && s % 100 == 0) progress("stiffen+relax", s, total);
   }
   StiffeningResult out{cfg.dt_s, max_speed(sim.particles())};
-  p = std::move(sim.mutable_particles());
+  p = sim.release_particles();
   b = std::move(sim.beams());
   b.reset_rest_state(p);
   for (auto& v : p.velocity_m_s) v.setZero();
@@ -156,6 +156,7 @@ SpecimenFigures measure(const ParticleStore& p_in, const BeamStore& b_in, const 
   model.breaking = false;
   model.contacts = contact;
   ForceField field(model, p, b, default_skin(p));
+  field.update_neighbors(p, b);
   field.compute(p, b, 0.0, nullptr);
   for (std::size_t i = 0; i < p.size(); ++i) {
     f.max_force_N = std::max(f.max_force_N, p.force_N[i].norm());
