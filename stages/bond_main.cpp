@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
             ->required()->check(CLI::IsMember({"sphere", "bar"}));
         app.add_option("--in", args.inputs, "agglomerate artifact from pack")->required()->expected(1);
       },
-      [&](const stagelib::StageArgs& args) {
+      [&](const stagelib::StageArgs& args, stagelib::CostNotes& /*cost*/) {
         const io::ParamSet set = stagelib::load_stage_params(args);
         io::ParamReader r(set, stagelib::stage_param_scope("bond", shape));
         const stagelib::Material m = stagelib::read_material(r);

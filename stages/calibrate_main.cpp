@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
       [&](CLI::App& app, stagelib::StageArgs& args) {
         app.add_option("--in", args.inputs, "bar specimen artifact from bond")->required()->expected(1);
       },
-      [&](const stagelib::StageArgs& args) {
+      [&](const stagelib::StageArgs& args, stagelib::CostNotes& /*cost*/) {
         const io::ParamSet set = stagelib::load_stage_params(args);
         io::ParamReader r(set, stagelib::stage_param_scope("calibrate"));
         const stagelib::Material m = stagelib::read_material(r);

@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
                        "[design] two_part_speed_m_s; default none)")
             ->check(CLI::PositiveNumber);
       },
-      [&](const stagelib::StageArgs& args) {
+      [&](const stagelib::StageArgs& args, stagelib::CostNotes& /*cost*/) {
         std::string analysis_file = "params/analysis.toml";
         if (!stagelib::valid_macro_prefix(macro_prefix))
           throw std::invalid_argument("--macro-prefix '" + macro_prefix +

@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
                        "Weibull shape k of both thresholds (P6), replacing the calibrated one "
                        "(same scales): the study's disorder comparison, k = 3 and 10");
       },
-      [&](const stagelib::StageArgs& args) {
+      [&](const stagelib::StageArgs& args, stagelib::CostNotes& cost) {
         if (!std::isfinite(speed) || !(speed > 0.0))
           throw io::ParamError("--speed: expected an impact speed v_i > 0 m/s, got " + std::to_string(speed));
         const io::ParamSet set = stagelib::load_stage_params(args);
@@ -208,7 +208,7 @@ int main(int argc, char** argv) {
                                      ck->provenance().code_version + "); delete it to start this run afresh");
           run.restore(stagelib::read_impact_checkpoint(*ck, run.simulation().particles(), run.simulation().beams().size()));
           ck.reset();
-          stagelib::note_resumed_from_step(run.simulation().step_index());
+          cost.resumed_from_step = run.simulation().step_index();
           std::fprintf(stderr, "impact: resumed from %s at step %lld (t = %.4g s)\n", ckpt.string().c_str(),
                        static_cast<long long>(run.simulation().step_index()), run.simulation().time_s());
         }
@@ -260,7 +260,7 @@ int main(int argc, char** argv) {
         }
         PhaseTimes phases = run.phase_times();
         phases.checkpoints_s = checkpoints_s;
-        stagelib::note_phase_times(phases);
+        cost.phase_times = phases;
         const scenes::ImpactSummary sum = run.summarize();
         std::vector<double> since_contact;
         for (double t : run.series().time_s) since_contact.push_back(t - sum.first_contact_time_s);

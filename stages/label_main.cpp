@@ -182,7 +182,7 @@ int main(int argc, char** argv) {
       [&](CLI::App& app, stagelib::StageArgs& args) {
         app.add_option("--in", args.inputs, "impact artifact")->required()->expected(1);
       },
-      [&](const stagelib::StageArgs& args) {
+      [&](const stagelib::StageArgs& args, stagelib::CostNotes& /*cost*/) {
         const io::ParamSet set = stagelib::load_stage_params(args);
         io::ParamReader r(set, stagelib::stage_param_scope("label"));
         const stagelib::CracksParams cp = stagelib::read_cracks_params(r);

@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
         app.add_option("--specimen", shape, "agglomerate to pack: sphere or bar")
             ->required()->check(CLI::IsMember({"sphere", "bar"}));
       },
-      [&](const stagelib::StageArgs& args) {
+      [&](const stagelib::StageArgs& args, stagelib::CostNotes& cost) {
         const io::ParamSet set = stagelib::load_stage_params(args);
         io::ParamReader r(set, stagelib::stage_param_scope("pack", shape));
         stagelib::Material m{};
@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
                      result.particles.size(), static_cast<long long>(result.gas_steps), result.dt_gas_s,
                      static_cast<long long>(result.compaction_steps), result.dt_compaction_s,
                      result.final_rms_speed_m_s, result.final_max_speed_m_s, result.settled ? "settled" : "NOT settled: max_steps reached");
-        stagelib::note_phase_times(result.phase_times);
+        cost.phase_times = result.phase_times;
         stagelib::write_agglomerate(args.output, result, shape,
                                     stagelib::make_provenance("pack", r, {}, {{"packing", seed}}));
       });

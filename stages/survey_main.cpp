@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
                        "1: Hertz (P1) between bonded spheres too (default: params' particles.contacts.hertz_between_bonded)")
             ->check(CLI::Range(0, 1));
       },
-      [&](const stagelib::StageArgs& args) {
+      [&](const stagelib::StageArgs& args, stagelib::CostNotes& /*cost*/) {
         // The command line picks the variant: it overrides the three keys and is recorded with them
         // (a flag left out keeps the parameter files' value: the default model, as the tradeoff runs it).
         io::ParamSet set = stagelib::load_stage_params(args);

@@ -135,7 +135,7 @@ int main(int argc, char** argv) {
                        "fragments of the main design's scan, each speed's realizations in order (repeatable)")
             ->check(CLI::ExistingFile);
       },
-      [&](const stagelib::StageArgs& args) {
+      [&](const stagelib::StageArgs& args, stagelib::CostNotes& /*cost*/) {
         const io::ParamSet set = stagelib::load_stage_params(args);
         io::ParamReader r(set, stagelib::stage_param_scope("tradeoff"));
         const int bins_per_decade =

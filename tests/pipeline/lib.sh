@@ -3,6 +3,8 @@
 # Gives: STAGES, SRC, BUILD, TMP (fresh, removed on exit unless KEEP_TMP=1), PY, CHECKS,
 # check DESC CMD..., expect DESC COND..., run_pack, run_bond, finish.
 set -eEuo pipefail
+# Idle OpenMP threads sleep, as under the Makefile: tests sharing the cores do not starve each other.
+export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
 
 TEST_NAME=$1
 if [ $# -lt 3 ]; then

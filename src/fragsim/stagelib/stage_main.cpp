@@ -29,9 +29,6 @@ std::string cpu_model() {
   return "unknown";
 }
 
-std::int64_t g_resumed_from_step = -1;  // this process's run, set by note_resumed_from_step
-std::optional<PhaseTimes> g_phase_times;  // set by note_phase_times
-
 /// The process's peak resident set (MiB; Linux reports ru_maxrss in KiB).
 double peak_memory_MiB() {
   rusage u{};
@@ -70,11 +67,8 @@ void remove_stale_temporaries(const std::filesystem::path& output) {
   }
 }
 
-void note_resumed_from_step(std::int64_t step) { g_resumed_from_step = step; }
-void note_phase_times(const PhaseTimes& times) { g_phase_times = times; }
-
 void write_cost_record(const std::string& stage, const std::filesystem::path& artifact,
-                       double wall_s, double cpu_s, int threads) {
+                       double wall_s, double cpu_s, int threads, const CostNotes& notes) {
   const std::filesystem::path target = artifact.string() + ".cost";
   const std::filesystem::path tmp = target.string() + ".tmp";
   {
@@ -85,9 +79,9 @@ void write_cost_record(const std::string& stage, const std::filesystem::path& ar
         << "threads = " << threads << "\n"
         << "cpu_model = \"" << cpu_model() << "\"\n"
         << "peak_memory_MiB = " << peak_memory_MiB() << "\n";
-    if (g_resumed_from_step >= 0) out << "resumed_from_step = " << g_resumed_from_step << "\n";
-    if (g_phase_times) {
-      const PhaseTimes& t = *g_phase_times;
+    if (notes.resumed_from_step) out << "resumed_from_step = " << *notes.resumed_from_step << "\n";
+    if (notes.phase_times) {
+      const PhaseTimes& t = *notes.phase_times;
       out << "phase_neighbors_s = " << t.neighbors_s << "\nphase_beams_s = " << t.beams_s
           << "\nphase_contacts_s = " << t.contacts_s << "\nphase_integration_s = " << t.integration_s
           << "\nphase_recording_s = " << t.recording_s << "\nphase_checkpoints_s = " << t.checkpoints_s << "\n";
@@ -99,15 +93,7 @@ void write_cost_record(const std::string& stage, const std::filesystem::path& ar
 
 int run_stage(const std::string& stage, int argc, char** argv,
               const std::function<void(CLI::App&, StageArgs&)>& extra,
-              const std::function<void(const StageArgs&)>& body) {
-  // Idle OpenMP threads sleep instead of spinning unless the user says otherwise: with
-  // `make -jN` several stages share the cores, and spinning threads then starve the working ones
-  // (measured: 6x slower on 2 busy cores). libgomp reads the variable when it is loaded, before
-  // main, so the stage re-executes itself once with it set.
-  if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
-    setenv("OMP_WAIT_POLICY", "passive", 1);
-    execv("/proc/self/exe", argv);  // returns only on failure: then run as we are
-  }
+              const std::function<void(const StageArgs&, CostNotes&)>& body) {
   CLI::App app{"fragsim " + stage + " stage"};
   StageArgs args;
   app.add_option("--params", args.params, "base parameter file (repeatable)")->required()->check(CLI::ExistingFile);
@@ -131,9 +117,10 @@ int run_stage(const std::string& stage, int argc, char** argv,
     if (!args.output.parent_path().empty()) std::filesystem::create_directories(args.output.parent_path());
     remove_stale_temporaries(args.output);
     const auto start = std::chrono::steady_clock::now();
-    body(args);
+    CostNotes notes;
+    body(args, notes);
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    write_cost_record(stage, args.output, wall_s, process_cpu_s(), omp_get_max_threads());
+    write_cost_record(stage, args.output, wall_s, process_cpu_s(), omp_get_max_threads(), notes);
     std::fprintf(stderr, "%s: wrote %s (%.1f s)\n", stage.c_str(), args.output.string().c_str(), wall_s);
     return 0;
   } catch (const std::exception& e) {

@@ -23,36 +23,38 @@ struct StageArgs {
   /// (params/preset/), each overriding existing keys
   std::vector<std::filesystem::path> variants;
   /// "dotted.key=toml value" overrides of existing keys, after the variant, in order (--set): one
-  /// knob changed from the command line, as the speed-accuracy map's rules do (issue 11)
+  /// knob changed from the command line, as the speed-accuracy map's rules do
   std::vector<std::string> sets;
   std::vector<std::filesystem::path> inputs;   ///< input artifacts
   std::filesystem::path output;
   int threads = 0;  ///< OpenMP threads (0: OMP_NUM_THREADS or all cores)
 };
 
+/// What a stage's body tells its cost record beyond wall and CPU time.
+struct CostNotes {
+  std::optional<std::int64_t> resumed_from_step;  ///< the run resumed from a checkpoint there
+  std::optional<PhaseTimes> phase_times;          ///< where the wall time went (phase_*_s)
+};
+
 /// Parses the common options plus the stage's own (added by `extra`), then runs `body`.
 /// Exit codes: 0 done, 1 a failure (message on stderr naming file/key), 2 bad command line.
+/// Idle OpenMP threads spin unless OMP_WAIT_POLICY=passive, which the Makefile exports: set it
+/// when several stages share the cores outside make.
 int run_stage(const std::string& stage, int argc, char** argv,
               const std::function<void(CLI::App&, StageArgs&)>& extra,
-              const std::function<void(const StageArgs&)>& body);
+              const std::function<void(const StageArgs&, CostNotes&)>& body);
 
 /// `<artifact>.cost` beside a finished artifact (TOML: stage, wall_s, cpu_s, threads, cpu_model,
 /// and resumed_from_step when the run resumed from a checkpoint): what the run that wrote it
 /// cost. Outside the artifact, so that its content hash stays reproducible; a resumed run records
 /// its last segment only (and says so). run_stage writes it.
 void write_cost_record(const std::string& stage, const std::filesystem::path& artifact,
-                       double wall_s, double cpu_s, int threads);
+                       double wall_s, double cpu_s, int threads, const CostNotes& notes = {});
 
 /// Removes the temporaries an interrupted run of the same target left beside `output`
 /// (`<output>.tmp.<pid>`, `<output>.ckpt.tmp.<pid>`, `<stem>.xmf.tmp.<pid>` of a process that no
 /// longer exists, and `<output>.cost.tmp`), each with a message. run_stage calls it first.
 void remove_stale_temporaries(const std::filesystem::path& output);
-
-/// Tells the cost record of this run that it resumed from a checkpoint at `step`.
-void note_resumed_from_step(std::int64_t step);
-
-/// Tells the cost record where this run's wall time went (PhaseTimes; written as phase_*_s).
-void note_phase_times(const PhaseTimes& times);
 
 /// The parameter sections (dotted prefixes) stage `stage` reads; `variant` is the specimen
 /// ("sphere", "bar") for pack and bond. The stage's ParamReader scope, and what its parameter
