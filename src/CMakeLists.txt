@@ -35,6 +35,7 @@ if(TARGET fragsim_io)
     fragsim/stagelib/calibration_artifact.cpp
     fragsim/stagelib/stage_main.cpp
     fragsim/stagelib/impact_artifacts.cpp
+    fragsim/stagelib/impact_config.cpp
     fragsim/stagelib/fragments_artifact.cpp
     fragsim/stagelib/fit_artifact.cpp
     fragsim/stagelib/survey_artifact.cpp

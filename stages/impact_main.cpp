@@ -13,6 +13,7 @@
 #include "fragsim/scenes/impact/impact.hpp"
 #include "fragsim/stagelib/calibration_artifact.hpp"
 #include "fragsim/stagelib/impact_artifacts.hpp"
+#include "fragsim/stagelib/impact_config.hpp"
 #include "fragsim/stagelib/material.hpp"
 #include "fragsim/stagelib/specimen_artifacts.hpp"
 #include "fragsim/stagelib/stage_main.hpp"
@@ -58,38 +59,18 @@ int main(int argc, char** argv) {
         if (!std::isfinite(speed) || !(speed > 0.0))
           throw io::ParamError("--speed: expected an impact speed v_i > 0 m/s, got " + std::to_string(speed));
         const io::ParamSet set = stagelib::load_stage_params(args);
-        io::ParamReader r(set, stagelib::stage_param_scope("impact"));
-        stagelib::Material m{};
-        stagelib::read_particles(r, m);
-        scenes::ImpactConfig c;
+        io::ParamReader r(set, stagelib::ImpactStageConfig::scope());
+        const stagelib::ImpactStageConfig cfg = stagelib::read_impact_config(r);
+        const stagelib::Material& m = cfg.material;
+        scenes::ImpactConfig c = cfg.scene;
         c.speed_m_s = speed;
-        const auto base_seed = static_cast<std::uint64_t>(r.require<std::int64_t>("impact.scene.seed", Range::at_least(0)));
+        const std::uint64_t base_seed = cfg.base_seed;
         c.realization_seed = scenes::stream_seed(base_seed, static_cast<std::uint64_t>(realization));
-        c.random_orientation = r.require<bool>("impact.scene.random_orientation");
-        c.integrator = r.choice<IntegratorKind>("impact.scene.integrator",
-                                                {{"verlet", IntegratorKind::velocity_verlet}, {"gear_pc6", IntegratorKind::gear_pc6}});
-        c.dt_s = r.require<double>("impact.scene.dt_s", Range::greater_than(0));
-        c.dt_fraction = r.require<double>("impact.scene.dt_fraction", Range{0.0, 1.0, true, false});
-        c.breaking = r.require<bool>("impact.scene.breaking");
-        c.neighbor_skin_diameters = r.require<double>("impact.scene.neighbor_skin_diameters", Range::greater_than(0));
-        c.quiet_time_s = r.require<double>("impact.scene.quiet_time_s", Range::greater_than(0));
-        const double quiet_contact_times =
-            r.require<double>("impact.scene.quiet_contact_times", Range::at_least(0));
-        c.quiet_force_fraction = r.require<double>("impact.scene.quiet_force_fraction", Range::open(0, 1));
-        c.max_time_s = r.require<double>("impact.scene.max_time_s", Range{0.0, 1.0, false, true});  // (0, 1] s
-        const double max_wall_time_s = r.require<double>("impact.scene.max_wall_time_s", Range::greater_than(0));
-        c.initial_gap_m = r.require<double>("impact.scene.initial_gap_m", Range::at_least(0));
-        c.series_interval_steps = r.require<std::int64_t>("impact.recording.series_interval_steps", Range::at_least(1));
-        const double max_energy_error =
-            r.require<double>("impact.scene.max_energy_balance_error", Range::greater_than(0));
-        c.snapshot_interval_steps = r.require<std::int64_t>("impact.recording.snapshot_interval_steps", Range::at_least(0));
-        const auto snapshot_realizations = r.require<std::int64_t>("impact.recording.snapshot_realizations", Range::at_least(0));
-        if (realization >= snapshot_realizations) c.snapshot_interval_steps = 0;
-        const auto checkpoint_every = r.require<std::int64_t>("impact.recording.checkpoint_interval_steps", Range::at_least(1));
-        c.wave_axis_radius_m = r.require<double>("impact.wave.axis_radius_m", Range::greater_than(0));
-        c.wave_threshold_fraction = r.require<double>("impact.wave.threshold_fraction", Range::open(0, 1));
-        r.finish();
-        const char* dt_key = c.dt_fraction > 0.0 ? "impact.scene.dt_fraction" : "impact.scene.dt_s";
+        if (realization >= cfg.snapshot_realizations) c.snapshot_interval_steps = 0;
+        const double quiet_contact_times = cfg.quiet_contact_times, max_wall_time_s = cfg.max_wall_time_s,
+                     max_energy_error = cfg.max_energy_balance_error;
+        const std::int64_t checkpoint_every = cfg.checkpoint_interval_steps;
+        const char* dt_key = cfg.dt_key();
         // A run without end is refused before it starts (dt_fraction: once the step is resolved).
         const auto refuse_endless = [&](double dt_s) {
           if (const double steps = std::ceil(c.max_time_s / dt_s); !(steps <= kMaxRunSteps))

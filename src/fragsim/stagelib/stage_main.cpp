@@ -1,5 +1,7 @@
 #include "fragsim/stagelib/stage_main.hpp"
 
+#include "fragsim/stagelib/impact_config.hpp"
+
 #include <omp.h>
 
 #include <signal.h>
@@ -14,6 +16,7 @@
 #include <memory>
 
 #include "fragsim/io/code_version.hpp"
+#include "fragsim/stagelib/impact_config.hpp"
 #include "fragsim/util/progress.hpp"
 
 namespace fragsim::stagelib {
@@ -139,7 +142,7 @@ std::vector<std::string> stage_param_scope(std::string_view stage, std::string_v
   if (stage == "calibrate") return {"particles", "beams", "calibrate.test", "calibrate.analysis", "calibrate.targets", "calibrate.loop"};
   if (stage == "survey")
     return {"particles", "beams", "calibrate.test", "calibrate.analysis", "calibrate.targets", "calibrate.survey"};
-  if (stage == "impact") return {"particles", "impact.scene", "impact.recording", "impact.wave"};  // not [design]
+  if (stage == "impact") return ImpactStageConfig::scope();
   if (stage == "label") return {"analysis.cracks", "analysis.first_damage", "analysis.run_length"};
   if (stage == "fit") return {"analysis"};
   if (stage == "tradeoff") return {"tradeoff.analysis", "tradeoff.scan", "analysis"};
