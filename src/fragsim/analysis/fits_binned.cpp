@@ -1,7 +1,10 @@
 // The binned Poisson likelihood of the fits of F(m) (SPEC §5.9–5.10): bin expectations by 4-point
 // Gauss–Legendre in ln m, the deviance residuals the solver minimises, the Fisher covariance.
+#include <gsl/gsl_integration.h>
+
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "fragsim/analysis/fits_internal.hpp"
 
@@ -9,19 +12,35 @@ namespace fragsim::analysis {
 
 namespace detail {
 
-constexpr double kGaussNodes[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
-constexpr double kGaussWeights[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538};
+namespace {
+/// The 4-point Gauss–Legendre rule on [-1, 1], ascending nodes (GSL's table).
+struct GaussLegendre4 {
+  double node[4], weight[4];
+};
+const GaussLegendre4& gauss_legendre_4() {
+  static const GaussLegendre4 rule = [] {
+    GaussLegendre4 r{};
+    gsl_integration_glfixed_table* table = gsl_integration_glfixed_table_alloc(4);
+    if (table == nullptr) throw std::runtime_error("gsl_integration_glfixed_table_alloc failed");
+    for (std::size_t q = 0; q < 4; ++q) gsl_integration_glfixed_point(-1.0, 1.0, q, &r.node[q], &r.weight[q], table);
+    gsl_integration_glfixed_table_free(table);
+    return r;
+  }();
+  return rule;
+}
+}  // namespace
 
 /// mu_k = N * integral of F over bin k (Gauss–Legendre in ln m) and d mu_k / dx (p values).
 double bin_expectation(const Density& F, std::size_t p, const double* x, double lo, double hi, double N, double* grad) {
   const double a = std::log(lo), b = std::log(hi);
   const double half = 0.5 * (b - a), mid = 0.5 * (a + b);
+  const GaussLegendre4& rule = gauss_legendre_4();
   double mu = 0.0;
   std::vector<double> g(p);
   for (std::size_t j = 0; j < p; ++j) grad[j] = 0.0;
   for (int q = 0; q < 4; ++q) {
-    const double m = std::exp(mid + half * kGaussNodes[q]);
-    const double w = N * half * kGaussWeights[q] * m;
+    const double m = std::exp(mid + half * rule.node[q]);
+    const double w = N * half * rule.weight[q] * m;
     mu += w * F(m, x, g.data());
     for (std::size_t j = 0; j < p; ++j) grad[j] += w * g[j];
   }
