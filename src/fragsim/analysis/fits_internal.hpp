@@ -3,6 +3,8 @@
 // public header.
 #pragma once
 
+#include <gsl/gsl_errno.h>
+
 #include <Eigen/Dense>
 #include <cstddef>
 #include <cstdint>
@@ -18,6 +20,19 @@ namespace fragsim::analysis::detail {
 FitResult refused(FitStatus status, std::string note, double lo = 0.0, double hi = 0.0);
 
 // ---- GSL nonlinear least squares (fits_solver.cpp) -------------------------------------------
+
+/// GSL's default error handler aborts; the fits report errors through return codes instead.
+class GslErrorsOff {
+ public:
+  GslErrorsOff() : previous_(gsl_set_error_handler_off()) {}
+  ~GslErrorsOff() { gsl_set_error_handler(previous_); }
+  GslErrorsOff(const GslErrorsOff&) = delete;
+  GslErrorsOff& operator=(const GslErrorsOff&) = delete;
+
+ private:
+  gsl_error_handler_t* previous_;
+};
+
 
 /// Residuals f (n) and, when J is not null, the Jacobian (n x p, row-major) at x (p).
 using Residuals = std::function<void(const double* x, double* f, double* J)>;

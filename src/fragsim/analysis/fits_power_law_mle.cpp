@@ -1,5 +1,9 @@
 // The maximum-likelihood power law p(m) = m^-tau / Z(tau) on [lo, hi] (SPEC §5.9,
-// VALIDATION.md §Statistics): the closed form without an upper end, the truncated law's root.
+// VALIDATION.md §Statistics): the closed form without an upper end, the truncated law's
+// likelihood equation solved by GSL's Brent root finder.
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_roots.h>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -24,6 +28,36 @@ void truncated_log_moments(double beta, double L, double& mean, double& var) {
   mean = L * (1.0 / (-std::expm1(-t)) - 1.0 / t);
   const double sh = std::sinh(0.5 * t);
   var = L * L * (1.0 / (t * t) - 1.0 / (4.0 * sh * sh));
+}
+
+struct LikelihoodEquation {
+  double L, mean_u;
+};
+/// E_beta[w] - mean_u: zero at the maximum-likelihood beta.
+double excess_mean(double beta, void* data) {
+  const auto& e = *static_cast<const LikelihoodEquation*>(data);
+  double mean = 0.0, var = 0.0;
+  truncated_log_moments(beta, e.L, mean, var);
+  return mean - e.mean_u;
+}
+/// The root of excess_mean in [b_lo, b_hi] (gsl_root_fsolver_brent, to 1e-13 absolute and
+/// relative); false when the interval does not bracket one or the solver fails.
+bool likelihood_root(double L, double mean_u, double b_lo, double b_hi, double& beta) {
+  detail::GslErrorsOff guard;
+  LikelihoodEquation e{L, mean_u};
+  gsl_function f{&excess_mean, &e};
+  gsl_root_fsolver* s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+  if (s == nullptr) return false;
+  int status = gsl_root_fsolver_set(s, &f, b_lo, b_hi);
+  if (status == GSL_SUCCESS) status = GSL_CONTINUE;
+  for (int k = 0; k < 200 && status == GSL_CONTINUE; ++k) {
+    status = gsl_root_fsolver_iterate(s);
+    if (status != GSL_SUCCESS) break;
+    status = gsl_root_test_interval(gsl_root_fsolver_x_lower(s), gsl_root_fsolver_x_upper(s), 1e-13, 1e-13);
+  }
+  beta = gsl_root_fsolver_root(s);
+  gsl_root_fsolver_free(s);
+  return status == GSL_SUCCESS && std::isfinite(beta);
 }
 }  // namespace
 
@@ -51,7 +85,7 @@ FitResult power_law_mle(std::span<const double> masses, double lo, double hi, st
   } else {
     const double L = std::log(hi / lo);
     if (!(mean_u < L)) return refused(FitStatus::insufficient_data, "all fragments at the upper end", lo, hi);
-    // E_beta[w] increases with beta = 1 - tau: bisection for E_beta[w] = mean_u.
+    // E_beta[w] increases with beta = 1 - tau: a bracket, then Brent's method for E_beta[w] = mean_u.
     double b_lo = -1.0, b_hi = 1.0, mean = 0.0, var = 0.0;
     for (int k = 0; k < 200; ++k) {  // bracket
       truncated_log_moments(b_lo, L, mean, var);
@@ -63,12 +97,10 @@ FitResult power_law_mle(std::span<const double> masses, double lo, double hi, st
       if (mean > mean_u) break;
       b_hi *= 2.0;
     }
-    for (int k = 0; k < 200 && b_hi - b_lo > 1e-13 * std::max(1.0, std::abs(b_lo)); ++k) {
-      const double b = 0.5 * (b_lo + b_hi);
-      truncated_log_moments(b, L, mean, var);
-      (mean < mean_u ? b_lo : b_hi) = b;
-    }
-    const double beta = 0.5 * (b_lo + b_hi);
+    double beta = 0.0;
+    if (!likelihood_root(L, mean_u, b_lo, b_hi, beta))
+      return refused(FitStatus::failed, "no root of the likelihood equation in [" + std::to_string(b_lo) + ", " +
+                     std::to_string(b_hi) + "] of 1 - tau", lo, hi);
     truncated_log_moments(beta, L, mean, var);
     tau = 1.0 - beta;
     se = 1.0 / std::sqrt(static_cast<double>(n) * var);  // Fisher information n Var[ln m]

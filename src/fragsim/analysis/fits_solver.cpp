@@ -42,18 +42,6 @@ FitResult refused(FitStatus status, std::string note, double lo, double hi) {
 
 namespace {
 
-/// GSL's default error handler aborts; the fits report errors through return codes instead.
-class GslErrorsOff {
- public:
-  GslErrorsOff() : previous_(gsl_set_error_handler_off()) {}
-  ~GslErrorsOff() { gsl_set_error_handler(previous_); }
-  GslErrorsOff(const GslErrorsOff&) = delete;
-  GslErrorsOff& operator=(const GslErrorsOff&) = delete;
-
- private:
-  gsl_error_handler_t* previous_;
-};
-
 int gsl_f(const gsl_vector* xv, void* data, gsl_vector* fv) {
   const auto& P = *static_cast<const Problem*>(data);
   std::vector<double> x(P.p), f(P.n);
