@@ -18,7 +18,10 @@ add_custom_target(fragsim_io_code_version
 
 add_library(fragsim_io STATIC
   params.cpp
-  artifact.cpp
+  artifact_provenance.cpp
+  artifact_content_hash.cpp
+  artifact_writer.cpp
+  artifact_reader.cpp
   xdmf.cpp
   hash.cpp
   hdf5_handles.cpp
