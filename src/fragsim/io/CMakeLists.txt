@@ -17,7 +17,9 @@ add_custom_target(fragsim_io_code_version
   VERBATIM)
 
 add_library(fragsim_io STATIC
-  params.cpp
+  params_canonical.cpp
+  params_set.cpp
+  params_reader.cpp
   artifact_provenance.cpp
   artifact_content_hash.cpp
   artifact_writer.cpp
