@@ -7,8 +7,10 @@ endfunction()
 
 fragsim_test(test_engine_unit
   unit/test_beam.cpp
+  unit/test_beam_stiffness.cpp
   unit/test_beam_lanes.cpp
   unit/test_contact.cpp
+  unit/test_contact_viscous.cpp
   unit/test_fields.cpp
   unit/test_neighbors.cpp
   unit/test_spatial_order.cpp
