@@ -17,8 +17,13 @@ add_custom_target(fragsim_io_code_version
   VERBATIM)
 
 add_library(fragsim_io STATIC
-  params.cpp
-  artifact.cpp
+  params_canonical.cpp
+  params_set.cpp
+  params_reader.cpp
+  artifact_provenance.cpp
+  artifact_content_hash.cpp
+  artifact_writer.cpp
+  artifact_reader.cpp
   xdmf.cpp
   hash.cpp
   hdf5_handles.cpp
