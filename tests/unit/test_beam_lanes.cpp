@@ -219,72 +219,77 @@ TEST(BeamLanes, BondedHertzIsEvaluatedOncePerPairForBothEnds) {
     p.angular_velocity_rad_s[i] = 2e3 * Vec3(u(rng), u(rng), u(rng));
   }
   for (std::size_t k = 0; k < s.beams.size(); k += 5) s.beams.intact[k] = 0;
-  const BeamLaw beam_law{6e9, 6e9, BeamSection{kD}};
-  HertzContactLaw hertz;
-  hertz.effective_modulus_Pa = 6e9;
-  hertz.damping_normal = 0.3;
-  hertz.damping_tangential = 0.3;
-  hertz.friction_coefficient = 0.5;
-  ForceModel beams_only;
-  beams_only.beams = beam_law;
-  beams_only.breaking = false;
-  ForceModel with_contacts = beams_only;
-  with_contacts.contacts = hertz;
-  with_contacts.contacts_between_bonded = true;
+  const ParticleStore initial = p;
+  for (const DampingLaw law_kind : {DampingLaw::tsuji, DampingLaw::viscous}) {
+    p = initial;
+    const BeamLaw beam_law{6e9, 6e9, BeamSection{kD}};
+    HertzContactLaw hertz;
+    hertz.effective_modulus_Pa = 6e9;
+    hertz.damping_law = law_kind;
+    // Damping that matters in both readings: gamma 0.3 (Tsuji) or 1e5 1/s (viscous, x m_eff v).
+    hertz.damping_normal = hertz.damping_tangential = law_kind == DampingLaw::tsuji ? 0.3 : 1e5;
+    hertz.friction_coefficient = 0.5;
+    ForceModel beams_only;
+    beams_only.beams = beam_law;
+    beams_only.breaking = false;
+    ForceModel with_contacts = beams_only;
+    with_contacts.contacts = hertz;
+    with_contacts.contacts_between_bonded = true;
 
-  ForceField reference_field(beams_only, p, s.beams, 0.05e-3);
-  reference_field.update_neighbors(p, s.beams);
-  reference_field.compute(p, s.beams, 0.0, nullptr);
-  std::vector<Vec3> f_ref = p.force_N, t_ref = p.torque_N_m;
-  std::vector<double> f_scale(p.size()), t_scale(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    f_scale[i] = f_ref[i].norm();
-    t_scale[i] = t_ref[i].norm();
-  }
-  std::vector<int> terms(p.size(), 8);  // a sphere sums at most 12 beams: bound them by 8 + contacts
-  double power = 0.0, power_scale = 0.0, energy = 0.0;
-  std::size_t overlapping = 0, bonded_overlapping = 0;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::size_t j = i + 1; j < p.size(); ++j) {
-      const Vec3 r = p.position_m[j] - p.position_m[i];
-      const double reach = p.radius_m[i] + p.radius_m[j];
-      if (r.squaredNorm() >= reach * reach) continue;
-      const double dist = r.norm();
-      const ContactBody bi{p.position_m[i], p.velocity_m_s[i], p.angular_velocity_rad_s[i], p.radius_m[i], p.mass_kg[i]};
-      const ContactBody bj{p.position_m[j], p.velocity_m_s[j], p.angular_velocity_rad_s[j], p.radius_m[j], p.mass_kg[j]};
-      const ContactLoad c = sphere_contact(hertz, bi, bj, r / dist, reach - dist);
-      f_ref[i] += c.force_on_i_N;
-      f_ref[j] -= c.force_on_i_N;
-      t_ref[i] += c.torque_on_i_N_m;
-      t_ref[j] += c.torque_on_j_N_m;
-      for (std::size_t e : {i, j}) {
-        f_scale[e] += c.force_on_i_N.norm();
-        ++terms[e];
-      }
-      t_scale[i] += c.torque_on_i_N_m.norm();
-      t_scale[j] += c.torque_on_j_N_m.norm();
-      power += c.dissipated_power_W;
-      power_scale += std::abs(c.dissipated_power_W);
-      energy += hertz.elastic_energy(1.0 / (1.0 / p.radius_m[i] + 1.0 / p.radius_m[j]), reach - dist);
-      ++overlapping;
-      for (std::size_t k = 0; k < s.beams.size(); ++k)
-        if (s.beams.intact[k] && static_cast<std::size_t>(s.beams.end_i[k]) == i &&
-            static_cast<std::size_t>(s.beams.end_j[k]) == j)
-          ++bonded_overlapping;
+    ForceField reference_field(beams_only, p, s.beams, 0.05e-3);
+    reference_field.update_neighbors(p, s.beams);
+    reference_field.compute(p, s.beams, 0.0, nullptr);
+    std::vector<Vec3> f_ref = p.force_N, t_ref = p.torque_N_m;
+    std::vector<double> f_scale(p.size()), t_scale(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      f_scale[i] = f_ref[i].norm();
+      t_scale[i] = t_ref[i].norm();
     }
-  ASSERT_GT(bonded_overlapping, 50u);
-  ASSERT_GT(overlapping - bonded_overlapping, 5u) << "broken pairs must be in contact too";
+    std::vector<int> terms(p.size(), 8);  // a sphere sums at most 12 beams: bound them by 8 + contacts
+    double power = 0.0, power_scale = 0.0, energy = 0.0;
+    std::size_t overlapping = 0, bonded_overlapping = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (std::size_t j = i + 1; j < p.size(); ++j) {
+        const Vec3 r = p.position_m[j] - p.position_m[i];
+        const double reach = p.radius_m[i] + p.radius_m[j];
+        if (r.squaredNorm() >= reach * reach) continue;
+        const double dist = r.norm();
+        const ContactBody bi{p.position_m[i], p.velocity_m_s[i], p.angular_velocity_rad_s[i], p.radius_m[i], p.mass_kg[i]};
+        const ContactBody bj{p.position_m[j], p.velocity_m_s[j], p.angular_velocity_rad_s[j], p.radius_m[j], p.mass_kg[j]};
+        const ContactLoad c = sphere_contact(hertz, bi, bj, r / dist, reach - dist);
+        f_ref[i] += c.force_on_i_N;
+        f_ref[j] -= c.force_on_i_N;
+        t_ref[i] += c.torque_on_i_N_m;
+        t_ref[j] += c.torque_on_j_N_m;
+        for (std::size_t e : {i, j}) {
+          f_scale[e] += c.force_on_i_N.norm();
+          ++terms[e];
+        }
+        t_scale[i] += c.torque_on_i_N_m.norm();
+        t_scale[j] += c.torque_on_j_N_m.norm();
+        power += c.dissipated_power_W;
+        power_scale += std::abs(c.dissipated_power_W);
+        energy += hertz.elastic_energy(1.0 / (1.0 / p.radius_m[i] + 1.0 / p.radius_m[j]), reach - dist);
+        ++overlapping;
+        for (std::size_t k = 0; k < s.beams.size(); ++k)
+          if (s.beams.intact[k] && static_cast<std::size_t>(s.beams.end_i[k]) == i &&
+              static_cast<std::size_t>(s.beams.end_j[k]) == j)
+            ++bonded_overlapping;
+      }
+    ASSERT_GT(bonded_overlapping, 50u);
+    ASSERT_GT(overlapping - bonded_overlapping, 5u) << "broken pairs must be in contact too";
 
-  ForceField field(with_contacts, p, s.beams, 0.05e-3);
-  field.update_neighbors(p, s.beams);
-  field.compute(p, s.beams, 0.0, nullptr);
-  const double eps = std::numeric_limits<double>::epsilon();
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    EXPECT_LE((p.force_N[i] - f_ref[i]).norm(), terms[i] * eps * f_scale[i]) << "sphere " << i;
-    EXPECT_LE((p.torque_N_m[i] - t_ref[i]).norm(), terms[i] * eps * t_scale[i]) << "sphere " << i;
+    ForceField field(with_contacts, p, s.beams, 0.05e-3);
+    field.update_neighbors(p, s.beams);
+    field.compute(p, s.beams, 0.0, nullptr);
+    const double eps = std::numeric_limits<double>::epsilon();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      EXPECT_LE((p.force_N[i] - f_ref[i]).norm(), terms[i] * eps * f_scale[i]) << "sphere " << i;
+      EXPECT_LE((p.torque_N_m[i] - t_ref[i]).norm(), terms[i] * eps * t_scale[i]) << "sphere " << i;
+    }
+    EXPECT_EQ(field.contact_count(), overlapping);
+    EXPECT_LE(std::abs(field.dissipated_power_W() - power), 2.0 * overlapping * eps * power_scale);
+    EXPECT_GT(power, 0.0);
+    EXPECT_LE(std::abs(field.elastic_energy(p, s.beams).contacts_J - energy), overlapping * eps * energy);
   }
-  EXPECT_EQ(field.contact_count(), overlapping);
-  EXPECT_LE(std::abs(field.dissipated_power_W() - power), 2.0 * overlapping * eps * power_scale);
-  EXPECT_GT(power, 0.0);
-  EXPECT_LE(std::abs(field.elastic_energy(p, s.beams).contacts_J - energy), overlapping * eps * energy);
 }
