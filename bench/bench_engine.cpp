@@ -223,7 +223,7 @@ BENCHMARK(BM_ImpactStep)
     ->Unit(benchmark::kMillisecond)->UseRealTime()
     ->Iterations(kImpactSteps);
 
-/// What each scene's skips save (README "What each scene computes"): one force evaluation
+/// What each scene's skips save (docs/speed-accuracy.md "What each scene computes"): one force evaluation
 /// (ForceField::compute, no integration) of the same state, the block 300 steps into the early
 /// impact (beams loaded, contacts and plate active), with the impact's model (0) and with one
 /// interaction left out or added: 1 breaking off (the tradeoff's elastic scene), 2 no plate (the

@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
 
         const io::ArtifactReader in(args.inputs.at(0), stagelib::kAgglomerateSchema, stagelib::kAgglomerateVersion);
         stagelib::Agglomerate agg = stagelib::read_agglomerate(in);
-        in.verify_content_hash();  // before using it (issue 12); hashed once, recorded below
+        in.verify_content_hash();  // before using it; hashed once, recorded below
         if (agg.shape != shape)
           throw io::ArtifactError(in.path().string() + ": attribute 'shape' of '/': packed for the " + agg.shape +
                                   " specimen, but bond was asked for --specimen " + shape);

@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
 
         const io::ArtifactReader in = stagelib::open_tensile_bar(args.inputs.at(0), m, r);
         const BondedSpecimen bar = stagelib::read_specimen(in);
-        in.verify_content_hash();  // before using it (issue 12); hashed once, recorded below
+        in.verify_content_hash();  // before using it; hashed once, recorded below
         stagelib::check_tensile_bar(bar, m, t, r, in.path().string());
         stagelib::CalibrationRecord rec;
         rec.bar_size_x_m = in.double_attribute("/", "shape_x_m");

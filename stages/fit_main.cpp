@@ -1,7 +1,7 @@
 // fit: statistics and fits over the realizations of each speed and across speeds (SPEC §5.8–5.10):
 // regimes (largest, second-largest, M2/M1) with standard errors, v_th with a bootstrap interval,
 // F(m) on logarithmic bins with the power-law fit and MLE, Q3(s) with its Weibull fit, the
-// combined fit of §5.10; beside them the study's own definitions (issue 15): v_onset and the peaks
+// combined fit of §5.10; beside them the study's own definitions: v_onset and the peaks
 // of m_2 and M2/M1, Q3's Weibull over the large fragments, the two-part fit of F(m) (quoted at the
 // design's --two-part-speed); the meridional crack spacing over realizations (§5.4). Reads fragments
 // artifacts, writes the fit artifact and the LaTeX macros (names prefixed with --macro-prefix).
@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
         for (const auto& path : args.inputs) {
           const io::ArtifactReader in(path, stagelib::kFragmentsSchema, stagelib::kFragmentsVersion);
           const stagelib::FragmentsRecord f = stagelib::read_fragments(in);
-          in.verify_content_hash();  // before using it (issue 12); hashed once, recorded below
+          in.verify_content_hash();  // before using it; hashed once, recorded below
           for (std::size_t k = 0; k < inputs.size(); ++k)
             if (inputs[k].content_hash == in.content_hash())
               throw io::ArtifactError(path.string() + ": the same fragments artifact as input " + std::to_string(k + 1) +

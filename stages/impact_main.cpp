@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
           throw io::ArtifactError(spec_in.path().string() + ": attribute 'shape' of '/' is '" + shape +
                                   "': the impact needs the sphere specimen (specimen_sphere.h5)");
         stagelib::CalibratedMaterial cal = stagelib::read_calibrated_material(cal_in);
-        cal_in.verify_content_hash();  // before using it (issue 12); hashed once, recorded below
+        cal_in.verify_content_hash();  // before using it; hashed once, recorded below
         if (weibull_shape) {
           if (!std::isfinite(*weibull_shape) || !(*weibull_shape >= stagelib::kMinWeibullShape))
             throw io::ParamError("--weibull-shape: expected a Weibull shape k >= " + number_text(stagelib::kMinWeibullShape) +
@@ -170,7 +170,7 @@ int main(int argc, char** argv) {
         // A checkpoint whose content hash does not match (changed or damaged after it was written)
         // is discarded and the run starts from step 0, with a message: it is a cache of this run,
         // not an input, so the result from step 0 is the same, bit for bit, and a long design
-        // under make goes on instead of stopping at one damaged file (issue 12).
+        // under make goes on instead of stopping at one damaged file.
         std::optional<io::ArtifactReader> ck;
         if (std::filesystem::exists(ckpt)) {
           try {

@@ -2,8 +2,8 @@
 // spheres joined by intact beams, their masses, sizes, centres, velocities, initial centroids, and
 // the impact's summary; and its meridional cracks (SPEC §5.4): g(theta) of the broken beams about
 // the load axis at several times, the crack count per time, the crack onset and the spacing at the
-// onset and at the end; the first diffuse damage (SPEC §5.3, issue 15): the centroid of the first
-// breaks; and the fragment summary against the cut-off time (the run length, issue 10): only the
+// onset and at the end; the first diffuse damage (SPEC §5.3): the centroid of the first
+// breaks; and the fragment summary against the cut-off time (the run length): only the
 // beams broken by each cut-off, from the impact's break events. Reads an impact artifact, writes a
 // fragments artifact (+ XDMF sidecar, animating the impact's snapshots by fragment id). Parameters:
 // the [cracks], [first_damage] and [run_length] sections of params/analysis.toml (scopes
@@ -190,7 +190,7 @@ int main(int argc, char** argv) {
         r.finish();
         const io::ArtifactReader in(args.inputs.at(0), stagelib::kImpactSchema, stagelib::kImpactVersion);
         const stagelib::ImpactOutcome o = stagelib::read_impact_outcome(in);
-        in.verify_content_hash();  // before using it (issue 12); hashed once, recorded below
+        in.verify_content_hash();  // before using it; hashed once, recorded below
         const analysis::Labelling l = analysis::label_fragments(
             {o.mass_kg, o.initial_position_m, o.final_position_m, o.final_velocity_m_s, o.end_i, o.end_j, o.intact});
         const analysis::CrackAnalysis cracks = analysis::analyze_cracks(

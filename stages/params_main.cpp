@@ -107,7 +107,7 @@ double elements_across(const fragsim::io::ParamSet& set) {
          g.require<double>("particles.spheres.diameter_large_m", Range::greater_than(0));
 }
 
-/// The resolution overlay for `elements` spheres across the sphere's D (issue 11): D1 = D /
+/// The resolution overlay for `elements` spheres across the sphere's D: D1 = D /
 /// elements, the beam diameter d scaled with D1 (d / D1 held) and both packings' counts with its
 /// inverse cube (the solid volume held); the sphere's D, the bar's size, the material and every
 /// ratio unchanged. Needs the files of these sections (--params) beside params/tradeoff.toml.
@@ -127,7 +127,7 @@ std::string resolution_overlay(const fragsim::io::ParamSet& set, double elements
          "[packing]\nsphere.count = " + count(sphere_count) + "\nbar.count = " + count(bar_count) + "\n";
 }
 
-/// The speed-accuracy design (params/tradeoff.toml, issue 11) as make variables: TRADEOFF_* lists of
+/// The speed-accuracy design (params/tradeoff.toml) as make variables: TRADEOFF_* lists of
 /// numbers in shortest round-trip form (one target each). The resolution rows' overlays are
 /// written into `resolution_dir` as n<elements>.toml (each rewritten only when its text changes).
 std::string tradeoff_make_text(const fragsim::io::ParamSet& set, const fs::path& resolution_dir) {

@@ -1,6 +1,6 @@
 // survey: the tensile test on the bar with the study's own micro parameters, uncalibrated, for one
 // model variant (beam law, (P5) strain term, Hertz between bonded spheres) at every rate of
-// [calibrate.survey] (issue 10: which model gives the study's Table 1). Writes the survey artifact.
+// [calibrate.survey] (which model gives the study's Table 1). Writes the survey artifact.
 #include <cmath>
 #include <cstdio>
 
@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
 
         const io::ArtifactReader in = stagelib::open_tensile_bar(args.inputs.at(0), m, r);
         const BondedSpecimen bar = stagelib::read_specimen(in);
-        in.verify_content_hash();  // before using it (issue 12); hashed once, recorded below
+        in.verify_content_hash();  // before using it; hashed once, recorded below
         stagelib::check_tensile_bar(bar, m, settings.test, r, in.path().string());
         scenes::TensileConfig test = settings.test;
         test.cross_section_m2 = in.double_attribute("/", "shape_x_m") * in.double_attribute("/", "shape_y_m");

@@ -1,4 +1,4 @@
-// tradeoff: the speed-accuracy map (issue 11). Reads the elastic scene's impacts (one per
+// tradeoff: the speed-accuracy map. Reads the elastic scene's impacts (one per
 // integrator and dt, plus two reference runs at the finest dt), the breaking impact's ensembles
 // (fragments artifacts, each with the impact it labels: the reference settings and one knob changed
 // per setting), the calibration's tensile tests (survey artifacts of one rate, one knob changed

@@ -35,7 +35,7 @@
 // widths (~20 degrees) merge into one peak, so the rule resolves up to ~18 cracks. Fewer than `min_breaks` kept azimuths:
 // "too_few_breaks"; one crack: "single_crack"; none: "no_crack" (spacing undefined in all three).
 //
-// Cracks over time (issue 15, the study's reading of g(theta) "at several times"): the rule above
+// Cracks over time (the study's reading of g(theta) "at several times"): the rule above
 // is applied at every recorded time (only the breaks up to it), giving the crack count per time.
 // The crack onset is the first recorded time, in ascending order, at which at least
 // `onset_min_cracks` peaks stand above the null band by the prominence rule (with at least

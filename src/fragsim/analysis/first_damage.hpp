@@ -1,4 +1,4 @@
-// First diffuse damage of one impact (SPEC §5.3; issue 15): where and when the sphere starts to
+// First diffuse damage of one impact (SPEC §5.3): where and when the sphere starts to
 // break. The study locates it on the load axis, as a distance above the plate in units of D. No I/O.
 //
 // The first breaks are the k earliest break events of the impact (by time of breaking, ties in

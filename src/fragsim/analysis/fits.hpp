@@ -4,10 +4,10 @@
 //   power law      F(m) = A m^-tau on the intermediate range (binned Poisson likelihood, GSL)
 //   power-law MLE  p(m) = m^-tau / Z(tau) on the same range, truncated at both ends
 //   Q3 Weibull     Q3(s) = 1 - exp(-(s/s_c)^k_s) (least squares on the mid-steps of Q3, GSL), on the
-//                  whole curve and on the large fragments' sizes only (the study's, issue 15)
+//                  whole curve and on the large fragments' sizes only (the study's)
 //   combined       F(m) = A m^-tau exp(-m/m_o) + w (k_l/m_l) (m/m_l)^(k_l-1) exp(-(m/m_l)^k_l)
 //                  (binned Poisson likelihood, GSL)
-//   two-part       the study's fit of §5.10 (issue 15): A m^-tau exp(-m/m_o) on the bins below a split
+//   two-part       the study's fit of §5.10: A m^-tau exp(-m/m_o) on the bins below a split
 //                  mass, w (k_l/m_l) (m/m_l)^(k_l-1) exp(-(m/m_l)^k_l) on those above, fitted apart
 //                  (binned Poisson likelihood, GSL)
 //
@@ -106,7 +106,7 @@ double combined_density(const FitResult& fit, double m);
 
 /// The bin edge nearest `split_mass` in ln m: where the two-part fit splits the bins.
 double split_edge(std::span<const double> edges, double split_mass);
-/// The study's two-part fit of F(m) (SPEC §5.10, issue 15): on the bins within [lo, e_s] (e_s =
+/// The study's two-part fit of F(m) (SPEC §5.10): on the bins within [lo, e_s] (e_s =
 /// split_edge(data.edges, split_mass)) the power law with exponential cut-off A m^-tau exp(-m/m_o),
 /// on those within [e_s, 1] the Weibull density w (k_l/m_l)(m/m_l)^(k_l-1) exp(-(m/m_l)^k_l), the
 /// two fitted apart by the binned Poisson likelihood (w: the fraction of all N fragments the
@@ -131,7 +131,7 @@ struct Q3Limits {
 };
 /// Two-parameter Weibull Q3 = 1 - exp(-(s/s_c)^k_s), least squares on (size, mid) of the curve's
 /// points with size in [size_lo, size_hi] (the whole curve by default; the large fragments' sizes
-/// for the study's fit, issue 15: the same law, constrained by the large sizes only).
+/// for the study's fit: the same law, constrained by the large sizes only).
 /// The least-squares covariance (scaled by SSR/dof) treats the points as independent, which the
 /// points of a cumulative curve are not: the bootstrap interval is the one to quote. Needs 4 sizes
 /// in the range. Started at s_c = the size where Q3 crosses 1 - 1/e, k_s = `shape_start`; outside
@@ -172,10 +172,10 @@ struct AnalysisConfig {
   CombinedLimits combined_limits;
   double q3_shape_start = 1.0;
   Q3Limits q3_limits;
-  /// The study's Q3 fit (issue 15): the sizes of the large fragments, s in [lo, hi]; default from
+  /// The study's Q3 fit: the sizes of the large fragments, s in [lo, hi]; default from
   /// the split mass of its F(m) fit, s = (1/40)^(1/3) (params/analysis.toml [q3], the reason there).
   double q3_large_size_lo = 0.2924, q3_large_size_hi = 1.0;
-  /// The study's two-part fit of F(m) (issue 15): split mass; lower end in mean sphere masses;
+  /// The study's two-part fit of F(m): split mass; lower end in mean sphere masses;
   /// fragments needed above the split (the small-mass part needs min_fragments).
   double two_part_split_mass = 1.0 / 40.0;
   double two_part_min_particles = 3.0;
@@ -183,7 +183,7 @@ struct AnalysisConfig {
   int max_iterations = 500;
   ThresholdRule rule = ThresholdRule::m2m1_peak;
   double largest_level = 0.5;
-  double onset_level = 0.9;  ///< v_onset: mean m_1 first below this (the study's v_th, issue 15)
+  double onset_level = 0.9;  ///< v_onset: mean m_1 first below this (the study's v_th)
   std::int64_t bootstrap_resamples = 1000;
   /// Fewer realizations at a speed: no bootstrap there (nor of v_th, unless every speed has them).
   std::int64_t bootstrap_min_realizations = 5;
@@ -220,7 +220,7 @@ struct ThresholdResult : ScanSpeed {
   ThresholdRule rule = ThresholdRule::m2m1_peak;
 };
 
-/// The threshold by the study's definitions (issue 15), from the same bootstrap replicates as v_th.
+/// The threshold by the study's definitions, from the same bootstrap replicates as v_th.
 struct ThresholdDefinitions {
   ScanSpeed onset;        ///< mean m_1 first below onset_level (interpolated): the study's v_th
   ScanSpeed second_peak;  ///< peak of mean m_2 (parabola vertex), reported by the study on its own

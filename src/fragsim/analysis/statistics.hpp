@@ -90,7 +90,7 @@ ThresholdEstimate threshold_velocity(std::span<const double> speeds, std::span<c
                                      std::span<const double> m2_over_m1, ThresholdRule rule, double level);
 
 /// The two rules on any mean curve over a scan (`speeds` strictly ascending); threshold_velocity
-/// applies them to m_1 and M2/M1, the study's definitions (issue 15) to m_1 at another level and to m_2.
+/// applies them to m_1 and M2/M1, the study's definitions to m_1 at another level and to m_2.
 /// The speed where `curve` first falls below `level`: linear interpolation between the speeds
 /// around the crossing; below it at the first speed at_lower_edge, never below at_upper_edge.
 ThresholdEstimate level_crossing_speed(std::span<const double> speeds, std::span<const double> curve, double level);

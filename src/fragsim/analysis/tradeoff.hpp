@@ -1,4 +1,4 @@
-// The speed-accuracy map (issue 11): the error of a knob's setting against a reference, for the
+// The speed-accuracy map: the error of a knob's setting against a reference, for the
 // elastic scene (deterministic: sampled series against a Richardson-extrapolated reference) and
 // for the breaking impact (statistical: ensemble means against the reference ensemble's, in units
 // of their standard error). No I/O: the tradeoff stage reads the runs and writes tradeoff.h5.

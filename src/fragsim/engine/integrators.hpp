@@ -19,7 +19,7 @@ IntegratorKind integrator_from_string(std::string_view name);  ///< "verlet" | "
 /// Verlet: 2 (exact). Gear PC6 with the corrector below: the spectral radius of its step matrix
 /// exceeds 1 above omega*dt = 0.31297 (computed from the amplification matrix; the limit used is
 /// 0.3129; see
-/// tests/validation/test_integrators and README). Growth just above it is slow (~1e-5 per step at
+/// tests/validation/test_integrators and docs/model.md). Growth just above it is slow (~1e-5 per step at
 /// 0.4), which is why "about 0.48" is sometimes quoted as the practical limit.
 double stability_limit_omega_dt(IntegratorKind k);
 

@@ -1,4 +1,4 @@
-// Where a run's wall time goes (the stages' cost records, README "Benchmarks"): a steady clock read
+// Where a run's wall time goes (the stages' cost records, docs/benchmarks.md): a steady clock read
 // around each phase of a step, outside the parallel regions. Timing only: no result depends on it.
 #pragma once
 

@@ -73,7 +73,7 @@ class UnstableTimeStep : public std::runtime_error {
 /// "Nonlinear Finite Elements", eq. 6.2.15, for the central difference):
 ///   dt_crit = (S / omega_max) (sqrt(1 + zeta^2) - zeta),  zeta = c / (2 omega_max),
 /// S the integrator's undamped limit omega dt (2 for Verlet). Without stiffness it is S / c, the
-/// explicit dashpot's own limit. For Gear PC6 the same factor is an approximation (README).
+/// explicit dashpot's own limit. For Gear PC6 the same factor is an approximation (docs/model.md).
 double critical_step_s(IntegratorKind integrator, const FrequencyBound& bound);
 
 /// `fraction` of the undamped critical step S / omega_max of `integrator` (a scene choosing its

@@ -1,4 +1,4 @@
-// Artifacts: the HDF5 files the stages exchange (issue 3; layout in docs/artifacts.md).
+// Artifacts: the HDF5 files the stages exchange (layout in docs/artifacts.md).
 //
 // Every artifact carries its schema (name, version) and provenance: stage, resolved parameters and
 // their hash, input artifacts and their content hashes, code version, seeds, creation time.
@@ -160,7 +160,7 @@ class ArtifactReader {
   /// Computed once per reader (the file is opened read-only) and kept for as_input().
   [[nodiscard]] std::string content_hash() const;
   /// Fails unless content_hash() equals the hash stored at commit (file changed since). Every
-  /// stage calls it on each input after reading it and before using it (issue 12): the reads'
+  /// stage calls it on each input after reading it and before using it: the reads'
   /// own checks name the dataset of a malformed value, this catches any other change.
   void verify_content_hash() const;
   /// The input record for a downstream artifact: this path and its content hash.

@@ -1,4 +1,4 @@
-// Typed, validated parameters from TOML files (issue 3).
+// Typed, validated parameters from TOML files.
 //
 // A run's parameters are base files, each loaded as one section named after the file
 // (params/material.toml -> "material.*"), and optionally a scale file whose tables name sections

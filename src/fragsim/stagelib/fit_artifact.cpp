@@ -81,7 +81,7 @@ FitEntryRecord read_entry(const io::ArtifactReader& r, const std::string& g) {
   return e;
 }
 
-/// `folder`: "threshold" (v_th's two rules) or "threshold_definitions" (the study's, issue 15).
+/// `folder`: "threshold" (v_th's two rules) or "threshold_definitions" (the study's).
 void write_threshold(io::ArtifactWriter& w, const ThresholdRecord& t, const std::string& folder = "threshold") {
   const std::string g = folder + "/" + t.rule;
   w.set_attribute(g, "status", t.status);
@@ -499,7 +499,7 @@ void write_results_macros(const std::filesystem::path& target, const FitRecord& 
   };
   threshold_macros(g, "vth", f.threshold, rule_text(f.threshold));
   threshold_macros(g, "vthAlt", f.threshold_other, rule_text(f.threshold_other));
-  // The study's definitions (issue 15): v_onset is its v_th; the peaks it reports on their own.
+  // The study's definitions: v_onset is its v_th; the peaks it reports on their own.
   g.global("fsOnsetLevel", speed_key(f.onset_level));
   threshold_macros(g, "vOnset", f.onset, "the mean largest fragment first below " + speed_key(f.onset_level));
   threshold_macros(g, "vPeakSecond", f.second_peak, "the maximum of the mean second-largest fragment");
@@ -527,7 +527,7 @@ void write_results_macros(const std::filesystem::path& target, const FitRecord& 
   }
   g.comment("the speed nearest v_th");
   speed_macros(g, f, near, "near");
-  // The design's speed of the two-part fit (fit --two-part-speed, issue 15): \fsv{...}{twopart},
+  // The design's speed of the two-part fit (fit --two-part-speed): \fsv{...}{twopart},
   // every key n/a when none is named.
   const auto two_part = std::find(f.speed_m_s.begin(), f.speed_m_s.end(), f.two_part_speed_m_s);
   const bool named = f.two_part_speed_m_s > 0.0 && two_part != f.speed_m_s.end();

@@ -1,5 +1,5 @@
 // Schema "fragsim.fit" v3: the statistics and fits of a velocity scan (SPEC §5.8–5.10), with the
-// study's own definitions beside (issue 15), and the meridional crack spacing over realizations
+// study's own definitions beside, and the meridional crack spacing over realizations
 // (§5.4), written
 // by `fit` together with the LaTeX macro file the report quotes. Layout and macro names in
 // docs/artifacts.md. Plain structs: the artifact code does not depend on the analysis library.
@@ -37,7 +37,7 @@ struct FitEntryRecord {
 };
 
 /// The fits of a velocity, in this order: the project's four, then the study's Q3 over the large
-/// fragments and its two-part F(m) (issue 15).
+/// fragments and its two-part F(m).
 inline const std::vector<std::string> kFitNames{"power_law", "power_law_mle", "q3_weibull", "combined",
                                                 "q3_weibull_large", "two_part"};
 
@@ -74,7 +74,7 @@ struct FitRecord {
                bootstrap_min_realizations = 0;
   double confidence = 0.0, largest_level = 0.0, range_min_particles = 0.0, range_max_mass = 0.0,
          combined_min_particles = 0.0;
-  // the study's definitions (issue 15), settings as used
+  // the study's definitions, settings as used
   double onset_level = 0.0, q3_large_size_lo = 0.0, q3_large_size_hi = 0.0, two_part_split_mass = 0.0,
          two_part_split_edge = 0.0, two_part_min_particles = 0.0;
   std::int64_t two_part_min_large_fragments = 0;

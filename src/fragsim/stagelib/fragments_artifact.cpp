@@ -295,7 +295,7 @@ ImpactOutcome read_impact_outcome(const io::ArtifactReader& r) {
   const std::size_t m = o.end_i.size();
   o.end_j = r.read<std::int32_t>("beams/end_j", "1", m);
   o.intact = r.read<std::uint8_t>("beams/intact", "1", m);
-  // Physical ranges (issue 12): the labelling indexes particles by the beams' ends.
+  // Physical ranges: the labelling indexes particles by the beams' ends.
   check_particle_ids(r, "particles/id", o.id);
   check_positive(r, "particles/radius_m", o.radius_m, "m");
   check_positive(r, "particles/mass_kg", o.mass_kg, "kg");

@@ -92,7 +92,7 @@ struct CracksRecord {
   std::int64_t estimate_cracks = 0;
   double estimate_spacing_rad = 0.0;
   std::vector<double> crack_azimuth_rad, crack_prominence;
-  // the crack onset (issue 15): the first time row with at least onset_min_cracks cracks
+  // the crack onset: the first time row with at least onset_min_cracks cracks
   std::string onset_status;                 ///< ok, no_onset
   std::int64_t onset_row = -1;              ///< row of the per-time tables; -1: no onset
   double onset_time_s = -1.0;               ///< -1: no onset
@@ -102,7 +102,7 @@ struct CracksRecord {
   double onset_spacing_rad = 0.0;           ///< 0: undefined (n < 2 or no onset)
 };
 
-/// The /first_damage group (SPEC §5.3, issue 15): the centroid of the first breaks
+/// The /first_damage group (SPEC §5.3): the centroid of the first breaks
 /// (analysis/first_damage.hpp).
 struct FirstDamageRecord {
   FirstDamageParams params;
@@ -160,11 +160,11 @@ struct FragmentsRecord {
   double largest = 0.0, second = 0.0, moment_1 = 0.0, moment_2 = 0.0, m2_over_m1 = 0.0;
   CracksRecord cracks;  ///< SPEC §5.4
   FirstDamageRecord first_damage;  ///< SPEC §5.3
-  RunLengthRecord run_length;  ///< issue 10, run length
+  RunLengthRecord run_length;  ///< run length
 };
 
 /// What the fragments' XDMF sidecar takes from the impact artifact they were labelled from: its
-/// snapshots (issue 15), referenced in that file (by a path relative to the sidecar's folder).
+/// snapshots, referenced in that file (by a path relative to the sidecar's folder).
 struct FragmentsSidecar {
   std::filesystem::path impact;          ///< empty: no snapshots in the sidecar
   std::vector<double> snapshot_time_s;   ///< of the impact's /snapshots/NNNN

@@ -175,7 +175,7 @@ void write_impact(const std::filesystem::path& target, const scenes::ImpactRun& 
   w.commit();
   std::vector<io::XdmfPointSet> sets{{"final", "final/position_m", {"final/velocity_m_s", "particles/radius_m"}, {}},
                                      {"breaks", "breaks/midpoint_m", {"breaks/time_s", "breaks/mode"}, {}}};
-  // the snapshots as a temporal collection (issue 15); the fragments' sidecar adds fragment ids
+  // the snapshots as a temporal collection; the fragments' sidecar adds fragment ids
   io::XdmfTimeSeries snapshots{"snapshots", {}, {}, {"particles/radius_m"}};
   for (std::size_t k = 0; k < run.snapshots().size(); ++k) {
     char group[32];

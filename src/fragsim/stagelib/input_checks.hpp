@@ -1,4 +1,4 @@
-// Physical range checks of what a stage reads from an input artifact (issue 12): each failure is
+// Physical range checks of what a stage reads from an input artifact: each failure is
 // an io::ArtifactError whose message starts with the file and names the dataset (or attribute)
 // and the first bad row. The reader's own checks (type, shape, units, finiteness) come first;
 // the stage verifies the content hash after these (ArtifactReader::verify_content_hash).

@@ -1,4 +1,4 @@
-// Schema of the survey artifact (survey stage, issue 10: Table 1 from the study's own micro
+// Schema of the survey artifact (survey stage: Table 1 from the study's own micro
 // parameters, one model variant per artifact; layout in docs/artifacts.md).
 #pragma once
 

@@ -1,4 +1,4 @@
-// Schema "fragsim.tradeoff" v1: the speed-accuracy map (issue 11), written by `tradeoff` from the
+// Schema "fragsim.tradeoff" (kTradeoffVersion): the speed-accuracy map, written by `tradeoff` from the
 // impacts (and their fragments) that pipeline/tradeoff.mk runs with one knob changed each; and the
 // reading of those runs and of their cost records. Layout in docs/artifacts.md. Plain structs: the
 // artifact code does not depend on the analysis library.

@@ -171,7 +171,7 @@ bool ImpactRun::end_reached() const {
   const double last_activity = breaks.empty() ? state_.first_contact_time_s
                                               : std::max(state_.first_contact_time_s, breaks.back().time_s);
   if (sim_.time_s() - last_activity < config_.quiet_time_s) return false;
-  // No run ends while the sphere still presses on the plate (issue 11): the plate force must be
+  // No run ends while the sphere still presses on the plate: the plate force must be
   // below quiet_force_fraction of its peak, the t_1% rule of the contact time (peak of the series).
   const double peak_N = recorded_peak_plate_force_N_, force_N = sim_.forces().plate_force_N();
   return peak_N > 0.0 ? force_N < config_.quiet_force_fraction * peak_N : force_N == 0.0;
