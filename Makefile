@@ -32,7 +32,7 @@ DATA_ROOT ?= data
 # scale's, shared by every variant ($(SPECIMENS)): a variant never changes a specimen.
 VARIANT ?=
 VARIANT_FILE := $(if $(VARIANT),params/variants/$(VARIANT).toml)
-# A preset (params/preset/<name>.toml: fast, default, reference; README "Speed and accuracy") sets
+# A preset (params/preset/<name>.toml: fast, default, reference; docs/speed-accuracy.md) sets
 # the knobs that trade speed for accuracy, applied after the variant; its artifacts go under
 # $(DATA)/preset/<name> (the specimens stay the scale's).
 PRESET ?=

@@ -4,7 +4,7 @@
 #   --check  list what is missing, exit 1 if any (installs nothing)
 #   --slurm  the optional Slurm group instead of the base packages: a single-node Slurm
 #            (slurmctld, slurmd, the client commands, munge), used by the Slurm test
-#            (tests/pipeline/test_slurm.sh) and the cluster runbook (README). Plain `make` never
+#            (tests/pipeline/test_slurm.sh) and the cluster runbook (docs/cluster.md). Plain `make` never
 #            asks for it.
 set -euo pipefail
 

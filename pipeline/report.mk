@@ -66,7 +66,7 @@ $(REPORT_DIR)/fits.tex: $(FITS) $(RESULTS_TEX) pipeline/report/fits.py $(REPORT_
 # The run-length table (issue 10): per Weibull shape and speed, the fragments counting only the
 # beams broken by each cut-off of analysis.toml [run_length] (the fragments' /run_length); \input
 # in paper/report.tex's subsection "Run length" (not a macro file), with a Markdown copy for the
-# README. One command writes both (a grouped target).
+# docs/results.md. One command writes both (a grouped target).
 REPORT_RUNLENGTH := $(REPORT_DIR)/runlength.tex
 $(REPORT_RUNLENGTH) $(REPORT_DIR)/runlength.md &: $(FRAGMENTS) pipeline/report/runlength.py $(REPORT_LIB) | $(REPORT_VERIFIED)
 	$(REPORT_PYTHON) pipeline/report/runlength.py --out $(REPORT_RUNLENGTH) --markdown $(REPORT_DIR)/runlength.md $(FRAGMENTS) > /dev/null
@@ -75,7 +75,7 @@ REPORT_MACROS += $(REPORT_RUNLENGTH)
 # Cracks over time and the first diffuse damage (issue 15), per speed of the main scan: its
 # fragments' /cracks (onset, spacing at the onset and at the end) and /first_damage, bootstrapped
 # over realizations with its fit's analysis.bootstrap settings; \fsCrk{key}{speed} and
-# \fsCrackTimeTable, with a Markdown copy for the README. One command writes both.
+# \fsCrackTimeTable, with a Markdown copy for docs/results.md. One command writes both.
 REPORT_CRACKS := $(REPORT_DIR)/cracks.tex
 $(REPORT_CRACKS) $(REPORT_DIR)/cracks.md &: $(call fragments_of,$(PRIMARY_SHAPE)) $(DATA)/fit.h5 $(FIG_IMPACT_ARTIFACT) pipeline/report/cracks.py $(REPORT_LIB) | $(REPORT_VERIFIED)
 	$(REPORT_PYTHON) pipeline/report/cracks.py --out $(REPORT_CRACKS) --markdown $(REPORT_DIR)/cracks.md --fit $(DATA)/fit.h5 --shown $(FIG_IMPACT_ARTIFACT) $(call fragments_of,$(PRIMARY_SHAPE)) > /dev/null

@@ -2,7 +2,7 @@
 # (params/beams.toml as printed in the study), for every combination of beam law x (P5) strain term
 # x Hertz contact between bonded spheres, at every rate of [calibrate.survey]. One artifact per
 # combination, $(DATA)/survey/<law>-<term>-<bonded>.h5, independent jobs (make -jN); the table
-# ($(DATA)/report/table1.tex for the report, $(DATA)/table1.md for the README) reads them all.
+# ($(DATA)/report/table1.tex for the report, $(DATA)/table1.md for docs/results.md) reads them all.
 # The combinations are the pipeline's, overridable: make table1 SURVEY_LAWS=printed.
 
 SURVEY_PARAMS := params/particles.toml params/beams.toml params/calibrate.toml

@@ -78,7 +78,7 @@ $(foreach f,$(TRADEOFF_ENSEMBLE_VERLET_DT),$(eval $(call TRADEOFF_SETTING,dt_fra
 $(foreach f,$(TRADEOFF_ENSEMBLE_GEAR_DT),$(eval $(call TRADEOFF_SETTING,gear_dt_fraction,$(f),'impact.scene.integrator="gear_pc6"' impact.scene.dt_fraction=$(f))))
 $(foreach q,$(TRADEOFF_ENSEMBLE_QUIET),$(eval $(call TRADEOFF_SETTING,quiet_contact_times,$(q),impact.scene.quiet_contact_times=$(q))))
 $(foreach s,$(TRADEOFF_ENSEMBLE_SKIN),$(eval $(call TRADEOFF_SETTING,neighbor_skin_diameters,$(s),impact.scene.neighbor_skin_diameters=$(s))))
-# The presets (params/preset/, README) other than the default, each a row of its own (value 0):
+# The presets (params/preset/, docs/speed-accuracy.md) other than the default, each a row of its own (value 0):
 # what `make PRESET=<name>` would run, measured against the default.
 TRADEOFF_PRESETS := $(filter-out default,$(basename $(notdir $(wildcard params/preset/*.toml))))
 $(foreach p,$(TRADEOFF_PRESETS),$(eval $(call TRADEOFF_SETTING,preset_$(p),0,,params/preset/$(p).toml)))

@@ -22,7 +22,7 @@ Macros: \\fsCrk{key}{speed} (speed as in the file names, 120 or 92.5, or `shown`
 --shown, the impact of the figures), keys in docs/report.md; the settings \\fsCrkOnsetMinCracks,
 \\fsCrkTimes, \\fsFdFractionPercent, \\fsFdMinBreaks, \\fsCrkBootstrap, \\fsCrkConfidencePercent;
 and \\fsCrackTimeTable, the per-speed table (label tab:cracktime). The table in Markdown goes to
---markdown (for the README) and to stdout.
+--markdown (for docs/results.md) and to stdout.
 """
 import math
 import os

@@ -15,7 +15,7 @@ each cell the mean over the realizations, \\pm the standard error sd/sqrt(R) (no
 dagger marks a cut-off at or after the end of at least one realization's run (its end values
 used: the run had stopped); a cell with fewer realizations than the speed (the contact time not
 measured) shows their number in parentheses. The same tables in Markdown go to --markdown (for
-the README) and to stdout. The file is \\input where the table goes (paper/report.tex,
+docs/results.md) and to stdout. The file is \\input where the table goes (paper/report.tex,
 subsection "Run length"), not in the preamble.
 """
 import math
