@@ -35,7 +35,9 @@ if(TARGET fragsim_io)
     fragsim/stagelib/calibration_artifact.cpp
     fragsim/stagelib/stage_main.cpp
     fragsim/stagelib/impact_artifacts.cpp
+    fragsim/stagelib/bond_config.cpp
     fragsim/stagelib/impact_config.cpp
+    fragsim/stagelib/pack_config.cpp
     fragsim/stagelib/fragments_artifact.cpp
     fragsim/stagelib/fit_artifact.cpp
     fragsim/stagelib/survey_artifact.cpp

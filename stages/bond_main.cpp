@@ -5,10 +5,9 @@
 #include <sstream>
 #include <numbers>
 
-#include "fragsim/engine/timestep.hpp"
 #include "fragsim/engine/weibull.hpp"
 #include "fragsim/specimen/bonding.hpp"
-#include "fragsim/stagelib/material.hpp"
+#include "fragsim/stagelib/bond_config.hpp"
 #include "fragsim/stagelib/specimen_artifacts.hpp"
 #include "fragsim/stagelib/stage_main.hpp"
 
@@ -18,7 +17,6 @@ namespace {
 constexpr std::size_t kMinSpecimenSpheres = 8;
 constexpr double kSolidFractionRange[2] = {0.4, 0.8};
 }  // namespace
-using io::Range;
 
 int main(int argc, char** argv) {
   std::string shape;
@@ -31,30 +29,15 @@ int main(int argc, char** argv) {
       },
       [&](const stagelib::StageArgs& args, stagelib::CostNotes& /*cost*/) {
         const io::ParamSet set = stagelib::load_stage_params(args);
-        io::ParamReader r(set, stagelib::stage_param_scope("bond", shape));
-        const stagelib::Material m = stagelib::read_material(r);
-        const double max_length_factor = r.require<double>("bonding.delaunay.max_length_factor", Range::at_least(1.0));  // touching spheres are R_i + R_j apart
-        specimen::StiffeningPhase stiff;
-        stiff.final_law = m.beam;
-        stiff.initial_modulus_fraction = r.require<double>("bonding.stiffening.initial_modulus_fraction", Range::open(0, 1));
-        stiff.ramp_steps = r.require<std::int64_t>("bonding.stiffening.ramp_steps", Range::closed(0, kMaxRunSteps));
-        stiff.relax_steps = r.require<std::int64_t>("bonding.stiffening.relax_steps", Range::closed(0, kMaxRunSteps));
-        stiff.drag_rate_1_s = r.require<double>("bonding.stiffening.drag_rate_1_s", Range::at_least(0));
-        stiff.dt_fraction = r.require<double>("bonding.stiffening.dt_fraction", Range::open(0, 1));
-        const auto rest_steps = r.require<std::int64_t>("bonding.rest_check.steps", Range::closed(0, kMaxRunSteps));
-        const double rest_dt_fraction = r.require<double>("bonding.rest_check.dt_fraction", Range::open(0, 1));
-        const std::string key = "bonding." + shape;
-        Vec3 size;
-        if (shape == "sphere") {
-          size = Vec3::Constant(r.require<double>(key + ".diameter_m", Range::greater_than(0)));
-        } else {
-          const auto edges = r.require<std::vector<double>>(key + ".size_m", Range::greater_than(0));
-          if (edges.size() != 3)
-            r.reject(key + ".size_m", "3 edge lengths [x, y, z] in m", std::to_string(edges.size()) + " values");
-          size = Vec3(edges[0], edges[1], edges[2]);
-        }
-        const auto threshold_seed = static_cast<std::uint64_t>(r.require<std::int64_t>(key + ".threshold_seed", Range::at_least(0)));
-        r.finish();
+        io::ParamReader r(set, stagelib::BondStageConfig::scope(shape));
+        const stagelib::BondStageConfig cfg = stagelib::read_bond_config(r, shape);
+        const stagelib::Material& m = cfg.material;
+        const double max_length_factor = cfg.max_length_factor;
+        specimen::StiffeningPhase stiff = cfg.stiffening;  // gains the agglomerate's field below
+        const std::int64_t rest_steps = cfg.rest_steps;
+        const double rest_dt_fraction = cfg.rest_dt_fraction;
+        const Vec3 size = cfg.size_m;
+        const std::uint64_t threshold_seed = cfg.threshold_seed;
 
         const io::ArtifactReader in(args.inputs.at(0), stagelib::kAgglomerateSchema, stagelib::kAgglomerateVersion);
         stagelib::Agglomerate agg = stagelib::read_agglomerate(in);
@@ -63,7 +46,7 @@ int main(int argc, char** argv) {
           throw io::ArtifactError(in.path().string() + ": attribute 'shape' of '/': packed for the " + agg.shape +
                                   " specimen, but bond was asked for --specimen " + shape);
         // The shape must lie inside the agglomerate, or it keeps every sphere of a rough ball.
-        const std::string shape_key = key + (shape == "sphere" ? ".diameter_m" : ".size_m");
+        const std::string& shape_key = cfg.size_key;
         {
           const Vec3 c = specimen::centre_of_mass(agg.particles);
           double farthest = 0.0;

@@ -1,14 +1,12 @@
 // pack: gas -> centripetal compaction (SPEC §2.1–2.2). Writes the agglomerate artifact.
 #include <cstdio>
 
-#include "fragsim/engine/timestep.hpp"
 #include "fragsim/specimen/packing.hpp"
-#include "fragsim/stagelib/material.hpp"
+#include "fragsim/stagelib/pack_config.hpp"
 #include "fragsim/stagelib/specimen_artifacts.hpp"
 #include "fragsim/stagelib/stage_main.hpp"
 
 using namespace fragsim;
-using io::Range;
 
 int main(int argc, char** argv) {
   std::string shape;
@@ -20,40 +18,14 @@ int main(int argc, char** argv) {
       },
       [&](const stagelib::StageArgs& args, stagelib::CostNotes& cost) {
         const io::ParamSet set = stagelib::load_stage_params(args);
-        io::ParamReader r(set, stagelib::stage_param_scope("pack", shape));
-        stagelib::Material m{};
-        stagelib::read_particles(r, m);
-        const std::string key = "packing." + shape;
-        specimen::SphereMix mix{static_cast<int>(r.require<std::int64_t>(key + ".count", Range::closed(8, 2e7))),
-                                m.particle_diameter_large_m, m.particle_diameter_ratio, m.particle_density_kg_m3};
-        const auto seed = static_cast<std::uint64_t>(r.require<std::int64_t>(key + ".seed", Range::at_least(0)));
-        specimen::GasPhase gas;
-        gas.box_volume_factor = r.require<double>("packing.gas.box_volume_factor", Range::greater_than(2));
-        gas.speed_m_s = r.require<double>("packing.gas.speed_m_s", Range::greater_than(0));
-        gas.steps = r.require<std::int64_t>("packing.gas.steps", Range::closed(0, kMaxRunSteps));
-        gas.dt_fraction = r.require<double>("packing.gas.dt_fraction", Range::open(0, 1));
-        gas.skin_diameters = r.require<double>("packing.gas.skin_diameters", Range::greater_than(0));
-        gas.sort_interval_steps = r.require<std::int64_t>("packing.gas.sort_interval_steps", Range::at_least(0));
-        specimen::CompactionPhase c;
-        c.acceleration_m_s2 = r.require<double>("packing.compaction.acceleration_m_s2", Range::greater_than(0));
-        c.core_radius_diameters = r.require<double>("packing.compaction.core_radius_diameters", Range::at_least(0));
-        c.damping_normal = r.require<double>("packing.compaction.damping_normal", Range::at_least(0));
-        c.friction_coefficient = r.require<double>("packing.compaction.friction_coefficient", Range::at_least(0));
-        c.drag_rate_1_s = r.require<double>("packing.compaction.drag_rate_1_s", Range::at_least(0));
-        c.stop_speed_m_s = r.require<double>("packing.compaction.stop_speed_m_s", Range::greater_than(0));
-        c.min_steps = r.require<std::int64_t>("packing.compaction.min_steps", Range::closed(0, kMaxRunSteps));
-        c.max_steps = r.require<std::int64_t>("packing.compaction.max_steps", Range::closed(1, kMaxRunSteps));
-        c.dt_fraction = r.require<double>("packing.compaction.dt_fraction", Range::open(0, 1));
-        c.skin_diameters = r.require<double>("packing.compaction.skin_diameters", Range::greater_than(0));
-        c.sort_interval_steps = r.require<std::int64_t>("packing.compaction.sort_interval_steps", Range::at_least(0));
-        if (c.min_steps > c.max_steps)
-          r.reject("packing.compaction.min_steps", "at most packing.compaction.max_steps = " + std::to_string(c.max_steps),
-                   std::to_string(c.min_steps));
-        r.finish();
+        io::ParamReader r(set, stagelib::PackStageConfig::scope(shape));
+        const stagelib::PackStageConfig cfg = stagelib::read_pack_config(r, shape);
+        const stagelib::Material& m = cfg.material;
+        const std::uint64_t seed = cfg.seed;
 
         const specimen::PackingResult result = [&] {
           try {
-            return specimen::pack(mix, m.sphere_contact().effective_modulus_Pa, gas, c, seed,
+            return specimen::pack(cfg.mix, m.sphere_contact().effective_modulus_Pa, cfg.gas, cfg.compaction, seed,
                                   stagelib::progress_printer("pack"));
           } catch (const specimen::PackingError& e) {  // name the parameter behind it
             r.refuse("packing." + e.field(), e.what());

@@ -1,6 +1,8 @@
 #include "fragsim/stagelib/stage_main.hpp"
 
+#include "fragsim/stagelib/bond_config.hpp"
 #include "fragsim/stagelib/impact_config.hpp"
+#include "fragsim/stagelib/pack_config.hpp"
 
 #include <omp.h>
 
@@ -16,7 +18,9 @@
 #include <memory>
 
 #include "fragsim/io/code_version.hpp"
+#include "fragsim/stagelib/bond_config.hpp"
 #include "fragsim/stagelib/impact_config.hpp"
+#include "fragsim/stagelib/pack_config.hpp"
 #include "fragsim/util/progress.hpp"
 
 namespace fragsim::stagelib {
@@ -136,9 +140,8 @@ std::vector<std::string> stage_param_scope(std::string_view stage, std::string_v
   const std::string v(variant);
   if ((stage == "pack" || stage == "bond") && v != "sphere" && v != "bar")
     throw std::invalid_argument("stage '" + std::string(stage) + "' needs the specimen (sphere or bar), got '" + v + "'");
-  if (stage == "pack") return {"particles", "packing.gas", "packing.compaction", "packing." + v};
-  if (stage == "bond")
-    return {"particles", "beams", "bonding.delaunay", "bonding.stiffening", "bonding.rest_check", "bonding." + v};
+  if (stage == "pack") return PackStageConfig::scope(v);
+  if (stage == "bond") return BondStageConfig::scope(v);
   if (stage == "calibrate") return {"particles", "beams", "calibrate.test", "calibrate.analysis", "calibrate.targets", "calibrate.loop"};
   if (stage == "survey")
     return {"particles", "beams", "calibrate.test", "calibrate.analysis", "calibrate.targets", "calibrate.survey"};
