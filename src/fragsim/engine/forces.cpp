@@ -142,9 +142,11 @@ void evaluate_pair_contacts(const HertzContactLaw& law, const BeamLanes<kBeamBat
 }
 
 namespace {
-/// The ends' velocities, spins, radii and masses of the batch's intact lanes (the rest idle).
-void gather_pair_contacts(const ParticleStore& p, const BeamStore& b, std::int64_t first, int lanes,
-                          PairContactLanes<kBeamBatch>& c) {
+/// The ends' velocities, spins, radii and masses of the batch's intact lanes whose ends overlap
+/// (the rest idle, and not gathered); returns how many overlap.
+int gather_pair_contacts(const ParticleStore& p, const BeamStore& b, std::int64_t first, int lanes,
+                         const BeamBatch& ends, PairContactLanes<kBeamBatch>& c) {
+  int touching = 0;
   for (int l = 0; l < kBeamBatch; ++l) {
     const std::int64_t k = first + l;
     if (l >= lanes || !b.intact[k]) {
@@ -152,6 +154,13 @@ void gather_pair_contacts(const ParticleStore& p, const BeamStore& b, std::int64
       continue;
     }
     const std::int32_t i = b.end_i[k], j = b.end_j[k];
+    const double rx = ends.xj[0][l] - ends.xi[0][l], ry = ends.xj[1][l] - ends.xi[1][l], rz = ends.xj[2][l] - ends.xi[2][l];
+    const double reach = p.radius_m[i] + p.radius_m[j];
+    if (!(rx * rx + ry * ry + rz * rz < reach * reach)) {  // the lanes' own test, on the same numbers
+      c.set_idle(l);
+      continue;
+    }
+    ++touching;
     for (int d = 0; d < 3; ++d) {
       c.velocity_i[d][l] = p.velocity_m_s[i][d];
       c.velocity_j[d][l] = p.velocity_m_s[j][d];
@@ -163,6 +172,7 @@ void gather_pair_contacts(const ParticleStore& p, const BeamStore& b, std::int64
     c.mass_i[l] = p.mass_kg[i];
     c.mass_j[l] = p.mass_kg[j];
   }
+  return touching;
 }
 }  // namespace
 
@@ -234,8 +244,10 @@ std::size_t ForceField::beam_phase(ParticleStore& p, BeamStore& b, double time_s
         if (intact == 0 && !pair_contacts) continue;  // all broken, nothing to do
         if (intact > 0) evaluate_batch(constants, batch);
         if (intact > 0 && bonded_contacts) {
-          gather_pair_contacts(p, b, k0, lanes, contacts);
-          evaluate_pair_contacts(*model_.contacts, batch, contacts);
+          if (gather_pair_contacts(p, b, k0, lanes, batch, contacts) > 0)
+            evaluate_pair_contacts(*model_.contacts, batch, contacts);
+          else
+            for (int l = 0; l < kBeamBatch; ++l) contacts.touching[l] = 0.0;
         }
         for (int l = 0; l < lanes; ++l) {
           const std::int64_t k = k0 + l;
