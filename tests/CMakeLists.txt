@@ -1,4 +1,6 @@
 include(GoogleTest)
+# tests/ itself: the headers shared by several test files (support/study_constants.hpp).
+include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 function(fragsim_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE fragsim_engine GTest::gtest_main)

@@ -16,16 +16,18 @@
 
 #include "fragsim/engine/beams.hpp"
 #include "fragsim/engine/vec.hpp"
+#include "support/study_constants.hpp"
 
 namespace beam_test {
 
 using namespace fragsim;
 
 inline constexpr double kEps = std::numeric_limits<double>::epsilon();  // 2.2e-16
-inline constexpr double kD = 0.5e-3;   // beam diameter (m)
-inline constexpr double kE = 6e9;      // E_b (Pa)
-inline constexpr double kG = 6e9;      // G_b (Pa)
-inline constexpr double kL = 0.5e-3;   // rest length (m)
+// The study's beam (SPEC §3, support/study_constants.hpp), short names for the formulas.
+inline constexpr double kD = fragsim::test::kBeamDiameter_m;        // beam diameter (m)
+inline constexpr double kE = fragsim::test::kBeamYoungsModulus_Pa;  // E_b (Pa)
+inline constexpr double kG = fragsim::test::kBeamShearModulus_Pa;   // G_b (Pa)
+inline constexpr double kL = fragsim::test::kBeamLength_m;          // rest length (m)
 
 inline BeamLaw study_law(BendingVariant v, bool compression_breaks = false) {
   return BeamLaw{kE, kG, BeamSection{kD}, v, compression_breaks};

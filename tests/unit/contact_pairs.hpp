@@ -10,17 +10,20 @@
 
 #include "fragsim/engine/contact.hpp"
 #include "fragsim/engine/vec.hpp"
+#include "support/study_constants.hpp"
 
 namespace contact_test {
 
 using namespace fragsim;
 
 inline constexpr double kEps = std::numeric_limits<double>::epsilon();
-// Study values (SPEC §3): E_p = 3 GPa, D1 = 0.5 mm, D2 = 0.95 D1, rho = 3000, E_w = 70 GPa, mu = 1,
-// gamma_n = 0.25, gamma_t = 0.05. Poisson ratios are not in the table: nu_p = 0.2, nu_w = 0.3.
-inline constexpr double kEp = 3e9, kNup = 0.2, kEw = 70e9, kNuw = 0.3;
-inline constexpr double kR1 = 0.25e-3, kR2 = 0.95 * 0.25e-3;
-inline constexpr double kRho = 3000.0;
+// Study values (SPEC §3, support/study_constants.hpp): E_p = 3 GPa, D1 = 0.5 mm, D2 = 0.95 D1,
+// rho = 3000, E_w = 70 GPa, mu = 1, gamma_n = 0.25, gamma_t = 0.05. Poisson ratios are not in the
+// table: nu_p = 0.2 (params/particles.toml) and, a choice of these tests, nu_w = 0.3.
+inline constexpr double kEp = fragsim::test::kParticleHertzModulus_Pa, kNup = fragsim::test::kParticlePoisson;
+inline constexpr double kEw = fragsim::test::kPlateModulus_Pa, kNuw = 0.3;
+inline constexpr double kR1 = fragsim::test::kR1_m, kR2 = fragsim::test::kDiameterRatio * fragsim::test::kR1_m;
+inline constexpr double kRho = fragsim::test::kDensity_kg_m3;
 
 inline double mass_of(double R) { return kRho * 4.0 / 3.0 * std::numbers::pi * R * R * R; }
 

@@ -14,12 +14,13 @@
 #include "fragsim/engine/beams.hpp"
 #include "fragsim/engine/forces.hpp"
 #include "fragsim/engine/lattice.hpp"
+#include "support/study_constants.hpp"
 
 using namespace fragsim;
 
 namespace {
 
-constexpr double kD = 0.5e-3, kL = 0.5e-3;
+constexpr double kD = test::kBeamDiameter_m, kL = test::kBeamLength_m;  // the study's beam (SPEC §3)
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 bool same_bits(const Vec3& a, const Vec3& b) {

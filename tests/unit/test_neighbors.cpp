@@ -12,12 +12,13 @@
 
 #include "fragsim/engine/neighbors.hpp"
 #include "fragsim/engine/particles.hpp"
+#include "support/study_constants.hpp"
 
 using namespace fragsim;
 
 namespace {
 
-constexpr double kR = 0.25e-3;  // D1/2 (SPEC §3)
+constexpr double kR = test::kR1_m;  // D1/2 (SPEC §3)
 
 /// Brute-force list, with the same comparison as the definition (squared distance of x_j - x_i
 /// against the squared cut-off), so that ties round identically.

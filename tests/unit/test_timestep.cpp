@@ -23,14 +23,16 @@
 #include "fragsim/engine/particles.hpp"
 #include "fragsim/engine/simulation.hpp"
 #include "fragsim/engine/timestep.hpp"
+#include "support/study_constants.hpp"
 
 using namespace fragsim;
 
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
-// Study values (SPEC §3).
-constexpr double kD = 0.5e-3, kE = 6e9, kG = 6e9, kL = 0.5e-3, kR = 0.25e-3, kRho = 3000.0;
+// Study values (SPEC §3, support/study_constants.hpp), short names for the formulas below.
+constexpr double kD = test::kBeamDiameter_m, kE = test::kBeamYoungsModulus_Pa, kG = test::kBeamShearModulus_Pa;
+constexpr double kL = test::kBeamLength_m, kR = test::kR1_m, kRho = test::kDensity_kg_m3;
 
 BeamLaw study_law(BendingVariant v) { return BeamLaw{kE, kG, BeamSection{kD}, v}; }
 const char* name_of(BendingVariant v) {

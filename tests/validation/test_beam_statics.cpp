@@ -39,17 +39,17 @@
 #include "fragsim/engine/forces.hpp"
 #include "fragsim/engine/lattice.hpp"
 #include "fragsim/engine/particles.hpp"
+#include "support/study_constants.hpp"
 
 using namespace fragsim;
+using namespace fragsim::test;  // the study's constants (support/study_constants.hpp)
 
 namespace {
 
-// The study's beams (SPEC §3): E_b = G_b = 6 GPa, d = 0.5 mm, L = 0.5 mm; spheres of D = 0.5 mm.
-constexpr double kE = 6e9, kG = 6e9, kDiameter = 0.5e-3, kL0 = 0.5e-3;
-constexpr double kRadius = 0.25e-3, kDensity = 3000.0;
+// The study's beams and spheres (SPEC §3): support/study_constants.hpp.
 
 BeamLaw study_law(BendingVariant v = BendingVariant::euler_bernoulli) {
-  BeamLaw law{kE, kG, BeamSection{kDiameter}};
+  BeamLaw law{kBeamYoungsModulus_Pa, kBeamShearModulus_Pa, BeamSection{kBeamDiameter_m}};
   law.variant = v;
   return law;
 }
@@ -69,19 +69,19 @@ struct StaticSolution {
 };
 
 StaticSolution solve_cantilever(int n_beams, const BeamLaw& law, const TipLoad& load) {
-  BondedSpecimen s = straight_chain(n_beams + 1, kL0, kRadius, kDensity);
+  BondedSpecimen s = straight_chain(n_beams + 1, kBeamLength_m, kR1_m, kDensity_kg_m3);
   ParticleStore& p = s.particles;
   p.mobility[0] = Mobility::driven;  // the clamp: never moved by the solver
   ForceModel model;
   model.beams = law;
   model.breaking = false;
-  ForceField field(model, p, s.beams, 0.1 * kRadius);
+  ForceField field(model, p, s.beams, 0.1 * kR1_m);
 
   const int n_free = n_beams;  // spheres 1..n_beams
   const int n_dof = 6 * n_free;
   const std::vector<Vec3> x0 = p.position_m;
   const std::vector<Quat> q0 = p.orientation;
-  const double length = n_beams * kL0;
+  const double length = n_beams * kBeamLength_m;
   // DOF scaling: translations in units of L, so both blocks are O(rotation).
   auto apply = [&](const Eigen::VectorXd& u) {
     for (int k = 0; k < n_free; ++k) {
@@ -159,8 +159,8 @@ struct Section {
   double EA, EI, GJ;
 };
 Section section_stiffness() {
-  const BeamSection s{kDiameter};
-  return {kE * s.area_m2(), kE * s.second_moment_m4(), kG * s.polar_moment_m4()};
+  const BeamSection s{kBeamDiameter_m};
+  return {kBeamYoungsModulus_Pa * s.area_m2(), kBeamYoungsModulus_Pa * s.second_moment_m4(), kBeamShearModulus_Pa * s.polar_moment_m4()};
 }
 
 constexpr double kRelTol = 1e-6;   // see the error budget at the top (task bound: 5e-3)
@@ -182,14 +182,14 @@ class BeamStaticsCantilever : public ::testing::TestWithParam<int> {};
 TEST_P(BeamStaticsCantilever, AxialStiffnessIsEAoverL) {
   const int n = GetParam();
   const Section sec = section_stiffness();
-  const double L = n * kL0;
+  const double L = n * kBeamLength_m;
   const double F = 1e-4 * sec.EA;  // strain 1e-4
   const StaticSolution sol = solve_cantilever(n, study_law(), TipLoad{Vec3(F, 0, 0), Vec3::Zero()});
   ASSERT_TRUE(sol.converged) << "residual " << sol.residual;
   report("axial", n, "tip u", sol.displacement[n].x(), F * L / sec.EA);
   report("axial", n, "stiffness F/u", F / sol.displacement[n].x(), sec.EA / L);
   for (int k = 1; k <= n; ++k) {
-    const double x = k * kL0;
+    const double x = k * kBeamLength_m;
     expect_rel(sol.displacement[k].x(), F * x / sec.EA, "u (P2)", k);  // (P2): F = EA eps
     EXPECT_LT(sol.displacement[k].tail<2>().norm(), kZeroTol * sol.displacement[k].x());
     EXPECT_LT(sol.rotation[k].norm() * L, kZeroTol * sol.displacement[k].x());
@@ -201,7 +201,7 @@ TEST_P(BeamStaticsCantilever, AxialStiffnessIsEAoverL) {
 TEST_P(BeamStaticsCantilever, TipForceDeflectionAndRotation) {
   const int n = GetParam();
   const Section sec = section_stiffness();
-  const double L = n * kL0;
+  const double L = n * kBeamLength_m;
   const double F = 2.0 * sec.EI * 1e-4 / (L * L);  // tip rotation 1e-4 rad
   for (int axis : {1, 2}) {
     Vec3 force = Vec3::Zero();
@@ -214,7 +214,7 @@ TEST_P(BeamStaticsCantilever, TipForceDeflectionAndRotation) {
     report(label, n, "tip deflection", sol.displacement[n][axis], F * L * L * L / (3.0 * sec.EI));
     report(label, n, "tip rotation", sign * sol.rotation[n][rot_axis], F * L * L / (2.0 * sec.EI));
     for (int k = 1; k <= n; ++k) {
-      const double x = k * kL0;
+      const double x = k * kBeamLength_m;
       // (P3), EB element exact at the nodes.
       expect_rel(sol.displacement[k][axis], F * x * x * (3.0 * L - x) / (6.0 * sec.EI), "deflection", k);
       expect_rel(sign * sol.rotation[k][rot_axis], F * x * (2.0 * L - x) / (2.0 * sec.EI), "rotation", k);
@@ -231,7 +231,7 @@ TEST_P(BeamStaticsCantilever, TipForceDeflectionAndRotation) {
 TEST_P(BeamStaticsCantilever, TipMomentRotationAndDeflection) {
   const int n = GetParam();
   const Section sec = section_stiffness();
-  const double L = n * kL0;
+  const double L = n * kBeamLength_m;
   const double M = sec.EI * 1e-4 / L;  // tip rotation 1e-4 rad
   for (int axis : {2, 1}) {  // moment about z bends in x–y; about y bends in x–z
     Vec3 moment = Vec3::Zero();
@@ -244,7 +244,7 @@ TEST_P(BeamStaticsCantilever, TipMomentRotationAndDeflection) {
     report(label, n, "tip rotation", sol.rotation[n][axis], M * L / sec.EI);
     report(label, n, "tip deflection", sign * sol.displacement[n][defl_axis], M * L * L / (2.0 * sec.EI));
     for (int k = 1; k <= n; ++k) {
-      const double x = k * kL0;
+      const double x = k * kBeamLength_m;
       expect_rel(sol.rotation[k][axis], M * x / sec.EI, "rotation", k);
       expect_rel(sign * sol.displacement[k][defl_axis], M * x * x / (2.0 * sec.EI), "deflection", k);
       const double th = std::abs(sol.rotation[k][axis]);
@@ -257,14 +257,14 @@ TEST_P(BeamStaticsCantilever, TipMomentRotationAndDeflection) {
 TEST_P(BeamStaticsCantilever, TwistIsTLoverGJ) {
   const int n = GetParam();
   const Section sec = section_stiffness();
-  const double L = n * kL0;
+  const double L = n * kBeamLength_m;
   const double T = sec.GJ * 1e-4 / L;  // twist 1e-4 rad
   const StaticSolution sol = solve_cantilever(n, study_law(), TipLoad{Vec3::Zero(), Vec3(T, 0, 0)});
   ASSERT_TRUE(sol.converged) << "residual " << sol.residual;
   report("torque", n, "tip twist", sol.rotation[n].x(), T * L / sec.GJ);
   report("torque", n, "torsional stiffness T/phi", T / sol.rotation[n].x(), sec.GJ / L);
   for (int k = 1; k <= n; ++k) {
-    const double x = k * kL0;
+    const double x = k * kBeamLength_m;
     expect_rel(sol.rotation[k].x(), T * x / sec.GJ, "twist (P4)", k);
     const double phi = sol.rotation[k].x();
     EXPECT_LT(sol.rotation[k].tail<2>().norm(), kZeroTol * phi);
@@ -282,7 +282,7 @@ INSTANTIATE_TEST_SUITE_P(BeamStatics, BeamStaticsCantilever, ::testing::Values(1
 /// Literal (0.75, -0.5): v = F L^3/(1.3333 EI), 2.25 times softer, but the same tip rotation F L^2/(2EI).
 TEST(BeamStaticsVariant, StudyLiteralIsSofterInDeflectionSameTipRotation) {
   const Section sec = section_stiffness();
-  const double L = kL0;
+  const double L = kBeamLength_m;
   const double F = 2.0 * sec.EI * 1e-4 / (L * L);
   const StaticSolution eb = solve_cantilever(1, study_law(), TipLoad{Vec3(0, F, 0), Vec3::Zero()});
   const StaticSolution lit =

@@ -28,15 +28,14 @@
 #include "fragsim/engine/lattice.hpp"
 #include "fragsim/engine/simulation.hpp"
 #include "fragsim/engine/weibull.hpp"
+#include "support/study_constants.hpp"
 
 using namespace fragsim;
+using namespace fragsim::test;  // the study's constants (support/study_constants.hpp)
 
 namespace {
 
-// SPEC §3 (Table 1).
-constexpr double kYoung = 6e9, kShear = 6e9, kBeamDiameter = 0.5e-3;
-constexpr double kD1 = 0.5e-3, kDensity = 3000.0;
-constexpr double kParticleModulus = 3e9, kPlateModulus = 70e9, kPoisson = 0.2;
+// SPEC §3 (Table 1): support/study_constants.hpp.
 constexpr double kImpactSpeed = 100.0;
 constexpr int kCells = 11;  // 4 * 11^3 = 5324 spheres
 constexpr long kSteps = 1000;
@@ -52,33 +51,33 @@ struct Scene {
 /// rest in that configuration (SPEC §2.3), thresholds from (P6) with k = 3, then every sphere
 /// moving at -100 m/s along z just above the plate.
 Scene make_scene(std::uint64_t seed) {
-  BondedSpecimen s = fcc_block(kCells, kCells, kCells, kD1, 0.5 * kD1, kDensity);
+  BondedSpecimen s = fcc_block(kCells, kCells, kCells, kD1_m, 0.5 * kD1_m, kDensity_kg_m3);
   auto& p = s.particles;
   std::mt19937_64 gen(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const Quat tilt = quat_from_rotation_vector(Vec3(0.12, 0.17, 0.05));
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const double r = (gen() & 1) ? 0.5 * kD1 : 0.475 * kD1;
+    const double r = (gen() & 1) ? 0.5 * kD1_m : 0.475 * kD1_m;
     p.radius_m[i] = r;
-    p.mass_kg[i] = kDensity * (4.0 / 3.0) * std::numbers::pi * r * r * r;
+    p.mass_kg[i] = kDensity_kg_m3 * (4.0 / 3.0) * std::numbers::pi * r * r * r;
     p.inertia_kg_m2[i] = 0.4 * p.mass_kg[i] * r * r;
-    p.position_m[i] = tilt * (p.position_m[i] + 0.02 * kD1 * Vec3(u(gen), u(gen), u(gen)));
+    p.position_m[i] = tilt * (p.position_m[i] + 0.02 * kD1_m * Vec3(u(gen), u(gen), u(gen)));
   }
   s.beams.reset_rest_state(p);
-  draw_thresholds(s.beams, WeibullDistribution{0.02, 3.0},
-                  WeibullDistribution{3.0 * std::numbers::pi / 180.0, 3.0}, seed);
+  draw_thresholds(s.beams, WeibullDistribution{kStrainScale, kWeibullShapeStrong},
+                  WeibullDistribution{kRotationScale_rad, kWeibullShapeStrong}, seed);
   double z_min = 1e300;
   for (std::size_t i = 0; i < p.size(); ++i) z_min = std::min(z_min, p.position_m[i].z() - p.radius_m[i]);
   for (auto& v : p.velocity_m_s) v = Vec3(0.0, 0.0, -kImpactSpeed);
 
   Scene scene{std::move(s.particles), std::move(s.beams), {}};
-  scene.model.beams = BeamLaw{kYoung, kShear, BeamSection{kBeamDiameter}};
+  scene.model.beams = BeamLaw{kBeamYoungsModulus_Pa, kBeamShearModulus_Pa, BeamSection{kBeamDiameter_m}};
   scene.model.breaking = true;
-  HertzContactLaw contact{kParticleModulus / (1.0 - kPoisson * kPoisson), 0.25, 0.05, 1.0};
+  HertzContactLaw contact{kParticleHertzModulus_Pa / (1.0 - kParticlePoisson * kParticlePoisson), 0.25, 0.05, 1.0};
   scene.model.contacts = contact;
   Plate plate;
-  plate.top_z_m = z_min - 1e-3 * kD1;  // first touch after ~5 ns
-  plate.law = HertzContactLaw{effective_modulus(kParticleModulus, kPoisson, kPlateModulus, kPoisson), 0.25, 0.05, 1.0};
+  plate.top_z_m = z_min - 1e-3 * kD1_m;  // first touch after ~5 ns
+  plate.law = HertzContactLaw{effective_modulus(kParticleHertzModulus_Pa, kParticlePoisson, kPlateModulus_Pa, kPlatePoisson), 0.25, 0.05, 1.0};
   scene.model.plate = plate;
   return scene;
 }
@@ -89,7 +88,7 @@ Scene make_scene(std::uint64_t seed) {
 SimulationConfig config_for(const Scene& s, IntegratorKind kind) {
   SimulationConfig cfg;
   cfg.integrator = IntegratorKind::gear_pc6;
-  cfg.contact_overlap_ref_m = 0.05 * kD1;  // contacts up to 5 % of D1 enter the critical step
+  cfg.contact_overlap_ref_m = 0.05 * kD1_m;  // contacts up to 5 % of D1 enter the critical step
   cfg.contacts_per_sphere = 2;
   cfg.dt_s = 1e-15;
   const Simulation probe(s.particles, s.beams, s.model, cfg);
@@ -271,10 +270,10 @@ TEST(DeterminismImpact, InvariantUnderReorderAndEndSwap) {
                 to_string(kind).data(), dr.x, dr.v, dr.q, dr.w, ds.x, ds.v, ds.q, ds.w, base.breaks.size(),
                 r.breaks.size(), s.breaks.size());
     for (const Deviation& d : {dr, ds}) {
-      EXPECT_LT(d.x, kRoundingTol * kD1);
+      EXPECT_LT(d.x, kRoundingTol * kD1_m);
       EXPECT_LT(d.v, kRoundingTol * kImpactSpeed);
       EXPECT_LT(d.q, kRoundingTol);
-      EXPECT_LT(d.w, kRoundingTol * kImpactSpeed / kD1);
+      EXPECT_LT(d.w, kRoundingTol * kImpactSpeed / kD1_m);
     }
     // Permuting storage must actually change the arithmetic somewhere (else "to rounding" is untested).
     EXPECT_GT(dr.v + ds.v, 0.0);

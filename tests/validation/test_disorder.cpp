@@ -14,14 +14,15 @@
 
 #include "fragsim/engine/beams.hpp"
 #include "fragsim/engine/weibull.hpp"
+#include "support/study_constants.hpp"
 
 using namespace fragsim;
+using namespace fragsim::test;  // the study's constants (support/study_constants.hpp)
 
 namespace {
 
 constexpr std::size_t kBeams = 100000;
-constexpr double kEps0 = 0.02;                              // SPEC §3
-constexpr double kTheta0 = 3.0 * std::numbers::pi / 180.0;  // 3 deg
+// eps0 and theta0 of the study (SPEC §3): kStrainScale, kRotationScale_rad (support/study_constants.hpp).
 
 /// A store of n beams (only the threshold arrays matter to draw_thresholds).
 BeamStore beams_for_thresholds(std::size_t n) {
@@ -92,7 +93,7 @@ void check_sample(const char* what, const std::vector<double>& x, const WeibullD
 
 TEST(DisorderWeibull, ThresholdsPassKolmogorovSmirnovAndMean) {
   for (double k : {3.0, 10.0}) {
-    const WeibullDistribution strain{kEps0, k}, rotation{kTheta0, k};
+    const WeibullDistribution strain{kStrainScale, k}, rotation{kRotationScale_rad, k};
     for (std::uint64_t seed : {20080101ull, 987654321ull}) {
       BeamStore b = beams_for_thresholds(kBeams);
       draw_thresholds(b, strain, rotation, seed);
@@ -106,9 +107,9 @@ TEST(DisorderWeibull, ThresholdsPassKolmogorovSmirnovAndMean) {
 // integral of the density so that the KS test is against (P6) and not only against itself.
 TEST(DisorderWeibull, CdfIsTheIntegralOfP6) {
   for (double k : {3.0, 10.0}) {
-    const WeibullDistribution w{kEps0, k};
-    auto pdf = [&](double x) { return (k / kEps0) * std::pow(x / kEps0, k - 1.0) * std::exp(-std::pow(x / kEps0, k)); };
-    for (double x : {0.5 * kEps0, kEps0, 1.5 * kEps0}) {
+    const WeibullDistribution w{kStrainScale, k};
+    auto pdf = [&](double x) { return (k / kStrainScale) * std::pow(x / kStrainScale, k - 1.0) * std::exp(-std::pow(x / kStrainScale, k)); };
+    for (double x : {0.5 * kStrainScale, kStrainScale, 1.5 * kStrainScale}) {
       const int m = 20000;  // Simpson on [0, x]
       double s = pdf(0.0) + pdf(x);
       for (int i = 1; i < m; ++i) s += (i % 2 ? 4.0 : 2.0) * pdf(x * i / m);
@@ -119,7 +120,7 @@ TEST(DisorderWeibull, CdfIsTheIntegralOfP6) {
 }
 
 TEST(DisorderWeibull, SameSeedSameSequenceDifferentSeedsDiffer) {
-  const WeibullDistribution strain{kEps0, 3.0}, rotation{kTheta0, 3.0};
+  const WeibullDistribution strain{kStrainScale, 3.0}, rotation{kRotationScale_rad, 3.0};
   BeamStore a = beams_for_thresholds(kBeams), b = beams_for_thresholds(kBeams), c = beams_for_thresholds(kBeams);
   draw_thresholds(a, strain, rotation, 42);
   draw_thresholds(b, strain, rotation, 42);
@@ -147,20 +148,20 @@ TEST(DisorderWeibull, FixedSeedSequenceIsPinnedToMt19937_64) {
     EXPECT_EQ(r.next_u64(), 9981545732273789042ull);
   }
   const std::uint64_t seed = 20080101;
-  const WeibullDistribution strain{kEps0, 3.0}, rotation{kTheta0, 10.0};
+  const WeibullDistribution strain{kStrainScale, 3.0}, rotation{kRotationScale_rad, 10.0};
   BeamStore b = beams_for_thresholds(16);
   draw_thresholds(b, strain, rotation, seed);
   std::mt19937_64 e(seed);
   auto uniform = [&] { return static_cast<double>(e() >> 11) * 0x1.0p-53; };
   for (std::size_t k = 0; k < b.size(); ++k) {
     const double u1 = uniform(), u2 = uniform();
-    const double eps = kEps0 * std::pow(-std::log1p(-u1), 1.0 / 3.0);
-    const double theta = kTheta0 * std::pow(-std::log1p(-u2), 1.0 / 10.0);
+    const double eps = kStrainScale * std::pow(-std::log1p(-u1), 1.0 / 3.0);
+    const double theta = kRotationScale_rad * std::pow(-std::log1p(-u2), 1.0 / 10.0);
     if (k < 4) std::printf("[Disorder pinned] beam %zu: eps_th %.17g theta_th %.17g\n", k, b.strain_threshold[k], b.rotation_threshold_rad[k]);
     EXPECT_EQ(b.strain_threshold[k], eps) << k;
     EXPECT_EQ(b.rotation_threshold_rad[k], theta) << k;
     // Same values with a naive 1 - u (no log1p): equal to ~1e-15 relative (cancellation for u ~ 0).
-    EXPECT_NEAR(b.strain_threshold[k], kEps0 * std::pow(-std::log(1.0 - u1), 1.0 / 3.0), 1e-12 * eps);
+    EXPECT_NEAR(b.strain_threshold[k], kStrainScale * std::pow(-std::log(1.0 - u1), 1.0 / 3.0), 1e-12 * eps);
   }
   // And the first uniform of this seed as a literal (the standard fixes mt19937_64's output).
   std::mt19937_64 first(seed);

@@ -27,26 +27,23 @@
 #include "fragsim/engine/integrators.hpp"
 #include "fragsim/engine/particles.hpp"
 #include "fragsim/engine/simulation.hpp"
+#include "support/study_constants.hpp"
 
 using namespace fragsim;
+using namespace fragsim::test;  // the study's constants (support/study_constants.hpp)
 
 namespace {
 
-// The study's values (SPEC §3, Table 1).
-constexpr double kRadius = 0.25e-3;         // D1 = 0.5 mm
-constexpr double kRadiusSmall = 0.95 * kRadius;  // D2 = 0.95 D1
-constexpr double kDensity = 3000.0;
-constexpr double kEp = 3e9;   // Hertz modulus of the particles
-constexpr double kNuP = 0.2;
-constexpr double kEw = 70e9;  // plate modulus
-constexpr double kNuW = 0.2;  // plate Poisson ratio (not in Table 1; a glass-like 0.2 is assumed)
+// The study's values (SPEC §3, Table 1): support/study_constants.hpp. The Poisson ratios are not
+// in Table 1; params/particles.toml gives 0.2 to both (a glass-like 0.2 for the plate).
+constexpr double kRadiusSmall = kDiameterRatio * kR1_m;  // D2 = 0.95 D1
 
 // (P1) between two spheres: F = (4/3) E_p/(1-nu_p^2) sqrt(R_eff) xi^(3/2), i.e. E* = E_p/(1-nu_p^2)
 // (the study's reading, documented in contact.hpp). Sphere–plate: 1/E* = (1-nu_p^2)/E_p + (1-nu_w^2)/E_w.
-double sphere_sphere_modulus() { return kEp / (1.0 - kNuP * kNuP); }
-double sphere_plate_modulus() { return effective_modulus(kEp, kNuP, kEw, kNuW); }
+double sphere_sphere_modulus() { return kParticleHertzModulus_Pa / (1.0 - kParticlePoisson * kParticlePoisson); }
+double sphere_plate_modulus() { return effective_modulus(kParticleHertzModulus_Pa, kParticlePoisson, kPlateModulus_Pa, kPlatePoisson); }
 
-double sphere_mass(double r) { return kDensity * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
+double sphere_mass(double r) { return kDensity_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 
 /// Hertz impact theory (VALIDATION.md): k_H = (4/3) E* sqrt(R*),
 /// delta_max = (5 m* v0^2 / (4 k_H))^(2/5), F_max = k_H delta_max^(3/2), t_c = 2.943275 delta_max / v0.
@@ -62,8 +59,8 @@ struct HertzTheory {
 
 struct Impact {
   enum class Target { sphere, plate } target = Target::sphere;
-  double radius_1 = kRadius;
-  double radius_2 = kRadius;  // sphere target only
+  double radius_1 = kR1_m;
+  double radius_2 = kR1_m;  // sphere target only
   double v0 = 10.0;           // approach speed (relative speed for two spheres)
   double damping_normal = 0.0;
   IntegratorKind integrator = IntegratorKind::velocity_verlet;
@@ -111,13 +108,13 @@ ImpactResult run_impact(const Impact& c) {
 
   if (c.target == Impact::Target::sphere) {
     const double m2 = sphere_mass(c.radius_2);
-    p.add_sphere(Vec3(0, 0, 0), c.radius_1, kDensity);
-    p.add_sphere(Vec3(c.radius_1 + c.radius_2 + gap, 0, 0), c.radius_2, kDensity);
+    p.add_sphere(Vec3(0, 0, 0), c.radius_1, kDensity_kg_m3);
+    p.add_sphere(Vec3(c.radius_1 + c.radius_2 + gap, 0, 0), c.radius_2, kDensity_kg_m3);
     // Zero total momentum, relative approach speed v0 along x.
     p.velocity_m_s[0] = Vec3(c.v0 * m2 / (m1 + m2), 0, 0);
     p.velocity_m_s[1] = Vec3(-c.v0 * m1 / (m1 + m2), 0, 0);
   } else {
-    p.add_sphere(Vec3(0, 0, c.radius_1 + gap), c.radius_1, kDensity);
+    p.add_sphere(Vec3(0, 0, c.radius_1 + gap), c.radius_1, kDensity_kg_m3);
     p.velocity_m_s[0] = Vec3(0, 0, -c.v0);
   }
 

@@ -18,14 +18,14 @@
 #include "fragsim/engine/particles.hpp"
 #include "fragsim/engine/simulation.hpp"
 #include "fragsim/engine/timestep.hpp"
+#include "support/study_constants.hpp"
 
 using namespace fragsim;
+using namespace fragsim::test;  // the study's constants (support/study_constants.hpp)
 
 namespace {
 
-// The study's values (SPEC §3).
-constexpr double kE = 6e9, kG = 6e9, kDiameter = 0.5e-3, kL0 = 0.5e-3;
-constexpr double kRadius = 0.25e-3, kDensity = 3000.0;
+// The study's values (SPEC §3): support/study_constants.hpp.
 
 const char* name(IntegratorKind k) { return k == IntegratorKind::velocity_verlet ? "verlet" : "gear_pc6"; }
 
@@ -51,7 +51,7 @@ struct SpinErrors {
 
 SpinErrors run_spin(IntegratorKind kind, double dt, double t_end) {
   ParticleStore p;
-  p.add_sphere(Vec3(0, 0, 0), kRadius, kDensity);
+  p.add_sphere(Vec3(0, 0, 0), kR1_m, kDensity_kg_m3);
   const Vec3 w0 = 1e6 * Vec3(1.0, -2.0, 3.0).normalized();
   p.angular_velocity_rad_s[0] = w0;
   const Quat q0 = quat_from_rotation_vector(Vec3(0.3, 0.1, -0.2));  // not the identity
@@ -127,21 +127,21 @@ constexpr double kFrequencyTol = 1e-3;
 
 struct Pair {
   BondedSpecimen s;
-  BeamLaw law{kE, kG, BeamSection{kDiameter}};
+  BeamLaw law{kBeamYoungsModulus_Pa, kBeamShearModulus_Pa, BeamSection{kBeamDiameter_m}};
   double m_i, m_j, I_i, I_j, L;
 };
 
 Pair make_pair(double radius_j) {
   Pair pr;
-  pr.s.particles.add_sphere(Vec3(0, 0, 0), kRadius, kDensity);
-  pr.s.particles.add_sphere(Vec3(kL0, 0, 0), radius_j, kDensity);
+  pr.s.particles.add_sphere(Vec3(0, 0, 0), kR1_m, kDensity_kg_m3);
+  pr.s.particles.add_sphere(Vec3(kBeamLength_m, 0, 0), radius_j, kDensity_kg_m3);
   pr.s.beams.add_beam_at_rest(pr.s.particles, 0, 1, 1e9, 1e9);
   const ParticleStore& p = pr.s.particles;
   pr.m_i = p.mass_kg[0];
   pr.m_j = p.mass_kg[1];
   pr.I_i = p.inertia_kg_m2[0];
   pr.I_j = p.inertia_kg_m2[1];
-  pr.L = kL0;
+  pr.L = kBeamLength_m;
   return pr;
 }
 
@@ -188,9 +188,9 @@ double measure_omega(Simulation& sim, double omega_theory, double periods, Signa
 }
 
 TEST_P(RotationIntegrator, TorsionOscillatesAtAnalyticFrequency) {
-  for (double radius_j : {kRadius, 0.95 * kRadius}) {
+  for (double radius_j : {kR1_m, 0.95 * kR1_m}) {
     Pair pr = make_pair(radius_j);
-    const double GJ = kG * pr.law.section.polar_moment_m4();
+    const double GJ = kBeamShearModulus_Pa * pr.law.section.polar_moment_m4();
     const double omega_t = std::sqrt(GJ / pr.L * (1.0 / pr.I_i + 1.0 / pr.I_j));  // (P4)
     // Twist amplitude 1e-4 rad with zero total angular momentum: I_i w_i + I_j w_j = 0.
     const double rate = 1e-4 * omega_t;  // relative twist rate w_j - w_i
@@ -209,7 +209,7 @@ TEST_P(RotationIntegrator, TorsionOscillatesAtAnalyticFrequency) {
     });
     std::printf("[torsion %s R_j/R_i=%.2f] omega %.6e rad/s (theory %.6e, rel %+.2e), dt %.3e s, "
                 "max bending angle %.1e rad\n",
-                name(GetParam()), radius_j / kRadius, omega, omega_t, omega / omega_t - 1.0,
+                name(GetParam()), radius_j / kR1_m, omega, omega_t, omega / omega_t - 1.0,
                 sim.config().dt_s, max_bend);
     EXPECT_NEAR(omega / omega_t, 1.0, kFrequencyTol);
     EXPECT_LT(max_bend, 1e-12) << "pure torsion must not bend the beam";
@@ -228,8 +228,8 @@ Eigen::Matrix4d bending_stiffness(double EI, double L) {
 
 /// Closed forms for equal spheres are the eigenvalues of the 4x4 problem (a check of the derivation).
 TEST(RotationModes, ClosedFormsMatchFourByFourEigenvalues) {
-  const Pair pr = make_pair(kRadius);
-  const double EI = kE * pr.law.section.second_moment_m4();
+  const Pair pr = make_pair(kR1_m);
+  const double EI = kBeamYoungsModulus_Pa * pr.law.section.second_moment_m4();
   const Eigen::Matrix4d K = bending_stiffness(EI, pr.L);
   const Eigen::Vector4d M(pr.m_i, pr.I_i, pr.m_j, pr.I_j);
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix4d> es(K, Eigen::Matrix4d(M.asDiagonal()));
@@ -246,11 +246,11 @@ TEST(RotationModes, ClosedFormsMatchFourByFourEigenvalues) {
 
 /// Each elastic bending mode, in both planes, for equal and unequal spheres.
 TEST_P(RotationIntegrator, BendingModesOscillateAtAnalyticFrequency) {
-  for (double radius_j : {kRadius, 0.95 * kRadius}) {
+  for (double radius_j : {kR1_m, 0.95 * kR1_m}) {
     for (int plane : {1, 2}) {  // 1: x–y (v = y, theta = w_z); 2: x–z (v = z, theta = -w_y)
       for (int mode : {2, 3}) {
         Pair pr = make_pair(radius_j);
-        const double EI = kE * pr.law.section.second_moment_m4();
+        const double EI = kBeamYoungsModulus_Pa * pr.law.section.second_moment_m4();
         const Eigen::Matrix4d K = bending_stiffness(EI, pr.L);
         const Eigen::Vector4d Mdiag(pr.m_i, pr.I_i, pr.m_j, pr.I_j);
         const Eigen::Matrix4d M = Mdiag.asDiagonal();
@@ -258,7 +258,7 @@ TEST_P(RotationIntegrator, BendingModesOscillateAtAnalyticFrequency) {
         const double omega_theory = std::sqrt(es.eigenvalues()[mode]);
         Eigen::Vector4d phi = es.eigenvectors().col(mode);  // M-orthonormal
         phi *= 1e-4 / std::max(std::abs(phi[1]), std::abs(phi[3]));  // rotations of 1e-4 rad
-        if (radius_j == kRadius) {  // check the closed forms of the equal-sphere modes
+        if (radius_j == kR1_m) {  // check the closed forms of the equal-sphere modes
           const double closed = mode == 2 ? 2.0 * EI / (pr.L * pr.I_i)
                                           : 24.0 * EI / (pr.m_i * std::pow(pr.L, 3)) + 6.0 * EI / (pr.L * pr.I_i);
           EXPECT_NEAR(omega_theory * omega_theory / closed, 1.0, 1e-12);
@@ -282,17 +282,17 @@ TEST_P(RotationIntegrator, BendingModesOscillateAtAnalyticFrequency) {
           // Out-of-plane motion and twist must stay at zero.
           max_other = std::max({max_other, std::abs(q.velocity_m_s[0][3 - plane]),
                                 std::abs(q.velocity_m_s[1][3 - plane]),
-                                std::abs(q.angular_velocity_rad_s[0][0]) * kL0,
-                                std::abs(q.angular_velocity_rad_s[1][0]) * kL0});
+                                std::abs(q.angular_velocity_rad_s[0][0]) * kBeamLength_m,
+                                std::abs(q.angular_velocity_rad_s[1][0]) * kBeamLength_m});
           return phi.dot(M * du);
         });
         std::printf("[bending %s R_j/R_i=%.2f plane x-%c %s] omega %.6e rad/s (theory %.6e, rel %+.2e)\n",
-                    name(GetParam()), radius_j / kRadius, plane == 1 ? 'y' : 'z',
+                    name(GetParam()), radius_j / kR1_m, plane == 1 ? 'y' : 'z',
                     mode == 2 ? "lower (symmetric)" : "upper (antisymmetric)", omega, omega_theory,
                     omega / omega_theory - 1.0);
         EXPECT_NEAR(omega / omega_theory, 1.0, kFrequencyTol)
-            << "plane " << plane << " mode " << mode << " R_j/R_i " << radius_j / kRadius;
-        const double v_scale = omega_theory * phi.cwiseAbs().maxCoeff() * kL0;
+            << "plane " << plane << " mode " << mode << " R_j/R_i " << radius_j / kR1_m;
+        const double v_scale = omega_theory * phi.cwiseAbs().maxCoeff() * kBeamLength_m;
         EXPECT_LT(max_other, 1e-9 * v_scale) << "in-plane bending must not leave its plane";
       }
     }

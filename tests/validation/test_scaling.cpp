@@ -25,14 +25,15 @@
 #include "fragsim/engine/lattice.hpp"
 #include "fragsim/engine/simulation.hpp"
 #include "fragsim/engine/weibull.hpp"
+#include "support/study_constants.hpp"
 
 using namespace fragsim;
+using namespace fragsim::test;  // the study's constants (support/study_constants.hpp)
 
 namespace {
 
-// SPEC §3 (Table 1).
-constexpr double kD1 = 0.5e-3, kDensity = 3000.0, kBeamModulus = 6e9, kBeamDiameter = 0.5e-3;
-constexpr double kParticleModulus = 3e9, kPlateModulus = 70e9, kPoisson = 0.2, kSpeed = 150.0;
+// SPEC §3 (Table 1): support/study_constants.hpp.
+constexpr double kSpeed = 150.0;
 constexpr long kSteps = 1500;
 
 struct Scaling {
@@ -46,32 +47,33 @@ struct Scaling {
 /// above the plate.
 Simulation make_impact(const Scaling& k, IntegratorKind integrator, DampingLaw damping) {
   const double L = k.length;
-  BondedSpecimen s = fcc_block(4, 4, 4, L * kD1, L * 0.5 * kD1, kDensity);
+  BondedSpecimen s = fcc_block(4, 4, 4, L * kD1_m, L * 0.5 * kD1_m, kDensity_kg_m3);
   auto& p = s.particles;
   std::mt19937_64 gen(3);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const Quat tilt = quat_from_rotation_vector(Vec3(0.12, 0.17, 0.05));
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const double r = L * ((gen() & 1) ? 0.5 * kD1 : 0.475 * kD1);
+    const double r = L * ((gen() & 1) ? 0.5 * kD1_m : 0.475 * kD1_m);
     p.radius_m[i] = r;
-    p.mass_kg[i] = k.mass * kDensity * (4.0 / 3.0) * std::numbers::pi * r * r * r;
+    p.mass_kg[i] = k.mass * kDensity_kg_m3 * (4.0 / 3.0) * std::numbers::pi * r * r * r;
     p.inertia_kg_m2[i] = 0.4 * p.mass_kg[i] * r * r;
     const Vec3 jitter(u(gen), u(gen), u(gen));
-    p.position_m[i] = tilt * (p.position_m[i] + (L * 0.02 * kD1) * jitter);
+    p.position_m[i] = tilt * (p.position_m[i] + (L * 0.02 * kD1_m) * jitter);
     p.velocity_m_s[i] = Vec3(0.0, 0.0, -kSpeed * k.velocity());
   }
   s.beams.reset_rest_state(p);
-  draw_thresholds(s.beams, WeibullDistribution{0.02, 3.0}, WeibullDistribution{3.0 * std::numbers::pi / 180.0, 3.0}, 5);
+  draw_thresholds(s.beams, WeibullDistribution{kStrainScale, kWeibullShapeStrong},
+                  WeibullDistribution{kRotationScale_rad, kWeibullShapeStrong}, 5);
   double z_min = 1e300;
   for (std::size_t i = 0; i < p.size(); ++i) z_min = std::min(z_min, p.position_m[i].z() - p.radius_m[i]);
 
   ForceModel model;
-  model.beams = BeamLaw{kBeamModulus, kBeamModulus, BeamSection{L * kBeamDiameter}};
+  model.beams = BeamLaw{kBeamYoungsModulus_Pa, kBeamShearModulus_Pa, BeamSection{L * kBeamDiameter_m}};
   // gamma_n, gamma_t: dimensionless for Tsuji; in 1/s for the viscous law, so scaled with 1/time
   const double rate = damping == DampingLaw::viscous ? 1.0 / k.time() : 1.0;
-  model.contacts = HertzContactLaw{kParticleModulus / (1.0 - kPoisson * kPoisson), 0.25 * rate, 0.05 * rate, 1.0, damping};
-  model.plate = Plate{z_min - L * 1e-3 * kD1,
-                      HertzContactLaw{effective_modulus(kParticleModulus, kPoisson, kPlateModulus, kPoisson), 0.25 * rate,
+  model.contacts = HertzContactLaw{kParticleHertzModulus_Pa / (1.0 - kParticlePoisson * kParticlePoisson), 0.25 * rate, 0.05 * rate, 1.0, damping};
+  model.plate = Plate{z_min - L * 1e-3 * kD1_m,
+                      HertzContactLaw{effective_modulus(kParticleHertzModulus_Pa, kParticlePoisson, kPlateModulus_Pa, kPlatePoisson), 0.25 * rate,
                                       0.05 * rate, 1.0, damping}};
   SimulationConfig cfg;
   cfg.integrator = integrator;

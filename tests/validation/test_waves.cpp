@@ -35,14 +35,14 @@
 #include "fragsim/engine/lattice.hpp"
 #include "fragsim/engine/simulation.hpp"
 #include "fragsim/engine/timestep.hpp"
+#include "support/study_constants.hpp"
 
 using namespace fragsim;
+using namespace fragsim::test;  // the study's constants (support/study_constants.hpp)
 
 namespace {
 
-// The study's values (SPEC §3).
-constexpr double kE = 6e9, kG = 6e9, kDiameter = 0.5e-3, kL0 = 0.5e-3;
-constexpr double kRadius = 0.25e-3, kDensity = 3000.0;
+// The study's values (SPEC §3): support/study_constants.hpp.
 constexpr double kSpeedTol = 5e-4;  // see the error budget above
 
 const char* name(IntegratorKind k) { return k == IntegratorKind::velocity_verlet ? "verlet" : "gear_pc6"; }
@@ -65,12 +65,12 @@ class WaveChain : public ::testing::TestWithParam<IntegratorKind> {};
 TEST_P(WaveChain, FrontTravelsAtLongWaveSpeed) {
   const int n_spheres = 560;
   const std::vector<int> monitors = {100, 150, 200, 250, 300, 350, 400, 450, 500};
-  BondedSpecimen s = straight_chain(n_spheres, kL0, kRadius, kDensity);
-  const BeamLaw law{kE, kG, BeamSection{kDiameter}};
+  BondedSpecimen s = straight_chain(n_spheres, kBeamLength_m, kR1_m, kDensity_kg_m3);
+  const BeamLaw law{kBeamYoungsModulus_Pa, kBeamShearModulus_Pa, BeamSection{kBeamDiameter_m}};
   const double m = s.particles.mass_kg[0];
-  const double k_axial = kE * law.section.area_m2() / kL0;  // (P2): F = EA eps = (EA/l0) dL
+  const double k_axial = kBeamYoungsModulus_Pa * law.section.area_m2() / kBeamLength_m;  // (P2): F = EA eps = (EA/l0) dL
   const double w0 = std::sqrt(k_axial / m);
-  const double c = kL0 * w0;  // long-wave speed
+  const double c = kBeamLength_m * w0;  // long-wave speed
   const double v_push = 0.1;  // m/s: strain v_push/c ~ 6e-5
 
   s.particles.mobility[0] = Mobility::driven;
@@ -103,13 +103,13 @@ TEST_P(WaveChain, FrontTravelsAtLongWaveSpeed) {
       }
       prev_v[k] = v;
       max_lateral = std::max({max_lateral, p.velocity_m_s[monitors[k]].tail<2>().norm(),
-                              p.angular_velocity_rad_s[monitors[k]].norm() * kL0});
+                              p.angular_velocity_rad_s[monitors[k]].norm() * kBeamLength_m});
     }
     prev_t = t;
   }
 
   std::vector<double> distance;
-  for (int n : monitors) distance.push_back(n * kL0);
+  for (int n : monitors) distance.push_back(n * kBeamLength_m);
   std::printf("[wave %s] %d spheres, dt=%.3e s (omega_max dt=0.1), c theory = l0 sqrt(k/m) = %.4f m/s\n",
               name(GetParam()), n_spheres, cfg.dt_s, c);
   double fitted[2] = {0.0, 0.0};
