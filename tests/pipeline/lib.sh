@@ -175,20 +175,7 @@ P=$TMP/params
 fresh_params() { rm -rf "$P" && cp -r "$SRC/params" "$P"; }
 # set_value FILE SECTION KEY VALUE: sets KEY under [SECTION] of FILE (the line must exist).
 set_value() {
-  "$PY" - "$@" << 'PY'
-import re, sys
-path, section, key, value = sys.argv[1:]
-lines, current, done = open(path).read().split("\n"), None, False
-for i, line in enumerate(lines):
-    m = re.match(r"^\[(.*)\]", line)
-    if m:
-        current = m.group(1)
-    elif current == section and re.match(re.escape(key) + r"\s*=", line):
-        lines[i], done = f"{key} = {value}", True
-if not done:
-    sys.exit(f"set_value: no key {key} under [{section}] in {path}")
-open(path, "w").write("\n".join(lines))
-PY
+  "$PY" "$SRC/tests/pipeline/checks/set_value.py" "$@"
 }
 scale_value() { sed -i "s|^$1 = .*|$1 = $2|" "$P/scale/tiny.toml"; }  # a key the tiny scale sets
 cal_args() { echo --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/calibrate.toml" \

@@ -104,18 +104,7 @@ expect "fragsim-verify passes the result" quiet "$STAGES/fragsim-verify" term.h5
 echo "-- 2. content hashes and ranges ($(elapsed) s)"
 IMPACT_OF() { impact_args "$1" calibration.h5; }
 # Bit flips in the specimen's data, at seeded random places in every dataset: refused, naming the file.
-flips=$("$PY" - sphere.h5 <<'PYEOF'
-import sys, h5py, random
-rng = random.Random(12)
-with h5py.File(sys.argv[1], "r") as f:
-    names = []
-    f.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) and o.size else None)
-    for k in range(13):
-        n = names[k % len(names)]
-        d = f[n]
-        print(n, rng.randrange(d.size), rng.randrange(8 * d.dtype.itemsize))
-PYEOF
-)
+flips=$("$PY" "$SRC/tests/pipeline/checks/bit_flip_sites.py" sphere.h5)
 k=0
 while read -r ds idx bit; do
   k=$((k + 1))

@@ -37,30 +37,7 @@ IMPACT=("$STAGES/fragsim-impact" --params "$P/particles.toml" --params "$P/impac
 impact() { "${IMPACT[@]}" -o "$@"; }  # impact OUT [extra args...]
 # Compares every dataset and attribute of two artifacts except the creation time.
 same_artifacts() {
-  "$PY" - "$1" "$2" <<'PYEOF'
-import sys, h5py, numpy as np
-a, b = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
-bad = []
-def attrs(o):
-    return {k: v for k, v in o.attrs.items() if k != "created_utc"}
-def walk(name, obj):
-    other = b.get(name)
-    if other is None:
-        bad.append(f"{name} missing"); return
-    if isinstance(obj, h5py.Dataset):
-        x, y = obj[()], other[()]
-        if x.dtype != y.dtype or x.shape != y.shape or x.tobytes() != y.tobytes():
-            bad.append(f"{name} differs")
-    ax, ay = attrs(obj), attrs(other)
-    if set(ax) != set(ay) or any(np.asarray(ax[k]).tobytes() != np.asarray(ay[k]).tobytes() for k in ax):
-        bad.append(f"attributes of {name} differ")
-a.visititems(walk)
-if attrs(a) != attrs(b): bad.append("root attributes differ")
-n = [0]
-a.visit(lambda _: n.__setitem__(0, n[0] + 1))
-print(f"    compared {n[0]} objects: {'identical' if not bad else bad[:5]}")
-sys.exit(1 if bad else 0)
-PYEOF
+  "$PY" "$SRC/tests/pipeline/checks/same_artifacts.py" "$1" "$2"
 }
 
 echo "== uninterrupted runs"
@@ -157,16 +134,6 @@ scene.quiet_contact_times = 0.5
 TOML
 rc=0; impact quiet.h5 --variant quiet.toml 2>quiet.log || rc=$?
 check "a run with quiet_contact_times = 0.5 ends (exit $rc)" test "$rc" -eq 0
-check "its quiet time is 0.5 Hertz contact times, and the stop rule used it" "$PY" - quiet.h5 <<'PYEOF'
-import sys, h5py
-f = h5py.File(sys.argv[1], "r"); a = f.attrs
-q, tc = a["quiet_time_s"], a["hertz_contact_time_closed_form_s"]
-breaks = f["breaks/time_s"][()]
-last = max(a["first_contact_time_s"], breaks.max() if breaks.size else 0.0)
-quiet_end = a["end_time_s"] - last >= q * (1 - 1e-9) and a["end_time_s"] - last < q + 2 * a["dt_s"]
-print(f"    quiet {q*1e6:.3f} us = {q/tc:.12f} t_c; end {a['end_time_s']*1e6:.2f} us ({a['end_reason'].decode() if isinstance(a['end_reason'], bytes) else a['end_reason']}), last activity {last*1e6:.2f} us")
-reason = a["end_reason"].decode() if isinstance(a["end_reason"], bytes) else a["end_reason"]
-sys.exit(0 if abs(q / tc - 0.5) < 1e-12 and (reason == "max_time" or quiet_end) else 1)
-PYEOF
+check "its quiet time is 0.5 Hertz contact times, and the stop rule used it" "$PY" "$SRC/tests/pipeline/checks/quiet_time.py" quiet.h5
 
 if [ "$FAILS" -eq 0 ]; then echo "PASS: impact"; else echo "FAIL: impact ($FAILS checks)"; exit 1; fi

@@ -102,20 +102,7 @@ stage_names() {
 # "path sha256" for every parameter stamp, sorted. The content hash is the project's
 # (artifact_checks.py content_hash: every dataset and attribute but the creation time).
 manifest() {
-  (cd "$1" && "$PY" - "$CHECKS" << 'PYEOF'
-import glob, hashlib, importlib.util, sys
-import h5py
-spec = importlib.util.spec_from_file_location("artifact_checks", sys.argv[1])
-ac = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(ac)
-for p in sorted(glob.glob("data/**/*.h5", recursive=True)):
-    with h5py.File(p, "r") as f:
-        stored = f["provenance"].attrs["content_hash"]
-    print(p, stored, ac.content_hash(p))
-for p in sorted(glob.glob("data/**/params/*.toml", recursive=True)):
-    print(p, hashlib.sha256(open(p, "rb").read()).hexdigest())
-PYEOF
-  )
+  (cd "$1" && "$PY" "$SRC/tests/pipeline/checks/manifest.py" "$CHECKS")
 }
 # same_manifest A B: A's and B's manifests are equal, and every stored hash equals its recomputed
 # one; prints the lines that differ.

@@ -115,24 +115,7 @@ echo "-- a chain that mixes code versions: a warning, not a failure"
 # The agglomerate re-stamped as built by other code, its hash and the specimen's record of it
 # (and so the specimen's own hash) recomputed with artifact_checks.content_hash: a consistent chain.
 fresh
-cat > "$TMP/restamp.py" << 'PYEOF'
-import sys, h5py
-sys.path.insert(0, sys.argv[1])
-from artifact_checks import content_hash
-agg, spec = sys.argv[2], sys.argv[3]
-with h5py.File(agg, 'r+') as f:
-    f['provenance'].attrs['code_version'] = 'other-code-version'
-h = content_hash(agg)
-with h5py.File(agg, 'r+') as f:
-    f['provenance'].attrs['content_hash'] = h
-with h5py.File(spec, 'r+') as f:
-    p = f['provenance'].attrs
-    p['inputs'] = ''.join(f'{h}  {line.split()[1]}\n' for line in p['inputs'].splitlines())
-h = content_hash(spec)
-with h5py.File(spec, 'r+') as f:
-    f['provenance'].attrs['content_hash'] = h
-PYEOF
-expect "re-stamped the chain" "$PY" "$TMP/restamp.py" "$(dirname "$CHECKS")" "$W/data/agglomerate_sphere.h5" \
+expect "re-stamped the chain" "$PY" "$SRC/tests/pipeline/checks/restamp.py" "$(dirname "$CHECKS")" "$W/data/agglomerate_sphere.h5" \
   "$W/data/specimen_sphere.h5"
 verify_in "$W" --quiet data/specimen_sphere.h5
 expect "passes (exit $RC) with a warning naming 2 code versions: $(grep -m1 warning "$TMP/v.log" | cut -c1-80)" \
