@@ -79,6 +79,18 @@ inline Config random_config(std::mt19937_64& rng) {
   return c;
 }
 
+/// random_config, and on odd trials the whole beam moved 20 L from the origin (where x x F
+/// cancels between the two ends).
+inline Config random_config_far_on_odd(std::mt19937_64& rng, int trial) {
+  Config c = random_config(rng);
+  if (trial % 2) {
+    const Vec3 shift = 20.0 * kL * random_unit(rng);
+    c.xi += shift;
+    c.xj += shift;
+  }
+  return c;
+}
+
 /// Generalised loads (F_i, tau_i, F_j, tau_j).
 using Vec12 = Eigen::Matrix<double, 12, 1>;
 using Mat12 = Eigen::Matrix<double, 12, 12>;

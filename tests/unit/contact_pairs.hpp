@@ -69,6 +69,21 @@ inline PairState random_pair(std::mt19937_64& rng, double v_scale, double w_scal
   return s;
 }
 
+/// The pairs of the friction tests: every third one slow (v ~ 0.05 m/s, w ~ 10 rad/s), the others
+/// fast (v ~ 5 m/s, w ~ 2e4 rad/s).
+inline PairState random_friction_pair(std::mt19937_64& rng, int trial) {
+  return random_pair(rng, trial % 3 == 0 ? 0.05 : 5.0, trial % 3 == 0 ? 10.0 : 2e4);
+}
+
+/// i's sliding velocity w.r.t. j at the contact point, from independent contact-point kinematics
+/// (lever arms R - overlap/2 along n).
+inline Vec3 contact_slide(const PairState& s) {
+  const double arm_i = s.Ri - 0.5 * s.overlap, arm_j = s.Rj - 0.5 * s.overlap;
+  const Vec3 vci = s.vi + s.wi.cross(arm_i * s.n);
+  const Vec3 vcj = s.vj + s.wj.cross(-arm_j * s.n);
+  return vci - vcj;
+}
+
 inline ContactLoad eval_ij(const HertzContactLaw& law, const PairState& s) {
   const ContactBody i{s.xi, s.vi, s.wi, s.Ri, s.mi};
   const ContactBody j{s.xj, s.vj, s.wj, s.Rj, s.mj};

@@ -121,13 +121,7 @@ TEST(BeamLaw, AngularMomentumBalance) {
     const BeamLaw law = study_law(variant);
     double worst = 0.0;
     for (int trial = 0; trial < 200; ++trial) {
-      Config c = random_config(rng);
-      // Also far from the origin, where x x F cancels between the two ends.
-      if (trial % 2) {
-        const Vec3 shift = 20.0 * kL * random_unit(rng);
-        c.xi += shift;
-        c.xj += shift;
-      }
+      const Config c = random_config_far_on_odd(rng, trial);  // also far from the origin
       const auto r = eval(law, c);
       const Vec3 Fj = r.load.force_on_j_N, Fi = -Fj;
       const Vec3 total = r.load.torque_on_i_N_m + r.load.torque_on_j_N_m + c.xi.cross(Fi) +

@@ -239,12 +239,7 @@ TEST(BeamLaw, PrintedNetTorqueIsMinusThreeEIbOverL) {
   const BeamLaw law = study_law(BendingVariant::printed);
   double worst_closed = 0.0, worst_first = 0.0, worst_lever = 0.0, largest_rel = 0.0;
   for (int trial = 0; trial < 200; ++trial) {
-    Config c = random_config(rng);
-    if (trial % 2) {
-      const Vec3 shift = 20.0 * kL * random_unit(rng);
-      c.xi += shift;
-      c.xj += shift;
-    }
+    const Config c = random_config_far_on_odd(rng, trial);
     const auto r = eval(law, c);
     const Vec3 r_ij = c.xj - c.xi;
     const Vec3 N = r.load.torque_on_i_N_m + r.load.torque_on_j_N_m + r_ij.cross(r.load.force_on_j_N);

@@ -199,15 +199,12 @@ TEST(HertzContact, FrictionIsCappedAndOpposesSliding) {
   const double E_star = kEp / (1 - kNup * kNup);
   double worst_cap = 0.0;
   for (int trial = 0; trial < 2000; ++trial) {
-    const PairState s = random_pair(rng, trial % 3 == 0 ? 0.05 : 5.0, trial % 3 == 0 ? 10.0 : 2e4);
+    const PairState s = random_friction_pair(rng, trial);
     const ContactLoad c = eval_ij(law, s);
     const double Fn = -c.force_on_i_N.dot(s.n);
     const Vec3 Ft = c.force_on_i_N + Fn * s.n;
-    // Independent contact-point kinematics.
-    const double arm_i = s.Ri - 0.5 * s.overlap, arm_j = s.Rj - 0.5 * s.overlap;
-    const Vec3 vci = s.vi + s.wi.cross(arm_i * s.n);
-    const Vec3 vcj = s.vj + s.wj.cross(-arm_j * s.n);
-    const Vec3 slide = vci - vcj;                         // i's sliding w.r.t. j
+    const Vec3 slide = contact_slide(s);                  // i's sliding w.r.t. j
+    const double arm_i = s.Ri - 0.5 * s.overlap, arm_j = s.Rj - 0.5 * s.overlap;  // its lever arms
     const Vec3 slide_t = slide - slide.dot(s.n) * s.n;
     const double m_eff = s.mi * s.mj / (s.mi + s.mj);
     const double kH = k_hertz(E_star, s.Ri, s.Rj);

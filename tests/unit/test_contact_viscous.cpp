@@ -114,13 +114,12 @@ TEST(HertzContact, ViscousFrictionIsCappedByCoulomb) {
     int capped = 0, viscous_branch = 0;
     double worst_cap = 0.0, smallest_cap_margin = 1e300;
     for (int trial = 0; trial < 2000; ++trial) {
-      const PairState s = random_pair(rng, trial % 3 == 0 ? 0.05 : 5.0, trial % 3 == 0 ? 10.0 : 2e4);
+      const PairState s = random_friction_pair(rng, trial);
       const ContactLoad c = eval_ij(law, s);
       const double Fn = -c.force_on_i_N.dot(s.n);
       const Vec3 Ft = c.force_on_i_N + Fn * s.n;
-      const double arm_i = s.Ri - 0.5 * s.overlap, arm_j = s.Rj - 0.5 * s.overlap;
-      const Vec3 vci = s.vi + s.wi.cross(arm_i * s.n), vcj = s.vj + s.wj.cross(-arm_j * s.n);
-      const Vec3 slide = vci - vcj;
+      const Vec3 slide = contact_slide(s);
+      const double arm_i = s.Ri - 0.5 * s.overlap, arm_j = s.Rj - 0.5 * s.overlap;  // its lever arms
       const Vec3 slide_t = slide - slide.dot(s.n) * s.n;
       const double vn = -slide.dot(s.n);  // (v_cj - v_ci) . n
       const double m_eff = s.mi * s.mj / (s.mi + s.mj);

@@ -18,34 +18,29 @@
 #include "fragsim/engine/forces.hpp"
 #include "fragsim/engine/lattice.hpp"
 #include "fragsim/engine/simulation.hpp"
+#include "support/study_constants.hpp"
+#include "support/study_models.hpp"
 
 using namespace fragsim;
+using namespace fragsim::test;  // the study's constants (support/study_constants.hpp)
 
 namespace {
 
-constexpr double kYoung = 6e9, kShear = 6e9, kBeamDiameter = 0.5e-3;  // SPEC §3
-constexpr double kSpacing = 0.5e-3, kRadius = 0.25e-3, kDensity = 3000.0;
-constexpr double kEpsTh = 0.02;                                // eps0 of the study
-constexpr double kThetaTh = 3.0 * std::numbers::pi / 180.0;    // theta0 = 3 deg
+// The study's beams, spheres and threshold scales (SPEC §3): support/study_constants.hpp. The
+// thresholds here are eps0 and theta0 themselves (kStrainScale, kRotationScale_rad).
+constexpr double kSpacing = 0.5e-3;  // lattice spacing (m): spheres of D1 that touch
 
-BeamLaw study_beam() { return BeamLaw{kYoung, kShear, BeamSection{kBeamDiameter}}; }
-
-ForceModel breakable_beams() {
-  ForceModel m;
-  m.beams = study_beam();
-  m.breaking = true;
-  return m;
-}
+ForceModel breakable_beams() { return study_beam_model(true); }
 
 /// (P5) written out independently of the engine.
 double p5(double strain, double angle) {
-  const double s = strain > 0.0 ? strain / kEpsTh : 0.0;
-  return s * s + angle / kThetaTh;
+  const double s = strain > 0.0 ? strain / kStrainScale : 0.0;
+  return s * s + angle / kRotationScale_rad;
 }
 
-/// A pair along x joined by one beam with thresholds (kEpsTh, kThetaTh).
+/// A pair along x joined by one beam with thresholds (kStrainScale, kRotationScale_rad).
 BondedSpecimen pair(Mobility end_j) {
-  BondedSpecimen s = straight_chain(2, kSpacing, kRadius, kDensity, kEpsTh, kThetaTh);
+  BondedSpecimen s = straight_chain(2, kSpacing, kR1_m, kDensity_kg_m3, kStrainScale, kRotationScale_rad);
   s.particles.mobility[0] = Mobility::driven;
   s.particles.mobility[1] = end_j;
   return s;
@@ -104,7 +99,7 @@ LoadResult load_until_break(IntegratorKind kind, double eps_per_step, double the
     }
     out.last_intact = deformation();
     out.measure_last_intact = p5(out.last_intact.strain, std::max(out.last_intact.angle_i_rad, out.last_intact.angle_j_rad));
-    out.engine_measure_last_intact = breaking_measure(out.last_intact, kEpsTh, kThetaTh);
+    out.engine_measure_last_intact = breaking_measure(out.last_intact, kStrainScale, kRotationScale_rad);
   }
   const BeamDeformation d = deformation();
   out.final_strain = d.strain;
@@ -121,24 +116,24 @@ constexpr double kStepsToThreshold = 997.3;
 
 TEST(BreakingRule, PureTensionBreaksAtStrainThreshold) {
   for (IntegratorKind kind : {IntegratorKind::velocity_verlet, IntegratorKind::gear_pc6}) {
-    const double d_eps = kEpsTh / kStepsToThreshold;
+    const double d_eps = kStrainScale / kStepsToThreshold;
     const LoadResult r = load_until_break(kind, d_eps, 0.0, 2000);
     ASSERT_TRUE(r.event.has_value()) << to_string(kind);
     std::printf("[Breaking tension %s] break at step %ld, strain %.8f (eps_th %.8f, increment %.3e), "
                 "last intact strain %.8f, mode %s, released %.4e J\n",
-                to_string(kind).data(), r.break_step, r.event->strain, kEpsTh, d_eps, r.last_intact.strain,
+                to_string(kind).data(), r.break_step, r.event->strain, kStrainScale, d_eps, r.last_intact.strain,
                 r.event->mode == BreakMode::stretching ? "stretching" : "bending", r.event->released_energy_J);
     // Within one step's strain increment (rounding of x ~ L: 1e-13 of the increment, allowed 1e-9).
-    EXPECT_GE(r.event->strain, kEpsTh);
-    EXPECT_LT(r.event->strain, kEpsTh + d_eps * (1.0 + 1e-9));
-    EXPECT_LT(r.last_intact.strain, kEpsTh);
+    EXPECT_GE(r.event->strain, kStrainScale);
+    EXPECT_LT(r.event->strain, kStrainScale + d_eps * (1.0 + 1e-9));
+    EXPECT_LT(r.last_intact.strain, kStrainScale);
     EXPECT_EQ(r.break_step, static_cast<long>(std::ceil(kStepsToThreshold)));
     EXPECT_LT(r.event->angle_rad, 1e-12);
     EXPECT_EQ(r.event->mode, BreakMode::stretching);
     EXPECT_NEAR(r.event->time_s, r.break_step * r.dt, 1e-9 * r.break_step * r.dt);
     EXPECT_EQ(r.event->beam, 0);
     // Released energy = EA/(2L) (eps L)^2 (P2), the axial energy at the breaking evaluation.
-    const double ea = kYoung * BeamSection{kBeamDiameter}.area_m2();
+    const double ea = kBeamYoungsModulus_Pa * BeamSection{kBeamDiameter_m}.area_m2();
     EXPECT_NEAR(r.event->released_energy_J, 0.5 * ea / kSpacing * std::pow(r.event->strain * kSpacing, 2),
                 1e-9 * r.event->released_energy_J);
     EXPECT_EQ(r.intact, 0);
@@ -146,18 +141,18 @@ TEST(BreakingRule, PureTensionBreaksAtStrainThreshold) {
 }
 
 TEST(BreakingRule, PureEndRotationBreaksAtAngleThreshold) {
-  const double d_theta = kThetaTh / kStepsToThreshold;
+  const double d_theta = kRotationScale_rad / kStepsToThreshold;
   const LoadResult r = load_until_break(IntegratorKind::velocity_verlet, 0.0, d_theta, 2000);
   ASSERT_TRUE(r.event.has_value());
   std::printf("[Breaking rotation] break at step %ld, angle %.10f rad (theta_th %.10f, increment %.3e), "
               "last intact %.10f, strain %.3e, mode %s\n",
-              r.break_step, r.event->angle_rad, kThetaTh, d_theta,
+              r.break_step, r.event->angle_rad, kRotationScale_rad, d_theta,
               std::max(r.last_intact.angle_i_rad, r.last_intact.angle_j_rad), r.event->strain,
               r.event->mode == BreakMode::stretching ? "stretching" : "bending");
   // The recorded angle is atan2(|n x a_j|, n . a_j) of the imposed rotation n d_theta (rounding 1e-16).
-  EXPECT_GE(r.event->angle_rad, kThetaTh);
-  EXPECT_LT(r.event->angle_rad, kThetaTh + d_theta * (1.0 + 1e-9));
-  EXPECT_LT(std::max(r.last_intact.angle_i_rad, r.last_intact.angle_j_rad), kThetaTh);
+  EXPECT_GE(r.event->angle_rad, kRotationScale_rad);
+  EXPECT_LT(r.event->angle_rad, kRotationScale_rad + d_theta * (1.0 + 1e-9));
+  EXPECT_LT(std::max(r.last_intact.angle_i_rad, r.last_intact.angle_j_rad), kRotationScale_rad);
   EXPECT_EQ(r.break_step, static_cast<long>(std::ceil(kStepsToThreshold)));
   EXPECT_EQ(r.event->strain, 0.0);  // driven ends at rest: the chord length never changes
   EXPECT_EQ(r.event->mode, BreakMode::bending);
@@ -169,8 +164,8 @@ TEST(BreakingRule, PureEndRotationBreaksAtAngleThreshold) {
 TEST(BreakingRule, CombinedLoadBreaksOnP5Boundary) {
   for (double share : {0.7, 0.2}) {
     // (eps(t*)/eps_th)^2 = share and theta(t*)/theta_th = 1 - share at t* = kStepsToThreshold dt.
-    const double d_eps = std::sqrt(share) * kEpsTh / kStepsToThreshold;
-    const double d_theta = (1.0 - share) * kThetaTh / kStepsToThreshold;
+    const double d_eps = std::sqrt(share) * kStrainScale / kStepsToThreshold;
+    const double d_theta = (1.0 - share) * kRotationScale_rad / kStepsToThreshold;
     const LoadResult r = load_until_break(IntegratorKind::velocity_verlet, d_eps, d_theta, 2000);
     ASSERT_TRUE(r.event.has_value()) << share;
     const double at_break = p5(r.event->strain, r.event->angle_rad);
@@ -180,13 +175,13 @@ TEST(BreakingRule, CombinedLoadBreaksOnP5Boundary) {
     std::printf("[Breaking combined %.1f/%.1f] break at step %ld: strain %.6f, angle %.6f rad, P5 = %.6f "
                 "(engine %.6f); last intact P5 = %.6f (engine %.6f); mode %s\n",
                 share, 1.0 - share, r.break_step, r.event->strain, r.event->angle_rad, at_break,
-                breaking_measure(ev, kEpsTh, kThetaTh), r.measure_last_intact, r.engine_measure_last_intact,
+                breaking_measure(ev, kStrainScale, kRotationScale_rad), r.measure_last_intact, r.engine_measure_last_intact,
                 r.event->mode == BreakMode::stretching ? "stretching" : "bending");
     EXPECT_GE(at_break, 1.0);
     EXPECT_LT(r.measure_last_intact, 1.0);
     EXPECT_LT(at_break - r.measure_last_intact, df);
     EXPECT_EQ(r.break_step, static_cast<long>(std::ceil(kStepsToThreshold)));
-    EXPECT_NEAR(breaking_measure(ev, kEpsTh, kThetaTh), at_break, 1e-12);
+    EXPECT_NEAR(breaking_measure(ev, kStrainScale, kRotationScale_rad), at_break, 1e-12);
     // Dominant mode: the larger of the two terms at the break.
     EXPECT_EQ(r.event->mode, share > 0.5 ? BreakMode::stretching : BreakMode::bending) << share;
   }
@@ -195,18 +190,18 @@ TEST(BreakingRule, CombinedLoadBreaksOnP5Boundary) {
 // Compression does not count in (P5): squeezed to eps = -5 eps_th (the first term would be 25), the
 // beam stays intact; with an end rotation of 0.5 theta_th on top it still does (P5 = 0.5).
 TEST(BreakingRule, CompressionDoesNotBreak) {
-  for (double theta_final : {0.0, 0.5 * kThetaTh}) {
+  for (double theta_final : {0.0, 0.5 * kRotationScale_rad}) {
     const long steps = 1000;
-    const LoadResult r = load_until_break(IntegratorKind::velocity_verlet, -5.0 * kEpsTh / steps,
+    const LoadResult r = load_until_break(IntegratorKind::velocity_verlet, -5.0 * kStrainScale / steps,
                                           theta_final / steps, steps);
     std::printf("[Breaking compression] after %ld steps: strain %.5f (%.1f eps_th), angle %.5f rad, "
                 "intact %d, events %zu, last P5 %.4f\n",
-                steps, r.final_strain, r.final_strain / kEpsTh, r.final_angle, r.intact, r.events,
+                steps, r.final_strain, r.final_strain / kStrainScale, r.final_angle, r.intact, r.events,
                 r.engine_measure_last_intact);
     EXPECT_FALSE(r.event.has_value());
     EXPECT_EQ(r.intact, 1);
-    EXPECT_LT(r.final_strain, -4.99 * kEpsTh);
-    EXPECT_NEAR(r.engine_measure_last_intact, theta_final / kThetaTh, 1e-9);
+    EXPECT_LT(r.final_strain, -4.99 * kStrainScale);
+    EXPECT_NEAR(r.engine_measure_last_intact, theta_final / kRotationScale_rad, 1e-9);
   }
 }
 
@@ -215,7 +210,7 @@ TEST(BreakingRule, CompressionDoesNotBreak) {
 // torsion (P4) loads it but is not a breaking criterion).
 TEST(BreakingRule, TwistAboutChordIsNotABreakingAngle) {
   const long steps = 1000;
-  const LoadResult r = load_until_break(IntegratorKind::velocity_verlet, 0.0, 10.0 * kThetaTh / steps, steps,
+  const LoadResult r = load_until_break(IntegratorKind::velocity_verlet, 0.0, 10.0 * kRotationScale_rad / steps, steps,
                                         Vec3::UnitX());
   std::printf("[Breaking twist] twist 10 theta_th: intact %d, angle %.3e rad\n", r.intact, r.final_angle);
   EXPECT_FALSE(r.event.has_value());

@@ -31,27 +31,25 @@
 #include "fragsim/engine/integrators.hpp"
 #include "fragsim/engine/lattice.hpp"
 #include "fragsim/engine/simulation.hpp"
+#include "support/study_constants.hpp"
+#include "support/study_models.hpp"
 
 using namespace fragsim;
+using namespace fragsim::test;  // the study's constants (support/study_constants.hpp)
 
 namespace {
 
-constexpr double kYoung = 6e9, kShear = 6e9, kBeamDiameter = 0.5e-3;  // SPEC §3
-constexpr double kSpacing = 0.5e-3, kRadius = 0.25e-3, kDensity = 3000.0;
+// The study's beams and spheres (SPEC §3): support/study_constants.hpp.
+constexpr double kSpacing = 0.5e-3;  // lattice spacing (m): spheres of D1 that touch
 constexpr long kSteps = 100000;
 constexpr long kSampleEvery = 50;
 
-ForceModel unbreakable_beams() {
-  ForceModel m;
-  m.beams = BeamLaw{kYoung, kShear, BeamSection{kBeamDiameter}};
-  m.breaking = false;
-  return m;
-}
+ForceModel unbreakable_beams() { return study_beam_model(false); }
 
 /// fcc 3x3x3 cells = 108 spheres, bonded at rest, then every sphere displaced by up to 1e-3 L,
 /// rotated by up to 1e-3 rad and given random linear and angular velocities of the same order
 /// (kinetic ~ elastic energy), from a fixed seed.
-BondedSpecimen unit_rest() { return fcc_block(3, 3, 3, kSpacing, kRadius, kDensity); }
+BondedSpecimen unit_rest() { return fcc_block(3, 3, 3, kSpacing, kR1_m, kDensity_kg_m3); }
 BondedSpecimen perturbed_cluster(double omega_ref) {
   BondedSpecimen s = unit_rest();
   std::mt19937_64 gen(77);
@@ -74,13 +72,7 @@ Vec3 momentum(const ParticleStore& p) {
   for (std::size_t i = 0; i < p.size(); ++i) m += p.mass_kg[i] * p.velocity_m_s[i];
   return m;
 }
-/// Angular momentum about the origin: orbital plus spin (isotropic spheres, L_spin = I w).
-Vec3 angular_momentum(const ParticleStore& p) {
-  Vec3 l = Vec3::Zero();
-  for (std::size_t i = 0; i < p.size(); ++i)
-    l += p.mass_kg[i] * p.position_m[i].cross(p.velocity_m_s[i]) + p.inertia_kg_m2[i] * p.angular_velocity_rad_s[i];
-  return l;
-}
+// angular_momentum (about the origin, orbital plus spin): support/study_models.hpp.
 /// Scales against which the momenta are compared: sum of |m v|, and of (|x - x_c| + |x_c|) |m v| +
 /// |I w| (x_c the centroid: L about the origin carries x_c × P).
 double momentum_scale(const ParticleStore& p) {
@@ -113,14 +105,7 @@ Mat6 gear_step_matrix(double z) {
   g(2) = -1.0;
   return (Mat6::Identity() + c * g.transpose()) * P;
 }
-std::complex<double> principal_root(double z) {
-  const Eigen::EigenSolver<Mat6> es(gear_step_matrix(z), false);
-  std::complex<double> best = es.eigenvalues()(0);
-  for (int k = 1; k < 6; ++k)
-    if (std::abs(es.eigenvalues()(k) - std::polar(1.0, z)) < std::abs(best - std::polar(1.0, z)))
-      best = es.eigenvalues()(k);
-  return best;
-}
+std::complex<double> principal_root(double z) { return principal_root_of(gear_step_matrix(z), z); }
 double principal_modulus(double z) { return std::abs(principal_root(z)); }
 
 /// One mode (w = 1, unit amplitude) started as GearPC6::initialize starts it (r3 = r4 = r5 = 0),

@@ -34,23 +34,18 @@
 #include "fragsim/engine/particles.hpp"
 #include "fragsim/engine/simulation.hpp"
 #include "fragsim/engine/timestep.hpp"
+#include "support/study_constants.hpp"
+#include "support/study_models.hpp"
 
 using namespace fragsim;
+using namespace fragsim::test;  // the study's constants (support/study_constants.hpp)
 
 namespace {
 
-// Study parameters (SPEC §3, Table 1).
-constexpr double kYoung = 6e9, kShear = 6e9, kBeamDiameter = 0.5e-3;
-constexpr double kSpacing = 0.5e-3, kRadius = 0.25e-3, kDensity = 3000.0;
+// Study parameters (SPEC §3, Table 1): support/study_constants.hpp.
+constexpr double kSpacing = 0.5e-3;  // lattice spacing (m): spheres of D1 that touch
 
-BeamLaw study_beam() { return BeamLaw{kYoung, kShear, BeamSection{kBeamDiameter}}; }
-
-ForceModel unbreakable_beams() {
-  ForceModel m;
-  m.beams = study_beam();
-  m.breaking = false;
-  return m;
-}
+ForceModel unbreakable_beams() { return study_beam_model(false); }
 
 /// Small problems are dominated by the OpenMP fork cost; run them on one thread.
 struct ThreadCount {
@@ -80,14 +75,7 @@ double gear_spectral_radius(double z) {
   return r;
 }
 /// The principal root: the eigenvalue closest to the exact e^{iz}.
-std::complex<double> gear_principal_root(double z) {
-  const Eigen::EigenSolver<Mat6> es(gear_step_matrix(z), false);
-  std::complex<double> best = es.eigenvalues()(0);
-  for (int k = 1; k < 6; ++k)
-    if (std::abs(es.eigenvalues()(k) - std::polar(1.0, z)) < std::abs(best - std::polar(1.0, z)))
-      best = es.eigenvalues()(k);
-  return best;
-}
+std::complex<double> gear_principal_root(double z) { return principal_root_of(gear_step_matrix(z), z); }
 
 // ---------------------------------------------------------------------------------------------
 // Drivers that bypass Simulation's time-step check (SimulationConfig refuses dt > dt_critical).
@@ -130,7 +118,7 @@ double kinetic(const ParticleStore& p) {
 // torsion all excited). Amplitude 1 % (strain ~1e-2, angles ~1e-2 rad): smooth, far from breaking.
 constexpr double kAmp = 0.01;
 BondedSpecimen vibrating_chain(double omega_ref) {
-  BondedSpecimen s = straight_chain(3, kSpacing, kRadius, kDensity);
+  BondedSpecimen s = straight_chain(3, kSpacing, kR1_m, kDensity_kg_m3);
   std::mt19937_64 gen(20240611);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   auto rnd = [&] { return Vec3(u(gen), u(gen), u(gen)); };
@@ -382,11 +370,11 @@ TEST(IntegratorOrder, GearAmplificationMatrixIsFifthOrder) {
 // the spheres pass through each other and the chord flips: the amplitudes below stay under it.)
 namespace {
 struct AxialPair {
-  BondedSpecimen s = straight_chain(2, kSpacing, kRadius, kDensity);
+  BondedSpecimen s = straight_chain(2, kSpacing, kR1_m, kDensity_kg_m3);
   double omega;
   explicit AxialPair(double amplitude) {
     s.particles.position_m[1].x() += amplitude * kSpacing;
-    const double k = kYoung * BeamSection{kBeamDiameter}.area_m2() / kSpacing;
+    const double k = kBeamYoungsModulus_Pa * BeamSection{kBeamDiameter_m}.area_m2() / kSpacing;
     omega = std::sqrt(k * 2.0 / s.particles.mass_kg[0]);
   }
   double energy(ForceField& ff) { return kinetic(s.particles) + ff.elastic_energy(s.particles, s.beams).beams_J; }

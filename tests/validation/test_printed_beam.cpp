@@ -34,17 +34,19 @@
 #include "fragsim/engine/forces.hpp"
 #include "fragsim/engine/integrators.hpp"
 #include "fragsim/engine/simulation.hpp"
+#include "support/study_constants.hpp"
+#include "support/study_models.hpp"
 
 using namespace fragsim;
+using namespace fragsim::test;  // the study's constants (support/study_constants.hpp)
 
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
-constexpr double kYoung = 6e9, kShear = 6e9, kBeamDiameter = 0.5e-3;  // SPEC §3
-constexpr double kLength = 0.5e-3, kRadius = 0.25e-3, kDensity = 3000.0;
+// The study's beam and spheres (SPEC §3): support/study_constants.hpp.
 constexpr double kDuration = 40e-6;  // ~45 periods of the slowest bending mode (~0.9 us)
 
-BeamLaw law_of(BendingVariant v) { return BeamLaw{kYoung, kShear, BeamSection{kBeamDiameter}, v}; }
+BeamLaw law_of(BendingVariant v) { return study_beam(v); }
 
 ForceModel model_of(BendingVariant v) {
   ForceModel m;
@@ -63,8 +65,8 @@ struct TwoSpheres {
 };
 TwoSpheres bent_pair() {
   TwoSpheres s;
-  s.p.add_sphere(Vec3(-0.5 * kLength, 0, 0), kRadius, kDensity);
-  s.p.add_sphere(Vec3(0.5 * kLength, 0, 0), kRadius, kDensity);
+  s.p.add_sphere(Vec3(-0.5 * kBeamLength_m, 0, 0), kR1_m, kDensity_kg_m3);
+  s.p.add_sphere(Vec3(0.5 * kBeamLength_m, 0, 0), kR1_m, kDensity_kg_m3);
   s.b.add_beam_at_rest(s.p, 0, 1, 1.0, 1.0);
   s.p.orientation[0] = quat_from_rotation_vector(Vec3(0.0, 0.5e-3, 2e-3)) * s.p.orientation[0];
   s.p.orientation[1] = quat_from_rotation_vector(Vec3(0.5e-3, -1e-3, 1e-3)) * s.p.orientation[1];
@@ -76,12 +78,6 @@ TwoSpheres bent_pair() {
   return s;
 }
 
-Vec3 angular_momentum(const ParticleStore& p) {
-  Vec3 l = Vec3::Zero();
-  for (std::size_t i = 0; i < p.size(); ++i)
-    l += p.mass_kg[i] * p.position_m[i].cross(p.velocity_m_s[i]) + p.inertia_kg_m2[i] * p.angular_velocity_rad_s[i];
-  return l;
-}
 double angular_momentum_scale(const ParticleStore& p) {
   double s = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i)
