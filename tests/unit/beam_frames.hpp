@@ -16,16 +16,18 @@
 
 #include "fragsim/engine/beams.hpp"
 #include "fragsim/engine/vec.hpp"
+#include "support/study_constants.hpp"
 
 namespace beam_test {
 
 using namespace fragsim;
 
 inline constexpr double kEps = std::numeric_limits<double>::epsilon();  // 2.2e-16
-inline constexpr double kD = 0.5e-3;   // beam diameter (m)
-inline constexpr double kE = 6e9;      // E_b (Pa)
-inline constexpr double kG = 6e9;      // G_b (Pa)
-inline constexpr double kL = 0.5e-3;   // rest length (m)
+// The study's beam (SPEC §3, support/study_constants.hpp), short names for the formulas.
+inline constexpr double kD = fragsim::test::kBeamDiameter_m;        // beam diameter (m)
+inline constexpr double kE = fragsim::test::kBeamYoungsModulus_Pa;  // E_b (Pa)
+inline constexpr double kG = fragsim::test::kBeamShearModulus_Pa;   // G_b (Pa)
+inline constexpr double kL = fragsim::test::kBeamLength_m;          // rest length (m)
 
 inline BeamLaw study_law(BendingVariant v, bool compression_breaks = false) {
   return BeamLaw{kE, kG, BeamSection{kD}, v, compression_breaks};
@@ -74,6 +76,18 @@ inline Config random_config(std::mt19937_64& rng) {
   c.fj = quat_from_rotation_vector(0.1 * std::abs(u(rng)) * random_unit(rng)) * chord;
   c.fi.normalize();
   c.fj.normalize();
+  return c;
+}
+
+/// random_config, and on odd trials the whole beam moved 20 L from the origin (where x x F
+/// cancels between the two ends).
+inline Config random_config_far_on_odd(std::mt19937_64& rng, int trial) {
+  Config c = random_config(rng);
+  if (trial % 2) {
+    const Vec3 shift = 20.0 * kL * random_unit(rng);
+    c.xi += shift;
+    c.xj += shift;
+  }
   return c;
 }
 

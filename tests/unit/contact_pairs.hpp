@@ -10,17 +10,20 @@
 
 #include "fragsim/engine/contact.hpp"
 #include "fragsim/engine/vec.hpp"
+#include "support/study_constants.hpp"
 
 namespace contact_test {
 
 using namespace fragsim;
 
 inline constexpr double kEps = std::numeric_limits<double>::epsilon();
-// Study values (SPEC §3): E_p = 3 GPa, D1 = 0.5 mm, D2 = 0.95 D1, rho = 3000, E_w = 70 GPa, mu = 1,
-// gamma_n = 0.25, gamma_t = 0.05. Poisson ratios are not in the table: nu_p = 0.2, nu_w = 0.3.
-inline constexpr double kEp = 3e9, kNup = 0.2, kEw = 70e9, kNuw = 0.3;
-inline constexpr double kR1 = 0.25e-3, kR2 = 0.95 * 0.25e-3;
-inline constexpr double kRho = 3000.0;
+// Study values (SPEC §3, support/study_constants.hpp): E_p = 3 GPa, D1 = 0.5 mm, D2 = 0.95 D1,
+// rho = 3000, E_w = 70 GPa, mu = 1, gamma_n = 0.25, gamma_t = 0.05. Poisson ratios are not in the
+// table: nu_p = 0.2 (params/particles.toml) and, a choice of these tests, nu_w = 0.3.
+inline constexpr double kEp = fragsim::test::kParticleHertzModulus_Pa, kNup = fragsim::test::kParticlePoisson;
+inline constexpr double kEw = fragsim::test::kPlateModulus_Pa, kNuw = 0.3;
+inline constexpr double kR1 = fragsim::test::kR1_m, kR2 = fragsim::test::kDiameterRatio * fragsim::test::kR1_m;
+inline constexpr double kRho = fragsim::test::kDensity_kg_m3;
 
 inline double mass_of(double R) { return kRho * 4.0 / 3.0 * std::numbers::pi * R * R * R; }
 
@@ -64,6 +67,21 @@ inline PairState random_pair(std::mt19937_64& rng, double v_scale, double w_scal
   s.wi = w_scale * Vec3(g(rng), g(rng), g(rng));
   s.wj = w_scale * Vec3(g(rng), g(rng), g(rng));
   return s;
+}
+
+/// The pairs of the friction tests: every third one slow (v ~ 0.05 m/s, w ~ 10 rad/s), the others
+/// fast (v ~ 5 m/s, w ~ 2e4 rad/s).
+inline PairState random_friction_pair(std::mt19937_64& rng, int trial) {
+  return random_pair(rng, trial % 3 == 0 ? 0.05 : 5.0, trial % 3 == 0 ? 10.0 : 2e4);
+}
+
+/// i's sliding velocity w.r.t. j at the contact point, from independent contact-point kinematics
+/// (lever arms R - overlap/2 along n).
+inline Vec3 contact_slide(const PairState& s) {
+  const double arm_i = s.Ri - 0.5 * s.overlap, arm_j = s.Rj - 0.5 * s.overlap;
+  const Vec3 vci = s.vi + s.wi.cross(arm_i * s.n);
+  const Vec3 vcj = s.vj + s.wj.cross(-arm_j * s.n);
+  return vci - vcj;
 }
 
 inline ContactLoad eval_ij(const HertzContactLaw& law, const PairState& s) {
