@@ -1,7 +1,5 @@
 #include "fragsim/engine/forces.hpp"
 
-#include "fragsim/engine/contact_lanes.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -133,49 +131,6 @@ int gather_batch(const ParticleStore& p, const BeamStore& b, std::int64_t first,
 }
 }  // namespace
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("avx2", "default")))
-#endif
-void evaluate_pair_contacts(const HertzContactLaw& law, const BeamLanes<kBeamBatch>& ends,
-                            PairContactLanes<kBeamBatch>& contacts) {
-  evaluate_contact_lanes<kBeamBatch>(law, ends.xi, ends.xj, contacts);
-}
-
-namespace {
-/// The ends' velocities, spins, radii and masses of the batch's intact lanes whose ends overlap
-/// (the rest idle, and not gathered); returns how many overlap.
-int gather_pair_contacts(const ParticleStore& p, const BeamStore& b, std::int64_t first, int lanes,
-                         const BeamBatch& ends, PairContactLanes<kBeamBatch>& c) {
-  int touching = 0;
-  for (int l = 0; l < kBeamBatch; ++l) {
-    const std::int64_t k = first + l;
-    if (l >= lanes || !b.intact[k]) {
-      c.set_idle(l);
-      continue;
-    }
-    const std::int32_t i = b.end_i[k], j = b.end_j[k];
-    const double rx = ends.xj[0][l] - ends.xi[0][l], ry = ends.xj[1][l] - ends.xi[1][l], rz = ends.xj[2][l] - ends.xi[2][l];
-    const double reach = p.radius_m[i] + p.radius_m[j];
-    if (!(rx * rx + ry * ry + rz * rz < reach * reach)) {  // the lanes' own test, on the same numbers
-      c.set_idle(l);
-      continue;
-    }
-    ++touching;
-    for (int d = 0; d < 3; ++d) {
-      c.velocity_i[d][l] = p.velocity_m_s[i][d];
-      c.velocity_j[d][l] = p.velocity_m_s[j][d];
-      c.spin_i[d][l] = p.angular_velocity_rad_s[i][d];
-      c.spin_j[d][l] = p.angular_velocity_rad_s[j][d];
-    }
-    c.radius_i[l] = p.radius_m[i];
-    c.radius_j[l] = p.radius_m[j];
-    c.mass_i[l] = p.mass_kg[i];
-    c.mass_j[l] = p.mass_kg[j];
-  }
-  return touching;
-}
-}  // namespace
-
 BreakEvent ForceField::break_beam(const ParticleStore& p, BeamStore& b, std::int32_t k,
                                   double time_s) {
   // (P5) met: irreversible, transmits nothing from now on. The full evaluation records the state
@@ -225,7 +180,6 @@ std::size_t ForceField::beam_phase(ParticleStore& p, BeamStore& b, double time_s
       sphere_nonconservative_force_N_.assign(p.size(), Vec3::Zero());
     }
     const bool pair_contacts = model_.contacts.has_value();  // Hertz of broken beams' ends
-    // Intact beams' ends through the lanes (beams are never periodic: their batch holds raw x).
     const bool bonded_contacts = pair_contacts && model_.contacts_between_bonded;
     const std::int64_t n_batches = (n_beams + kBeamBatch - 1) / kBeamBatch;
     std::vector<BreakEvent> found;
@@ -233,7 +187,6 @@ std::size_t ForceField::beam_phase(ParticleStore& p, BeamStore& b, double time_s
     {
       std::vector<BreakEvent> local;
       BeamBatch batch;
-      PairContactLanes<kBeamBatch> contacts;
       // Static halves: each core's beams touch about half of the spheres, which stay in its
       // cache (dynamic 1024-beam chunks, tried for the load balance: 7.2 ms a step instead of 5.2).
 #pragma omp for schedule(static)
@@ -243,12 +196,6 @@ std::size_t ForceField::beam_phase(ParticleStore& p, BeamStore& b, double time_s
         const int intact = gather_batch(p, b, k0, lanes, batch);
         if (intact == 0 && !pair_contacts) continue;  // all broken, nothing to do
         if (intact > 0) evaluate_batch(constants, batch);
-        if (intact > 0 && bonded_contacts) {
-          if (gather_pair_contacts(p, b, k0, lanes, batch, contacts) > 0)
-            evaluate_pair_contacts(*model_.contacts, batch, contacts);
-          else
-            for (int l = 0; l < kBeamBatch; ++l) contacts.touching[l] = 0.0;
-        }
         for (int l = 0; l < lanes; ++l) {
           const std::int64_t k = k0 + l;
           BeamLoad& load = beam_loads_[k];
@@ -264,15 +211,7 @@ std::size_t ForceField::beam_phase(ParticleStore& p, BeamStore& b, double time_s
           load.force_on_j_N = Vec3(batch.force_on_j[0][l], batch.force_on_j[1][l], batch.force_on_j[2][l]);
           load.torque_on_i_N_m = Vec3(batch.torque_i[0][l], batch.torque_i[1][l], batch.torque_i[2][l]);
           load.torque_on_j_N_m = Vec3(batch.torque_j[0][l], batch.torque_j[1][l], batch.torque_j[2][l]);
-          if (bonded_contacts && contacts.touching[l] > 0.0) {
-            load.force_on_j_N -= Vec3(contacts.force_on_i[0][l], contacts.force_on_i[1][l], contacts.force_on_i[2][l]);
-            load.torque_on_i_N_m += Vec3(contacts.torque_i[0][l], contacts.torque_i[1][l], contacts.torque_i[2][l]);
-            load.torque_on_j_N_m += Vec3(contacts.torque_j[0][l], contacts.torque_j[1][l], contacts.torque_j[2][l]);
-            beam_pair_power_W_[k] = contacts.dissipated_power_W[l];
-            ++pair_contacts_seen;
-          } else if (bonded_contacts) {
-            beam_pair_power_W_[k] = 0.0;
-          }
+          if (bonded_contacts && add_pair_contact(p, b, k, load)) ++pair_contacts_seen;
           if (nonconservative)
             beam_nonconservative_force_N_[k] =
                 Vec3(batch.nonconservative_force_on_j[0][l], batch.nonconservative_force_on_j[1][l],
