@@ -27,27 +27,11 @@ int main(int argc, char** argv) {
       },
       [&](const stagelib::StageArgs& args, stagelib::CostNotes& /*cost*/) {
         const io::ParamSet set = stagelib::load_stage_params(args);
-        io::ParamReader r(set, stagelib::stage_param_scope("calibrate"));
-        const stagelib::Material m = stagelib::read_material(r);
-        scenes::CalibrationConfig cfg;
+        io::ParamReader r(set, stagelib::CalibrateStageConfig::scope());
+        const stagelib::CalibrateStageConfig config = stagelib::read_calibrate_config(r);
+        const stagelib::Material& m = config.material;
+        scenes::CalibrationConfig cfg = config.calibration;  // the test's cross section from the bar, below
         scenes::TensileConfig& t = cfg.test;
-        cfg.strain_rates_1_s = r.require<std::vector<double>>("calibrate.loop.strain_rates_1_s", Range::greater_than(0));
-        if (cfg.strain_rates_1_s.size() < 2)
-          throw io::ParamError("calibrate.loop.strain_rates_1_s: expected at least two rates (the quasi-static check)");
-        const stagelib::TensileSettings settings = stagelib::read_tensile_settings(r);
-        t = settings.test;
-        cfg.window = settings.window;
-        t.contacts_between_bonded = m.contacts_between_bonded;
-        auto& g = cfg.targets;
-        stagelib::read_calibration_targets(r, g);
-        g.fit_poisson_ratio = r.choice<bool>("calibrate.loop.poisson_knob", {{"beam_diameter", true}, {"none", false}});
-        if (g.fit_poisson_ratio && !(scenes::lattice_stiffness_ratio(g.poisson_ratio) > 0.0))
-          throw io::ParamError("calibrate.targets.poisson_ratio: " + std::to_string(g.poisson_ratio) +
-                               " >= 1/4 needs a lattice without shear stiffness: the beam diameter "
-                               "(calibrate.loop.poisson_knob) cannot reach it");
-        cfg.max_iterations = static_cast<int>(r.require<std::int64_t>("calibrate.loop.max_iterations", Range::at_least(1)));
-        cfg.quasi_static_tolerance = r.require<double>("calibrate.loop.quasi_static_tolerance", Range::greater_than(0));
-        r.finish();
 
         const io::ArtifactReader in = stagelib::open_tensile_bar(args.inputs.at(0), m, r);
         const BondedSpecimen bar = stagelib::read_specimen(in);

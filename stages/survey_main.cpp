@@ -41,14 +41,12 @@ int main(int argc, char** argv) {
         if (between_bonded >= 0)
           set.override_value("particles.contacts.hertz_between_bonded", between_bonded == 1 ? "true" : "false",
                              "--hertz-between-bonded");
-        io::ParamReader r(set, stagelib::stage_param_scope("survey"));
-        const stagelib::Material m = stagelib::read_material(r);
-        const stagelib::TensileSettings settings = stagelib::read_tensile_settings(r);
-        scenes::CalibrationTargets targets;  // what the table scores against
-        stagelib::read_calibration_targets(r, targets);
-        const auto rates = r.require<std::vector<double>>("calibrate.survey.strain_rates_1_s", Range::greater_than(0));
-        if (rates.empty()) throw io::ParamError("calibrate.survey.strain_rates_1_s: expected at least one rate");
-        r.finish();
+        io::ParamReader r(set, stagelib::SurveyStageConfig::scope());
+        const stagelib::SurveyStageConfig config = stagelib::read_survey_config(r);
+        const stagelib::Material& m = config.material;
+        const stagelib::TensileSettings& settings = config.settings;
+        const scenes::CalibrationTargets& targets = config.targets;
+        const std::vector<double>& rates = config.strain_rates_1_s;
 
         const io::ArtifactReader in = stagelib::open_tensile_bar(args.inputs.at(0), m, r);
         const BondedSpecimen bar = stagelib::read_specimen(in);

@@ -3,6 +3,7 @@
 #include "fragsim/stagelib/bond_config.hpp"
 #include "fragsim/stagelib/impact_config.hpp"
 #include "fragsim/stagelib/pack_config.hpp"
+#include "fragsim/stagelib/tensile_settings.hpp"
 
 #include <omp.h>
 
@@ -21,6 +22,7 @@
 #include "fragsim/stagelib/bond_config.hpp"
 #include "fragsim/stagelib/impact_config.hpp"
 #include "fragsim/stagelib/pack_config.hpp"
+#include "fragsim/stagelib/tensile_settings.hpp"
 #include "fragsim/util/progress.hpp"
 
 namespace fragsim::stagelib {
@@ -142,9 +144,8 @@ std::vector<std::string> stage_param_scope(std::string_view stage, std::string_v
     throw std::invalid_argument("stage '" + std::string(stage) + "' needs the specimen (sphere or bar), got '" + v + "'");
   if (stage == "pack") return PackStageConfig::scope(v);
   if (stage == "bond") return BondStageConfig::scope(v);
-  if (stage == "calibrate") return {"particles", "beams", "calibrate.test", "calibrate.analysis", "calibrate.targets", "calibrate.loop"};
-  if (stage == "survey")
-    return {"particles", "beams", "calibrate.test", "calibrate.analysis", "calibrate.targets", "calibrate.survey"};
+  if (stage == "calibrate") return CalibrateStageConfig::scope();
+  if (stage == "survey") return SurveyStageConfig::scope();
   if (stage == "impact") return ImpactStageConfig::scope();
   if (stage == "label") return {"analysis.cracks", "analysis.first_damage", "analysis.run_length"};
   if (stage == "fit") return {"analysis"};

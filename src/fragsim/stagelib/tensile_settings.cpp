@@ -115,4 +115,39 @@ void refuse_too_long(const scenes::TensileTooLong& e, const io::ParamReader& r, 
   r.refuse(key, e.what());
 }
 
+CalibrateStageConfig read_calibrate_config(io::ParamReader& r) {
+  CalibrateStageConfig out;
+  out.material = read_material(r);
+  scenes::CalibrationConfig& cfg = out.calibration;
+  cfg.strain_rates_1_s = r.require<std::vector<double>>("calibrate.loop.strain_rates_1_s", Range::greater_than(0));
+  if (cfg.strain_rates_1_s.size() < 2)
+    throw io::ParamError("calibrate.loop.strain_rates_1_s: expected at least two rates (the quasi-static check)");
+  const TensileSettings settings = read_tensile_settings(r);
+  cfg.test = settings.test;
+  cfg.window = settings.window;
+  cfg.test.contacts_between_bonded = out.material.contacts_between_bonded;
+  scenes::CalibrationTargets& g = cfg.targets;
+  read_calibration_targets(r, g);
+  g.fit_poisson_ratio = r.choice<bool>("calibrate.loop.poisson_knob", {{"beam_diameter", true}, {"none", false}});
+  if (g.fit_poisson_ratio && !(scenes::lattice_stiffness_ratio(g.poisson_ratio) > 0.0))
+    throw io::ParamError("calibrate.targets.poisson_ratio: " + std::to_string(g.poisson_ratio) +
+                         " >= 1/4 needs a lattice without shear stiffness: the beam diameter "
+                         "(calibrate.loop.poisson_knob) cannot reach it");
+  cfg.max_iterations = static_cast<int>(r.require<std::int64_t>("calibrate.loop.max_iterations", Range::at_least(1)));
+  cfg.quasi_static_tolerance = r.require<double>("calibrate.loop.quasi_static_tolerance", Range::greater_than(0));
+  r.finish();
+  return out;
+}
+
+SurveyStageConfig read_survey_config(io::ParamReader& r) {
+  SurveyStageConfig out;
+  out.material = read_material(r);
+  out.settings = read_tensile_settings(r);
+  read_calibration_targets(r, out.targets);
+  out.strain_rates_1_s = r.require<std::vector<double>>("calibrate.survey.strain_rates_1_s", Range::greater_than(0));
+  if (out.strain_rates_1_s.empty()) throw io::ParamError("calibrate.survey.strain_rates_1_s: expected at least one rate");
+  r.finish();
+  return out;
+}
+
 }  // namespace fragsim::stagelib

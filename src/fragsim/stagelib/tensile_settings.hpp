@@ -1,6 +1,10 @@
 // The tensile test's settings ([calibrate.test], [calibrate.analysis]) as the calibrate and survey
-// stages read them, and the check that a bar's thresholds were drawn with the given scales.
+// stages read them, their typed configurations, and the check that a bar's thresholds were drawn
+// with the given scales.
 #pragma once
+
+#include <string>
+#include <vector>
 
 #include "fragsim/io/artifact.hpp"
 #include "fragsim/io/params.hpp"
@@ -19,6 +23,30 @@ TensileSettings read_tensile_settings(io::ParamReader& r);
 
 /// Reads [calibrate.targets] (SPEC §3); `fit_poisson_ratio` is the loop's and left as given.
 void read_calibration_targets(io::ParamReader& r, scenes::CalibrationTargets& targets);
+
+/// The calibrate stage's parameters, typed: its scope and its reader together.
+struct CalibrateStageConfig {
+  static std::vector<std::string> scope() {
+    return {"particles", "beams", "calibrate.test", "calibrate.analysis", "calibrate.targets", "calibrate.loop"};
+  }
+  Material material;  ///< particles.*, beams.*
+  scenes::CalibrationConfig calibration;  ///< the test (cross section the caller's), window, targets, loop
+};
+/// Reads every key of CalibrateStageConfig::scope() and finishes the reader.
+CalibrateStageConfig read_calibrate_config(io::ParamReader& r);
+
+/// The survey stage's parameters, typed: its scope and its reader together.
+struct SurveyStageConfig {
+  static std::vector<std::string> scope() {
+    return {"particles", "beams", "calibrate.test", "calibrate.analysis", "calibrate.targets", "calibrate.survey"};
+  }
+  Material material;
+  TensileSettings settings;
+  scenes::CalibrationTargets targets;  ///< what the table scores against
+  std::vector<double> strain_rates_1_s;  ///< calibrate.survey: one test per rate
+};
+/// Reads every key of SurveyStageConfig::scope() and finishes the reader.
+SurveyStageConfig read_survey_config(io::ParamReader& r);
 
 /// Opens the bar specimen for the tensile test: a specimen artifact of shape "bar" whose
 /// thresholds (P6) were drawn at bond with the scales and shape of `m`; throws io::ArtifactError
