@@ -16,7 +16,6 @@
 #include "fragsim/stagelib/tensile_settings.hpp"
 
 using namespace fragsim;
-using io::Range;
 
 
 int main(int argc, char** argv) {

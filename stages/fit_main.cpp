@@ -20,7 +20,6 @@
 #include "fragsim/util/number_text.hpp"
 
 using namespace fragsim;
-using io::Range;
 
 namespace {
 
@@ -94,11 +93,10 @@ int main(int argc, char** argv) {
         for (const auto& p : args.params)
           if (p.stem() == "analysis") analysis_file = p.string();  // named in the [cracks] message below
         const io::ParamSet set = stagelib::load_stage_params(args);
-        io::ParamReader r(set, stagelib::stage_param_scope("fit"));
-        const analysis::AnalysisConfig c = stagelib::read_analysis_config(r);
-        const stagelib::CracksParams cracks_params = stagelib::read_cracks_params(r);  // label's section
-        (void)stagelib::read_run_length_params(r);  // label's too: checked here, used by label only
-        r.finish();
+        io::ParamReader r(set, stagelib::FitStageConfig::scope());
+        const stagelib::FitStageConfig config = stagelib::read_fit_config(r);
+        const analysis::AnalysisConfig& c = config.analysis;
+        const stagelib::CracksParams& cracks_params = config.cracks;
         const std::string our_cracks = cracks_lines(r.canonical_text());
 
         std::vector<analysis::ImpactFragments> impacts;

@@ -18,6 +18,7 @@
 #include "fragsim/analysis/cracks.hpp"
 #include "fragsim/analysis/first_damage.hpp"
 #include "fragsim/analysis/fragments.hpp"
+#include "fragsim/stagelib/analysis_params.hpp"
 #include "fragsim/stagelib/fragments_artifact.hpp"
 #include "fragsim/stagelib/impact_artifacts.hpp"
 #include "fragsim/stagelib/stage_main.hpp"
@@ -184,10 +185,10 @@ int main(int argc, char** argv) {
       },
       [&](const stagelib::StageArgs& args, stagelib::CostNotes& /*cost*/) {
         const io::ParamSet set = stagelib::load_stage_params(args);
-        io::ParamReader r(set, stagelib::stage_param_scope("label"));
-        const stagelib::CracksParams cp = stagelib::read_cracks_params(r);
-        const stagelib::RunLengthParams rp = stagelib::read_run_length_params(r);
-        r.finish();
+        io::ParamReader r(set, stagelib::LabelStageConfig::scope());
+        const stagelib::LabelStageConfig config = stagelib::read_label_config(r);
+        const stagelib::CracksParams& cp = config.cracks;
+        const stagelib::RunLengthParams& rp = config.run_length;
         const io::ArtifactReader in(args.inputs.at(0), stagelib::kImpactSchema, stagelib::kImpactVersion);
         const stagelib::ImpactOutcome o = stagelib::read_impact_outcome(in);
         in.verify_content_hash();  // before using it; hashed once, recorded below

@@ -13,7 +13,6 @@
 #include "fragsim/stagelib/tensile_settings.hpp"
 
 using namespace fragsim;
-using io::Range;
 
 int main(int argc, char** argv) {
   std::string variant, strain_term;

@@ -28,7 +28,6 @@
 #include "fragsim/util/number_text.hpp"
 
 using namespace fragsim;
-using io::Range;
 
 namespace {
 
@@ -137,27 +136,15 @@ int main(int argc, char** argv) {
       },
       [&](const stagelib::StageArgs& args, stagelib::CostNotes& /*cost*/) {
         const io::ParamSet set = stagelib::load_stage_params(args);
-        io::ParamReader r(set, stagelib::stage_param_scope("tradeoff"));
-        const int bins_per_decade =
-            static_cast<int>(r.require<std::int64_t>("tradeoff.analysis.mass_bins_per_decade", Range::closed(1, 100)));
-        const double significance = r.require<double>("tradeoff.analysis.significance", Range::greater_than(0));
-        const auto vth_targets = r.require<std::vector<double>>("tradeoff.analysis.vth_se_targets_m_s", Range::greater_than(0));
-        const auto tau_targets = r.require<std::vector<double>>("tradeoff.analysis.tau_se_targets", Range::greater_than(0));
-        const auto scan_realizations = r.require<std::int64_t>("tradeoff.scan.realizations", Range::closed(2, 1e6));
-        const auto scan_subsets = r.require<std::vector<std::int64_t>>("tradeoff.scan.subsets", Range::closed(2, 1e6));
-        const analysis::AnalysisConfig fit_config = stagelib::read_analysis_config(r);
-        (void)stagelib::read_cracks_params(r);      // label's sections of the same file: checked, not used
-        (void)stagelib::read_run_length_params(r);
-        for (std::int64_t n : scan_subsets) {
-          if (n < fit_config.bootstrap_min_realizations)
-            r.refuse("tradeoff.scan.subsets", "a subset of " + std::to_string(n) + " realizations: below "
-                     "analysis.bootstrap.min_realizations = " + std::to_string(fit_config.bootstrap_min_realizations) +
-                     ", it gets no bootstrap of v_th and tau");
-          if (n > scan_realizations)
-            r.refuse("tradeoff.scan.subsets", "a subset of " + std::to_string(n) + " realizations, more than "
-                     "tradeoff.scan.realizations = " + std::to_string(scan_realizations));
-        }
-        r.finish();
+        io::ParamReader r(set, stagelib::TradeoffStageConfig::scope());
+        const stagelib::TradeoffStageConfig config = stagelib::read_tradeoff_config(r);
+        const int bins_per_decade = config.bins_per_decade;
+        const double significance = config.significance;
+        const std::vector<double>& vth_targets = config.vth_se_targets_m_s;
+        const std::vector<double>& tau_targets = config.tau_se_targets;
+        const std::int64_t scan_realizations = config.scan_realizations;
+        const std::vector<std::int64_t>& scan_subsets = config.scan_subsets;
+        const analysis::AnalysisConfig& fit_config = config.fit;
         const std::vector<Setting> settings = parse_settings(ensemble, "--ensemble");
         std::vector<io::InputArtifact> inputs;
         stagelib::TradeoffRecord t;

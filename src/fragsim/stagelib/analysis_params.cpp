@@ -75,4 +75,47 @@ analysis::ImpactFragments impact_fragments(const FragmentsRecord& f) {
           f.mass_fraction, f.particles};
 }
 
+LabelStageConfig read_label_config(io::ParamReader& r) {
+  LabelStageConfig out;
+  out.cracks = read_cracks_params(r);
+  out.run_length = read_run_length_params(r);
+  r.finish();
+  return out;
+}
+
+FitStageConfig read_fit_config(io::ParamReader& r) {
+  FitStageConfig out;
+  out.analysis = read_analysis_config(r);
+  out.cracks = read_cracks_params(r);
+  (void)read_run_length_params(r);  // label's too: checked here, used by label only
+  r.finish();
+  return out;
+}
+
+TradeoffStageConfig read_tradeoff_config(io::ParamReader& r) {
+  using io::Range;
+  TradeoffStageConfig out;
+  out.bins_per_decade =
+      static_cast<int>(r.require<std::int64_t>("tradeoff.analysis.mass_bins_per_decade", Range::closed(1, 100)));
+  out.significance = r.require<double>("tradeoff.analysis.significance", Range::greater_than(0));
+  out.vth_se_targets_m_s = r.require<std::vector<double>>("tradeoff.analysis.vth_se_targets_m_s", Range::greater_than(0));
+  out.tau_se_targets = r.require<std::vector<double>>("tradeoff.analysis.tau_se_targets", Range::greater_than(0));
+  out.scan_realizations = r.require<std::int64_t>("tradeoff.scan.realizations", Range::closed(2, 1e6));
+  out.scan_subsets = r.require<std::vector<std::int64_t>>("tradeoff.scan.subsets", Range::closed(2, 1e6));
+  out.fit = read_analysis_config(r);
+  (void)read_cracks_params(r);  // label's sections of the same file: checked, not used
+  (void)read_run_length_params(r);
+  for (std::int64_t n : out.scan_subsets) {
+    if (n < out.fit.bootstrap_min_realizations)
+      r.refuse("tradeoff.scan.subsets", "a subset of " + std::to_string(n) + " realizations: below "
+               "analysis.bootstrap.min_realizations = " + std::to_string(out.fit.bootstrap_min_realizations) +
+               ", it gets no bootstrap of v_th and tau");
+    if (n > out.scan_realizations)
+      r.refuse("tradeoff.scan.subsets", "a subset of " + std::to_string(n) + " realizations, more than "
+               "tradeoff.scan.realizations = " + std::to_string(out.scan_realizations));
+  }
+  r.finish();
+  return out;
+}
+
 }  // namespace fragsim::stagelib

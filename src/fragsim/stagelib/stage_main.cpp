@@ -1,5 +1,6 @@
 #include "fragsim/stagelib/stage_main.hpp"
 
+#include "fragsim/stagelib/analysis_params.hpp"
 #include "fragsim/stagelib/bond_config.hpp"
 #include "fragsim/stagelib/impact_config.hpp"
 #include "fragsim/stagelib/pack_config.hpp"
@@ -19,6 +20,7 @@
 #include <memory>
 
 #include "fragsim/io/code_version.hpp"
+#include "fragsim/stagelib/analysis_params.hpp"
 #include "fragsim/stagelib/bond_config.hpp"
 #include "fragsim/stagelib/impact_config.hpp"
 #include "fragsim/stagelib/pack_config.hpp"
@@ -147,9 +149,9 @@ std::vector<std::string> stage_param_scope(std::string_view stage, std::string_v
   if (stage == "calibrate") return CalibrateStageConfig::scope();
   if (stage == "survey") return SurveyStageConfig::scope();
   if (stage == "impact") return ImpactStageConfig::scope();
-  if (stage == "label") return {"analysis.cracks", "analysis.first_damage", "analysis.run_length"};
-  if (stage == "fit") return {"analysis"};
-  if (stage == "tradeoff") return {"tradeoff.analysis", "tradeoff.scan", "analysis"};
+  if (stage == "label") return LabelStageConfig::scope();
+  if (stage == "fit") return FitStageConfig::scope();
+  if (stage == "tradeoff") return TradeoffStageConfig::scope();
   throw std::invalid_argument("no stage '" + std::string(stage) +
                               "' (expected pack, bond, calibrate, survey, impact, label, fit or tradeoff)");
 }
