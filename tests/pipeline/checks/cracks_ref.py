@@ -3,6 +3,20 @@
 import math, tomllib
 import numpy as np
 
+
+def components(n, ei, ej, intact):
+    """The root of each sphere's fragment: union-find over the intact beams."""
+    parent = list(range(n))
+    def root(x):
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+    for i, j, ok in zip(ei, ej, intact):
+        if ok:
+            parent[root(i)] = root(j)
+    return [root(k) for k in range(n)]
+
 def profile(th, C):
     """The smoothed azimuthal profile (relative to uniform), its null se, the cracks' bins and prominences."""
     m = 360
@@ -162,18 +176,10 @@ def check_run_length(check, name, imp, f):
     def summary(t):
         intact = fin.copy()
         intact[bb[bt > t]] = 1
-        parent = list(range(n))
-        def root(x):
-            while parent[x] != x:
-                parent[x] = parent[parent[x]]
-                x = parent[x]
-            return x
-        for i, j, ok in zip(ei, ej, intact):
-            if ok:
-                parent[root(i)] = root(j)
+        roots = components(n, ei, ej, intact)
         comp = {}
         for k in range(n):
-            comp[root(k)] = comp.get(root(k), 0.0) + mass[k]
+            comp[roots[k]] = comp.get(roots[k], 0.0) + mass[k]
         m = np.sort(np.array(list(comp.values())) / mass.sum())[::-1]
         M1, M2 = m[1:].sum(), (m[1:] ** 2).sum()
         return int((bt <= t).sum()), len(m), m[0], m[1] if len(m) > 1 else 0.0, M2 / M1 if M1 > 0 else 0.0

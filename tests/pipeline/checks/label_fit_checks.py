@@ -6,7 +6,7 @@ sys.path.insert(0, os.path.dirname(sys.argv[1]))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import artifact_checks as ac
 from artifact_checks import check
-from cracks_ref import check_cracks, check_run_length
+from cracks_ref import check_cracks, check_run_length, components
 
 data = sys.argv[2]
 impacts = sorted(glob.glob(f'{data}/impact/v*/r*.h5'))
@@ -32,18 +32,6 @@ def generic(path, schema, stage, sidecar):
     check(ac.content_hash(path) == stored, f'{name}: stored content hash == recomputed (docs section 5)')
     if sidecar:
         ac.check_xdmf(path, shapes, dtypes)
-
-def components(n, ei, ej, intact):
-    parent = list(range(n))
-    def root(x):
-        while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-    for i, j, ok in zip(ei, ej, intact):
-        if ok:
-            parent[root(i)] = root(j)
-    return [root(k) for k in range(n)]
 
 crack_of = {}
 for ip, fp in zip(impacts, frags):
