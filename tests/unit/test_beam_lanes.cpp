@@ -241,12 +241,23 @@ TEST(BeamLanes, BondedHertzIsEvaluatedOncePerPairForBothEnds) {
     reference_field.update_neighbors(p, s.beams);
     reference_field.compute(p, s.beams, 0.0, nullptr);
     std::vector<Vec3> f_ref = p.force_N, t_ref = p.torque_N_m;
-    std::vector<double> f_scale(p.size()), t_scale(p.size());
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      f_scale[i] = f_ref[i].norm();
-      t_scale[i] = t_ref[i].norm();
+    // Rounding bound of a reordered sum: (number of terms) x eps x (sum of the terms' sizes), the
+    // terms being each intact beam's loads on the sphere and each contact's.
+    std::vector<double> f_scale(p.size(), 0.0), t_scale(p.size(), 0.0);
+    std::vector<int> terms(p.size(), 0);
+    for (std::size_t k = 0; k < s.beams.size(); ++k) {
+      if (!s.beams.intact[k]) continue;
+      const auto bi = static_cast<std::size_t>(s.beams.end_i[k]), bj = static_cast<std::size_t>(s.beams.end_j[k]);
+      const auto r = beam_law.evaluate(p.position_m[bi], p.position_m[bj],
+                                       end_frame(p.orientation[bi], s.beams.rest_frame_i[k]),
+                                       end_frame(p.orientation[bj], s.beams.rest_frame_j[k]), s.beams.rest_length_m[k]);
+      for (std::size_t e : {bi, bj}) {
+        f_scale[e] += r.load.force_on_j_N.norm();
+        ++terms[e];
+      }
+      t_scale[bi] += r.load.torque_on_i_N_m.norm();
+      t_scale[bj] += r.load.torque_on_j_N_m.norm();
     }
-    std::vector<int> terms(p.size(), 8);  // a sphere sums at most 12 beams: bound them by 8 + contacts
     double power = 0.0, power_scale = 0.0, energy = 0.0;
     std::size_t overlapping = 0, bonded_overlapping = 0;
     for (std::size_t i = 0; i < p.size(); ++i)

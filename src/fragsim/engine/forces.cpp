@@ -63,9 +63,11 @@ void ForceField::update_neighbors(const ParticleStore& p, const BeamStore& b) {
 }
 
 template <bool kNonconservative>
-void ForceField::gather_beam_loads(std::int64_t i, Vec3& f, Vec3& t, Vec3& f_nc) const {
+void ForceField::gather_beam_loads(std::int64_t i, Vec3& f, Vec3& t, Vec3& f_nc, double& power) const {
+  const double* pair_power = beam_pair_power_W_.empty() ? nullptr : beam_pair_power_W_.data();
   for (std::int32_t e : incident_beams(i)) {
     const BeamLoad& load = beam_loads_[e >> 1];
+    if (pair_power) power += 0.5 * pair_power[e >> 1];  // each pair's damping, half to each end
     if (e & 1) {
       f += load.force_on_j_N;
       t += load.torque_on_j_N_m;
@@ -242,18 +244,16 @@ void ForceField::sphere_phase(ParticleStore& p, std::size_t pair_contacts_seen) 
     double power = 0.0;
     if (model_.beams && !nonconservative) {
       Vec3 unused;
-      gather_beam_loads<false>(i, f, t, unused);
+      gather_beam_loads<false>(i, f, t, unused, power);
     } else if (model_.beams) {
       // The printed law's missing shear: its power with this and the previous evaluation's
       // forces (Simulation::step picks the pair its integrator needs).
       Vec3 f_nc = Vec3::Zero();
-      gather_beam_loads<true>(i, f, t, f_nc);
+      gather_beam_loads<true>(i, f, t, f_nc, power);
       sphere_nonconservative_power_W_[i] = f_nc.dot(p.velocity_m_s[i]);
       sphere_nonconservative_power_previous_W_[i] = sphere_nonconservative_force_N_[i].dot(p.velocity_m_s[i]);
       sphere_nonconservative_force_N_[i] = f_nc;
     }
-    if (!beam_pair_power_W_.empty())
-      for (std::int32_t e : incident_beams(i)) power += 0.5 * beam_pair_power_W_[e >> 1];
     const ContactBody body_i{p.position_m[i], p.velocity_m_s[i], p.angular_velocity_rad_s[i],
                              p.radius_m[i], p.mass_kg[i]};
     if (model_.contacts) {
@@ -310,7 +310,6 @@ void ForceField::sphere_phase(ParticleStore& p, std::size_t pair_contacts_seen) 
   beam_nonconservative_power_W_ = nc_power;
   beam_nonconservative_power_previous_W_ = nc_power_previous;
 }
-
 
 double ForceField::pair_contact_energy_J(const ParticleStore& p, std::int32_t i, std::int32_t j) const {
   const double reach = p.radius_m[i] + p.radius_m[j];

@@ -131,10 +131,11 @@ class ForceField {
   std::size_t beam_phase(ParticleStore& p, BeamStore& b, double time_s, std::vector<BreakEvent>* breaks);
   /// Per sphere: beam slots, contacts, plate, fields; sums the power and the plate force.
   void sphere_phase(ParticleStore& p, std::size_t pair_contacts_seen);
-  /// Sums sphere i's beam loads into f, t (fixed incidence order); with kNonconservative also the
-  /// non-conservative part of its beams' forces into f_nc.
+  /// Sums sphere i's beam loads into f, t (fixed incidence order), and half of each beam's pair
+  /// contact damping into power; with kNonconservative also the non-conservative part of its
+  /// beams' forces into f_nc.
   template <bool kNonconservative>
-  void gather_beam_loads(std::int64_t i, Vec3& f, Vec3& t, Vec3& f_nc) const;
+  void gather_beam_loads(std::int64_t i, Vec3& f, Vec3& t, Vec3& f_nc, double& power) const;
   /// Hertz energy (2/5) k_H xi^{5/2} of spheres i and j (0 apart).
   [[nodiscard]] double pair_contact_energy_J(const ParticleStore& p, std::int32_t i, std::int32_t j) const;
   /// Hertz (P1) between the ends of beam k, added to its loads: once per pair, for both ends.
