@@ -329,3 +329,45 @@ TEST(HertzContact, PlateContact) {
   }
 }
 
+
+// The force field computes each pair's overlap-independent constants (PairConstants: m_eff, k_H,
+// the damping's root) once per pair, not every step: its forces equal those of the contact law
+// evaluated from scratch, bit for bit, and after a mass changes (refresh_pair_constants, which
+// Simulation::step calls after particles_changed()) they are those of the new mass.
+TEST(HertzContact, ForceFieldPairConstantsFollowTheSpheres) {
+  for (const HertzContactLaw& law : {sphere_law(0.25, 0.05, 1.0), viscous_law(0.25, 0.05, 1.0)}) {
+    ParticleStore p;
+    p.add_sphere(Vec3::Zero(), kR1, kRho);
+    p.add_sphere(Vec3(kR1 + kR2 - 2e-6, 1e-6, 0.0), kR2, kRho);
+    p.velocity_m_s[0] = Vec3(1.0, 0.2, -0.1);
+    p.angular_velocity_rad_s[1] = Vec3(0.0, 300.0, 100.0);
+    ForceModel model;
+    model.contacts = law;
+    const BeamStore no_beams;
+    const auto forces_of = [&](ForceField& field, ParticleStore& q) {
+      field.update_neighbors(q, no_beams);
+      BeamStore b;
+      field.compute(q, b, 0.0, nullptr);
+      return std::make_pair(q.force_N[0], q.torque_N_m[0]);
+    };
+    const auto direct = [&](const ParticleStore& q) {
+      const Vec3 r = q.position_m[1] - q.position_m[0];
+      const double dist = r.norm();
+      const ContactBody a{q.position_m[0], q.velocity_m_s[0], q.angular_velocity_rad_s[0], q.radius_m[0], q.mass_kg[0]};
+      const ContactBody b{q.position_m[1], q.velocity_m_s[1], q.angular_velocity_rad_s[1], q.radius_m[1], q.mass_kg[1]};
+      return sphere_contact(law, a, b, r / dist, q.radius_m[0] + q.radius_m[1] - dist);
+    };
+    ForceField field(model, p, no_beams, 1e-4);
+    const auto [f0, t0] = forces_of(field, p);
+    const ContactLoad c0 = direct(p);
+    EXPECT_EQ(f0, c0.force_on_i_N);
+    EXPECT_EQ(t0, c0.torque_on_i_N_m);
+    p.mass_kg[0] *= 3.0;  // the damping's constants change with m_eff
+    field.refresh_pair_constants(p, no_beams);
+    const auto [f1, t1] = forces_of(field, p);
+    const ContactLoad c1 = direct(p);
+    EXPECT_EQ(f1, c1.force_on_i_N);
+    EXPECT_EQ(t1, c1.torque_on_i_N_m);
+    EXPECT_NE(f1, f0);  // the mass mattered
+  }
+}

@@ -65,23 +65,25 @@ struct BeamLanes {
 
 /// Loads and deformation of every lane: the exact derivatives of
 ///   U = (EA/2L0)(L−L0)^2 + (GJ/2L0) phi^2 + (EI/L0)(c_s(|b_i|^2+|b_j|^2) + c_c b_i.b_j)
-/// (beams.hpp, BeamLaw). Branch-free, so it vectorises.
+/// (beams.hpp, BeamLaw). Branch-free, so it vectorises. Steps 1-8 are those of docs/model.md,
+/// "The beam kernel, step by step".
 template <int W>
 [[gnu::always_inline]] inline void evaluate_lanes(const BeamConstants& c, BeamLanes<W>& L) {
   const double two_c_s = 2.0 * c.c_self, c_c = c.c_cross, c_s = c.c_self;
 #pragma omp simd
   for (int l = 0; l < W; ++l) {
+    // 1. Chord.
     const double rx = L.xj[0][l] - L.xi[0][l], ry = L.xj[1][l] - L.xi[1][l], rz = L.xj[2][l] - L.xi[2][l];
     const double length = __builtin_sqrt(rx * rx + ry * ry + rz * rz);
     const double inv_length = 1.0 / length;
     const double nx = rx * inv_length, ny = ry * inv_length, nz = rz * inv_length;
 
-    // Beam axis carried by each end: first column of the frame's rotation matrix.
+    // 2. End axes: the first column of each end frame's rotation matrix.
     const double iw = L.frame_i[0][l], ix = L.frame_i[1][l], iy = L.frame_i[2][l], iz = L.frame_i[3][l];
     const double jw = L.frame_j[0][l], jx = L.frame_j[1][l], jy = L.frame_j[2][l], jz = L.frame_j[3][l];
     const double aix = 1.0 - 2.0 * (iy * iy + iz * iz), aiy = 2.0 * (ix * iy + iw * iz), aiz = 2.0 * (ix * iz - iw * iy);
     const double ajx = 1.0 - 2.0 * (jy * jy + jz * jz), ajy = 2.0 * (jx * jy + jw * jz), ajz = 2.0 * (jx * jz - jw * jy);
-    // b_k = n x a_k: rotation of end k relative to the chord (small angle).
+    // 3. Bending vectors b_k = n x a_k: rotation of end k relative to the chord (small angle).
     const double bix = ny * aiz - nz * aiy, biy = nz * aix - nx * aiz, biz = nx * aiy - ny * aix;
     const double bjx = ny * ajz - nz * ajy, bjy = nz * ajx - nx * ajz, bjz = nx * ajy - ny * ajx;
 
@@ -90,7 +92,7 @@ template <int W>
     const double k_torsion = c.GJ_N_m2 * inv_l0;  // (P4)
     const double k_bend = c.EI_N_m2 * inv_l0;     // (P3)
 
-    // Bending: B_k = dU/db_k; dU/dn and dU/drot_k follow from db_k = dn x a_k + n x (drot_k x a_k).
+    // 4. Bending loads B_k = dU/db_k; dU/dn and dU/drot_k follow from db_k = dn x a_k + n x (drot_k x a_k).
     const double Bix = k_bend * (two_c_s * bix + c_c * bjx), Biy = k_bend * (two_c_s * biy + c_c * bjy),
                  Biz = k_bend * (two_c_s * biz + c_c * bjz);
     const double Bjx = k_bend * (two_c_s * bjx + c_c * bix), Bjy = k_bend * (two_c_s * bjy + c_c * biy),
@@ -105,7 +107,7 @@ template <int W>
     double rix = aiy * Ciz - aiz * Ciy, riy = aiz * Cix - aix * Ciz, riz = aix * Ciy - aiy * Cix;
     double rjx = ajy * Cjz - ajz * Cjy, rjy = ajz * Cjx - ajx * Cjz, rjz = ajx * Cjy - ajy * Cjx;
 
-    // Torsion (P4): phi = 2 s n.vec(P), P = Q_j Q_i^*, s the sign of P's scalar part.
+    // 5. Torsion (P4): phi = 2 s n.vec(P), P = Q_j Q_i^*, s the sign of P's scalar part.
     double pw, px, py, pz;
     quat_product(jw, jx, jy, jz, iw, -ix, -iy, -iz, pw, px, py, pz);
     const double s = pw >= 0.0 ? 1.0 : -1.0;
@@ -123,7 +125,7 @@ template <int W>
     rjy += s_t * (vny + pw * ny);
     rjz += s_t * (vnz + pw * nz);
 
-    // Axial (P2) plus the transverse part of dU/dn: dn/dx_j = (I - n n^T)/L.
+    // 6. Forces: axial (P2) plus the transverse part of dU/dn, dn/dx_j = (I - n n^T)/L.
     const double stretch = length - L.rest_length[l];
     const double axial = k_axial * stretch;
     const double n_dn = nx * dnx + ny * dny + nz * dnz;
@@ -135,6 +137,7 @@ template <int W>
     L.nonconservative_force_on_j[0][l] = nc * (bnx - n_bn * nx);
     L.nonconservative_force_on_j[1][l] = nc * (bny - n_bn * ny);
     L.nonconservative_force_on_j[2][l] = nc * (bnz - n_bn * nz);
+    // 7. Torques.
     L.torque_i[0][l] = -rix;
     L.torque_i[1][l] = -riy;
     L.torque_i[2][l] = -riz;
@@ -142,6 +145,7 @@ template <int W>
     L.torque_j[1][l] = -rjy;
     L.torque_j[2][l] = -rjz;
 
+    // 8. What (P5) and the energy need (the verdict, step 9, is breaking_verdict_code).
     L.strain[l] = stretch * inv_l0;
     const double sin2_i = bix * bix + biy * biy + biz * biz, sin2_j = bjx * bjx + bjy * bjy + bjz * bjz;
     L.sin2_i[l] = sin2_i;

@@ -72,6 +72,9 @@ class ForceField {
   /// the last build, without the pairs a beam joins (intact or broken: the beam phase handles
   /// those, so a pair's path never depends on when the list was built). Call before compute().
   void update_neighbors(const ParticleStore& p, const BeamStore& b);
+  /// Recomputes the pairs' contact constants (PairConstants) from the spheres' radii and masses:
+  /// after a scene changed them between steps (update_neighbors computes them otherwise).
+  void refresh_pair_constants(const ParticleStore& p, const BeamStore& b);
 
   /// Fills p.force_N and p.torque_N_m from the list update_neighbors() left: beams and breaking
   /// (with the Hertz of the pairs they join), then per sphere its contacts, the plate and the
@@ -121,8 +124,6 @@ class ForceField {
  private:
   PhaseTimes times_;
   void build_incidence(std::size_t n_particles, const BeamStore& b);
-  /// Beam joining i and j (intact or not), -1 if none.
-  std::int32_t beam_between(std::size_t i, std::int32_t j, const BeamStore& b) const;
   /// Breaks beam k (P5): clears it, zeroes its loads, and describes the break.
   BreakEvent break_beam(const ParticleStore& p, BeamStore& b, std::int32_t k, double time_s);
   /// Drops from `list` the pairs a beam joins.
@@ -146,9 +147,14 @@ class ForceField {
   NeighborList neighbors_;
   std::vector<std::int64_t> incidence_offsets_;
   std::vector<std::int32_t> incidence_;
+  std::vector<std::int32_t> partners_;  ///< per incidence entry, the beam's other end; ascending per sphere
   std::vector<BeamLoad> beam_loads_;
   std::vector<Vec3> beam_nonconservative_force_N_;  ///< per beam, on end j; only for such a law
   std::vector<double> beam_pair_power_W_;  ///< per beam, its ends' contact damping (add_pair_contact)
+  std::vector<PairConstants> beam_pair_constants_;   ///< per beam, its ends' contact constants
+  std::vector<PairConstants> entry_pair_constants_;  ///< per neighbour-list entry
+  /// Fills entry_pair_constants_ for the list as it stands.
+  void fill_entry_pair_constants(const ParticleStore& p);
   std::vector<double> sphere_power_W_;
   std::vector<double> sphere_nonconservative_power_W_, sphere_nonconservative_power_previous_W_;
   std::vector<Vec3> sphere_nonconservative_force_N_;  ///< per sphere, at the last compute
