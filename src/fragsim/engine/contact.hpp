@@ -61,8 +61,7 @@ inline double hertz_speed_for_overlap(double k_hertz, double mass_eff, double ov
   return std::sqrt(4.0 * k_hertz * std::pow(overlap, 2.5) / (5.0 * mass_eff));
 }
 
-/// The constants of one pair's contact that do not depend on the overlap: fixed by the two
-/// bodies, so a force loop may compute them once per pair (ForceField) instead of every step.
+/// The constants of one pair's contact that do not depend on the overlap (fixed by the two bodies).
 struct PairConstants {
   double mass_eff_kg;      ///< m_i m_j / (m_i + m_j)
   double hertz_stiffness;  ///< k_H = (4/3) E* sqrt(R_eff)  (P1)

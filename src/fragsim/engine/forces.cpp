@@ -57,40 +57,12 @@ void ForceField::drop_joined_pairs(NeighborList& list, const ParticleStore& p, c
   list.retain(unjoined);
 }
 
-void ForceField::fill_entry_pair_constants(const ParticleStore& p) {
-  entry_pair_constants_.resize(neighbors_.total_entries());
-  const HertzContactLaw& law = *model_.contacts;
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
-#pragma omp parallel for schedule(static) if (n >= kMinParallelLoop)
-  for (std::int64_t i = 0; i < n; ++i) {
-    const auto list = neighbors_.neighbors(i);
-    PairConstants* out = entry_pair_constants_.data() + neighbors_.first_entry(i);
-    for (std::size_t k = 0; k < list.size(); ++k) {
-      const std::int32_t j = list[k];
-      out[k] = sphere_pair_constants(law, p.radius_m[i], p.radius_m[j], p.mass_kg[i], p.mass_kg[j]);
-    }
-  }
-}
-
-void ForceField::refresh_pair_constants(const ParticleStore& p, const BeamStore& b) {
-  if (!model_.contacts) return;
-  beam_pair_constants_.resize(b.size());
-  for (std::size_t k = 0; k < b.size(); ++k) {
-    const std::int32_t i = b.end_i[k], j = b.end_j[k];
-    beam_pair_constants_[k] =
-        sphere_pair_constants(*model_.contacts, p.radius_m[i], p.radius_m[j], p.mass_kg[i], p.mass_kg[j]);
-  }
-  if (neighbors_.builds() > 0) fill_entry_pair_constants(p);
-}
-
 void ForceField::update_neighbors(const ParticleStore& p, const BeamStore& b) {
   if (!model_.contacts) return;
   PhaseClock clock;
-  if (beam_pair_constants_.size() != b.size()) refresh_pair_constants(p, b);
   if (neighbors_.builds() == 0 || neighbors_.needs_rebuild(p)) {
     neighbors_.build(p);
     drop_joined_pairs(neighbors_, p, b);
-    fill_entry_pair_constants(p);
   }
   times_.neighbors_s += clock.lap();
 }
@@ -128,7 +100,7 @@ bool ForceField::add_pair_contact(const ParticleStore& p, const BeamStore& b, st
                            p.mass_kg[i]};
   const ContactBody body_j{p.position_m[j], p.velocity_m_s[j], p.angular_velocity_rad_s[j], p.radius_m[j],
                            p.mass_kg[j]};
-  const ContactLoad c = sphere_contact(*model_.contacts, beam_pair_constants_[k], body_i, body_j, r / dist, reach - dist);
+  const ContactLoad c = sphere_contact(*model_.contacts, body_i, body_j, r / dist, reach - dist);
   load.force_on_j_N -= c.force_on_i_N;
   load.torque_on_i_N_m += c.torque_on_i_N_m;
   load.torque_on_j_N_m += c.torque_on_j_N_m;
@@ -291,7 +263,6 @@ void ForceField::sphere_phase(ParticleStore& p, std::size_t pair_contacts_seen) 
                              p.radius_m[i], p.mass_kg[i]};
     if (model_.contacts) {
       const auto list = neighbors_.neighbors(i);
-      const PairConstants* pair = entry_pair_constants_.data() + neighbors_.first_entry(i);
       for (std::size_t k = 0; k < list.size(); ++k) {  // no pair a beam joins: see update_neighbors
         const std::int32_t j = list[k];
         const Vec3 r = neighbors_.displacement(p.position_m[i], p.position_m[j]);
@@ -301,7 +272,7 @@ void ForceField::sphere_phase(ParticleStore& p, std::size_t pair_contacts_seen) 
         const double dist = std::sqrt(dist2);
         const ContactBody body_j{p.position_m[j], p.velocity_m_s[j], p.angular_velocity_rad_s[j],
                                  p.radius_m[j], p.mass_kg[j]};
-        const ContactLoad c = sphere_contact(*model_.contacts, pair[k], body_i, body_j, r / dist, reach - dist);
+        const ContactLoad c = sphere_contact(*model_.contacts, body_i, body_j, r / dist, reach - dist);
         f += c.force_on_i_N;
         t += c.torque_on_i_N_m;
         power += 0.5 * c.dissipated_power_W;  // each pair is visited from both sides

@@ -72,9 +72,6 @@ class ForceField {
   /// the last build, without the pairs a beam joins (intact or broken: the beam phase handles
   /// those, so a pair's path never depends on when the list was built). Call before compute().
   void update_neighbors(const ParticleStore& p, const BeamStore& b);
-  /// Recomputes the pairs' contact constants (PairConstants) from the spheres' radii and masses:
-  /// after a scene changed them between steps (update_neighbors computes them otherwise).
-  void refresh_pair_constants(const ParticleStore& p, const BeamStore& b);
 
   /// Fills p.force_N and p.torque_N_m from the list update_neighbors() left: beams and breaking
   /// (with the Hertz of the pairs they join), then per sphere its contacts, the plate and the
@@ -151,10 +148,6 @@ class ForceField {
   std::vector<BeamLoad> beam_loads_;
   std::vector<Vec3> beam_nonconservative_force_N_;  ///< per beam, on end j; only for such a law
   std::vector<double> beam_pair_power_W_;  ///< per beam, its ends' contact damping (add_pair_contact)
-  std::vector<PairConstants> beam_pair_constants_;   ///< per beam, its ends' contact constants
-  std::vector<PairConstants> entry_pair_constants_;  ///< per neighbour-list entry
-  /// Fills entry_pair_constants_ for the list as it stands.
-  void fill_entry_pair_constants(const ParticleStore& p);
   std::vector<double> sphere_power_W_;
   std::vector<double> sphere_nonconservative_power_W_, sphere_nonconservative_power_previous_W_;
   std::vector<Vec3> sphere_nonconservative_force_N_;  ///< per sphere, at the last compute

@@ -58,7 +58,6 @@ void Simulation::step() {
   if (store_changed_) {
     if (const std::int64_t bad = first_non_finite(particles_); bad >= 0)
       report_non_finite(particles_, bad, step_index_ + 1, time_s_, dt, time_step_.dt_critical_s, "before");
-    forces_.refresh_pair_constants(particles_, beams_);  // a radius or a mass may have changed
   }
   if (!forces_current_) evaluate_forces();
   const double power_before = forces_.dissipated_power_W();
