@@ -68,14 +68,17 @@ set_tests_properties(pipeline_xdmf_checker PROPERTIES TIMEOUT 60 LABELS pipeline
 # impact command-line values, the design reader, damaged and wrong input artifacts (truncation, bit
 # flips, another kind, a missing dataset, a wrong shape, NaN, wrong units, empty, a directory, a
 # missing path); each must end in a refusal naming the file and the key or dataset, or in a result
-# checked to be legitimate (~100 s; `test_fuzz.py BIN SRC --list` lists the cases)
+# checked to be legitimate (~100 s in all; `test_fuzz.py BIN SRC --list` lists the cases). One ctest
+# per share of the cases (fuzz/runner.py FAMILIES), each making its own good artifacts (~5 s).
 if(TARGET fragsim-calibrate AND TARGET fragsim-survey AND TARGET fragsim-impact AND TARGET fragsim-label
    AND TARGET fragsim-fit AND TARGET fragsim-verify)
-  add_test(NAME pipeline_fuzz
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_fuzz.py $<TARGET_FILE_DIR:fragsim-pack>
-                   ${FRAGSIM_PIPELINE_SOURCE_ROOT})
-  # 77: inconclusive, the executables under test were rebuilt while it ran
-  set_tests_properties(pipeline_fuzz PROPERTIES TIMEOUT 400 LABELS pipeline SKIP_RETURN_CODE 77)
+  foreach(family params_specimen params_runs hdf5 cli)
+    add_test(NAME pipeline_fuzz_${family}
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_fuzz.py $<TARGET_FILE_DIR:fragsim-pack>
+                     ${FRAGSIM_PIPELINE_SOURCE_ROOT} --family ${family})
+    # 77: inconclusive, the executables under test were rebuilt while it ran
+    set_tests_properties(pipeline_fuzz_${family} PROPERTIES TIMEOUT 400 LABELS pipeline SKIP_RETURN_CODE 77)
+  endforeach()
 endif()
 # 7. the DAG under a real Slurm scheduler (issue 13): installs Debian's Slurm (install-deps.sh
 # --slurm), starts a single-node Slurm of its own; make -j4 RUN="srun -n1 -c1" gives the local

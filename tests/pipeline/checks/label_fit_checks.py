@@ -4,8 +4,8 @@ import glob, math, os, re, sys
 import h5py, numpy as np
 sys.path.insert(0, os.path.dirname(sys.argv[1]))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import artifact_checks as ac
-from artifact_checks import check
+import artifact_lib as ac
+from artifact_lib import check
 from cracks_ref import check_cracks, check_run_length, components
 
 data = sys.argv[2]

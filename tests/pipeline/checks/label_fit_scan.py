@@ -1,7 +1,7 @@
 # Called by test_label_fit.sh: SCAN_DIR. The scan of label/fit artifacts against the
 # reference of cracks_ref.py.
 import math, re, sys, h5py, numpy as np
-from artifact_checks import check, done
+from artifact_lib import check, done
 from cracks_ref import check_cracks, check_run_length
 a, b = h5py.File(sys.argv[1] + '/fit.h5', 'r'), h5py.File(sys.argv[1] + '/fit_rev.h5', 'r')
 diff = []

@@ -1,7 +1,7 @@
 # Called by test_verify.sh: re-stamps a chain of artifacts (see the call).
 import sys, h5py
 sys.path.insert(0, sys.argv[1])
-from artifact_checks import content_hash
+from artifact_lib import content_hash
 agg, spec = sys.argv[2], sys.argv[3]
 with h5py.File(agg, 'r+') as f:
     f['provenance'].attrs['code_version'] = 'other-code-version'

@@ -1,7 +1,7 @@
 # Called by test_label_fit.sh: RUN_DIR REPORT_DIR (pipeline/report). Checks the run-length
 # report helper against the cracks reference (cracks_ref.py).
 import math, sys, h5py, numpy as np
-from artifact_checks import check, done
+from artifact_lib import check, done
 sys.path.insert(0, sys.argv[2])
 import texlib as t
 import runlength

@@ -1,0 +1,1 @@
+"""The fuzz suite of test_fuzz.py, one module per input family."""
