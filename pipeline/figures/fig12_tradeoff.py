@@ -59,6 +59,18 @@ def empty_panel(ax, message):
     ax.set_yticks([])
 
 
+def frame_panel(ax, letter, xlabel, ylabel, title, loglog=True, legend_size=8):
+    """A panel's axes (log-log by default), labels, title, legend and letter."""
+    if loglog:
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=10, loc="right")
+    ax.legend(fontsize=legend_size)
+    panel_letter(ax, letter)
+
+
 def tensile_panel(ax, te):
     """(d): max(relative error of E, of strength) against CPU seconds, one curve per knob."""
     ax.set_xlabel("CPU s per tensile test")
@@ -153,13 +165,7 @@ def main():
     front = el["pareto"].astype(bool)  # the tradeoff stage's (analysis::pareto_front, resolved runs)
     ax.plot(cost[front], err[front], "o", ms=12, mfc="none", mec="0.3", label="Pareto front")
     ax.axhline(max(floor, 1e-16), color="0.5", ls=":", label="reference floor")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("CPU s per simulated µs")
-    ax.set_ylabel("plate-force rms error (relative)")
-    ax.set_title("elastic scene: integrator × dt", fontsize=10, loc="right")
-    ax.legend(fontsize=8)
-    panel_letter(ax, 0)
+    frame_panel(ax, 0, "CPU s per simulated µs", "plate-force rms error (relative)", "elastic scene: integrator × dt")
 
     ax = axes[1]
     for k, name in enumerate(knob_names):
@@ -184,12 +190,9 @@ def main():
         for xi, yi, v in zip(x, z, rs["elements_across"][1:]):
             ax.annotate(f"{v:g}", (xi, yi), textcoords="offset points", xytext=(4, 3), fontsize=7, color="C5")
     ax.axhline(significance, color="0.3", ls="--", label=f"{significance:g} standard errors")
-    ax.set_xlabel("CPU s per impact")
-    ax.set_ylabel("max |mean − reference| / standard error")
     r = int(en["realizations"][0])
-    ax.set_title(f"breaking impact, {speed:g} m/s, {r} realizations each", fontsize=10, loc="right")
-    ax.legend(fontsize=7)
-    panel_letter(ax, 1)
+    frame_panel(ax, 1, "CPU s per impact", "max |mean − reference| / standard error",
+                f"breaking impact, {speed:g} m/s, {r} realizations each", loglog=False, legend_size=7)
 
     ax = axes[2]
     n, cpu, se = re["count"], re["cpu_s"], re["largest_se"]
@@ -199,13 +202,7 @@ def main():
     if len(n) and se[-1] > 0:
         line = se[-1] * np.sqrt(n[-1] / n)
         ax.plot(cpu, line, ":", color="0.5", label=r"$\propto 1/\sqrt{n}$")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("CPU s (n impacts)")
-    ax.set_ylabel("standard error of mean $m_1$")
-    ax.set_title("realizations", fontsize=10, loc="right")
-    ax.legend(fontsize=8)
-    panel_letter(ax, 2)
+    frame_panel(ax, 2, "CPU s (n impacts)", "standard error of mean $m_1$", "realizations")
 
     tensile_panel(axes[3], te)
     panel_letter(axes[3], 3)

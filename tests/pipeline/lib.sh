@@ -107,6 +107,26 @@ run_bond() {
     --threads "${STAGE_THREADS:-1}" --specimen "$shape" --in "$in" -o "$out" "$@"
 }
 
+# scale_overlay FILE STEM.KEY=VALUE...: writes a scale (or variant) overlay FILE, each key under the
+# section of its parameter file: scale_overlay "$TMP/s.toml" impact.scene.dt_s=1.0e-6
+scale_overlay() {
+  local file=$1 setting section last=""
+  shift
+  : > "$file"
+  for setting in "$@"; do
+    section=${setting%%.*}
+    if [ "$section" != "$last" ]; then echo "[$section]" >> "$file"; last=$section; fi
+    setting=${setting#*.}
+    echo "${setting/=/ = }" >> "$file"
+  done
+}
+# interruptible_impact_scale FILE: a scale whose tiny impact runs long enough to be interrupted,
+# with a checkpoint every 200 steps.
+interruptible_impact_scale() {
+  scale_overlay "$1" impact.scene.max_time_s=60.0e-6 impact.scene.quiet_time_s=20.0e-6 \
+    impact.recording.checkpoint_interval_steps=200 impact.recording.snapshot_interval_steps=500
+}
+
 # quiet CMD...: runs CMD with its stderr in a log; prints the log's last lines if CMD fails.
 QUIET_N=0
 quiet() {
@@ -196,4 +216,3 @@ pack_args() { echo --params "$P/particles.toml" --params "$P/packing.toml" --sca
 bond_args() { echo --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/bonding.toml" \
   --scale "$P/scale/tiny.toml" --threads 1 --specimen "$1" --in "$2"; }
 # (the paths under $TMP have no spaces, so the unquoted word splitting of these is safe)
-# shellcheck disable=SC2034  # used by the sourcing scripts

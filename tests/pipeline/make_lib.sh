@@ -39,6 +39,19 @@ mk() {
   timeout 600 make -C "$W" --no-print-directory BUILD="$BUILD" SCALE=tiny DATA_ROOT="$W/data" JOBS=1 THREADS=1 "$@"
 }
 
+# make_from_clean TARGET LOG: after the warm-up build, `make TARGET` in the fresh work tree with its
+# output in LOG, checked to exit 0 (LOG's tail shown when not); the executables are then the ones
+# under test.
+make_from_clean() {
+  local target=$1 log=$2 rc=0
+  warm_up_build
+  echo "-- make $target (from clean)"
+  mk "$target" > "$log" 2>&1 || rc=$?
+  expect "make $target exits 0 (got $rc)" [ $rc = 0 ]
+  [ $rc = 0 ] || tail -30 "$log" | sed 's/^/     /'
+  rebase_exe_stamp
+}
+
 # stage_cmds LOG: the stage commands make ran (or, with -n, would run), one "pack sphere" per
 # line, sorted. The `build` node's own `test -x .../fragsim-pack` is no stage command.
 stage_cmds() {

@@ -8,13 +8,8 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" atomicity "$@"
 # A long compute phase: the tiny sphere with 10^7 gas steps (~15 min), killed after 1 s.
 sed 's/^gas.steps = .*/gas.steps = 10000000/' "$TINY" > "$TMP/long.toml"
 # A long write phase: 300 000 spheres and no steps, ~24 MB written in ~0.3 s.
-cat > "$TMP/big.toml" << 'EOF'
-[packing]
-gas.steps = 0
-compaction.min_steps = 0
-compaction.max_steps = 1
-sphere.count = 300000
-EOF
+scale_overlay "$TMP/big.toml" packing.gas.steps=0 packing.compaction.min_steps=0 packing.compaction.max_steps=1 \
+  packing.sphere.count=300000
 
 # An existing, complete target to protect (made at the tiny scale).
 check "tiny pack for the reference target" quiet run_pack sphere "$TMP/old.h5"

@@ -31,14 +31,7 @@ check "pack the tiny bar" quiet run_pack bar agg_bar.h5
 check "bond the bar" quiet run_bond bar agg_bar.h5 bar.h5
 check "calibrate on the bar" quiet timeout 300 "$STAGES/fragsim-calibrate" --params "$P/particles.toml" \
   --params "$P/beams.toml" --params "$P/calibrate.toml" --scale "$TINY" --threads 1 --in bar.h5 -o calibration.h5
-# The impact: long enough to be interrupted, checkpoints every 200 steps (as test_impact.sh).
-cat > scale.toml <<'TOML'
-[impact]
-scene.max_time_s = 60.0e-6
-scene.quiet_time_s = 20.0e-6
-recording.checkpoint_interval_steps = 200
-recording.snapshot_interval_steps = 500
-TOML
+interruptible_impact_scale scale.toml
 impact_args() { # SPECIMEN CALIBRATION
   echo --params "$P/particles.toml" --params "$P/impact.toml" --scale scale.toml --specimen "$1" \
     --calibration "$2" --speed 120 --realization 0 --threads 1

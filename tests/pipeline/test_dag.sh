@@ -8,17 +8,11 @@
 # Usage: test_dag.sh STAGE_BIN_DIR SOURCE_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" dag "$@"
 source "$(dirname "${BASH_SOURCE[0]}")/make_lib.sh"
-warm_up_build
 
 ALL="bond bar,bond sphere,pack bar,pack sphere"
 BONDS="bond bar,bond sphere"
 
-echo "-- make specimens (from clean)"
-rc=0
-mk specimens > "$TMP/make1.log" 2>&1 || rc=$?
-rebase_exe_stamp
-expect "make specimens exits 0 (got $rc)" [ $rc = 0 ]
-[ $rc = 0 ] || tail -20 "$TMP/make1.log" | sed 's/^/     /'
+make_from_clean specimens "$TMP/make1.log"
 cmds=$(stage_cmds "$TMP/make1.log")
 expect "it ran the four stage commands ($cmds)" [ "$cmds" = "$ALL" ]
 expect "the four artifacts exist: $(listing "$DATA" | tr -d '\n')" \

@@ -31,20 +31,10 @@ py_check same "$TMP/run1/$S" "$TMP/run3/$S"
 # 2500 spheres and ~11 000 beams in the agglomerate (~2 800 in the carved sphere), so --threads 2
 # really splits the particle, contact and beam loops in pack, in bond's stiffening and rest check.
 echo "-- 2500 spheres (above the OpenMP threshold): --threads 1 vs --threads 2"
-cat > "$TMP/parallel.toml" << 'EOF'
-[packing]
-gas.steps = 50
-gas.box_volume_factor = 2.5
-compaction.min_steps = 300
-compaction.max_steps = 300
-sphere.count = 2500
-
-[bonding]
-stiffening.ramp_steps = 100
-stiffening.relax_steps = 100
-rest_check.steps = 50
-sphere.diameter_m = 5.0e-3
-EOF
+scale_overlay "$TMP/parallel.toml" packing.gas.steps=50 packing.gas.box_volume_factor=2.5 \
+  packing.compaction.min_steps=300 packing.compaction.max_steps=300 packing.sphere.count=2500 \
+  bonding.stiffening.ramp_steps=100 bonding.stiffening.relax_steps=100 bonding.rest_check.steps=50 \
+  bonding.sphere.diameter_m=5.0e-3
 for t in 1 2; do
   export STAGE_SCALE="$TMP/parallel.toml" STAGE_THREADS=$t
   check "parallel scale: pack --threads $t" quiet in_dir "$TMP/par$t" run_pack sphere $A

@@ -3,37 +3,23 @@
 # bit-identical to an uninterrupted run; SIGTERM leaves a checkpoint and exits non-zero; a
 # checkpoint from other parameters is refused; bad v_i and an unstable dt are refused.
 # Usage: test_impact.sh STAGE_BIN_DIR SOURCE_DIR
-set -euo pipefail
-STAGES=$(cd "$1" && pwd)
-SRC=$(cd "$2" && pwd)
-PY=/usr/bin/python3
-TMP=$(mktemp -d "${TMPDIR:-/tmp}/fragsim-impact.XXXXXX")
-trap 'rm -rf "$TMP"' EXIT
-FAILS=0
-ok() { echo "  ok: $1"; }
-fail() { echo "  FAIL: $1"; FAILS=$((FAILS + 1)); }
-check() { local d=$1; shift; if "$@"; then ok "$d"; else fail "$d"; fi; }
+# shellcheck disable=SC2046  # $(impact_args ...) splits into words on purpose (see pack_args in lib.sh)
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" impact "$@"
+for exe in fragsim-calibrate fragsim-impact; do
+  [ -x "$STAGES/$exe" ] || { echo "FAIL: $TEST_NAME: no executable $STAGES/$exe"; exit 1; }
+done
 
-P="$SRC/params"
-TINY="$P/scale/tiny.toml"
-cd "$TMP"
-echo "== building the tiny sphere, bar and calibration in $TMP"
-"$STAGES/fragsim-pack" --params "$P/particles.toml" --params "$P/packing.toml" --scale "$TINY" --specimen sphere -o agg_sphere.h5 2>/dev/null
-"$STAGES/fragsim-bond" --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/bonding.toml" --scale "$TINY" --specimen sphere --in agg_sphere.h5 -o sphere.h5 2>/dev/null
-"$STAGES/fragsim-pack" --params "$P/particles.toml" --params "$P/packing.toml" --scale "$TINY" --specimen bar -o agg_bar.h5 2>/dev/null
-"$STAGES/fragsim-bond" --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/bonding.toml" --scale "$TINY" --specimen bar --in agg_bar.h5 -o bar.h5 2>/dev/null
-"$STAGES/fragsim-calibrate" --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/calibrate.toml" --scale "$TINY" --in bar.h5 -o calibration.h5 2>/dev/null
+cd "$TMP" || exit 1
+echo "== the tiny sphere, bar and calibration in $TMP"
+good_tiny_artifacts  # $P: a copy of params/; sphere.h5, bar.h5 and cal.h5 here
 
-# A scale for this test: long enough to be interrupted, checkpoints every 200 steps.
-cat > scale.toml <<'TOML'
-[impact]
-scene.max_time_s = 60.0e-6
-scene.quiet_time_s = 20.0e-6
-recording.checkpoint_interval_steps = 200
-recording.snapshot_interval_steps = 500
-TOML
-IMPACT=("$STAGES/fragsim-impact" --params "$P/particles.toml" --params "$P/impact.toml" --scale scale.toml
-        --specimen sphere.h5 --calibration calibration.h5 --speed 120 --realization 0 --threads 1)
+interruptible_impact_scale scale.toml
+# impact_args [SCALE]: the test's impact of the tiny sphere at 120 m/s, with this scale
+impact_args() {
+  echo --params "$P/particles.toml" --params "$P/impact.toml" --scale "${1:-scale.toml}" \
+    --specimen sphere.h5 --calibration cal.h5 --speed 120 --realization 0 --threads 1
+}
+read -r -a IMPACT <<< "$STAGES/fragsim-impact $(impact_args)"
 impact() { "${IMPACT[@]}" -o "$@"; }  # impact OUT [extra args...]
 # Compares every dataset and attribute of two artifacts except the creation time.
 same_artifacts() {
@@ -102,38 +88,23 @@ for _ in $(seq 1 200); do [ -e other.h5.ckpt ] && break; sleep 0.02; done
 kill -KILL "$pid" 2>/dev/null || true; wait "$pid" 2>/dev/null || true
 check "the interrupted run left a checkpoint" test -e other.h5.ckpt
 rc=0
-"$STAGES/fragsim-impact" --params "$P/particles.toml" --params "$P/impact.toml" --scale scale.toml \
-  --specimen sphere.h5 --calibration calibration.h5 --speed 130 --realization 0 -o other.h5 2>other.log || rc=$?
+impact other.h5 --speed 130 2>other.log || rc=$?  # (the last --speed given wins: CLI11)
 check "a checkpoint of v = 120 is refused for v = 130 (exit 1, got $rc)" test "$rc" -eq 1
 check "the message says why" grep -q "other parameters, inputs or code" other.log
 check "no target" test ! -e other.h5
 
 echo "== bad input"
 for v in -10 0 nan; do
-  rc=0; impact bad.h5 --speed "$v" 2>bad.log || rc=$?
   # the last --speed given wins (CLI11); the message must name the key
-  check "v_i = $v refused (exit $rc)" test "$rc" -ne 0
-  check "v_i = $v: message names --speed" grep -q -- "--speed" bad.log
-  check "v_i = $v: no target" test ! -e bad.h5
+  refused "v_i = $v" 1 "--speed" impact $(impact_args) --speed "$v"
 done
-cat > unstable.toml <<'TOML'
-[impact]
-scene.dt_s = 1.0e-6
-TOML
-rc=0
-"$STAGES/fragsim-impact" --params "$P/particles.toml" --params "$P/impact.toml" --scale unstable.toml \
-  --specimen sphere.h5 --calibration calibration.h5 --speed 120 --realization 0 -o bad.h5 2>bad.log || rc=$?
-check "an unstable dt is refused (exit $rc)" test "$rc" -eq 1
-check "the message names dt and the critical step" grep -q "exceeds the critical step" bad.log
-check "no target" test ! -e bad.h5
+scale_overlay unstable.toml impact.scene.dt_s=1.0e-6
+refused "an unstable dt, named with the critical step" 1 "exceeds the critical step" impact $(impact_args unstable.toml)
 
 echo "== the quiet time in Hertz contact times (a variant file)"
-cat > quiet.toml <<'TOML'
-[impact]
-scene.quiet_contact_times = 0.5
-TOML
+scale_overlay quiet.toml impact.scene.quiet_contact_times=0.5
 rc=0; impact quiet.h5 --variant quiet.toml 2>quiet.log || rc=$?
 check "a run with quiet_contact_times = 0.5 ends (exit $rc)" test "$rc" -eq 0
 check "its quiet time is 0.5 Hertz contact times, and the stop rule used it" "$PY" "$SRC/tests/pipeline/checks/quiet_time.py" quiet.h5
 
-if [ "$FAILS" -eq 0 ]; then echo "PASS: impact"; else echo "FAIL: impact ($FAILS checks)"; exit 1; fi
+finish

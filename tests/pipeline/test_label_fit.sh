@@ -24,13 +24,7 @@ done
 analysis_cmds() { sed -nE 's/.*fragsim-(label|fit) --params.*/\1/p' "$1" | sort | tr '\n' ',' | sed 's/,$//'; }
 all_cmds() { grep -cE 'fragsim-(pack|bond|calibrate|impact|label|fit) --params' "$1" || true; }
 
-warm_up_build
-echo "-- make fit (from clean)"
-rc=0
-mk fit > "$TMP/make1.log" 2>&1 || rc=$?
-expect "make fit exits 0 (got $rc)" [ $rc = 0 ]
-[ $rc = 0 ] || tail -30 "$TMP/make1.log" | sed 's/^/     /'
-rebase_exe_stamp
+make_from_clean fit "$TMP/make1.log"
 expect "it ran label and fit ($(analysis_cmds "$TMP/make1.log"))" [ "$(analysis_cmds "$TMP/make1.log")" = "fit,label" ]
 
 echo "-- the artifacts"

@@ -6,14 +6,10 @@
 # Usage: test_make_dryrun.sh STAGE_BIN_DIR SOURCE_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" make_dryrun "$@"
 source "$(dirname "${BASH_SOURCE[0]}")/make_lib.sh"
-warm_up_build
 
-echo "-- make specimens (from clean)"
-rc=0
-mk specimens > "$TMP/make.log" 2>&1 || rc=$?
-rebase_exe_stamp
-expect "make specimens exits 0 (got $rc), four stage commands ($(stage_cmds "$TMP/make.log"))" \
-  [ $rc = 0 -a "$(stage_cmds "$TMP/make.log")" = "bond bar,bond sphere,pack bar,pack sphere" ]
+make_from_clean specimens "$TMP/make.log"
+expect "four stage commands ($(stage_cmds "$TMP/make.log"))" \
+  [ "$(stage_cmds "$TMP/make.log")" = "bond bar,bond sphere,pack bar,pack sphere" ]
 
 # dry CASE EXPECTED: make -n specimens; the stage commands it lists must be EXPECTED.
 dry() {

@@ -24,13 +24,7 @@
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" tradeoff "$@"
 source "$(dirname "${BASH_SOURCE[0]}")/make_lib.sh"
 
-warm_up_build
-echo "-- make tradeoff (from clean)"
-rc=0
-mk tradeoff > "$TMP/make1.log" 2>&1 || rc=$?
-expect "make tradeoff exits 0 (got $rc)" [ $rc = 0 ]
-[ $rc = 0 ] || tail -30 "$TMP/make1.log" | sed 's/^/     /'
-rebase_exe_stamp
+make_from_clean tradeoff "$TMP/make1.log"
 T=$DATA/tradeoff.h5
 expect "tradeoff.h5 written" [ -f "$T" ]
 expect "figure 12 written" test -f "$DATA/figures/fig12_tradeoff.pdf" -a -f "$DATA/figures/fig12_tradeoff.png"

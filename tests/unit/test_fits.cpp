@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <vector>
 
 #include "fit_samples.hpp"
 #include "fragsim/analysis/fits.hpp"
@@ -188,6 +189,55 @@ TEST(Q3Weibull, WeightsAreMassWeights) {
   EXPECT_NEAR(f.param("k_s").value, target.shape, 0.06 * target.shape);
 }
 
+namespace {
+
+/// A fitted parameter followed over the draws: its +-1 Fisher se interval's coverage of the truth,
+/// and which of the calibration checks it must pass.
+struct Tracked {
+  const char* name;
+  double truth;
+  const char* label;  // as reported
+  bool interval_checked;
+  bool bias_checked;
+  Coverage coverage{};
+};
+
+/// kDraws fits, each to 4000 fragments drawn by `draw`; adds every successful fit's estimates of
+/// the tracked parameters to their coverage, reports them and returns the successful fits' count.
+template <class Draw, class Fit>
+int track_fits(const char* what, Rng& rng, Draw draw, Fit fit, std::vector<Tracked>& tracked) {
+  int ok = 0;
+  for (int d = 0; d < kDraws; ++d) {
+    std::vector<double> m;
+    for (int k = 0; k < 4000; ++k) m.push_back(draw(rng));
+    const FitResult f = fit(m);
+    if (f.status != FitStatus::ok) continue;
+    ++ok;
+    for (Tracked& p : tracked) {
+      const Estimate& e = f.param(p.name);
+      p.coverage.add(e.value, e.value - e.se, e.value + e.se, p.truth);
+    }
+  }
+  std::printf("  %s fits ok: %d of %d\n", what, ok, kDraws);
+  for (const Tracked& p : tracked) report(p.label, p.coverage, p.truth);
+  return ok;
+}
+
+/// At most 2 % of the fits fail; the checked intervals cover the truth in [kCoverLo, kCoverHi] of
+/// the draws; the checked estimates are unbiased.
+void expect_calibrated(int ok, const std::vector<Tracked>& tracked) {
+  EXPECT_GE(ok, kDraws * 98 / 100);
+  for (const Tracked& p : tracked) {
+    if (p.interval_checked) {
+      EXPECT_GE(p.coverage.fraction(), kCoverLo) << p.name;
+      EXPECT_LE(p.coverage.fraction(), kCoverHi) << p.name;
+    }
+    if (p.bias_checked) EXPECT_TRUE(p.coverage.unbiased(p.truth)) << p.name;
+  }
+}
+
+}  // namespace
+
 TEST(Combined, RecoversParametersWithCalibratedErrors) {
   // SPEC §5.10 law: 70 % of N = 4000 fragments from m^-1.6 exp(-m/0.02) above 1e-3, 30 % from a
   // Weibull density (m_l = 0.3, k_l = 3); fitted on the bins of [1e-3, 1], 5 per decade. (The
@@ -195,42 +245,22 @@ TEST(Combined, RecoversParametersWithCalibratedErrors) {
   const double tau = 1.6, mo = 0.02, ml = 0.3, kl = 3.0, w = 0.3;
   const std::vector<double> edges = log_bin_edges(1e-3, 1.0, 5);
   Rng rng(6);
-  Coverage c_tau, c_mo, c_ml, c_kl, c_w;
-  int ok = 0;
-  for (int d = 0; d < kDraws; ++d) {
-    std::vector<double> m;
-    for (int k = 0; k < 4000; ++k) m.push_back(rng.uniform() < w ? weibull(rng, ml, kl) : power_law_cutoff(rng, tau, mo, 1e-3));
-    const FitResult f = fit_combined(bin(m, edges), 1e-3, 20, CombinedStart{}, CombinedLimits{}, 500);
-    if (f.status != FitStatus::ok) continue;
-    ++ok;
-    const auto add = [&](Coverage& c, const char* name, double truth) {
-      const Estimate& e = f.param(name);
-      c.add(e.value, e.value - e.se, e.value + e.se, truth);
-    };
-    add(c_tau, "tau", tau);
-    add(c_mo, "m_o", mo);
-    add(c_ml, "m_l", ml);
-    add(c_kl, "k_l", kl);
-    // w's truth is the expected fraction: the draw's own fraction has a binomial spread that a
-    // Poisson fit does not know about, so w is only checked for bias below.
-    add(c_w, "weibull_weight", w);
-  }
-  std::printf("  combined fits ok: %d of %d\n", ok, kDraws);
-  report("combined tau (Fisher se)", c_tau, tau);
-  report("combined m_o (Fisher se)", c_mo, mo);
-  report("combined m_l (Fisher se)", c_ml, ml);
-  report("combined k_l (Fisher se)", c_kl, kl);
-  report("combined weibull_weight", c_w, w);
-  // The fit must succeed from the default start (params/analysis.toml values) nearly always:
-  // at most 2 % failures.
-  EXPECT_GE(ok, kDraws * 98 / 100);
-  for (const Coverage* c : {&c_tau, &c_mo, &c_ml, &c_kl}) {
-    EXPECT_GE(c->fraction(), kCoverLo);
-    EXPECT_LE(c->fraction(), kCoverHi);
-  }
-  EXPECT_TRUE(c_tau.unbiased(tau));
-  EXPECT_TRUE(c_ml.unbiased(ml));
-  EXPECT_TRUE(c_w.unbiased(w));
+  // w's truth is the expected fraction: the draw's own fraction has a binomial spread that a
+  // Poisson fit does not know about, so w is only checked for bias.
+  std::vector<Tracked> tracked = {{"tau", tau, "combined tau (Fisher se)", true, true},
+                                  {"m_o", mo, "combined m_o (Fisher se)", true, false},
+                                  {"m_l", ml, "combined m_l (Fisher se)", true, true},
+                                  {"k_l", kl, "combined k_l (Fisher se)", true, false},
+                                  {"weibull_weight", w, "combined weibull_weight", false, true}};
+  const int ok = track_fits(
+      "combined", rng,
+      [&](Rng& r) { return r.uniform() < w ? weibull(r, ml, kl) : power_law_cutoff(r, tau, mo, 1e-3); },
+      [&](const std::vector<double>& m) {
+        return fit_combined(bin(m, edges), 1e-3, 20, CombinedStart{}, CombinedLimits{}, 500);
+      },
+      tracked);
+  // The fit must succeed from the default start (params/analysis.toml values) nearly always.
+  expect_calibrated(ok, tracked);
 }
 
 TEST(Combined, LimitsAndInsufficientData) {
@@ -354,35 +384,17 @@ TEST(TwoPart, RecoversParametersWithCalibratedErrors) {
   const std::vector<double> edges = log_bin_edges(1e-3, 1.0, 5);
   const double es = split_edge(edges, 1.0 / 40.0);
   Rng rng(17);
-  Coverage c_tau, c_mo, c_ml, c_kl;
-  int ok = 0;
-  for (int d = 0; d < kDraws; ++d) {
-    std::vector<double> m;
-    for (int k = 0; k < 4000; ++k) m.push_back(two_part_sample(rng, es));
-    const FitResult f = fit_two_part(bin(m, edges), 1e-3, 1.0 / 40.0, 20, 10, CombinedStart{}, CombinedLimits{}, 500);
-    if (f.status != FitStatus::ok) continue;
-    ++ok;
-    const auto add = [&](Coverage& c, const char* name, double truth) {
-      const Estimate& e = f.param(name);
-      c.add(e.value, e.value - e.se, e.value + e.se, truth);
-    };
-    add(c_tau, "tau", kTau);
-    add(c_mo, "m_o", kMo);
-    add(c_ml, "m_l", kMl);
-    add(c_kl, "k_l", kKl);
-  }
-  std::printf("  two-part fits ok: %d of %d\n", ok, kDraws);
-  report("two-part tau (Fisher se)", c_tau, kTau);
-  report("two-part m_o (Fisher se)", c_mo, kMo);
-  report("two-part m_l (Fisher se)", c_ml, kMl);
-  report("two-part k_l (Fisher se)", c_kl, kKl);
-  EXPECT_GE(ok, kDraws * 98 / 100);
-  for (const Coverage* c : {&c_tau, &c_mo, &c_ml, &c_kl}) {
-    EXPECT_GE(c->fraction(), kCoverLo);
-    EXPECT_LE(c->fraction(), kCoverHi);
-  }
-  EXPECT_TRUE(c_tau.unbiased(kTau));
-  EXPECT_TRUE(c_ml.unbiased(kMl));
+  std::vector<Tracked> tracked = {{"tau", kTau, "two-part tau (Fisher se)", true, true},
+                                  {"m_o", kMo, "two-part m_o (Fisher se)", true, false},
+                                  {"m_l", kMl, "two-part m_l (Fisher se)", true, true},
+                                  {"k_l", kKl, "two-part k_l (Fisher se)", true, false}};
+  const int ok = track_fits(
+      "two-part", rng, [&](Rng& r) { return two_part_sample(r, es); },
+      [&](const std::vector<double>& m) {
+        return fit_two_part(bin(m, edges), 1e-3, 1.0 / 40.0, 20, 10, CombinedStart{}, CombinedLimits{}, 500);
+      },
+      tracked);
+  expect_calibrated(ok, tracked);
 }
 
 TEST(TwoPart, RefusesTooFewLargeFragmentsAndJudgesLimits) {

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <utility>
+#include <vector>
 
 #include "fragsim/analysis/fragments.hpp"
 #include "fragsim/engine/weibull.hpp"
@@ -188,22 +190,37 @@ TEST(Fragments, MomentsExcludeOneCopyOfTheLargest) {
   EXPECT_EQ(s.n_singletons, 1);
 }
 
+using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS>;
+
+/// A random sparse scene for the checks against Boost.Graph: n_min + U n_span spheres and up to 2n
+/// beams, each between two random spheres; add(s, b, i, j) adds beam b, drawing what else it needs.
+template <class AddBeam>
+Scene random_scene(Rng& rng, std::size_t n_min, double n_span, AddBeam add) {
+  const std::size_t n = n_min + static_cast<std::size_t>(rng.uniform() * n_span);
+  const std::size_t m = static_cast<std::size_t>(rng.uniform() * 2.0 * static_cast<double>(n));
+  Scene s(n);
+  for (std::size_t b = 0; b < m; ++b) {
+    const auto i = static_cast<int>(rng.uniform() * static_cast<double>(n));
+    const auto j = static_cast<int>(rng.uniform() * static_cast<double>(n));
+    add(s, b, i, j);
+  }
+  return s;
+}
+
 TEST(Fragments, MatchesBoostGraphOnRandomGraphs) {
   // Random sparse graphs with random broken beams: the same partition as Boost.Graph's
   // connected_components, and a labelling independent of the beam order.
   Rng rng(12345);
   for (int trial = 0; trial < 50; ++trial) {
-    const std::size_t n = 50 + static_cast<std::size_t>(rng.uniform() * 200);
-    const std::size_t m = static_cast<std::size_t>(rng.uniform() * 2.0 * static_cast<double>(n));
-    Scene s(n);
-    boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS> g(n);
-    for (std::size_t b = 0; b < m; ++b) {
-      const auto i = static_cast<int>(rng.uniform() * static_cast<double>(n));
-      const auto j = static_cast<int>(rng.uniform() * static_cast<double>(n));
+    std::vector<std::pair<int, int>> intact_beams;
+    const Scene s = random_scene(rng, 50, 200, [&](Scene& sc, std::size_t, int i, int j) {
       const bool ok = rng.uniform() < 0.6;
-      s.beam(i, j, ok);
-      if (ok) boost::add_edge(static_cast<std::size_t>(i), static_cast<std::size_t>(j), g);
-    }
+      sc.beam(i, j, ok);
+      if (ok) intact_beams.emplace_back(i, j);
+    });
+    const std::size_t n = s.mass.size();
+    Graph g(n);
+    for (const auto& [i, j] : intact_beams) boost::add_edge(static_cast<std::size_t>(i), static_cast<std::size_t>(j), g);
     std::vector<int> component(n);
     const int count = boost::connected_components(g, component.data());
     const Labelling l = s.label();
@@ -310,27 +327,24 @@ TEST(RunLength, MatchesBoostGraphAtEveryCutoff) {
   // beams not broken by then (Boost.Graph).
   Rng rng(777);
   for (int trial = 0; trial < 20; ++trial) {
-    const std::size_t n = 30 + static_cast<std::size_t>(rng.uniform() * 100);
-    const std::size_t m = static_cast<std::size_t>(rng.uniform() * 2.0 * static_cast<double>(n));
-    Scene s(n);
     std::vector<double> when;
     std::vector<std::int32_t> beam;
-    std::vector<double> broke(m, -1.0);  // -1: intact at the end
-    for (std::size_t b = 0; b < m; ++b) {
-      const auto i = static_cast<int>(rng.uniform() * static_cast<double>(n));
-      const auto j = static_cast<int>(rng.uniform() * static_cast<double>(n));
+    std::vector<double> broke;  // -1: intact at the end
+    const Scene s = random_scene(rng, 30, 100, [&](Scene& sc, std::size_t b, int i, int j) {
       const bool breaks = rng.uniform() < 0.5;
-      s.beam(i, j, !breaks);
+      sc.beam(i, j, !breaks);
+      broke.push_back(-1.0);
       if (breaks) {
         broke[b] = rng.uniform();
         when.push_back(broke[b]);
         beam.push_back(static_cast<std::int32_t>(b));
       }
-    }
+    });
+    const std::size_t n = s.mass.size(), m = broke.size();
     const std::vector<double> cut = {0.1, 0.3, 0.6, 0.9, 1.0};
     const auto at = s.at(when, beam, cut);
     for (std::size_t c = 0; c < cut.size(); ++c) {
-      boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS> g(n);
+      Graph g(n);
       std::int64_t breaks = 0;
       for (std::size_t b = 0; b < m; ++b) {
         if (broke[b] >= 0.0 && broke[b] <= cut[c]) {

@@ -178,6 +178,42 @@ double omega_bound(const BondedSpecimen& s) {
 // limits, and small enough for the asymptotic regime: for Gear the z^7 term is ~z/2 of the z^6 one).
 constexpr double kZ0 = 0.2;
 
+/// The engine's own run (Simulation) of s with `kind` at dt0 / refine, sampled on the common grid.
+Trajectory engine_run(const BondedSpecimen& s, IntegratorKind kind, double dt0, int refine) {
+  SimulationConfig cfg;
+  cfg.integrator = kind;
+  cfg.dt_s = dt0 / refine;
+  Simulation sim(s.particles, s.beams, unbreakable_beams(), cfg);
+  Trajectory t;
+  for (long n = 1; n <= kSteps0 * refine; ++n) {
+    sim.step();
+    if (sampled(n, refine)) t.push_back(sim.particles());
+  }
+  return t;
+}
+
+/// The errors against ref of the runs at dt0, dt0/2 and dt0/4 (run(refine) runs at dt0 / refine),
+/// printed with their orders.
+std::vector<StateError> level_errors(const char* name, const std::function<Trajectory(int)>& run,
+                                     const Trajectory& ref, double dt0) {
+  std::vector<double> dts;
+  std::vector<StateError> err;
+  for (int r : {1, 2, 4}) {
+    dts.push_back(dt0 / r);
+    err.push_back(trajectory_error(run(r), ref));
+  }
+  print_orders(name, dts, err);
+  return err;
+}
+
+/// The order measured between successive levels, in position and rotation, within tol of `order`.
+void expect_orders(const std::vector<StateError>& err, double order, double tol, const char* why = "") {
+  for (std::size_t k = 1; k < err.size(); ++k) {
+    EXPECT_NEAR(std::log2(err[k - 1].position / err[k].position), order, tol) << why;
+    EXPECT_NEAR(std::log2(err[k - 1].rotation / err[k].rotation), order, tol);
+  }
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -186,36 +222,13 @@ TEST(IntegratorOrder, VelocityVerletIsSecondOrder) {
   const double w = omega_bound(vibrating_chain(1.0));
   const BondedSpecimen s = vibrating_chain(0.25 * w);
   const double dt0 = kZ0 / w;
-  auto run = [&](int refine) {
-    SimulationConfig cfg;
-    cfg.integrator = IntegratorKind::velocity_verlet;
-    cfg.dt_s = dt0 / refine;
-    Simulation sim(s.particles, s.beams, unbreakable_beams(), cfg);
-    Trajectory t;
-    for (long n = 1; n <= kSteps0 * refine; ++n) {
-      sim.step();
-      if (sampled(n, refine)) t.push_back(sim.particles());
-    }
-    return t;
-  };
+  const auto run = [&](int refine) { return engine_run(s, IntegratorKind::velocity_verlet, dt0, refine); };
   // Reference 64x finer: its own error is 64^2 = 4096x below the dt0 run and 256x below the dt0/4
   // run, which moves a measured order by at most log2(1 + 1/256) + log2(1 + 1/64) < 0.03.
-  const Trajectory ref = run(64);
-  std::vector<double> dts;
-  std::vector<StateError> err;
-  for (int r : {1, 2, 4}) {
-    dts.push_back(dt0 / r);
-    err.push_back(trajectory_error(run(r), ref));
-  }
-  print_orders("Verlet", dts, err);
-  for (std::size_t k = 1; k < err.size(); ++k) {
-    const double op = std::log2(err[k - 1].position / err[k].position);
-    const double orot = std::log2(err[k - 1].rotation / err[k].rotation);
-    // Order 2 +- 0.2: the next term of the error expansion is O(dt^4) for a symmetric method,
-    // i.e. relative (z/2)^2 <= 1 % at z <= 0.2: far inside the band.
-    EXPECT_NEAR(op, 2.0, 0.2);
-    EXPECT_NEAR(orot, 2.0, 0.2);
-  }
+  const std::vector<StateError> err = level_errors("Verlet", run, run(64), dt0);
+  // Order 2 +- 0.2: the next term of the error expansion is O(dt^4) for a symmetric method,
+  // i.e. relative (z/2)^2 <= 1 % at z <= 0.2: far inside the band.
+  expect_orders(err, 2.0, 0.2);
 }
 
 // The engine's own path (Simulation -> GearPC6::initialize). The method's global order is 5 and
@@ -229,34 +242,13 @@ TEST(IntegratorOrder, GearPC6FromInitializeIsFifthOrder) {
   const double w = omega_bound(vibrating_chain(1.0));
   const BondedSpecimen s = vibrating_chain(0.25 * w);
   const double dt0 = kZ0 / w;
-  auto run = [&](int refine) {
-    SimulationConfig cfg;
-    cfg.integrator = IntegratorKind::gear_pc6;
-    cfg.dt_s = dt0 / refine;
-    Simulation sim(s.particles, s.beams, unbreakable_beams(), cfg);
-    Trajectory t;
-    for (long n = 1; n <= kSteps0 * refine; ++n) {
-      sim.step();
-      if (sampled(n, refine)) t.push_back(sim.particles());
-    }
-    return t;
-  };
+  const auto run = [&](int refine) { return engine_run(s, IntegratorKind::gear_pc6, dt0, refine); };
   // Reference 256x finer with the same start: for any order p >= 2 its error is at most
   // (4/256)^p <= 1/4096 of the dt0/4 run's, negligible in the measured orders.
-  const Trajectory ref = run(256);
-  std::vector<double> dts;
-  std::vector<StateError> err;
-  for (int r : {1, 2, 4}) {
-    dts.push_back(dt0 / r);
-    err.push_back(trajectory_error(run(r), ref));
-  }
-  print_orders("GearPC6 engine start", dts, err);
-  for (std::size_t k = 1; k < err.size(); ++k) {
-    EXPECT_NEAR(std::log2(err[k - 1].position / err[k].position), 5.0, 0.3)
-        << "GearPC6::initialize sets r3 = r4 = r5 = 0: an O(dt^3) error in r3 is an O(dt^2) "
-           "velocity error that the principal roots never damp";
-    EXPECT_NEAR(std::log2(err[k - 1].rotation / err[k].rotation), 5.0, 0.3);
-  }
+  const std::vector<StateError> err = level_errors("GearPC6 engine start", run, run(256), dt0);
+  expect_orders(err, 5.0, 0.3,
+                "GearPC6::initialize sets r3 = r4 = r5 = 0: an O(dt^3) error in r3 is an O(dt^2) "
+                "velocity error that the principal roots never damp");
 }
 
 // Same problem and same integrator core, but the run starts from a Nordsieck history that is
@@ -312,17 +304,7 @@ TEST(IntegratorOrder, GearPC6ConsistentStartIsFifthOrder) {
     return t;
   };
   const Trajectory ref = run(64);  // the warm-up step itself; (1/16)^5 of the dt0/4 error
-  std::vector<double> dts;
-  std::vector<StateError> err;
-  for (int r : {1, 2, 4}) {
-    dts.push_back(dt0 / r);
-    err.push_back(trajectory_error(run(r), ref));
-  }
-  print_orders("GearPC6 consistent start", dts, err);
-  for (std::size_t k = 1; k < err.size(); ++k) {
-    EXPECT_NEAR(std::log2(err[k - 1].position / err[k].position), 5.0, 0.3);
-    EXPECT_NEAR(std::log2(err[k - 1].rotation / err[k].rotation), 5.0, 0.3);
-  }
+  expect_orders(level_errors("GearPC6 consistent start", run, ref, dt0), 5.0, 0.3);
 }
 
 // The scalar theory behind the two Gear tests: the principal root's one-step error shrinks as z^6

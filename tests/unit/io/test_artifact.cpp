@@ -15,11 +15,6 @@
 namespace fragsim::io {
 namespace {
 
-namespace fs = std::filesystem;
-using test_support::Contains;
-using test_support::error_message;
-using test_support::TempDir;
-
 Provenance specimen_provenance() {
   Provenance p;
   p.schema_name = "fragsim.specimen";

@@ -8,9 +8,15 @@
 namespace fragsim::io {
 namespace {
 
-using test_support::Contains;
-using test_support::error_message;
-using test_support::TempDir;
+/// One parameter file written to a fresh folder and loaded, and a reader over it.
+struct ParamFile {
+  TempDir dir;
+  std::filesystem::path file;
+  ParamSet params;
+  ParamReader reader;
+  ParamFile(std::string_view name, std::string_view text)
+      : file(dir.write(name, text)), params(load_params({file})), reader(params) {}
+};
 
 constexpr std::string_view material_toml = R"(
 [beams]
@@ -31,90 +37,68 @@ void read_material(ParamReader& reader) {
 }
 
 TEST(Params, ReadsTypedValues) {
-  TempDir dir;
-  const auto file = dir.write("material.toml", material_toml);
-  const ParamSet params = load_params({file});
-  ParamReader reader(params);
-  EXPECT_EQ(reader.require<double>("material.beams.youngs_modulus_Pa"), 6e9);
-  EXPECT_EQ(reader.require<double>("material.particles.density_kg_m3"),
+  ParamFile f("material.toml", material_toml);
+  EXPECT_EQ(f.reader.require<double>("material.beams.youngs_modulus_Pa"), 6e9);
+  EXPECT_EQ(f.reader.require<double>("material.particles.density_kg_m3"),
             3000.0);  // integer as number
-  EXPECT_EQ(reader.require<std::int64_t>("material.particles.count"), 100);
-  EXPECT_EQ(reader.require<double>("material.beams.diameter_m"), 0.5e-3);
-  EXPECT_NO_THROW(reader.finish());
+  EXPECT_EQ(f.reader.require<std::int64_t>("material.particles.count"), 100);
+  EXPECT_EQ(f.reader.require<double>("material.beams.diameter_m"), 0.5e-3);
+  EXPECT_NO_THROW(f.reader.finish());
 }
 
 TEST(Params, OutOfRangeNamesFileKeyAndExpectation) {
-  TempDir dir;
-  const auto file = dir.write("material.toml", "[beams]\nyoungs_modulus_Pa = -3\n");
-  const ParamSet params = load_params({file});
-  ParamReader reader(params);
+  ParamFile f("material.toml", "[beams]\nyoungs_modulus_Pa = -3\n");
   const std::string message = error_message<ParamError>(
-      [&] { reader.require<double>("material.beams.youngs_modulus_Pa", Range::greater_than(0)); });
+      [&] { f.reader.require<double>("material.beams.youngs_modulus_Pa", Range::greater_than(0)); });
   EXPECT_EQ(message,
-            file.string() + ": key 'beams.youngs_modulus_Pa': expected a number > 0, got -3");
+            f.file.string() + ": key 'beams.youngs_modulus_Pa': expected a number > 0, got -3");
 }
 
 TEST(Params, IntegerRangeAndIntervalsAreChecked) {
-  TempDir dir;
-  const auto file = dir.write("packing.toml", "n_particles = 0\npoisson = 0.5\nsteps = 2.5\n");
-  const ParamSet params = load_params({file});
-  ParamReader reader(params);
+  ParamFile f("packing.toml", "n_particles = 0\npoisson = 0.5\nsteps = 2.5\n");
   std::string message = error_message<ParamError>(
-      [&] { reader.require<std::int64_t>("packing.n_particles", Range::at_least(1)); });
-  EXPECT_EQ(message, file.string() + ": key 'n_particles': expected an integer >= 1, got 0");
+      [&] { f.reader.require<std::int64_t>("packing.n_particles", Range::at_least(1)); });
+  EXPECT_EQ(message, f.file.string() + ": key 'n_particles': expected an integer >= 1, got 0");
   message = error_message<ParamError>(
-      [&] { reader.require<double>("packing.poisson", Range::half_open(0, 0.5)); });
-  EXPECT_EQ(message, file.string() + ": key 'poisson': expected a number in [0, 0.5), got 0.5");
-  message = error_message<ParamError>([&] { reader.require<std::int64_t>("packing.steps"); });
-  EXPECT_EQ(message, file.string() + ": key 'steps': expected an integer, got 2.5");
+      [&] { f.reader.require<double>("packing.poisson", Range::half_open(0, 0.5)); });
+  EXPECT_EQ(message, f.file.string() + ": key 'poisson': expected a number in [0, 0.5), got 0.5");
+  message = error_message<ParamError>([&] { f.reader.require<std::int64_t>("packing.steps"); });
+  EXPECT_EQ(message, f.file.string() + ": key 'steps': expected an integer, got 2.5");
 }
 
 TEST(Params, WrongTypeNamesFileAndKey) {
-  TempDir dir;
-  const auto file = dir.write("material.toml", "[beams]\nyoungs_modulus_Pa = \"6 GPa\"\n");
-  const ParamSet params = load_params({file});
-  ParamReader reader(params);
+  ParamFile f("material.toml", "[beams]\nyoungs_modulus_Pa = \"6 GPa\"\n");
   const std::string message = error_message<ParamError>(
-      [&] { reader.require<double>("material.beams.youngs_modulus_Pa", Range::greater_than(0)); });
-  EXPECT_EQ(message, file.string() +
+      [&] { f.reader.require<double>("material.beams.youngs_modulus_Pa", Range::greater_than(0)); });
+  EXPECT_EQ(message, f.file.string() +
                          ": key 'beams.youngs_modulus_Pa': expected a number > 0, got \"6 GPa\" "
                          "(a string)");
 }
 
 TEST(Params, MissingKeyNamesFileAndKey) {
-  TempDir dir;
-  const auto file = dir.write("material.toml", "[beams]\nyoungs_modulus_Pa = 6e9\n");
-  const ParamSet params = load_params({file});
-  ParamReader reader(params);
+  ParamFile f("material.toml", "[beams]\nyoungs_modulus_Pa = 6e9\n");
   const std::string message = error_message<ParamError>(
-      [&] { reader.require<double>("material.beams.diameter_m", Range::greater_than(0)); });
-  EXPECT_EQ(message, file.string() + ": missing key 'beams.diameter_m': expected a number > 0");
+      [&] { f.reader.require<double>("material.beams.diameter_m", Range::greater_than(0)); });
+  EXPECT_EQ(message, f.file.string() + ": missing key 'beams.diameter_m': expected a number > 0");
 }
 
 TEST(Params, UnknownKeyIsRejectedByFinish) {
-  TempDir dir;
-  const auto file =
-      dir.write("material.toml", "[beams]\nyoungs_modulus_Pa = 6e9\nyoungs_modulus_pa = 7e9\n");
-  const ParamSet params = load_params({file});
-  ParamReader reader(params);
-  reader.require<double>("material.beams.youngs_modulus_Pa");
-  const std::string message = error_message<ParamError>([&] { reader.finish(); });
-  EXPECT_TRUE(Contains(message, file.string() + ": unknown key 'beams.youngs_modulus_pa'"));
+  ParamFile f("material.toml", "[beams]\nyoungs_modulus_Pa = 6e9\nyoungs_modulus_pa = 7e9\n");
+  f.reader.require<double>("material.beams.youngs_modulus_Pa");
+  const std::string message = error_message<ParamError>([&] { f.reader.finish(); });
+  EXPECT_TRUE(Contains(message, f.file.string() + ": unknown key 'beams.youngs_modulus_pa'"));
   EXPECT_TRUE(Contains(message, "did you mean 'beams.youngs_modulus_Pa'?"));
 }
 
 TEST(Params, NonFiniteNumbersAreRejected) {
-  TempDir dir;
-  const auto file = dir.write("material.toml", "[beams]\nstrain = nan\nmodulus = inf\n");
-  const ParamSet params = load_params({file});
-  ParamReader reader(params);
+  ParamFile f("material.toml", "[beams]\nstrain = nan\nmodulus = inf\n");
   std::string message =
-      error_message<ParamError>([&] { reader.require<double>("material.beams.strain"); });
-  EXPECT_EQ(message, file.string() + ": key 'beams.strain': expected a finite number, got nan");
+      error_message<ParamError>([&] { f.reader.require<double>("material.beams.strain"); });
+  EXPECT_EQ(message, f.file.string() + ": key 'beams.strain': expected a finite number, got nan");
   message = error_message<ParamError>(
-      [&] { reader.require<double>("material.beams.modulus", Range::greater_than(0)); });
+      [&] { f.reader.require<double>("material.beams.modulus", Range::greater_than(0)); });
   EXPECT_EQ(message,
-            file.string() + ": key 'beams.modulus': expected a finite number > 0, got inf");
+            f.file.string() + ": key 'beams.modulus': expected a finite number > 0, got inf");
 }
 
 TEST(Params, MalformedTomlNamesFileLineAndText) {
@@ -245,22 +229,19 @@ beams.youngs_modulus_Pa = 6000000000
 }
 
 TEST(Params, CanonicalTextRoundTripsThroughToml) {
-  TempDir dir;
-  const auto file = dir.write("scene.toml", R"(
+  ParamFile f("scene.toml", R"(
 name = "impact \"A\""
 velocities_m_s = [80, 100.5, 1e-7]
 seeds = [1, 2]
 enabled = true
 )");
-  const ParamSet params = load_params({file});
-  ParamReader reader(params);
-  reader.require<std::string>("scene.name");
-  reader.require<std::vector<double>>("scene.velocities_m_s", Range::greater_than(0));
-  reader.require<std::vector<std::int64_t>>("scene.seeds");
-  reader.require<bool>("scene.enabled");
-  reader.finish();
+  f.reader.require<std::string>("scene.name");
+  f.reader.require<std::vector<double>>("scene.velocities_m_s", Range::greater_than(0));
+  f.reader.require<std::vector<std::int64_t>>("scene.seeds");
+  f.reader.require<bool>("scene.enabled");
+  f.reader.finish();
   // The canonical text is itself TOML: read it back as a section and it canonicalises to itself.
-  const auto again = dir.write("again.toml", reader.canonical_text());
+  const auto again = f.dir.write("again.toml", f.reader.canonical_text());
   const ParamSet params_again = load_params({again});
   EXPECT_EQ(params_again.canonical_text(),
             "again.scene.enabled = true\n"
@@ -270,41 +251,32 @@ enabled = true
 }
 
 TEST(Params, ArrayElementsAreChecked) {
-  TempDir dir;
-  const auto file = dir.write("scene.toml", "velocities_m_s = [80, -1]\n");
-  const ParamSet params = load_params({file});
-  ParamReader reader(params);
+  ParamFile f("scene.toml", "velocities_m_s = [80, -1]\n");
   const std::string message = error_message<ParamError>(
-      [&] { reader.require<std::vector<double>>("scene.velocities_m_s", Range::greater_than(0)); });
-  EXPECT_EQ(message, file.string() + ": key 'velocities_m_s[1]': expected a number > 0, got -1");
+      [&] { f.reader.require<std::vector<double>>("scene.velocities_m_s", Range::greater_than(0)); });
+  EXPECT_EQ(message, f.file.string() + ": key 'velocities_m_s[1]': expected a number > 0, got -1");
 }
 
 TEST(Params, OptionalDefaultsAreRecorded) {
-  TempDir dir;
-  const auto file = dir.write("scene.toml", "dt_s = 1e-8\n");
-  const ParamSet params = load_params({file});
-  ParamReader reader(params);
-  EXPECT_EQ(reader.optional<double>("scene.dt_s", 2e-8, Range::greater_than(0)), 1e-8);
-  EXPECT_EQ(reader.optional<std::int64_t>("scene.realizations", 36, Range::at_least(1)), 36);
-  reader.finish();
-  EXPECT_EQ(reader.canonical_text(), "scene.dt_s = 1e-08\nscene.realizations = 36\n");
+  ParamFile f("scene.toml", "dt_s = 1e-8\n");
+  EXPECT_EQ(f.reader.optional<double>("scene.dt_s", 2e-8, Range::greater_than(0)), 1e-8);
+  EXPECT_EQ(f.reader.optional<std::int64_t>("scene.realizations", 36, Range::at_least(1)), 36);
+  f.reader.finish();
+  EXPECT_EQ(f.reader.canonical_text(), "scene.dt_s = 1e-08\nscene.realizations = 36\n");
 }
 
 enum class Integrator { gear6, verlet };
 
 TEST(Params, ChoicesMapToEnums) {
-  TempDir dir;
-  const auto file = dir.write("scene.toml", "integrator = \"verlet\"\nother = \"rk4\"\n");
-  const ParamSet params = load_params({file});
-  ParamReader reader(params);
-  EXPECT_EQ(reader.choice<Integrator>(
+  ParamFile f("scene.toml", "integrator = \"verlet\"\nother = \"rk4\"\n");
+  EXPECT_EQ(f.reader.choice<Integrator>(
                 "scene.integrator", {{"gear6", Integrator::gear6}, {"verlet", Integrator::verlet}}),
             Integrator::verlet);
   const std::string message = error_message<ParamError>([&] {
-    reader.choice("scene.other", {"gear6", "verlet"});
+    f.reader.choice("scene.other", {"gear6", "verlet"});
   });
   EXPECT_EQ(message,
-            file.string() +
+            f.file.string() +
                 ": key 'other': expected one of \"gear6\", \"verlet\", got \"rk4\" (a string)");
 }
 

@@ -64,3 +64,11 @@ class TempDir {
 };
 
 }  // namespace fragsim::io::test_support
+
+// The io tests (namespace fragsim::io) name these unqualified.
+namespace fragsim::io {
+namespace fs = std::filesystem;
+using test_support::Contains;
+using test_support::error_message;
+using test_support::TempDir;
+}  // namespace fragsim::io

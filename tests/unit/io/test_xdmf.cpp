@@ -11,11 +11,6 @@
 namespace fragsim::io {
 namespace {
 
-namespace fs = std::filesystem;
-using test_support::Contains;
-using test_support::error_message;
-using test_support::TempDir;
-
 std::string read_text(const fs::path& file) {
   std::ifstream in(file);
   std::ostringstream text;
