@@ -99,21 +99,16 @@ $(BIN)/fragsim-%: build
 ifeq ($(wildcard $(SCALE_FILE)),)
 $(error no scale file $(SCALE_FILE): SCALE must name a file in params/scale/)
 endif
-ifneq ($(VARIANT),)
-ifeq ($(wildcard $(VARIANT_FILE)),)
-$(error no variant file $(VARIANT_FILE): VARIANT must name a file in params/variants/)
-endif
-endif
+# $(call require_overlay,VAR,FILE,KIND,FOLDER): stops make when VAR is set but names no file
+# params/FOLDER/ (FILE: what VAR names).
+require_overlay = $(if $($(1)),$(if $(wildcard $(2)),,$(error no $(3) file $(2): $(1) must name a file in params/$(4)/)))
+$(call require_overlay,VARIANT,$(VARIANT_FILE),variant,variants)
 ifneq ($(RESOLUTION),)
 ifeq ($(wildcard $(RESOLUTION_FILE)),)
 $(error RESOLUTION=$(RESOLUTION) needs its overlay RESOLUTION_FILE (no file '$(RESOLUTION_FILE)'): `make tradeoff` writes and passes it)
 endif
 endif
-ifneq ($(PRESET),)
-ifeq ($(wildcard $(PRESET_FILE)),)
-$(error no preset file $(PRESET_FILE): PRESET must name a file in params/preset/)
-endif
-endif
+$(call require_overlay,PRESET,$(PRESET_FILE),preset,preset)
 
 include pipeline/specimen.mk
 include pipeline/calibrate.mk

@@ -6,6 +6,18 @@ function(fragsim_test name)
   target_link_libraries(${name} PRIVATE fragsim_engine GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endfunction()
+# fragsim_unit_test(NAME SOURCE TIMEOUT_S LIBRARY... [PREFIX P]): the GoogleTest executable of one
+# test source (under tests/unit/) linking LIBRARY..., its tests named P<suite>.<test>.
+function(fragsim_unit_test name source timeout)
+  cmake_parse_arguments(ARG "" "PREFIX" "" ${ARGN})
+  add_executable(${name} ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/unit/${source})
+  target_link_libraries(${name} PRIVATE ${ARG_UNPARSED_ARGUMENTS} GTest::gtest_main)
+  if(ARG_PREFIX)
+    gtest_discover_tests(${name} TEST_PREFIX "${ARG_PREFIX}" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${timeout})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${timeout})
+  endif()
+endfunction()
 
 fragsim_test(test_engine_unit
   unit/test_beam.cpp
@@ -37,9 +49,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/io/CMakeLists.txt)
 endif()
 
 if(TARGET fragsim_scene_impact)
-  add_executable(test_impact_scene unit/test_impact_scene.cpp)
-  target_link_libraries(test_impact_scene PRIVATE fragsim_scene_impact fragsim_specimen GTest::gtest_main)
-  gtest_discover_tests(test_impact_scene DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  fragsim_unit_test(test_impact_scene test_impact_scene.cpp 900 fragsim_scene_impact fragsim_specimen)
 endif()
 
 # Pipeline tests (stages, DAG, resume, bad input): shell scripts on the tiny scale.

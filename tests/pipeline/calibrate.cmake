@@ -1,9 +1,7 @@
 # Tests of the tensile scene and the calibrate stage (issue 4). Included from tests/CMakeLists.txt.
 include(GoogleTest)
 if(TARGET fragsim_scene_tensile)
-  add_executable(test_tensile_analysis ${CMAKE_CURRENT_LIST_DIR}/../unit/test_tensile_analysis.cpp)
-  target_link_libraries(test_tensile_analysis PRIVATE fragsim_scene_tensile GTest::gtest_main)
-  gtest_discover_tests(test_tensile_analysis DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+  fragsim_unit_test(test_tensile_analysis test_tensile_analysis.cpp 120 fragsim_scene_tensile)
 endif()
 if(TARGET fragsim-calibrate AND TARGET fragsim-pack AND TARGET fragsim-bond)
   # pack -> bond -> calibrate at the tiny scale in a temporary DATA_ROOT; asserts on the artifact.

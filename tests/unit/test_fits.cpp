@@ -232,7 +232,9 @@ void expect_calibrated(int ok, const std::vector<Tracked>& tracked) {
       EXPECT_GE(p.coverage.fraction(), kCoverLo) << p.name;
       EXPECT_LE(p.coverage.fraction(), kCoverHi) << p.name;
     }
-    if (p.bias_checked) EXPECT_TRUE(p.coverage.unbiased(p.truth)) << p.name;
+    if (p.bias_checked) {
+      EXPECT_TRUE(p.coverage.unbiased(p.truth)) << p.name;
+    }
   }
 }
 

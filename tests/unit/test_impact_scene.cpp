@@ -8,30 +8,35 @@
 #include "fragsim/scenes/impact/hertz_reference.hpp"
 #include "fragsim/scenes/impact/impact.hpp"
 #include "fragsim/specimen/bonding.hpp"
+#include "support/study_constants.hpp"
 
 using namespace fragsim;
 using namespace fragsim::scenes;
+using namespace fragsim::test;  // the study's constants (support/study_constants.hpp)
 
 namespace {
-constexpr double kD = 0.5e-3;
+constexpr double kD = kD1_m;  // one sphere size, touching in the lattice
 
 BondedSpecimen small_ball() {
-  BondedSpecimen block = fcc_block(7, 7, 7, kD, 0.5 * kD, 3000.0);
+  BondedSpecimen block = fcc_block(7, 7, 7, kD, 0.5 * kD, kDensity_kg_m3);
   const Vec3 c = specimen::centre_of_mass(block.particles);
   return specimen::carve(block.particles, block.beams, [&](const Vec3& x) { return (x - c).norm() < 4.2 * kD; });
 }
 
 ImpactMaterial study_material() {
   ImpactMaterial m;
-  m.beam = BeamLaw{6e9, 6e9, BeamSection{kD}};
-  m.strain_threshold = {0.02, 3.0};
-  m.rotation_threshold_rad = {3.0 * 3.14159265358979 / 180.0, 3.0};
-  m.sphere_contact = HertzContactLaw{3e9 / (1 - 0.04), 0.25, 0.05, 1.0};
-  m.plate_contact = HertzContactLaw{effective_modulus(3e9, 0.2, 70e9, 0.2), 0.25, 0.0, 0.0};
+  m.beam = BeamLaw{kBeamYoungsModulus_Pa, kBeamShearModulus_Pa, BeamSection{kBeamDiameter_m}};
+  m.strain_threshold = {kStrainScale, kWeibullShapeStrong};
+  m.rotation_threshold_rad = {kRotationScale_rad, kWeibullShapeStrong};
+  m.sphere_contact = HertzContactLaw{kParticleHertzModulus_Pa / (1 - kParticlePoisson * kParticlePoisson),
+                                     kViscousNormal_1_s, kViscousTangential_1_s, kFriction};
+  m.plate_contact = HertzContactLaw{
+      effective_modulus(kParticleHertzModulus_Pa, kParticlePoisson, kPlateModulus_Pa, kPlatePoisson),
+      kViscousNormal_1_s, 0.0, 0.0};
   m.macro_youngs_modulus_Pa = 7.4e9;
   m.macro_poisson_ratio = 0.2;
-  m.plate_modulus_Pa = 70e9;
-  m.plate_poisson_ratio = 0.2;
+  m.plate_modulus_Pa = kPlateModulus_Pa;
+  m.plate_poisson_ratio = kPlatePoisson;
   return m;
 }
 
@@ -119,7 +124,7 @@ INSTANTIATE_TEST_SUITE_P(Integrators, ImpactScene,
 TEST(HertzReference, CvodeContactTimeMatchesClosedForm) {
   // A 16 mm sphere of 1950 kg/m^3 at 100 m/s on the 70 GPa plate with E = 7.4 GPa, nu = 0.2.
   const double R = 8e-3, M = 1950.0 * 4.0 / 3.0 * 3.14159265358979 * R * R * R;
-  const HertzSphereOnPlate s{M, R, effective_modulus(7.4e9, 0.2, 70e9, 0.2), 100.0};
+  const HertzSphereOnPlate s{M, R, effective_modulus(7.4e9, 0.2, kPlateModulus_Pa, kPlatePoisson), 100.0};
   std::vector<double> t;
   for (int k = 0; k <= 400; ++k) t.push_back(k * 0.05e-6);
   const HertzReference h = integrate_hertz_reference(s, t);

@@ -8,9 +8,11 @@
 #include <string>
 
 #include "fragsim/scenes/tensile/tensile.hpp"
+#include "support/study_constants.hpp"
 
 using namespace fragsim;
 using namespace fragsim::scenes;
+using namespace fragsim::test;  // the study's constants (support/study_constants.hpp)
 
 namespace {
 /// Standard normal from a fixed engine by Box–Muller (independent of the library's distributions).
@@ -143,7 +145,8 @@ TEST(AnalyseTensile, TooFewWindowPointsIsAnError) {
 // A linear lattice: E ~ E_b; failure strain ~ threshold scale. One update from any start reaches
 // the targets exactly.
 TEST(UpdateMicro, ReachesTargetsOfAScalingModel) {
-  MicroParams micro{BeamLaw{6e9, 6e9, BeamSection{0.5e-3}}, 0.02, 3.0 * std::numbers::pi / 180.0, 3.0};
+  MicroParams micro{BeamLaw{kBeamYoungsModulus_Pa, kBeamShearModulus_Pa, BeamSection{kBeamDiameter_m}}, kStrainScale,
+                    kRotationScale_rad, kWeibullShapeStrong};
   auto measure = [](const MicroParams& m) {
     TensileResult r;
     r.youngs_modulus_Pa = 0.8 * m.beam.youngs_modulus_Pa;
@@ -168,7 +171,7 @@ TEST(UpdateMicro, ReachesTargetsOfAScalingModel) {
 // within the x2 step reaches E, nu and the strength exactly (to rounding); a start further away
 // takes the clamped step and gets closer.
 TEST(UpdateMicro, FitsPoissonRatioThroughTheBeamDiameter) {
-  const double d0 = 0.5e-3, alpha0 = 0.375;  // the printed law's alpha at d = L
+  const double d0 = kBeamLength_m, alpha0 = 0.375;  // the printed law's alpha at d = L
   auto measure = [&](const MicroParams& m) {
     const double a = alpha0 * std::pow(m.beam.section.diameter_m / d0, 2);
     TensileResult r;
@@ -181,7 +184,8 @@ TEST(UpdateMicro, FitsPoissonRatioThroughTheBeamDiameter) {
   };
   const CalibrationTargets t;
   EXPECT_NEAR(lattice_stiffness_ratio((1.0 - alpha0) / (4.0 + alpha0)), alpha0, 1e-14);
-  const MicroParams start{BeamLaw{6e9, 6e9, BeamSection{d0}, BendingVariant::printed}, 0.02, 0.05, 3.0};
+  const MicroParams start{BeamLaw{kBeamYoungsModulus_Pa, kBeamShearModulus_Pa, BeamSection{d0}, BendingVariant::printed},
+                               kStrainScale, 0.05, kWeibullShapeStrong};
   const MicroParams next = update_micro(start, measure(start), t);
   const TensileResult after = measure(next);
   EXPECT_NEAR(after.poisson_ratio, t.poisson_ratio, 1e-12);
@@ -210,9 +214,10 @@ TEST(UpdateMicro, FitsPoissonRatioThroughTheBeamDiameter) {
 }
 
 TEST(WithThresholds, ScalesEveryDrawnThreshold) {
-  BondedSpecimen s = straight_chain(4, 1e-3, 0.5e-3, 3000.0, 0.01, 0.05);
+  BondedSpecimen s = straight_chain(4, 1e-3, 0.5e-3, kDensity_kg_m3, 0.01, 0.05);
   s.beams.strain_threshold = {0.01, 0.02, 0.03};
-  const MicroParams drawn{BeamLaw{6e9, 6e9, BeamSection{0.5e-3}}, 0.02, 0.05, 3.0};
+  const MicroParams drawn{BeamLaw{kBeamYoungsModulus_Pa, kBeamShearModulus_Pa, BeamSection{kBeamDiameter_m}}, kStrainScale,
+                          0.05, kWeibullShapeStrong};
   MicroParams next = drawn;
   next.strain_threshold_scale = 0.03;
   next.rotation_threshold_scale_rad = 0.025;
