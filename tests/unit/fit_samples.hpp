@@ -8,6 +8,8 @@
 // coverage is 0.55 or 0.80 passes with probability < 1 %. Seeds are fixed, so a run is repeatable.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -57,12 +59,21 @@ struct Coverage {
     sum += estimate;
     sum2 += estimate * estimate;
   }
+  /// A fit's estimate with its +-1 standard-error (Fisher) interval.
+  void add(const Estimate& e, double truth) { add(e.value, e.value - e.se, e.value + e.se, truth); }
   [[nodiscard]] double fraction() const { return static_cast<double>(covered) / n; }
   [[nodiscard]] double mean() const { return sum / n; }
   [[nodiscard]] double sd() const { return std::sqrt(std::max(sum2 / n - mean() * mean(), 0.0)); }
   /// |mean - truth| within 3 standard errors of the mean estimate (a 3-sigma test of bias).
   [[nodiscard]] bool unbiased(double truth) const { return std::abs(mean() - truth) <= 3.0 * sd() / std::sqrt(n); }
 };
+
+/// The interval is calibrated: its coverage within [kCoverLo, kCoverHi] (the header).
+inline ::testing::AssertionResult Calibrated(const Coverage& c) {
+  if (kCoverLo <= c.fraction() && c.fraction() <= kCoverHi) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "coverage " << c.fraction() << " (" << c.covered << "/" << c.n
+                                       << ") outside [" << kCoverLo << ", " << kCoverHi << "]";
+}
 
 inline void report(const char* what, const Coverage& c, double truth) {
   std::printf("  %-34s coverage %.3f (%d/%d), mean %.5g (truth %.5g), sd %.3g\n", what, c.fraction(), c.covered, c.n,

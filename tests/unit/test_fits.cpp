@@ -46,14 +46,13 @@ TEST(PowerLawMle, TruncatedLikelihoodCoversTheTruth) {
     const FitResult f = power_law_mle(m, a, b, 20);
     ASSERT_EQ(f.status, FitStatus::ok);
     const Estimate& e = f.param("tau");
-    trunc.add(e.value, e.value - e.se, e.value + e.se, tau);
+    trunc.add(e, tau);
     const Estimate& g = power_law_mle(m, a, INFINITY, 20).param("tau");
-    naive.add(g.value, g.value - g.se, g.value + g.se, tau);
+    naive.add(g, tau);
   }
   report("MLE truncated tau (Fisher se)", trunc, tau);
   report("MLE ignoring the cut-off", naive, tau);
-  EXPECT_GE(trunc.fraction(), kCoverLo);
-  EXPECT_LE(trunc.fraction(), kCoverHi);
+  EXPECT_TRUE(Calibrated(trunc));
   EXPECT_TRUE(trunc.unbiased(tau));
   // Ignoring the upper cut-off biases tau upwards (the sample lacks the large masses): by far
   // more than the estimates' spread.
@@ -75,17 +74,15 @@ TEST(PowerLawBinned, RecoversTauWithCalibratedErrors) {
     ASSERT_EQ(f.status, FitStatus::ok) << f.note;
     EXPECT_EQ(f.n_points, 20);
     const Estimate& e = f.param("tau");
-    binned.add(e.value, e.value - e.se, e.value + e.se, tau);
+    binned.add(e, tau);
     const Estimate& g = power_law_mle(m, 1e-4, 1.0, 20).param("tau");
-    mle.add(g.value, g.value - g.se, g.value + g.se, tau);
+    mle.add(g, tau);
   }
   report("binned tau (Fisher se)", binned, tau);
   report("MLE tau on the same samples", mle, tau);
-  EXPECT_GE(binned.fraction(), kCoverLo);
-  EXPECT_LE(binned.fraction(), kCoverHi);
+  EXPECT_TRUE(Calibrated(binned));
   EXPECT_TRUE(binned.unbiased(tau));
-  EXPECT_GE(mle.fraction(), kCoverLo);
-  EXPECT_LE(mle.fraction(), kCoverHi);
+  EXPECT_TRUE(Calibrated(mle));
   // Binning loses little information here: the binned spread within 20 % of the MLE's (with
   // 200 draws a standard deviation is known to ~5 %).
   EXPECT_LT(binned.sd(), 1.2 * mle.sd());
@@ -131,17 +128,15 @@ TEST(Q3Weibull, BootstrapOverRealizationsCoversTheTruth) {
     ASSERT_TRUE(a.bootstrapped);
     boot_sc.add(a.value, a.boot_lo, a.boot_hi, sc);
     boot_ks.add(b.value, b.boot_lo, b.boot_hi, ks);
-    cov_sc.add(a.value, a.value - a.se, a.value + a.se, sc);
-    cov_ks.add(b.value, b.value - b.se, b.value + b.se, ks);
+    cov_sc.add(a, sc);
+    cov_ks.add(b, ks);
   }
   report("Q3 s_c (bootstrap 68 %)", boot_sc, sc);
   report("Q3 k_s (bootstrap 68 %)", boot_ks, ks);
   report("Q3 s_c (least-squares se, not quoted)", cov_sc, sc);
   report("Q3 k_s (least-squares se, not quoted)", cov_ks, ks);
-  EXPECT_GE(boot_sc.fraction(), kCoverLo);
-  EXPECT_LE(boot_sc.fraction(), kCoverHi);
-  EXPECT_GE(boot_ks.fraction(), kCoverLo);
-  EXPECT_LE(boot_ks.fraction(), kCoverHi);
+  EXPECT_TRUE(Calibrated(boot_sc));
+  EXPECT_TRUE(Calibrated(boot_ks));
   EXPECT_TRUE(boot_sc.unbiased(sc));
   // The least-squares se treats the correlated points of a cumulative curve as independent: it
   // understates the error, which is why the bootstrap is the interval to quote.
@@ -215,7 +210,7 @@ int track_fits(const char* what, Rng& rng, Draw draw, Fit fit, std::vector<Track
     ++ok;
     for (Tracked& p : tracked) {
       const Estimate& e = f.param(p.name);
-      p.coverage.add(e.value, e.value - e.se, e.value + e.se, p.truth);
+      p.coverage.add(e, p.truth);
     }
   }
   std::printf("  %s fits ok: %d of %d\n", what, ok, kDraws);
@@ -229,8 +224,7 @@ void expect_calibrated(int ok, const std::vector<Tracked>& tracked) {
   EXPECT_GE(ok, kDraws * 98 / 100);
   for (const Tracked& p : tracked) {
     if (p.interval_checked) {
-      EXPECT_GE(p.coverage.fraction(), kCoverLo) << p.name;
-      EXPECT_LE(p.coverage.fraction(), kCoverHi) << p.name;
+      EXPECT_TRUE(Calibrated(p.coverage)) << p.name;
     }
     if (p.bias_checked) {
       EXPECT_TRUE(p.coverage.unbiased(p.truth)) << p.name;

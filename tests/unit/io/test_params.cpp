@@ -186,46 +186,36 @@ TEST(Params, SectionLoadedTwiceIsAnError) {
   EXPECT_EQ(message, b.string() + ": section 'material' is already loaded from " + a.string());
 }
 
+/// material_toml's values in another order, as dotted keys, the density written as a float; `count`
+/// particles.
+std::string reordered_material(int count) {
+  return "particles.count = " + std::to_string(count) +
+         "\nparticles.density_kg_m3 = 3000.0\nbeams.diameter_m = 0.0005\nbeams.youngs_modulus_Pa = 6000000000\n";
+}
+
 TEST(Params, CanonicalTextIsStableUnderReordering) {
-  TempDir dir;
-  const auto first = dir.write("one/material.toml", material_toml);
+  ParamFile one("one/material.toml", material_toml);
   // Same values: other order, dotted keys instead of tables, integer written as a float.
-  const auto second = dir.write("two/material.toml", R"(
-particles.count = 100
-particles.density_kg_m3 = 3000.0
-beams.diameter_m = 0.0005
-beams.youngs_modulus_Pa = 6000000000
-)");
-  const ParamSet params_one = load_params({first});
-  const ParamSet params_two = load_params({second});
-  ParamReader one(params_one);
-  ParamReader two(params_two);
-  read_material(one);
-  read_material(two);
-  one.finish();
-  two.finish();
-  EXPECT_EQ(one.canonical_text(),
+  ParamFile two("two/material.toml", reordered_material(100));
+  for (ParamFile* f : {&one, &two}) {
+    read_material(f->reader);
+    f->reader.finish();
+  }
+  EXPECT_EQ(one.reader.canonical_text(),
             "material.beams.diameter_m = 5e-04\n"  // shortest round-trip form
             "material.beams.youngs_modulus_Pa = 6e+09\n"
             "material.particles.count = 100\n"
             "material.particles.density_kg_m3 = 3000.0\n");
-  EXPECT_EQ(one.canonical_text(), two.canonical_text());
-  EXPECT_EQ(one.hash(), two.hash());
-  EXPECT_EQ(one.hash(), sha256_hex(one.canonical_text()));
-  EXPECT_TRUE(is_sha256_hex(one.hash()));
+  EXPECT_EQ(one.reader.canonical_text(), two.reader.canonical_text());
+  EXPECT_EQ(one.reader.hash(), two.reader.hash());
+  EXPECT_EQ(one.reader.hash(), sha256_hex(one.reader.canonical_text()));
+  EXPECT_TRUE(is_sha256_hex(one.reader.hash()));
 
   // A changed value changes the hash.
-  const auto third = dir.write("three/material.toml", R"(
-particles.count = 101
-particles.density_kg_m3 = 3000.0
-beams.diameter_m = 0.0005
-beams.youngs_modulus_Pa = 6000000000
-)");
-  const ParamSet params_three = load_params({third});
-  ParamReader three(params_three);
-  read_material(three);
-  three.finish();
-  EXPECT_NE(three.hash(), one.hash());
+  ParamFile three("three/material.toml", reordered_material(101));
+  read_material(three.reader);
+  three.reader.finish();
+  EXPECT_NE(three.reader.hash(), one.reader.hash());
 }
 
 TEST(Params, CanonicalTextRoundTripsThroughToml) {
