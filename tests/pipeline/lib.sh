@@ -197,6 +197,34 @@ fresh_params() { rm -rf "$P" && cp -r "$SRC/params" "$P"; }
 set_value() {
   "$PY" "$SRC/tests/pipeline/checks/set_value.py" "$@"
 }
+# refused_with_value FILE SECTION KEY VALUE DESC RC NEEDLES STAGE ARGS...: `refused` on fresh
+# parameters with one value set (set_value FILE SECTION KEY VALUE).
+refused_with_value() {
+  fresh_params
+  set_value "$1" "$2" "$3" "$4"
+  shift 4
+  refused "$@"
+}
+# edit FILE SED_EXPR: changes FILE's text in place (a parameter value), with a new mtime.
+# An expression that changes nothing fails the test at once: a check after it would test nothing.
+edit() {
+  sleep 0.01
+  local before
+  before=$(cat "$1")
+  sed -i -e "$2" "$1"
+  if [ "$before" = "$(cat "$1")" ]; then
+    echo "FAIL: $TEST_NAME: edit $1 '$2' changed nothing (its pattern matched no line): the check after it would test nothing"
+    exit 1
+  fi
+}
+# refused_with_edit FILE SED_EXPR DESC RC NEEDLES STAGE ARGS...: `refused` on fresh parameters with
+# FILE edited (edit FILE SED_EXPR).
+refused_with_edit() {
+  fresh_params
+  edit "$1" "$2"
+  shift 2
+  refused "$@"
+}
 scale_value() { sed -i "s|^$1 = .*|$1 = $2|" "$P/scale/tiny.toml"; }  # a key the tiny scale sets
 cal_args() { echo --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/calibrate.toml" \
   --scale "$P/scale/tiny.toml" --threads 1 --in "$TMP/bar.h5"; }

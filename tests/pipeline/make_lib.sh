@@ -72,19 +72,6 @@ rebuilt() {
   { diff <(echo "$1") <(echo "$2") || true; } | sed -n 's/^> \([a-z_]*\) .*/\1/p' | tr '\n' ',' | sed 's/,$//'
 }
 
-# edit FILE SED_EXPR: changes FILE's text in place (a parameter value), with a new mtime.
-# An expression that changes nothing fails the test at once: a check after it would test nothing.
-edit() {
-  sleep 0.01
-  local before
-  before=$(cat "$1")
-  sed -i -e "$2" "$1"
-  if [ "$before" = "$(cat "$1")" ]; then
-    echo "FAIL: $TEST_NAME: edit $1 '$2' changed nothing (its pattern matched no line): the check after it would test nothing"
-    exit 1
-  fi
-}
-
 # bump FILE...: a new mtime (contents unchanged), strictly later than any artifact's.
 bump() {
   sleep 0.01

@@ -24,51 +24,40 @@ line=$(grep -n '^steps = ' "$P/packing.toml" | head -1 | cut -d: -f1)
 sed -i 's/^steps = \(.*\)/steps = = \1/' "$P/packing.toml"
 refused "malformed TOML (packing.toml line $line: 'steps = = ...')" 1 "$P/packing.toml:$line" pack $(pack_args sphere)
 
-fresh_params
-sed -i '/^\[gas\]/a stepz = 3' "$P/packing.toml"
-refused "unknown key gas.stepz in packing.toml" 1 "$P/packing.toml|gas.stepz" pack $(pack_args sphere)
+refused_with_edit "$P/packing.toml" '/^\[gas\]/a stepz = 3' \
+  "unknown key gas.stepz in packing.toml" 1 "$P/packing.toml|gas.stepz" pack $(pack_args sphere)
 
-fresh_params
-sed -i 's/^speed_m_s = .*/speed_m_s = "fast"/' "$P/packing.toml"
-refused "wrong type: gas.speed_m_s = \"fast\"" 1 "$P/packing.toml|gas.speed_m_s" pack $(pack_args sphere)
+refused_with_edit "$P/packing.toml" 's/^speed_m_s = .*/speed_m_s = "fast"/' \
+  "wrong type: gas.speed_m_s = \"fast\"" 1 "$P/packing.toml|gas.speed_m_s" pack $(pack_args sphere)
 
-fresh_params
-sed -i '/^\[sphere\]/,/^\[/{/^seed = /d}' "$P/packing.toml"
-refused "missing key sphere.seed in packing.toml" 1 "$P/packing.toml|sphere.seed" pack $(pack_args sphere)
+refused_with_edit "$P/packing.toml" '/^\[sphere\]/,/^\[/{/^seed = /d}' \
+  "missing key sphere.seed in packing.toml" 1 "$P/packing.toml|sphere.seed" pack $(pack_args sphere)
 
-fresh_params
-sed -i 's/^density_kg_m3 = .*/density_kg_m3 = -3000.0/' "$P/particles.toml"
-refused "out of range: spheres.density_kg_m3 = -3000" 1 "$P/particles.toml|spheres.density_kg_m3" pack $(pack_args sphere)
+refused_with_edit "$P/particles.toml" 's/^density_kg_m3 = .*/density_kg_m3 = -3000.0/' \
+  "out of range: spheres.density_kg_m3 = -3000" 1 "$P/particles.toml|spheres.density_kg_m3" pack $(pack_args sphere)
 
-fresh_params
-sed -i 's/^density_kg_m3 = .*/density_kg_m3 = nan/' "$P/particles.toml"
-refused "NaN: spheres.density_kg_m3 = nan" 1 "$P/particles.toml|spheres.density_kg_m3" pack $(pack_args sphere)
+refused_with_edit "$P/particles.toml" 's/^density_kg_m3 = .*/density_kg_m3 = nan/' \
+  "NaN: spheres.density_kg_m3 = nan" 1 "$P/particles.toml|spheres.density_kg_m3" pack $(pack_args sphere)
 
-fresh_params
-sed -i 's/^box_volume_factor = .*/box_volume_factor = inf/' "$P/packing.toml"
-refused "infinity: gas.box_volume_factor = inf" 1 "$P/packing.toml|gas.box_volume_factor" pack $(pack_args sphere)
+refused_with_edit "$P/packing.toml" 's/^box_volume_factor = .*/box_volume_factor = inf/' \
+  "infinity: gas.box_volume_factor = inf" 1 "$P/packing.toml|gas.box_volume_factor" pack $(pack_args sphere)
 
-fresh_params
-sed -i 's/^diameter_m = .*/diameter_m = 0.0/' "$P/beams.toml"
-refused "out of range (bond): elastic.diameter_m = 0 in beams.toml" 1 "$P/beams.toml|elastic.diameter_m" bond \
+refused_with_edit "$P/beams.toml" 's/^diameter_m = .*/diameter_m = 0.0/' \
+  "out of range (bond): elastic.diameter_m = 0 in beams.toml" 1 "$P/beams.toml|elastic.diameter_m" bond \
   $(bond_args bar "$TMP/good.h5")
 
 # Model variants (issue 10): an unknown name fails naming the file and the key.
-fresh_params
-sed -i 's/^bending_variant = .*/bending_variant = "printd"/' "$P/beams.toml"
-refused "unknown beam law: elastic.bending_variant = \"printd\"" 1 "$P/beams.toml|elastic.bending_variant|printed" bond \
+refused_with_edit "$P/beams.toml" 's/^bending_variant = .*/bending_variant = "printd"/' \
+  "unknown beam law: elastic.bending_variant = \"printd\"" 1 "$P/beams.toml|elastic.bending_variant|printed" bond \
   $(bond_args bar "$TMP/good.h5")
-fresh_params
-sed -i 's/^strain_term = .*/strain_term = "cubed"/' "$P/beams.toml"
-refused "unknown (P5) reading: thresholds.strain_term = \"cubed\"" 1 "$P/beams.toml|thresholds.strain_term|squared" bond \
+refused_with_edit "$P/beams.toml" 's/^strain_term = .*/strain_term = "cubed"/' \
+  "unknown (P5) reading: thresholds.strain_term = \"cubed\"" 1 "$P/beams.toml|thresholds.strain_term|squared" bond \
   $(bond_args bar "$TMP/good.h5")
-fresh_params
-sed -i 's/^damping_law = .*/damping_law = "tsujii"/' "$P/particles.toml"
-refused "unknown damping law: contacts.damping_law = \"tsujii\"" 1 "$P/particles.toml|contacts.damping_law|viscous" bond \
+refused_with_edit "$P/particles.toml" 's/^damping_law = .*/damping_law = "tsujii"/' \
+  "unknown damping law: contacts.damping_law = \"tsujii\"" 1 "$P/particles.toml|contacts.damping_law|viscous" bond \
   $(bond_args bar "$TMP/good.h5")
-fresh_params
-sed -i 's/^hertz_between_bonded = .*/hertz_between_bonded = "yes"/' "$P/particles.toml"
-refused "wrong type: contacts.hertz_between_bonded = \"yes\"" 1 "$P/particles.toml|contacts.hertz_between_bonded" bond \
+refused_with_edit "$P/particles.toml" 's/^hertz_between_bonded = .*/hertz_between_bonded = "yes"/' \
+  "wrong type: contacts.hertz_between_bonded = \"yes\"" 1 "$P/particles.toml|contacts.hertz_between_bonded" bond \
   $(bond_args bar "$TMP/good.h5")
 fresh_params
 printf '[beams.elastic]\nbending_varient = "printed"\n' > "$P/variant.toml"
@@ -96,13 +85,11 @@ fi
 
 # ---- scale files ------------------------------------------------------------------------------
 if want scale; then
-fresh_params
-sed -i '/^\[packing\]/a gas.stepz = 5' "$P/scale/tiny.toml"
-refused "unknown key packing.gas.stepz in the scale file" 1 "$P/scale/tiny.toml|gas.stepz" pack $(pack_args sphere)
+refused_with_edit "$P/scale/tiny.toml" '/^\[packing\]/a gas.stepz = 5' \
+  "unknown key packing.gas.stepz in the scale file" 1 "$P/scale/tiny.toml|gas.stepz" pack $(pack_args sphere)
 
-fresh_params
-sed -i 's/^sphere.count = .*/sphere.count = "many"/' "$P/scale/tiny.toml"
-refused "wrong type in the scale file: packing.sphere.count = \"many\"" 1 "$P/scale/tiny.toml|sphere.count" pack \
+refused_with_edit "$P/scale/tiny.toml" 's/^sphere.count = .*/sphere.count = "many"/' \
+  "wrong type in the scale file: packing.sphere.count = \"many\"" 1 "$P/scale/tiny.toml|sphere.count" pack \
   $(pack_args sphere)
 
 # A scale-file section that names no parameter file (a typo of [packing]) overrides nothing:
@@ -114,14 +101,12 @@ refused "unknown section [packnig] in the scale file (bond)" 1 "$P/scale/tiny.to
   $(bond_args bar "$TMP/good.h5")
 
 # An array element out of range, from the scale file: the message must name the scale file.
-fresh_params
-sed -i 's/^bar.size_m = .*/bar.size_m = [1.5e-3, -3.0e-3, 1.5e-3]/' "$P/scale/tiny.toml"
-refused "array element out of range in the scale file: bonding.bar.size_m[1] < 0" 1 \
+refused_with_edit "$P/scale/tiny.toml" 's/^bar.size_m = .*/bar.size_m = [1.5e-3, -3.0e-3, 1.5e-3]/' \
+  "array element out of range in the scale file: bonding.bar.size_m[1] < 0" 1 \
   "$P/scale/tiny.toml|bar.size_m" bond $(bond_args bar "$TMP/good.h5")
 
-fresh_params
-sed -i 's/^bar.size_m = .*/bar.size_m = [1.5e-3, 3.0e-3]/' "$P/scale/tiny.toml"
-refused "wrong length in the scale file: bonding.bar.size_m with 2 edges" 1 "$P/scale/tiny.toml|bar.size_m" bond \
+refused_with_edit "$P/scale/tiny.toml" 's/^bar.size_m = .*/bar.size_m = [1.5e-3, 3.0e-3]/' \
+  "wrong length in the scale file: bonding.bar.size_m with 2 edges" 1 "$P/scale/tiny.toml|bar.size_m" bond \
   $(bond_args bar "$TMP/good.h5")
 
 fi

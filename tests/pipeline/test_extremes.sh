@@ -72,8 +72,8 @@ for integrator in verlet gear_pc6; do
   refused "$integrator, dt = 1e-15 s: a run without end" 1 "impact.toml|scene.dt_s|steps" \
     impact $(impact_args --speed 120)
 done
-fresh_params; set_value "$P/impact.toml" scene max_wall_time_s 1e-3
-refused "an estimated wall time above impact.scene.max_wall_time_s stops at once" 1 \
+refused_with_value "$P/impact.toml" scene max_wall_time_s 1e-3 \
+  "an estimated wall time above impact.scene.max_wall_time_s stops at once" 1 \
   "impact.toml|scene.max_wall_time_s|would take about|timed over the first 100" impact $(impact_args --speed 120)
 
 echo "---- Weibull shape k (P6)"
@@ -86,8 +86,8 @@ for k in 1 100 1e6; do
 done
 
 echo "---- plate modulus"
-fresh_params; set_value "$P/particles.toml" plate youngs_modulus_Pa 1.0
-refused "a 1 Pa plate: Hertz cannot hold any impact" 1 "particles.toml|plate.youngs_modulus_Pa|overlap" \
+refused_with_value "$P/particles.toml" plate youngs_modulus_Pa 1.0 \
+  "a 1 Pa plate: Hertz cannot hold any impact" 1 "particles.toml|plate.youngs_modulus_Pa|overlap" \
   impact $(impact_args --speed 120)
 fresh_params; set_value "$P/particles.toml" plate youngs_modulus_Pa 1e13
 ran "a 1e13 Pa plate" "$TMP/plate1e13.h5" impact $(impact_args --speed 120)
@@ -96,15 +96,15 @@ ran "a 1e13 Pa plate" "$TMP/plate1e13.h5" impact $(impact_args --speed 120)
 tc_default=$("$PY" -c "import h5py; print(repr(float(h5py.File('$TMP/k1.h5', 'r').attrs['hertz_contact_time_closed_form_s'])))")
 check "  finite, a shorter Hertz contact than on the 70 GPa plate ($tc_default s)" impact_holds "$TMP/plate1e13.h5" \
   "tc < $tc_default"
-fresh_params; set_value "$P/particles.toml" plate youngs_modulus_Pa 1e14
-refused "a 1e14 Pa plate (outside the range)" 1 "particles.toml|plate.youngs_modulus_Pa|1e+13" \
+refused_with_value "$P/particles.toml" plate youngs_modulus_Pa 1e14 \
+  "a 1e14 Pa plate (outside the range)" 1 "particles.toml|plate.youngs_modulus_Pa|1e+13" \
   impact $(impact_args --speed 120)
 
 echo "---- mass scaling of the tensile test"
-fresh_params; set_value "$P/calibrate.toml" test mass_scale 1e-30
-refused "mass_scale 1e-30: a test without end" 1 "calibrate.toml|test.mass_scale|steps" calibrate $(cal_args)
-fresh_params; set_value "$P/calibrate.toml" test mass_scale 1e4
-refused "mass_scale 1e4: a dynamic test (waves 100 x slower), the loop cannot reach the targets" 1 \
+refused_with_value "$P/calibrate.toml" test mass_scale 1e-30 \
+  "mass_scale 1e-30: a test without end" 1 "calibrate.toml|test.mass_scale|steps" calibrate $(cal_args)
+refused_with_value "$P/calibrate.toml" test mass_scale 1e4 \
+  "mass_scale 1e4: a dynamic test (waves 100 x slower), the loop cannot reach the targets" 1 \
   "calibration did not converge|missed|closest" calibrate $(cal_args)
 fresh_params; set_value "$P/calibrate.toml" test mass_scale 10
 ran "mass_scale 10" "$TMP/cal_ms10.h5" calibrate $(cal_args)
