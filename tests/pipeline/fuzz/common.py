@@ -226,3 +226,15 @@ def garbage_bytes(seed, n):
     """n bytes of binary garbage, the same for the same seed."""
     rng = random.Random(seed)
     return bytes(rng.randrange(256) for _ in range(n))
+
+
+def write_file(path, data):
+    """path holds exactly `data` (bytes) afterwards."""
+    with open(path, 'wb') as f:
+        f.write(data)
+
+
+def truncate_file(path, size):
+    """Cuts the file at path to `size` bytes."""
+    with open(path, 'r+b') as f:
+        f.truncate(size)

@@ -6,7 +6,7 @@ import re
 import shlex
 import tomllib
 
-from fuzz.common import INT64_MAX, SCALE, SEED, Case, edit_toml, garbage_bytes, stage_argv
+from fuzz.common import INT64_MAX, SCALE, SEED, Case, edit_toml, garbage_bytes, stage_argv, write_file
 from fuzz.verdict import refusal_category
 
 
@@ -88,10 +88,9 @@ class CommandLineFamily:
         else:
             rel, path, section, key = 'params/impact.toml', base, 'design', (case.key or '.').split('.', 1)[1]
         if case.op == 'empty':
-            open(path, 'w').close()
+            write_file(path, b'')
         elif case.op == 'garbage':
-            with open(path, 'wb') as f:
-                f.write(garbage_bytes(SEED, 512))
+            write_file(path, garbage_bytes(SEED, 512))
         elif case.op == 'absent':
             os.remove(path)
         elif case.op == 'unknown':

@@ -9,7 +9,7 @@ import h5py
 import numpy as np
 
 import artifact_lib
-from fuzz.common import Case, stage_argv, stage_inputs, target_name
+from fuzz.common import Case, stage_argv, stage_inputs, target_name, truncate_file, write_file
 
 
 # HDF5 targets per input kind: datasets ("path") and attributes ("object@name") the readers use
@@ -87,15 +87,14 @@ class Hdf5Family:
             os.remove(path)  # the link to the good one
             src = os.path.join(self.base, name)
             if m[0] == 'empty':
-                open(path, 'w').close()
+                write_file(path, b'')
             elif m[0] == 'repack':
                 repack(src, path)
             else:
                 shutil.copyfile(src, path)
             if m[0] == 'truncate':
                 size = os.path.getsize(path)
-                with open(path, 'r+b') as f:
-                    f.truncate({'half': size // 2, 'minus1': size - 1, 'small': 512}[m[1]])
+                truncate_file(path, {'half': size // 2, 'minus1': size - 1, 'small': 512}[m[1]])
             elif m[0] == 'bitflip':
                 flip_data_bit(path, rng)
             elif m[0] in ('missing', 'shape', 'nan', 'units'):

@@ -6,7 +6,7 @@ import random
 
 from fuzz.common import (INT64_MAX, SCALE, SEED, STAGE_FILES, STAGE_REPS, SURVEY_CLI_KEYS, WHOLE_FILE_READERS,
                          Case, edit_toml, garbage_bytes, hash_id, in_scope, literal, load_params, parse_literal,
-                         stage_argv, toml_lines, unknown_name)
+                         stage_argv, toml_lines, unknown_name, write_file)
 
 
 # Mutation kinds of a value, by the base value's type: [(kind, TOML literal or a function of the
@@ -232,8 +232,7 @@ class ParamFamily:
             new = (text + f'\n[{case.section}]\n{case.key} = {case.value}\n').encode()
         else:
             new = edit_toml(text, case.section, case.key, case.op, case.value).encode()
-        with open(path, 'wb') as f:
-            f.write(new)
+        write_file(path, new)
         needles = [[rel]]
         if case.file == 'scale' and case.op == 'missing':
             needles = [[rel, f'params/{case.section}.toml']]  # the value now comes from the base file

@@ -4,7 +4,7 @@ that are no checkpoint of this run)."""
 import os
 import shutil
 
-from fuzz.common import CHAIN, SEED, Case, garbage_bytes, good_output, stage_argv
+from fuzz.common import CHAIN, SEED, Case, garbage_bytes, good_output, stage_argv, truncate_file, write_file
 
 
 def control_cases():
@@ -50,19 +50,16 @@ class StaleFamily:
         path = os.path.join(d, 'out', STALE[case.what])
         if case.what in ('tmp', 'ckpt_tmp'):
             shutil.copyfile(os.path.join(self.base, good_output(case.stage, case.shape)), path)
-            with open(path, 'r+b') as f:
-                f.truncate(os.path.getsize(path) // 3)  # a write cut short
+            truncate_file(path, os.path.getsize(path) // 3)  # a write cut short
         elif case.what == 'ckpt_empty':
-            open(path, 'w').close()
+            write_file(path, b'')
         elif case.what == 'ckpt_garbage':
-            with open(path, 'wb') as f:
-                f.write(garbage_bytes(SEED, 4096))
+            write_file(path, garbage_bytes(SEED, 4096))
         elif case.what == 'ckpt_foreign':
             shutil.copyfile(os.path.join(self.base, 'impact.h5'), path)
         elif case.what == 'ckpt_truncated':
             shutil.copyfile(os.path.join(self.base, 'sphere.h5'), path)
-            with open(path, 'r+b') as f:
-                f.truncate(os.path.getsize(path) // 2)
+            truncate_file(path, os.path.getsize(path) // 2)
         elif case.what == 'ckpt_dir':
             os.makedirs(path)
         return stage_argv(self.stages, case.stage, case.shape), \
