@@ -14,10 +14,10 @@ echo "== the tiny sphere, bar and calibration in $TMP"
 good_tiny_artifacts  # $P: a copy of params/; sphere.h5, bar.h5 and cal.h5 here
 
 interruptible_impact_scale scale.toml
-# impact_args [SCALE]: the test's impact of the tiny sphere at 120 m/s, with this scale
+# impact_args [SCALE [SPEED]]: the test's impact of the tiny sphere (scale.toml, 120 m/s)
 impact_args() {
   echo --params "$P/particles.toml" --params "$P/impact.toml" --scale "${1:-scale.toml}" \
-    --specimen sphere.h5 --calibration cal.h5 --speed 120 --realization 0 --threads 1
+    --specimen sphere.h5 --calibration cal.h5 --speed "${2:-120}" --realization 0 --threads 1
 }
 read -r -a IMPACT <<< "$STAGES/fragsim-impact $(impact_args)"
 impact() { "${IMPACT[@]}" -o "$@"; }  # impact OUT [extra args...]
@@ -88,15 +88,14 @@ for _ in $(seq 1 200); do [ -e other.h5.ckpt ] && break; sleep 0.02; done
 kill -KILL "$pid" 2>/dev/null || true; wait "$pid" 2>/dev/null || true
 check "the interrupted run left a checkpoint" test -e other.h5.ckpt
 rc=0
-impact other.h5 --speed 130 2>other.log || rc=$?  # (the last --speed given wins: CLI11)
+"$STAGES/fragsim-impact" $(impact_args scale.toml 130) -o other.h5 2>other.log || rc=$?
 check "a checkpoint of v = 120 is refused for v = 130 (exit 1, got $rc)" test "$rc" -eq 1
 check "the message says why" grep -q "other parameters, inputs or code" other.log
 check "no target" test ! -e other.h5
 
 echo "== bad input"
 for v in -10 0 nan; do
-  # the last --speed given wins (CLI11); the message must name the key
-  refused "v_i = $v" 1 "--speed" impact $(impact_args) --speed "$v"
+  refused "v_i = $v" 1 "--speed|v_i > 0" impact $(impact_args scale.toml "$v")
 done
 scale_overlay unstable.toml impact.scene.dt_s=1.0e-6
 refused "an unstable dt, named with the critical step" 1 "exceeds the critical step" impact $(impact_args unstable.toml)

@@ -59,8 +59,8 @@ refused_with_value "$P/calibrate.toml" targets poisson_ratio 1.5 \
   "a macroscopic nu target 1.5" 1 "calibrate.toml|targets.poisson_ratio" calibrate $(cal_args)
 
 echo "---- impact"
-refused_with_value "$P/particles.toml" contacts damping_law '"tsuji"'; set_value "$P/particles.toml" contacts tsuji_normal 1e6 \
-  "Tsuji gamma_n 1e6: the damping sets the step" 1 "particles.toml|contacts.tsuji_normal|damping ratio" impact $(impact_args)
+fresh_params; set_value "$P/particles.toml" contacts damping_law '"tsuji"'; set_value "$P/particles.toml" contacts tsuji_normal 1e6
+refused "Tsuji gamma_n 1e6: the damping sets the step" 1 "particles.toml|contacts.tsuji_normal|damping ratio" impact $(impact_args)
 fresh_params; set_value "$P/particles.toml" contacts damping_law '"tsuji"'
 set_value "$P/particles.toml" contacts tsuji_tangential 1e6
 refused "Tsuji gamma_t 1e6" 1 "particles.toml|contacts.tsuji_tangential|tangential contact damping" impact $(impact_args)
