@@ -107,6 +107,26 @@ run_bond() {
     --threads "${STAGE_THREADS:-1}" --specimen "$shape" --in "$in" -o "$out" "$@"
 }
 
+# scale_overlay FILE STEM.KEY=VALUE...: writes a scale (or variant) overlay FILE, each key under the
+# section of its parameter file: scale_overlay "$TMP/s.toml" impact.scene.dt_s=1.0e-6
+scale_overlay() {
+  local file=$1 setting section last=""
+  shift
+  : > "$file"
+  for setting in "$@"; do
+    section=${setting%%.*}
+    if [ "$section" != "$last" ]; then echo "[$section]" >> "$file"; last=$section; fi
+    setting=${setting#*.}
+    echo "${setting/=/ = }" >> "$file"
+  done
+}
+# interruptible_impact_scale FILE: a scale whose tiny impact runs long enough to be interrupted,
+# with a checkpoint every 200 steps.
+interruptible_impact_scale() {
+  scale_overlay "$1" impact.scene.max_time_s=60.0e-6 impact.scene.quiet_time_s=20.0e-6 \
+    impact.recording.checkpoint_interval_steps=200 impact.recording.snapshot_interval_steps=500
+}
+
 # quiet CMD...: runs CMD with its stderr in a log; prints the log's last lines if CMD fails.
 QUIET_N=0
 quiet() {
@@ -177,6 +197,34 @@ fresh_params() { rm -rf "$P" && cp -r "$SRC/params" "$P"; }
 set_value() {
   "$PY" "$SRC/tests/pipeline/checks/set_value.py" "$@"
 }
+# refused_with_value FILE SECTION KEY VALUE DESC RC NEEDLES STAGE ARGS...: `refused` on fresh
+# parameters with one value set (set_value FILE SECTION KEY VALUE).
+refused_with_value() {
+  fresh_params
+  set_value "$1" "$2" "$3" "$4"
+  shift 4
+  refused "$@"
+}
+# edit FILE SED_EXPR: changes FILE's text in place (a parameter value), with a new mtime.
+# An expression that changes nothing fails the test at once: a check after it would test nothing.
+edit() {
+  sleep 0.01
+  local before
+  before=$(cat "$1")
+  sed -i -e "$2" "$1"
+  if [ "$before" = "$(cat "$1")" ]; then
+    echo "FAIL: $TEST_NAME: edit $1 '$2' changed nothing (its pattern matched no line): the check after it would test nothing"
+    exit 1
+  fi
+}
+# refused_with_edit FILE SED_EXPR DESC RC NEEDLES STAGE ARGS...: `refused` on fresh parameters with
+# FILE edited (edit FILE SED_EXPR).
+refused_with_edit() {
+  fresh_params
+  edit "$1" "$2"
+  shift 2
+  refused "$@"
+}
 scale_value() { sed -i "s|^$1 = .*|$1 = $2|" "$P/scale/tiny.toml"; }  # a key the tiny scale sets
 cal_args() { echo --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/calibrate.toml" \
   --scale "$P/scale/tiny.toml" --threads 1 --in "$TMP/bar.h5"; }
@@ -196,4 +244,3 @@ pack_args() { echo --params "$P/particles.toml" --params "$P/packing.toml" --sca
 bond_args() { echo --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/bonding.toml" \
   --scale "$P/scale/tiny.toml" --threads 1 --specimen "$1" --in "$2"; }
 # (the paths under $TMP have no spaces, so the unquoted word splitting of these is safe)
-# shellcheck disable=SC2034  # used by the sourcing scripts

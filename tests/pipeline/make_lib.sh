@@ -39,6 +39,19 @@ mk() {
   timeout 600 make -C "$W" --no-print-directory BUILD="$BUILD" SCALE=tiny DATA_ROOT="$W/data" JOBS=1 THREADS=1 "$@"
 }
 
+# make_from_clean TARGET LOG: after the warm-up build, `make TARGET` in the fresh work tree with its
+# output in LOG, checked to exit 0 (LOG's tail shown when not); the executables are then the ones
+# under test.
+make_from_clean() {
+  local target=$1 log=$2 rc=0
+  warm_up_build
+  echo "-- make $target (from clean)"
+  mk "$target" > "$log" 2>&1 || rc=$?
+  expect "make $target exits 0 (got $rc)" [ $rc = 0 ]
+  [ $rc = 0 ] || tail -30 "$log" | sed 's/^/     /'
+  rebase_exe_stamp
+}
+
 # stage_cmds LOG: the stage commands make ran (or, with -n, would run), one "pack sphere" per
 # line, sorted. The `build` node's own `test -x .../fragsim-pack` is no stage command.
 stage_cmds() {
@@ -57,19 +70,6 @@ snapshot() {
 # rebuilt BEFORE AFTER: the artifacts whose line changed, comma-separated, in ARTIFACTS order.
 rebuilt() {
   { diff <(echo "$1") <(echo "$2") || true; } | sed -n 's/^> \([a-z_]*\) .*/\1/p' | tr '\n' ',' | sed 's/,$//'
-}
-
-# edit FILE SED_EXPR: changes FILE's text in place (a parameter value), with a new mtime.
-# An expression that changes nothing fails the test at once: a check after it would test nothing.
-edit() {
-  sleep 0.01
-  local before
-  before=$(cat "$1")
-  sed -i -e "$2" "$1"
-  if [ "$before" = "$(cat "$1")" ]; then
-    echo "FAIL: $TEST_NAME: edit $1 '$2' changed nothing (its pattern matched no line): the check after it would test nothing"
-    exit 1
-  fi
 }
 
 # bump FILE...: a new mtime (contents unchanged), strictly later than any artifact's.
