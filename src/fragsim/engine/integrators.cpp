@@ -200,4 +200,41 @@ std::int64_t first_non_finite(const ParticleStore& p) {
   return first == n ? -1 : first;
 }
 
+IntegratorState GearPC6::save() const {
+  IntegratorState state;
+  if (!initialized()) return state;
+  for (std::size_t k = 0; k < rx_.size(); ++k) {
+    IntegratorState::Rows t{"translation_" + std::to_string(k), "m", 3, {}};  // r_k = x^(k) dt^k / k!
+    for (const Vec3& v : rx_[k]) t.values.insert(t.values.end(), v.data(), v.data() + 3);
+    IntegratorState::Rows q{"rotation_" + std::to_string(k), "1", 4, {}};
+    for (const Vec4& v : rq_[k]) q.values.insert(q.values.end(), v.data(), v.data() + 4);
+    state.arrays.push_back(std::move(t));
+    state.arrays.push_back(std::move(q));
+  }
+  return state;
+}
+
+void GearPC6::load(const IntegratorState& state, std::size_t n_spheres) {
+  *this = GearPC6{};
+  if (state.empty()) return;
+  if (state.arrays.size() != 2 * rx_.size())
+    throw std::invalid_argument("Gear PC6 state: expected " + std::to_string(2 * rx_.size()) + " arrays, got " +
+                                std::to_string(state.arrays.size()));
+  for (std::size_t k = 0; k < rx_.size(); ++k) {
+    const IntegratorState::Rows& t = state.arrays[2 * k];
+    const IntegratorState::Rows& q = state.arrays[2 * k + 1];
+    if (t.name != "translation_" + std::to_string(k) || t.width != 3 || t.values.size() != 3 * n_spheres ||
+        q.name != "rotation_" + std::to_string(k) || q.width != 4 || q.values.size() != 4 * n_spheres)
+      throw std::invalid_argument("Gear PC6 state: arrays '" + t.name + "' and '" + q.name +
+                                  "' are not this integrator's order " + std::to_string(k) + " for " +
+                                  std::to_string(n_spheres) + " spheres");
+    rx_[k].resize(n_spheres);
+    rq_[k].resize(n_spheres);
+    for (std::size_t i = 0; i < n_spheres; ++i) {
+      rx_[k][i] = Vec3(t.values[3 * i], t.values[3 * i + 1], t.values[3 * i + 2]);
+      rq_[k][i] = Vec4(q.values[4 * i], q.values[4 * i + 1], q.values[4 * i + 2], q.values[4 * i + 3]);
+    }
+  }
+}
+
 }  // namespace fragsim

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -22,6 +23,20 @@ IntegratorKind integrator_from_string(std::string_view name);  ///< "verlet" | "
 /// tests/validation/test_integrators and docs/model.md). Growth just above it is slow (~1e-5 per step at
 /// 0.4), which is why "about 0.48" is sometimes quoted as the practical limit.
 double stability_limit_omega_dt(IntegratorKind k);
+
+/// An integrator's state beyond the particle store, opaque to whoever keeps it (a checkpoint):
+/// named per-sphere rows of doubles. Empty for velocity Verlet (the store is its whole state) and
+/// for a Gear integrator that has not started.
+struct IntegratorState {
+  struct Rows {
+    std::string name;             ///< unique within the state, e.g. "translation_0"
+    std::string units;            ///< SI unit text of the values
+    int width = 0;                ///< doubles per sphere
+    std::vector<double> values;   ///< sphere by sphere, `width` each
+  };
+  std::vector<Rows> arrays;
+  [[nodiscard]] bool empty() const { return arrays.empty(); }
+};
 
 /// Kick–drift–kick velocity Verlet; rotation q <- exp(w dt/2) q with the space-frame w
 /// (for spheres wdot = tau/I, no gyroscopic term). Second order.
@@ -59,7 +74,12 @@ class GearPC6 {
   /// finite afterwards (-1: none), checked in the same pass.
   std::int64_t post_force(ParticleStore& p, double dt);
 
-  /// Raw history, for checkpoints: rx[k][i] and rq[k][i].
+  /// The history as an opaque state (empty before initialize), and back: load throws
+  /// std::invalid_argument for a state this integrator did not save (names, widths, sizes).
+  [[nodiscard]] IntegratorState save() const;
+  void load(const IntegratorState& state, std::size_t n_spheres);
+
+  /// Raw history: rx[k][i] and rq[k][i].
   std::array<std::vector<Vec3>, 6>& translation_history() { return rx_; }
   std::array<std::vector<Vec4>, 6>& rotation_history() { return rq_; }
   const std::array<std::vector<Vec3>, 6>& translation_history() const { return rx_; }

@@ -132,11 +132,7 @@ SimulationState Simulation::capture() const {
   SimulationState s;
   s.particles = particles_;
   s.intact = beams_.intact;
-  if (const auto* gear = std::get_if<GearPC6>(&integrator_); gear && gear->initialized()) {
-    s.gear_initialized = true;
-    s.gear_translation = gear->translation_history();
-    s.gear_rotation = gear->rotation_history();
-  }
+  if (const auto* gear = std::get_if<GearPC6>(&integrator_)) s.integrator = gear->save();
   s.time_s = time_s_;
   s.step_index = step_index_;
   s.dissipated_J = dissipated_J_;
@@ -157,13 +153,10 @@ void Simulation::restore(const SimulationState& s) {
   particles_ = s.particles;
   store_changed_ = true;  // checked (and Gear histories compared) at the next step
   beams_.intact = s.intact;
-  if (auto* gear = std::get_if<GearPC6>(&integrator_)) {
-    *gear = GearPC6{};
-    if (s.gear_initialized) {
-      gear->translation_history() = s.gear_translation;
-      gear->rotation_history() = s.gear_rotation;
-    }
-  }
+  if (auto* gear = std::get_if<GearPC6>(&integrator_))
+    gear->load(s.integrator, particles_.size());
+  else if (!s.integrator.empty())
+    throw std::invalid_argument("restore: the state carries an integrator history; velocity Verlet keeps none");
   time_s_ = s.time_s;
   step_index_ = s.step_index;
   dissipated_J_ = s.dissipated_J;

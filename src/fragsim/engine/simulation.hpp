@@ -42,9 +42,7 @@ struct KineticEnergy {
 struct SimulationState {
   ParticleStore particles;  ///< includes the last forces (Verlet's first half-kick uses them)
   std::vector<std::uint8_t> intact;
-  bool gear_initialized = false;
-  std::array<std::vector<Vec3>, 6> gear_translation;
-  std::array<std::vector<Vec4>, 6> gear_rotation;
+  IntegratorState integrator;  ///< the integrator's own history (opaque; empty for Verlet)
   double time_s = 0.0;
   std::int64_t step_index = 0;
   double dissipated_J = 0.0;

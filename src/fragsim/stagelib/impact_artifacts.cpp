@@ -201,15 +201,14 @@ void write_impact_checkpoint(const std::filesystem::path& target, const scenes::
   w.write("state/torque_N_m", Vec3s(p.torque_N_m), "N*m");
   w.write("state/intact", std::span<const std::uint8_t>(st.intact), "1");
   w.write("state/arrival_time_s", Doubles(s.arrival_time_s), "s");
-  if (st.gear_initialized) {
-    for (int k = 0; k < 6; ++k) {
-      w.write("state/gear/translation_" + std::to_string(k), Vec3s(st.gear_translation[k]), "m");
-      std::vector<double> q;
-      for (const Vec4& v : st.gear_rotation[k]) q.insert(q.end(), v.data(), v.data() + 4);
-      w.write_rows("state/gear/rotation_" + std::to_string(k), Doubles(q), 4, "1");
-    }
+  // The integrator's history, opaque: each array under state/integrator/, listed with its width
+  // and units in one attribute so that the reader needs no knowledge of the integrator.
+  std::string listing;
+  for (const IntegratorState::Rows& a : st.integrator.arrays) {
+    w.write_rows("state/integrator/" + a.name, Doubles(a.values), static_cast<std::size_t>(a.width), a.units);
+    listing += (listing.empty() ? "" : ";") + a.name + ":" + std::to_string(a.width) + ":" + a.units;
   }
-  w.set_attribute("state", "gear_initialized", static_cast<std::int64_t>(st.gear_initialized));
+  w.set_attribute("state", "integrator_arrays", listing);
   w.set_attribute("state", "time_s", st.time_s);
   w.set_attribute("state", "step_index", st.step_index);
   w.set_attribute("state", "dissipated_J", st.dissipated_J);
@@ -242,14 +241,17 @@ scenes::ImpactRunState read_impact_checkpoint(const io::ArtifactReader& r, const
   p.torque_N_m = r.read_vec3("state/torque_N_m", "N*m", n);
   st.intact = r.read<std::uint8_t>("state/intact", "1", m);
   s.arrival_time_s = r.read<double>("state/arrival_time_s", "s", n);
-  st.gear_initialized = r.int_attribute("state", "gear_initialized") != 0;
-  if (st.gear_initialized) {
-    for (int k = 0; k < 6; ++k) {
-      st.gear_translation[k] = r.read_vec3("state/gear/translation_" + std::to_string(k), "m", n);
-      const auto q = r.read_rows<double>("state/gear/rotation_" + std::to_string(k), 4, "1", n);
-      st.gear_rotation[k].resize(n);
-      for (std::size_t i = 0; i < n; ++i) st.gear_rotation[k][i] = Vec4(q[4 * i], q[4 * i + 1], q[4 * i + 2], q[4 * i + 3]);
-    }
+  const std::string listing = r.string_attribute("state", "integrator_arrays");
+  for (std::size_t start = 0; start < listing.size();) {  // "name:width:units;..."
+    const std::size_t end = std::min(listing.find(';', start), listing.size());
+    const std::string entry = listing.substr(start, end - start);
+    const std::size_t c1 = entry.find(':'), c2 = entry.rfind(':');
+    if (c1 == std::string::npos || c2 == c1)
+      throw io::ArtifactError(r.path(), "state/integrator_arrays", "malformed entry '" + entry + "' (name:width:units)");
+    IntegratorState::Rows a{entry.substr(0, c1), entry.substr(c2 + 1), std::stoi(entry.substr(c1 + 1, c2 - c1 - 1)), {}};
+    a.values = r.read_rows<double>("state/integrator/" + a.name, static_cast<std::size_t>(a.width), a.units, n);
+    st.integrator.arrays.push_back(std::move(a));
+    start = end + 1;
   }
   st.time_s = r.double_attribute("state", "time_s");
   st.step_index = r.int_attribute("state", "step_index");

@@ -12,7 +12,7 @@ namespace fragsim::stagelib {
 inline constexpr const char* kImpactSchema = "fragsim.impact";
 inline constexpr std::int64_t kImpactVersion = 2;  ///< 2: /series/center_of_mass_z_m
 inline constexpr const char* kImpactCheckpointSchema = "fragsim.impact_checkpoint";
-inline constexpr std::int64_t kImpactCheckpointVersion = 2;  ///< 2: its series as the impact's
+inline constexpr std::int64_t kImpactCheckpointVersion = 3;  ///< 3: the integrator's state opaque; 2: its series as the impact's
 
 /// The finished run: series, break events, snapshots, initial and final state, wave front,
 /// the Hertz reference and the summary. Writes an XDMF sidecar (final state, snapshots, breaks).
