@@ -115,6 +115,10 @@ $(error no preset file $(PRESET_FILE): PRESET must name a file in params/preset/
 endif
 endif
 
+# The Python the figures and the report share: the number formatter and the artifact schemas
+# (pipeline/pylib/artifact_schema.json, fragsim-schema's JSON): a prerequisite of every script's output.
+PYTHON_LIB := pipeline/pylib/numfmt.py pipeline/pylib/schema.py pipeline/pylib/artifact_schema.json
+
 include pipeline/specimen.mk
 include pipeline/calibrate.mk
 include pipeline/survey.mk

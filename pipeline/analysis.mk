@@ -1,5 +1,6 @@
 # Analysis (SPEC §5.8–5.10, issue 5): `label` turns every impact into a fragments artifact, `fit`
-# takes those of one Weibull shape to its fit artifact and LaTeX macros. $(IMPACTS), $(SHAPES)
+# takes those of one Weibull shape to its fit artifact, pipeline/report/results.py that to the
+# report's macros (results.tex). $(IMPACTS), $(SHAPES)
 # and shape_dir come from pipeline/impact.mk. `label` reads params/analysis.toml [cracks] (the
 # g(theta) rules) and [run_length] (the cut-off times of /run_length; the fragments themselves
 # have no parameters), `fit` all of it.
@@ -29,12 +30,16 @@ two_part_flag = $(if $(TWO_PART_SPEED),--two-part-speed $(TWO_PART_SPEED))
 $(STAMPS)/fit_two_part_speed.txt: FORCE
 	+@mkdir -p $(@D); echo '$(TWO_PART_SPEED)' | cmp -s - $@ 2>/dev/null || echo '$(TWO_PART_SPEED)' > $@
 
-# One fit per shape; one command writes both files (a grouped target). The second shape's macros
-# carry the prefix `alt` (\altvth, \altfsv{...}{...}) so that the report can read both.
-macro_prefix = $(if $(filter $(1),$(PRIMARY_SHAPE)),,--macro-prefix alt)
+# One fit per shape, and its macro file from it (a Python rule: a change of results.py or of the
+# shared Python remakes the macros, not the fit). The second shape's macros carry the prefix `alt`
+# (\altvth, \altfsv{...}{...}) so that the report can read both.
+macro_prefix = $(if $(filter $(1),$(PRIMARY_SHAPE)),,--prefix alt)
+RESULTS_PY := pipeline/report/results.py
 define FIT_RULE
-$(call shape_dir,$(1))/fit.h5 $(call shape_dir,$(1))/results.tex &: $(call fragments_of,$(1)) $(BIN)/fragsim-fit $(STAMPS)/fit.toml $(STAMPS)/fit_two_part_speed.txt
-	$(RUN) $(BIN)/fragsim-fit --params $(ANALYSIS_PARAMS) $(STAGE_FLAGS) $$(addprefix --in ,$(call fragments_of,$(1))) $(call macro_prefix,$(1)) $$(two_part_flag) --macros $(call shape_dir,$(1))/results.tex -o $(call shape_dir,$(1))/fit.h5
+$(call shape_dir,$(1))/fit.h5: $(call fragments_of,$(1)) $(BIN)/fragsim-fit $(STAMPS)/fit.toml $(STAMPS)/fit_two_part_speed.txt
+	$(RUN) $(BIN)/fragsim-fit --params $(ANALYSIS_PARAMS) $(STAGE_FLAGS) $$(addprefix --in ,$(call fragments_of,$(1))) $$(two_part_flag) -o $$@
+$(call shape_dir,$(1))/results.tex: $(call shape_dir,$(1))/fit.h5 $(RESULTS_PY) pipeline/report/texlib.py $(PYTHON_LIB)
+	/usr/bin/python3 -B $(RESULTS_PY) --out $$@ --scale $(SCALE) $(call macro_prefix,$(1)) $$<
 endef
 $(foreach k,$(SHAPES),$(eval $(call FIT_RULE,$(k))))
 

@@ -5,7 +5,7 @@
 
 FIGURE_PYTHON ?= /usr/bin/python3
 FIGURES_DIR := $(DATA)/figures
-FIGURE_LIB := pipeline/figures/common.py
+FIGURE_LIB := pipeline/figures/common.py $(PYTHON_LIB)
 
 # Realization 0 (the one with snapshots) of a speed of the main scan: its impact and fragments.
 pair_r0 = $(DATA)/impact/v$(1)/r0.h5 $(DATA)/fragments/v$(1)/r0.h5

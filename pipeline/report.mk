@@ -25,7 +25,7 @@ LATEXMK ?= latexmk
 REPORT_DIR := $(DATA)/report
 REPORT_PDF := $(REPORT_DIR)/fragsim_report.pdf
 REPORT_VERIFIED := $(REPORT_DIR)/verified.stamp
-REPORT_LIB := pipeline/report/texlib.py
+REPORT_LIB := pipeline/report/texlib.py $(PYTHON_LIB)
 REPORT_MACROS := $(addprefix $(REPORT_DIR)/,params.tex calibration.tex impact.tex cost.tex fits.tex table1.tex)
 # The model variants' impact table, when `make variants` has made it (pipeline/survey.mk).
 REPORT_MACROS += $(wildcard $(REPORT_DIR)/variants.tex)

@@ -21,7 +21,7 @@ SURVEYS += $(DATA)/survey/$(1)-$(2)-$(3).h5
 endef
 $(foreach l,$(SURVEY_LAWS),$(foreach t,$(SURVEY_TERMS),$(foreach b,$(SURVEY_BONDED),$(eval $(call SURVEY_RULE,$(l),$(t),$(b))))))
 
-$(DATA)/table1.md $(DATA)/report/table1.tex &: $(SURVEYS) pipeline/report/table1.py pipeline/report/texlib.py
+$(DATA)/table1.md $(DATA)/report/table1.tex &: $(SURVEYS) pipeline/report/table1.py pipeline/report/texlib.py $(PYTHON_LIB)
 	@mkdir -p $(DATA)/report
 	/usr/bin/python3 -B pipeline/report/table1.py --markdown $(DATA)/table1.md --tex $(DATA)/report/table1.tex $(SURVEYS)
 

@@ -151,7 +151,7 @@ $(eval $(call FIGURE_RULE,12,fig12_tradeoff,$(DATA)/tradeoff.h5))
 REPORT_FIGURES := $(filter-out $(FIGURES_DIR)/fig12_tradeoff.pdf,$(REPORT_FIGURES)) $(if $(wildcard $(DATA)/report/tradeoff.tex),$(FIGURES_DIR)/fig12_tradeoff.pdf)
 FIGURE_FILES := $(filter-out $(FIGURES_DIR)/fig12_tradeoff.%,$(FIGURE_FILES))
 
-$(DATA)/report/tradeoff.tex $(DATA)/report/tradeoff.md &: $(DATA)/tradeoff.h5 pipeline/report/tradeoff.py pipeline/report/texlib.py
+$(DATA)/report/tradeoff.tex $(DATA)/report/tradeoff.md &: $(DATA)/tradeoff.h5 pipeline/report/tradeoff.py pipeline/report/texlib.py $(PYTHON_LIB)
 	@mkdir -p $(@D)
 	$(REPORT_PYTHON) pipeline/report/tradeoff.py --tex $(DATA)/report/tradeoff.tex --markdown $(DATA)/report/tradeoff.md $(DATA)/tradeoff.h5
 

@@ -40,6 +40,7 @@ if(TARGET fragsim_io)
     fragsim/stagelib/pack_config.cpp
     fragsim/stagelib/fragments_artifact.cpp
     fragsim/stagelib/fit_artifact.cpp
+    fragsim/stagelib/schema_tables.cpp
     fragsim/stagelib/survey_artifact.cpp
     fragsim/stagelib/tradeoff_artifact.cpp
     fragsim/stagelib/tensile_settings.cpp

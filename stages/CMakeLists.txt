@@ -4,9 +4,10 @@ target_link_libraries(fragsim_demo PRIVATE fragsim_engine)
 # One executable per stage, fragsim-<stage>, from <stage>_main.cpp; a stage's scene library
 # (fragsim_scene_<scene>) is linked when it exists. `verify` is no stage (it writes no artifact):
 # it checks the provenance chain before the report is built (docs/report.md); nor is `params`,
-# which writes the DAG's parameter stamps (the parameters each stage reads).
+# which writes the DAG's parameter stamps (the parameters each stage reads), nor `schema`, which
+# prints the artifact schemas (the tables of docs/artifacts.md, the JSON of pipeline/pylib).
 if(TARGET fragsim_stagelib)
-  foreach(stage pack bond calibrate survey impact label fit tradeoff verify params)
+  foreach(stage pack bond calibrate survey impact label fit tradeoff verify params schema)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}_main.cpp)
       add_executable(fragsim-${stage} ${stage}_main.cpp)
       target_link_libraries(fragsim-${stage} PRIVATE fragsim_stagelib)

@@ -49,9 +49,9 @@ stagelib::CracksRecord cracks_record(const analysis::CrackAnalysis& a, const sta
   c.exclusion_radius_m = a.exclusion_radius_m;
   c.height_m = a.height_m;
   c.exclusion_height_m = a.exclusion_height_m;
-  c.plate_z_m = o.plate_z_m;
-  c.first_contact_time_s = o.first_contact_time_s;
-  c.contact_time_s = o.contact_time_s;
+  c.plate_z_m = o.attributes.plate_z_m;
+  c.first_contact_time_s = o.attributes.first_contact_time_s;
+  c.contact_time_s = o.attributes.contact_time_s;
   c.params = p;
   c.time_s = a.time_s;
   c.n_breaks = a.n_breaks;
@@ -85,9 +85,9 @@ stagelib::CracksRecord cracks_record(const analysis::CrackAnalysis& a, const sta
   if (a.onset_row >= 0) {
     const auto k = static_cast<std::size_t>(a.onset_row);
     c.onset_time_s = a.time_s[k];
-    if (o.first_contact_time_s >= 0.0) c.onset_time_after_contact_s = a.time_s[k] - o.first_contact_time_s;
-    if (o.first_contact_time_s >= 0.0 && o.contact_time_s > 0.0)
-      c.onset_contact_times = c.onset_time_after_contact_s / o.contact_time_s;
+    if (o.attributes.first_contact_time_s >= 0.0) c.onset_time_after_contact_s = a.time_s[k] - o.attributes.first_contact_time_s;
+    if (o.attributes.first_contact_time_s >= 0.0 && o.attributes.contact_time_s > 0.0)
+      c.onset_contact_times = c.onset_time_after_contact_s / o.attributes.contact_time_s;
     c.onset_cracks = a.spacing[k].cracks;
     c.onset_spacing_rad = a.spacing[k].spacing_rad;
   }
@@ -96,17 +96,17 @@ stagelib::CracksRecord cracks_record(const analysis::CrackAnalysis& a, const sta
 
 stagelib::FirstDamageRecord first_damage_record(const stagelib::ImpactOutcome& o, const stagelib::FirstDamageParams& p) {
   const analysis::FirstDamage d = analysis::locate_first_damage(
-      {o.mass_kg, o.initial_position_m, o.break_time_s, o.break_midpoint_m, o.first_contact_time_s, o.plate_z_m,
-       o.diameter_m},
+      {o.mass_kg, o.initial_position_m, o.break_time_s, o.break_midpoint_m, o.attributes.first_contact_time_s, o.attributes.plate_z_m,
+       o.attributes.specimen_diameter_m},
       {p.break_fraction, p.min_breaks});
   stagelib::FirstDamageRecord r;
   r.params = p;
   r.status = std::string(analysis::to_string(d.status));
   r.axis_x_m = d.axis_x_m;
   r.axis_y_m = d.axis_y_m;
-  r.plate_z_m = o.plate_z_m;
-  r.diameter_m = o.diameter_m;
-  r.first_contact_time_s = o.first_contact_time_s;
+  r.plate_z_m = o.attributes.plate_z_m;
+  r.diameter_m = o.attributes.specimen_diameter_m;
+  r.first_contact_time_s = o.attributes.first_contact_time_s;
   r.n_breaks = d.n_breaks;
   r.first_break = d.first_break;
   r.centroid_m = d.centroid_m;
@@ -127,8 +127,8 @@ stagelib::FirstDamageRecord first_damage_record(const stagelib::ImpactOutcome& o
 /// t_c measured (else its row is undefined, -1); one at or after the end gets the end's values.
 stagelib::RunLengthRecord run_length(const stagelib::ImpactOutcome& o, const stagelib::RunLengthParams& p) {
   stagelib::RunLengthRecord r;
-  const double t_fc = o.first_contact_time_s, t_c = o.contact_time_s;
-  double end = o.end_time_s;
+  const double t_fc = o.attributes.first_contact_time_s, t_c = o.attributes.contact_time_s;
+  double end = o.attributes.end_time_s;
   for (double t : o.break_time_s) end = std::max(end, t);
   const bool measured = t_fc >= 0.0 && t_c > 0.0;
   r.first_contact_time_s = t_fc;
@@ -195,14 +195,14 @@ int main(int argc, char** argv) {
         const analysis::Labelling l = analysis::label_fragments(
             {o.mass_kg, o.initial_position_m, o.final_position_m, o.final_velocity_m_s, o.end_i, o.end_j, o.intact});
         const analysis::CrackAnalysis cracks = analysis::analyze_cracks(
-            {o.mass_kg, o.radius_m, o.initial_position_m, o.break_time_s, o.break_midpoint_m, o.first_contact_time_s,
-             o.contact_time_s, o.end_time_s, o.plate_z_m},
+            {o.mass_kg, o.radius_m, o.initial_position_m, o.break_time_s, o.break_midpoint_m, o.attributes.first_contact_time_s,
+             o.attributes.contact_time_s, o.attributes.end_time_s, o.attributes.plate_z_m},
             crack_config(cp));
 
         stagelib::FragmentsRecord f;
-        f.speed_m_s = o.speed_m_s;
-        f.realization_seed = o.realization_seed;
-        f.end_reason = o.end_reason;
+        f.speed_m_s = o.attributes.speed_m_s;
+        f.realization_seed = o.attributes.realization_seed;
+        f.end_reason = o.attributes.end_reason;
         f.n_beams = static_cast<std::int64_t>(o.intact.size());
         for (std::uint8_t b : o.intact) f.n_intact_beams += b != 0;
         f.total_mass_kg = l.total_mass_kg;
@@ -235,7 +235,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr,
                      "label: v = %g m/s: %zu spheres, %lld of %lld beams intact, %lld fragments (%lld singletons), "
                      "largest %.4f, second %.4f, M2/M1 %.4g\n",
-                     o.speed_m_s, o.id.size(), static_cast<long long>(f.n_intact_beams),
+                     o.attributes.speed_m_s, o.id.size(), static_cast<long long>(f.n_intact_beams),
                      static_cast<long long>(f.n_beams), static_cast<long long>(s.n_fragments),
                      static_cast<long long>(s.n_singletons), s.largest, s.second, s.m2_over_m1);
         const analysis::SpacingEstimate& e = cracks.estimate();
@@ -273,6 +273,6 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "label: run length (after first contact: largest/fragments): %s\n", line.c_str());
         }
         stagelib::write_fragments(args.output, f, stagelib::make_provenance("label", r, {in.as_input()}, {}),
-                                  {args.inputs.at(0), o.snapshot_time_s});
+                                  {args.inputs.at(0), o.snapshot_time_s()});
       });
 }

@@ -46,14 +46,7 @@ def mean_se(values):
 
 def md_num(value, se=None):
     """`value` (\\pm se) as t.num / t.pm format them, in plain text for Markdown."""
-    if value is None or not math.isfinite(value):
-        return t.NA
-    e, d = t._notation(value, se)
-    body = t._digits(value, e, d)
-    if se is not None and math.isfinite(se) and se > 0:
-        body = f"{body} ± {t._digits(se, e, d)}"
-        return body if e == 0 else f"({body})e{e}"
-    return body if e == 0 else f"{body}e{e}"
+    return t.numfmt.text_pm(value, se)
 
 
 def cell_text(mean, se, kind):

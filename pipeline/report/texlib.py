@@ -4,10 +4,10 @@ number formatting, and writing a macro file atomically.
 Every script is `NAME.py --out FILE.tex [options] ARTIFACT...`, runs under /usr/bin/python3
 (Debian's h5py and numpy), reads artifacts only (docs/artifacts.md), and exits non-zero with a
 message naming the file when one is unusable or a quantity is missing: a report must never quote
-a number the artifacts do not hold. Numbers are formatted as the fit stage formats results.tex
-(src/fragsim/stagelib/fit_artifact.cpp): with an uncertainty, that to 2 significant digits and the
-value to the same decimal place; without one, 4 significant digits; outside [1e-3, 1e5) scaled by
-a power of ten, \\ensuremath{x\\times10^{e}}.
+a number the artifacts do not hold. Numbers are formatted by pipeline/pylib/numfmt.py, the one
+formatter of the report and the figures (its docstring states the rule). Artifacts of a schema the
+stages declare (pipeline/pylib/artifact_schema.json) are read through it: a dataset or attribute
+it does not declare, or other units, fail naming the file.
 """
 import argparse
 import math
@@ -18,7 +18,11 @@ import tomllib
 
 import h5py
 
-NA = "n/a"
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "pylib"))
+import numfmt  # noqa: E402
+import schema  # noqa: E402
+
+NA = numfmt.NA
 
 
 def fail(message):
@@ -83,8 +87,17 @@ class Artifact:
             fail(f"{self.path}: no parameter '{key}' in /provenance@params_toml")
         return p[key]
 
+    def _declared(self, check):
+        if schema.covered(self.schema):
+            try:
+                return check()
+            except schema.SchemaError as e:
+                fail(f"{self.path}: {e.args[0]}")
+        return None
+
     def attr(self, obj, name):
         """Attribute `name` of group `obj` ("/" the root); fails naming the file when absent."""
+        self._declared(lambda: schema.attribute(self.schema, obj, name))
         if obj != "/" and obj not in self.file:
             fail(f"{self.path}: no group '{obj}'")
         o = self.file[obj] if obj != "/" else self.file
@@ -96,7 +109,8 @@ class Artifact:
     def dataset(self, name):
         if name not in self.file:
             fail(f"{self.path}: no dataset '{name}'")
-        return self.file[name][()]
+        value = self._declared(lambda: schema.read(self.file, self.schema, name))
+        return self.file[name][()] if value is None else value
 
     def input_paths(self, root="."):
         return [resolve(p, root) for _, p in self.inputs]
@@ -155,43 +169,19 @@ def upstream(artifact, schema, root="."):
 
 # ---- numbers -----------------------------------------------------------------------------------
 
-def _notation(value, se):
-    a = abs(value)
-    exponent = int(math.floor(math.log10(a))) if a != 0.0 and (a < 1e-3 or a >= 1e5) else 0
-    scale = 10.0 ** -exponent
-    if se is not None and se > 0.0 and math.isfinite(se):
-        decimals = max(0, 1 - int(math.floor(math.log10(se * scale))))
-    else:
-        v = a * scale
-        decimals = 0 if v == 0.0 else max(0, 3 - int(math.floor(math.log10(v))))
-    return exponent, min(decimals, 12)
-
-
-def _digits(x, exponent, decimals):
-    s = f"{x * 10.0 ** -exponent:.{decimals}f}"
-    if s.startswith("-") and not s.strip("-0."):
-        s = s[1:]
-    return s
-
-
 def num(value, se=None):
     """`value` to the precision of `se` (or 4 significant digits); n/a for None or non-finite."""
-    if value is None or not math.isfinite(value):
-        return NA
-    e, d = _notation(value, se)
-    s = _digits(value, e, d)
-    return _math_minus(s) if e == 0 else f"\\ensuremath{{{s}\\times10^{{{e}}}}}"
+    return numfmt.tex_value(value, value, se)
+
+
+def num_as(x, value, se):
+    """`x` in the notation of (value, se): a standard error or interval beside its value."""
+    return numfmt.tex_value(x, value, se)
 
 
 def pm(value, se):
     """`value \\pm se` in math; the value alone when se is None or not positive."""
-    if value is None or not math.isfinite(value):
-        return NA
-    if se is None or not math.isfinite(se) or se <= 0:
-        return num(value)
-    e, d = _notation(value, se)
-    body = f"{_digits(value, e, d)} \\pm {_digits(se, e, d)}"
-    return f"\\ensuremath{{{body}}}" if e == 0 else f"\\ensuremath{{({body})\\times10^{{{e}}}}}"
+    return numfmt.tex_pm(value, se)
 
 
 def fixed(value, decimals):

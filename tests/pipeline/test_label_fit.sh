@@ -8,10 +8,10 @@
 # fragments counting only the beams broken by each cut-off, recomputed from the impact's break
 # events; the run-length table of pipeline/report/runlength.py on a scan); the fit artifact (inputs,
 # regimes, F(m) a probability density, statuses, the crack spacing over realizations); the macro
-# file parses and holds every macro docs/artifacts.md lists; --macro-prefix prefixes every name
+# file (pipeline/report/results.py) parses and holds every macro docs/artifacts.md lists; --prefix prefixes every name
 # (and LaTeX loads both files side by side, when pdflatex is there), a bad prefix is refused; a
 # second make runs nothing; touching params/analysis.toml reruns exactly label and fit; a removed
-# results.tex reruns only fit; `make figures paper` then makes figures 2-11 and the report (after
+# results.tex reruns only results.py; `make figures paper` then makes figures 2-11 and the report (after
 # the verify step), and a second one runs nothing.
 # Usage: test_label_fit.sh STAGE_BIN_DIR SOURCE_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" label_fit "$@"
@@ -90,12 +90,12 @@ rm -f "$DATA/impact/v120/r1.h5" "$DATA/impact/v120/r1.h5.cost"
 cp "$TMP/analysis.toml.orig" "$W/params/analysis.toml"  # back to the original values, and
 mk fit > /dev/null 2>&1 || true                          # their fit, for the checks below
 
-echo "-- remove results.tex: fit reruns alone"
+echo "-- remove results.tex: results.py remakes it alone (no stage)"
 rm -f "$DATA/results.tex"
 rc=0
 mk fit > "$TMP/make4.log" 2>&1 || rc=$?
 expect "exits 0 (got $rc), ran '$(analysis_cmds "$TMP/make4.log")', results.tex back" \
-  [ $rc = 0 -a "$(analysis_cmds "$TMP/make4.log")" = "fit" -a -s "$DATA/results.tex" ]
+  [ $rc = 0 -a "$(analysis_cmds "$TMP/make4.log")" = "" -a -s "$DATA/results.tex" ]
 expect "no temporary files left ($(cd "$DATA" && find . -name '*.tmp.*' | tr '\n' ' '))" \
   [ -z "$(find "$DATA" -name '*.tmp.*')" ]
 
@@ -126,12 +126,15 @@ done
 expect "six impacts labelled" [ -z "${fail_scan:-}" ]
 # (no --scale: a scale file's sections must have base files beside the --params ones)
 FIT=("$STAGES/fragsim-fit" --params "$S/analysis.toml")
-expect "fit on the scan" quiet "${FIT[@]}" "${ins[@]}" --macros "$S/results.tex" -o "$S/fit.h5"
+RESULTS=("$PY" "$SRC/pipeline/report/results.py")  # the macro file from a fit artifact
+expect "fit on the scan" quiet "${FIT[@]}" "${ins[@]}" -o "$S/fit.h5"
+expect "its macros" quiet "${RESULTS[@]}" --out "$S/results.tex" "$S/fit.h5"
 # the same inputs in reverse order
 rev=()
 for ((k = ${#ins[@]} - 1; k >= 1; k -= 2)); do rev+=(--in "${ins[$k]}"); done
-expect "fit on the reversed inputs" quiet "${FIT[@]}" "${rev[@]}" --macros "$S/results_rev.tex" -o "$S/fit_rev.h5"
-expect "fit --macro-prefix Wk" quiet "${FIT[@]}" "${ins[@]}" --macro-prefix Wk --macros "$S/results_Wk.tex" -o "$S/fit_Wk.h5"
+expect "fit on the reversed inputs" quiet "${FIT[@]}" "${rev[@]}" -o "$S/fit_rev.h5"
+expect "its macros" quiet "${RESULTS[@]}" --out "$S/results_rev.tex" "$S/fit_rev.h5"
+expect "results.py --prefix Wk" quiet "${RESULTS[@]}" --prefix Wk --out "$S/results_Wk.tex" "$S/fit.h5"
 if PYTHONPATH="$(dirname "$CHECKS")" "$PY" "$SRC/tests/pipeline/checks/label_fit_scan.py" "$S" > "$TMP/scan.log" 2>&1; then
   sed 's/^/  /' "$TMP/scan.log"
 else
@@ -216,9 +219,8 @@ done
 refused "fit with --two-part-speed 170, not a speed of the scan" "$S/bad.h5" "two-part-speed 170" \
   "${FIT[@]}" --in "$S/frag_v160_r0.h5" --two-part-speed 170 -o "$S/bad.h5"
 for prefix in k3 a_b "W k"; do
-  refused "fit with --macro-prefix '$prefix'" "$S/bad.tex" "macro-prefix" \
-    "${FIT[@]}" --in "$S/frag_v160_r0.h5" --macro-prefix "$prefix" --macros "$S/bad.tex" -o "$S/bad.h5"
-  expect "  ... and no fit artifact either" [ ! -e "$S/bad.h5" ]
+  refused "results.py with --prefix '$prefix'" "$S/bad.tex" "prefix" \
+    "${RESULTS[@]}" --prefix "$prefix" --out "$S/bad.tex" "$S/fit.h5"
 done
 mkdir -p "$S/bad_smoothing" "$S/other_cracks"
 sed 's/^peak_smoothing_deg = .*/peak_smoothing_deg = 0.0/' "$S/analysis.toml" > "$S/bad_smoothing/analysis.toml"

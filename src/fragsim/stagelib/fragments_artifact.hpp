@@ -1,8 +1,8 @@
 // Schema "fragsim.fragments" v4: the fragments of one impact (SPEC §5, last paragraph; §5.8), its
 // meridional cracks (§5.4, group /cracks, with the crack onset), its first diffuse damage (§5.3,
 // group /first_damage) and the fragment summary against the cut-off time (group /run_length),
-// written by `label`, read by `fit`. Layout in
-// docs/artifacts.md. Plain structs: the artifact code does not depend on the analysis library.
+// written by `label`, read by `fit`. Layout in docs/artifacts.md, whose tables fragsim-schema
+// generates from the schema function in fragments_artifact.cpp.
 #pragma once
 
 #include <cstdint>
@@ -12,31 +12,12 @@
 
 #include "fragsim/io/artifact.hpp"
 #include "fragsim/io/params.hpp"
+#include "fragsim/io/schema.hpp"
 
 namespace fragsim::stagelib {
 
 inline constexpr const char* kFragmentsSchema = "fragsim.fragments";
 inline constexpr std::int64_t kFragmentsVersion = 4;  // 2: /cracks; 3: /run_length; 4: crack onset, /first_damage
-
-/// What `label` reads of an impact artifact (fragsim.impact v1).
-struct ImpactOutcome {
-  std::vector<std::int64_t> id;
-  std::vector<double> radius_m, mass_kg;
-  std::vector<Vec3> initial_position_m, final_position_m, final_velocity_m_s;
-  std::vector<std::int32_t> end_i, end_j;
-  std::vector<std::uint8_t> intact;
-  double speed_m_s = 0.0;
-  std::int64_t realization_seed = 0;
-  std::string end_reason;
-  // the break events (/breaks) and the times that place them (-1: not measured)
-  std::vector<double> break_time_s;
-  std::vector<std::int32_t> break_beam;  ///< rows of /beams
-  std::vector<Vec3> break_midpoint_m;
-  double first_contact_time_s = -1.0, contact_time_s = -1.0, end_time_s = 0.0, plate_z_m = 0.0;
-  double diameter_m = 0.0;  ///< D, the specimen's (@specimen_diameter_m)
-  std::vector<double> snapshot_time_s;  ///< of /snapshots/NNNN (realization 0 only, by default)
-};
-ImpactOutcome read_impact_outcome(const io::ArtifactReader& impact);
 
 /// The [first_damage] section of params/analysis.toml (keys "analysis.first_damage.*";
 /// docs/artifacts.md, fragsim.fragments, /first_damage): which breaks are the first.
@@ -59,11 +40,18 @@ struct CracksParams {
   FirstDamageParams first_damage;  ///< [first_damage]
 };
 CracksParams read_cracks_params(io::ParamReader& reader);
-/// The scalar settings of CracksParams as attributes of `group` (the fragments' /cracks and the
-/// fit's /cracks record the same ones), and back (times_contact_times, onset_min_cracks and
+/// The scalar settings of CracksParams as attributes of the current group (the fragments' /cracks
+/// and the fit's /cracks record the same ones; times_contact_times, onset_min_cracks and
 /// first_damage are left out: the fragments' /cracks and /first_damage record them).
-void write_cracks_settings(io::ArtifactWriter& w, const std::string& group, const CracksParams& p);
-CracksParams read_cracks_settings(const io::ArtifactReader& r, const std::string& group);
+template <class V, class P>
+void describe_cracks_settings(V& v, P& p) {
+  v.attr("axis_exclusion_fraction", p.axis_exclusion_fraction, "of `R_h`: breaks nearer the load axis are left out");
+  v.attr("plate_exclusion_fraction", p.plate_exclusion_fraction, "of `H`: breaks nearer the plate are left out");
+  v.attr("theta_bins", p.theta_bins, "`G`: bins of `g(theta)` over [0, pi]");
+  v.attr("min_breaks", p.min_breaks, "breaks kept that an estimate needs");
+  v.attr("peak_smoothing_deg", p.peak_smoothing_deg, "smoothing of the azimuthal profile");
+  v.attr("peak_prominence", p.peak_prominence, "a crack's prominence, in null standard errors");
+}
 
 /// The /cracks group: g(theta) of the broken beams and their azimuthal profile at several times,
 /// the cracks and their mean spacing.
@@ -177,5 +165,7 @@ struct FragmentsSidecar {
 void write_fragments(const std::filesystem::path& target, const FragmentsRecord& record, io::Provenance provenance,
                      const FragmentsSidecar& sidecar = {});
 FragmentsRecord read_fragments(const io::ArtifactReader& reader);
+/// The fields of fragsim.fragments, for fragsim-schema.
+std::vector<io::schema::Field> fragments_fields();
 
 }  // namespace fragsim::stagelib

@@ -4,117 +4,229 @@
 #include <cstdio>
 
 #include "fragsim/io/xdmf.hpp"
+#include "fragsim/stagelib/input_checks.hpp"
 
 namespace fragsim::stagelib {
 
 namespace {
+using Doubles = std::span<const double>;
 using Vec3s = std::span<const Vec3>;
+
 /// Attributes must be finite; a quantity that could not be measured is recorded as -1.
 double measured(double v) { return std::isfinite(v) ? v : -1.0; }
-using Doubles = std::span<const double>;
 
-void write_series(io::ArtifactWriter& w, const scenes::ImpactSeries& s) {
-  w.write("series/time_s", Doubles(s.time_s), "s");
-  w.write("series/kinetic_J", Doubles(s.kinetic_J), "J");
-  w.write("series/beam_elastic_J", Doubles(s.beam_elastic_J), "J");
-  w.write("series/contact_elastic_J", Doubles(s.contact_elastic_J), "J");
-  w.write("series/dissipated_J", Doubles(s.dissipated_J), "J");
-  w.write("series/broken_released_J", Doubles(s.broken_released_J), "J");
-  w.write("series/break_contact_J", Doubles(s.break_contact_J), "J");
-  w.write("series/plate_force_N", Doubles(s.plate_force_N), "N");
-  w.write("series/broken_count", std::span<const std::int64_t>(s.broken_count), "1");
-  w.write("series/beam_nonconservative_work_J", Doubles(s.beam_nonconservative_work_J), "J");
-  w.write("series/center_of_mass_z_m", Doubles(s.center_of_mass_z_m), "m");
+std::string snapshot_group(std::size_t k) {
+  char group[32];
+  std::snprintf(group, sizeof group, "%04zu", k);
+  return group;
 }
 
-scenes::ImpactSeries read_series(const io::ArtifactReader& r) {
-  scenes::ImpactSeries s;
-  s.time_s = r.read<double>("series/time_s", "s");
-  const std::size_t n = s.time_s.size();
-  s.kinetic_J = r.read<double>("series/kinetic_J", "J", n);
-  s.beam_elastic_J = r.read<double>("series/beam_elastic_J", "J", n);
-  s.contact_elastic_J = r.read<double>("series/contact_elastic_J", "J", n);
-  s.dissipated_J = r.read<double>("series/dissipated_J", "J", n);
-  s.broken_released_J = r.read<double>("series/broken_released_J", "J", n);
-  s.break_contact_J = r.read<double>("series/break_contact_J", "J", n);
-  s.plate_force_N = r.read<double>("series/plate_force_N", "N", n);
-  s.broken_count = r.read<std::int64_t>("series/broken_count", "1", n);
-  s.beam_nonconservative_work_J = r.read<double>("series/beam_nonconservative_work_J", "J", n);
-  s.center_of_mass_z_m = r.read<double>("series/center_of_mass_z_m", "m", n);
-  return s;
+// ---- the schema (SPEC §4, §5.2): one function per group --------------------------------------
+
+template <class V, class Ids, class Values>
+void describe_particles(V& v, Ids& id, Values& radius_m, Values& mass_kg) {
+  v.group("particles", [&] {
+    v.data("id", "1", id, "N", "as in the specimen");
+    v.data("radius_m", "m", radius_m, "N", "as in the specimen");
+    v.data("mass_kg", "kg", mass_kg, "N", "as in the specimen");
+  });
 }
 
-void write_breaks(io::ArtifactWriter& w, const std::string& group, const std::vector<BreakEvent>& b) {
-  std::vector<double> t, strain, angle, energy, contact;
-  std::vector<std::int32_t> beam;
-  std::vector<std::uint8_t> mode;
-  std::vector<Vec3> mid;
-  for (const BreakEvent& e : b) {
-    t.push_back(e.time_s);
-    beam.push_back(e.beam);
-    mid.push_back(e.midpoint_m);
-    strain.push_back(e.strain);
-    angle.push_back(e.angle_rad);
-    mode.push_back(static_cast<std::uint8_t>(e.mode));
-    energy.push_back(e.released_energy_J);
-    contact.push_back(e.contact_energy_J);
-  }
-  w.write(group + "/time_s", Doubles(t), "s");
-  w.write(group + "/beam", std::span<const std::int32_t>(beam), "1");
-  w.write(group + "/midpoint_m", Vec3s(mid), "m");
-  w.write(group + "/strain", Doubles(strain), "1");
-  w.write(group + "/angle_rad", Doubles(angle), "rad");
-  w.write(group + "/mode", std::span<const std::uint8_t>(mode), "1");  // 0 stretching, 1 bending, 2 compression
-  w.write(group + "/released_energy_J", Doubles(energy), "J");
-  w.write(group + "/contact_energy_J", Doubles(contact), "J");
+template <class V, class P>
+void describe_initial(V& v, P& position_m) {
+  v.group("initial", [&] {
+    v.data("position_m", "m", position_m, "N", "after the realization's rotation and placement on the plate");
+  });
 }
 
-std::vector<BreakEvent> read_breaks(const io::ArtifactReader& r, const std::string& group) {
-  const auto t = r.read<double>(group + "/time_s", "s");
-  const std::size_t n = t.size();
-  const auto beam = r.read<std::int32_t>(group + "/beam", "1", n);
-  const auto mid = r.read_vec3(group + "/midpoint_m", "m", n);
-  const auto strain = r.read<double>(group + "/strain", "1", n);
-  const auto angle = r.read<double>(group + "/angle_rad", "rad", n);
-  const auto mode = r.read<std::uint8_t>(group + "/mode", "1", n);
-  for (std::size_t k = 0; k < n; ++k)
-    if (mode[k] > static_cast<std::uint8_t>(BreakMode::compression))
+template <class V, class P>
+void describe_final(V& v, P& position_m, P& velocity_m_s) {
+  v.group("final", [&] {
+    v.data("position_m", "m", position_m, "N", "at the end of the run");
+    v.data("velocity_m_s", "m/s", velocity_m_s, "N", "at the end of the run");
+  });
+}
+
+template <class V, class Ends, class Flags>
+void describe_topology(V& v, Ends& end_i, Ends& end_j, Flags& intact) {
+  v.group("beams", [&] {
+    v.data("end_i", "1", end_i, "M", "topology: rows of `/particles`");
+    v.data("end_j", "1", end_j, "M", "topology: rows of `/particles`");
+    v.data("intact", "1", intact, "M", "final state (1 intact)");
+  });
+}
+
+template <class V, class B>
+void describe_thresholds(V& v, B& beams) {
+  v.group("beams", [&] {
+    v.data("strain_threshold", "1", beams.strain_threshold, "M", "the realization's thresholds (P6)");
+    v.data("rotation_threshold_rad", "rad", beams.rotation_threshold_rad, "M", "the realization's thresholds (P6)");
+  });
+}
+
+template <class V, class S>
+void describe_series(V& v, S& s) {
+  v.group("series", [&] {
+    v.data("time_s", "s", s.time_s, "S",
+           "every `series_interval_steps` from t = 0, and the last step of the run (a quiet end falls between two rows)");
+    v.data("kinetic_J", "J", s.kinetic_J, "S", "energy terms; balance: kinetic + elastic + dissipated + released "
+           "− break_contact − beam_nonconservative_work = E(0)");
+    v.data("beam_elastic_J", "J", s.beam_elastic_J, "S", "beams (for the printed (P3): U of its frame-element moments)");
+    v.data("contact_elastic_J", "J", s.contact_elastic_J, "S", "Hertz contacts");
+    v.data("dissipated_J", "J", s.dissipated_J, "S", "by contact damping and friction");
+    v.data("broken_released_J", "J", s.broken_released_J, "S", "elastic energy of the broken beams");
+    v.data("break_contact_J", "J", s.break_contact_J, "S", "Hertz energy breaking switched on");
+    v.data("beam_nonconservative_work_J", "J", s.beam_nonconservative_work_J, "S",
+           "work of the printed (P3)'s missing shear (0 for the conservative laws)");
+    v.data("plate_force_N", "N", s.plate_force_N, "S", "total force of the plate");
+    v.data("center_of_mass_z_m", "m", s.center_of_mass_z_m, "S",
+           "height of the spheres' centre of mass (the speed-accuracy map's trajectory)");
+    v.data("broken_count", "1", s.broken_count, "S", "beams broken so far");
+  });
+}
+
+template <class V, class Events>
+void describe_breaks(V& v, std::string_view group, Events& b) {
+  v.group(group, [&] {
+    v.template column<double>("time_s", "s", b, [](auto& e) -> auto& { return e.time_s; }, "B",
+                              "every break event, in time then beam order");
+    v.template column<std::int32_t>("beam", "1", b, [](auto& e) -> auto& { return e.beam; }, "B", "row of `/beams`");
+    v.template column<Vec3>("midpoint_m", "m", b, [](auto& e) -> auto& { return e.midpoint_m; }, "B",
+                            "beam midpoint when it broke");
+    v.template column<double>("strain", "1", b, [](auto& e) -> auto& { return e.strain; }, "B", "(P5) strain");
+    v.template column<double>("angle_rad", "rad", b, [](auto& e) -> auto& { return e.angle_rad; }, "B",
+                              "max(theta_i, theta_j)");
+    v.template column<std::uint8_t>("mode", "1", b, [](auto& e) -> auto& { return e.mode; }, "B",
+                                    "0 stretching, 1 bending, 2 compression dominated (P5; 2 only with "
+                                    "`strain_term = \"squared\"`)");
+    v.template column<double>("released_energy_J", "J", b, [](auto& e) -> auto& { return e.released_energy_J; }, "B",
+                              "elastic energy the beam held");
+    v.template column<double>("contact_energy_J", "J", b, [](auto& e) -> auto& { return e.contact_energy_J; }, "B",
+                              "Hertz energy the unbonded pair holds at once");
+  });
+}
+
+/// `data`: false reads the snapshot times only.
+template <class V, class Snapshots>
+void describe_snapshots(V& v, Snapshots& snaps, bool data = true) {
+  v.size_attr("n_snapshots", snaps, "", "snapshots recorded");
+  v.group("snapshots", [&] {
+    v.each("NNNN", snaps, [](std::size_t k, const auto&) { return snapshot_group(k); }, [&](auto& s) {
+      v.attr("time_s", s.time_s, "the snapshot's time");
+      if (!data) return;
+      v.data("position_m", "m", s.position_m, "N",
+             "every `snapshot_interval_steps` for the first `snapshot_realizations`");
+      v.data("velocity_m_s", "m/s", s.velocity_m_s, "N", "");
+      v.data("acceleration_m_s2", "m/s^2", s.acceleration_m_s2, "N", "|F| / m");
+    });
+  });
+}
+
+template <class V, class H>
+void describe_hertz(V& v, H& hertz) {
+  v.group("hertz", [&] {
+    v.data("time_s", "s", hertz.time_s, "S", "CVODE Hertz reference at the series times (relative to first contact)");
+    v.data("approach_m", "m", hertz.approach_m, "S", "its approach");
+    v.data("elastic_energy_J", "J", hertz.elastic_energy_J, "S", "its elastic energy (2/5) k_H x^(5/2)");
+  });
+}
+
+template <class V, class A>
+void describe_attributes(V& v, A& a) {
+  v.attr("speed_m_s", a.speed_m_s, "impact speed");
+  v.attr("realization_seed", a.realization_seed, "the realization");
+  v.attr("integrator", a.integrator, "`velocity_verlet` or `gear_pc6`");
+  v.attr("dt_s", a.dt_s, "time step");
+  v.attr("dt_critical_s", a.dt_critical_s, "critical step");
+  v.attr("plate_z_m", a.plate_z_m, "height of the plate");
+  v.attr("wave_threshold_m_s2", a.wave_threshold_m_s2, "front threshold of `/wave`");
+  v.attr("specimen_diameter_m", a.specimen_diameter_m, "D: the carving diameter; the wave fit uses h <= 0.8 D");
+  v.attr("end_reason", a.end_reason, "`quiet`: no break for the quiet time and the plate force below "
+         "`impact.scene.quiet_force_fraction` of its peak; or `max_time`");
+  v.attr("quiet_time_s", a.quiet_time_s, "the stop rule's quiet time as used (`quiet_time_s`, or "
+         "`quiet_contact_times` Hertz contact times)");
+  v.attr("end_time_s", a.end_time_s, "");
+  v.attr("steps", a.steps, "");
+  v.attr("first_contact_time_s", a.first_contact_time_s, "");
+  v.attr("n_broken", a.n_broken, "");
+  v.attr("n_beams", a.n_beams, "");
+  v.attr("peak_plate_force_N", a.peak_plate_force_N, "");
+  v.attr("contact_time_s", a.contact_time_s, "first contact until the plate force falls below 1 % of its peak");
+  v.attr("pulse_fwhm_s", a.pulse_fwhm_s, "the main force pulse: full width at half of the peak force");
+  v.attr("dissipated_J", a.dissipated_J, "at the end");
+  v.attr("beam_nonconservative_work_J", a.beam_nonconservative_work_J, "at the end");
+  v.attr("wave_speed_m_s", a.wave_speed_m_s, "");
+  v.attr("wave_speed_stderr_m_s", a.wave_speed_stderr_m_s, "");
+  v.attr("wave_points", a.wave_points, "");
+  v.attr("energy_balance_max_rel_error", a.energy_balance_max_rel_error, "");
+  v.attr("initial_kinetic_J", a.initial_kinetic_J, "");
+  v.attr("hertz_contact_time_s", a.hertz_contact_time_s, "");
+  v.attr("hertz_contact_time_closed_form_s", a.hertz_contact_time_closed_form_s, "");
+  v.attr("hertz_max_approach_m", a.hertz_max_approach_m, "");
+}
+
+/// The whole of fragsim.impact, from the run's parts.
+template <class V, class P, class Positions, class B, class S, class Events, class Snapshots, class Arrival, class H,
+          class A>
+void describe_impact(V& v, P& particles, Positions& initial, B& beams, S& series, Events& breaks, Snapshots& snaps,
+                     Arrival& arrival, H& hertz, A& attributes) {
+  describe_particles(v, particles.id, particles.radius_m, particles.mass_kg);
+  describe_initial(v, initial);
+  describe_final(v, particles.position_m, particles.velocity_m_s);
+  describe_topology(v, beams.end_i, beams.end_j, beams.intact);
+  describe_thresholds(v, beams);
+  describe_series(v, series);
+  describe_breaks(v, "breaks", breaks);
+  describe_snapshots(v, snaps);
+  v.group("wave", [&] {
+    v.data("arrival_time_s", "s", arrival, "N", "first time |a| exceeded the front threshold (−1: never)");
+  });
+  describe_hertz(v, hertz);
+  describe_attributes(v, attributes);
+}
+
+void check_break_modes(const io::ArtifactReader& r, const std::string& group, const std::vector<BreakEvent>& b) {
+  for (std::size_t k = 0; k < b.size(); ++k)
+    if (static_cast<std::uint8_t>(b[k].mode) > static_cast<std::uint8_t>(BreakMode::compression))
       throw io::ArtifactError(r.path().string() + ": " + group + "/mode[" + std::to_string(k) + "] = " +
-                              std::to_string(mode[k]) + " is no break mode (0, 1 or 2)");
-  const auto energy = r.read<double>(group + "/released_energy_J", "J", n);
-  const auto contact = r.read<double>(group + "/contact_energy_J", "J", n);
-  std::vector<BreakEvent> out(n);
-  for (std::size_t k = 0; k < n; ++k)
-    out[k] = BreakEvent{t[k], beam[k], mid[k], strain[k], angle[k], static_cast<BreakMode>(mode[k]), energy[k], contact[k]};
-  return out;
-}
-
-void write_snapshots(io::ArtifactWriter& w, const std::vector<scenes::ImpactSnapshot>& snaps) {
-  for (std::size_t k = 0; k < snaps.size(); ++k) {
-    char group[32];
-    std::snprintf(group, sizeof group, "snapshots/%04zu", k);
-    const std::string g(group);
-    w.write(g + "/position_m", Vec3s(snaps[k].position_m), "m");
-    w.write(g + "/velocity_m_s", Vec3s(snaps[k].velocity_m_s), "m/s");
-    w.write(g + "/acceleration_m_s2", Doubles(snaps[k].acceleration_m_s2), "m/s^2");
-    w.set_attribute(g, "time_s", snaps[k].time_s);
-  }
-  w.set_attribute("/", "n_snapshots", snaps.size());
-}
-
-std::vector<scenes::ImpactSnapshot> read_snapshots(const io::ArtifactReader& r, std::size_t n) {
-  std::vector<scenes::ImpactSnapshot> out;
-  const auto count = r.int_attribute("/", "n_snapshots");
-  for (std::int64_t k = 0; k < count; ++k) {
-    char group[32];
-    std::snprintf(group, sizeof group, "snapshots/%04lld", static_cast<long long>(k));
-    const std::string g(group);
-    out.push_back({r.double_attribute(g, "time_s"), r.read_vec3(g + "/position_m", "m", n),
-                   r.read_vec3(g + "/velocity_m_s", "m/s", n), r.read<double>(g + "/acceleration_m_s2", "m/s^2", n)});
-  }
-  return out;
+                              std::to_string(static_cast<unsigned>(b[k].mode)) + " is no break mode (0, 1 or 2)");
 }
 }  // namespace
+
+ImpactAttributes impact_attributes(const scenes::ImpactRun& run, const scenes::ImpactSummary& sum,
+                                   const scenes::HertzReference& hertz) {
+  const auto& c = run.config();
+  ImpactAttributes a;
+  a.speed_m_s = c.speed_m_s;
+  a.realization_seed = static_cast<std::int64_t>(c.realization_seed);
+  a.integrator = std::string(to_string(c.integrator));
+  a.dt_s = c.dt_s;
+  a.dt_critical_s = run.simulation().time_step().dt_critical_s;
+  a.plate_z_m = run.plate_z_m();
+  a.wave_threshold_m_s2 = run.wave_threshold_m_s2();
+  a.specimen_diameter_m = run.diameter_m();
+  a.end_reason = sum.end_reason;
+  a.quiet_time_s = c.quiet_time_s;
+  a.end_time_s = sum.end_time_s;
+  a.steps = sum.steps;
+  a.first_contact_time_s = sum.first_contact_time_s;
+  a.n_broken = static_cast<std::int64_t>(sum.broken);
+  a.n_beams = static_cast<std::int64_t>(sum.beams);
+  a.peak_plate_force_N = sum.peak_plate_force_N;
+  a.contact_time_s = measured(sum.contact_time_s);
+  a.pulse_fwhm_s = measured(sum.pulse_fwhm_s);
+  a.dissipated_J = sum.dissipated_J;
+  a.beam_nonconservative_work_J = sum.beam_nonconservative_work_J;
+  a.wave_speed_m_s = measured(sum.wave_speed_m_s);
+  a.wave_speed_stderr_m_s = measured(sum.wave_speed_stderr_m_s);
+  a.wave_points = static_cast<std::int64_t>(sum.wave_points);
+  a.energy_balance_max_rel_error = sum.energy_balance_max_rel_error;
+  a.initial_kinetic_J = sum.initial_kinetic_J;
+  a.hertz_contact_time_s = measured(hertz.contact_time_s);
+  a.hertz_contact_time_closed_form_s = hertz.contact_time_closed_form_s;
+  a.hertz_max_approach_m = hertz.max_approach_m;
+  return a;
+}
 
 void write_impact(const std::filesystem::path& target, const scenes::ImpactRun& run,
                   const scenes::ImpactSummary& sum, const scenes::HertzReference& hertz,
@@ -122,68 +234,65 @@ void write_impact(const std::filesystem::path& target, const scenes::ImpactRun& 
   provenance.schema_name = kImpactSchema;
   provenance.schema_version = kImpactVersion;
   io::ArtifactWriter w(target, provenance);
+  io::schema::Writer v(w);
   const Simulation& sim = run.simulation();
-  const ParticleStore& p = sim.particles();
-  const BeamStore& b = sim.beams();
-  w.write("particles/id", std::span<const std::int64_t>(p.id), "1");
-  w.write("particles/radius_m", Doubles(p.radius_m), "m");
-  w.write("particles/mass_kg", Doubles(p.mass_kg), "kg");
-  w.write("initial/position_m", Vec3s(run.initial_positions_m()), "m");
-  w.write("final/position_m", Vec3s(p.position_m), "m");
-  w.write("final/velocity_m_s", Vec3s(p.velocity_m_s), "m/s");
-  w.write("beams/end_i", std::span<const std::int32_t>(b.end_i), "1");
-  w.write("beams/end_j", std::span<const std::int32_t>(b.end_j), "1");
-  w.write("beams/intact", std::span<const std::uint8_t>(b.intact), "1");
-  w.write("beams/strain_threshold", Doubles(b.strain_threshold), "1");
-  w.write("beams/rotation_threshold_rad", Doubles(b.rotation_threshold_rad), "rad");
-  write_series(w, run.series());
-  write_breaks(w, "breaks", sim.break_events());
-  write_snapshots(w, run.snapshots());
-  w.write("wave/arrival_time_s", Doubles(run.arrival_time_s()), "s");
-  w.write("hertz/time_s", Doubles(hertz.time_s), "s");
-  w.write("hertz/approach_m", Doubles(hertz.approach_m), "m");
-  w.write("hertz/elastic_energy_J", Doubles(hertz.elastic_energy_J), "J");
-  const auto& c = run.config();
-  w.set_attribute("/", "speed_m_s", c.speed_m_s);
-  w.set_attribute("/", "realization_seed", static_cast<std::int64_t>(c.realization_seed));
-  w.set_attribute("/", "integrator", std::string(to_string(c.integrator)));
-  w.set_attribute("/", "dt_s", c.dt_s);
-  w.set_attribute("/", "dt_critical_s", sim.time_step().dt_critical_s);
-  w.set_attribute("/", "plate_z_m", run.plate_z_m());
-  w.set_attribute("/", "wave_threshold_m_s2", run.wave_threshold_m_s2());
-  w.set_attribute("/", "specimen_diameter_m", run.diameter_m());  // D: wave-fit height limit, bar speed
-  w.set_attribute("/", "end_reason", sum.end_reason);
-  w.set_attribute("/", "quiet_time_s", c.quiet_time_s);  // as resolved (quiet_contact_times)
-  w.set_attribute("/", "end_time_s", sum.end_time_s);
-  w.set_attribute("/", "steps", sum.steps);
-  w.set_attribute("/", "first_contact_time_s", sum.first_contact_time_s);
-  w.set_attribute("/", "n_broken", sum.broken);
-  w.set_attribute("/", "n_beams", sum.beams);
-  w.set_attribute("/", "peak_plate_force_N", sum.peak_plate_force_N);
-  w.set_attribute("/", "contact_time_s", measured(sum.contact_time_s));
-  w.set_attribute("/", "pulse_fwhm_s", measured(sum.pulse_fwhm_s));
-  w.set_attribute("/", "dissipated_J", sum.dissipated_J);
-  w.set_attribute("/", "beam_nonconservative_work_J", sum.beam_nonconservative_work_J);
-  w.set_attribute("/", "wave_speed_m_s", measured(sum.wave_speed_m_s));
-  w.set_attribute("/", "wave_speed_stderr_m_s", measured(sum.wave_speed_stderr_m_s));
-  w.set_attribute("/", "wave_points", sum.wave_points);
-  w.set_attribute("/", "energy_balance_max_rel_error", sum.energy_balance_max_rel_error);
-  w.set_attribute("/", "initial_kinetic_J", sum.initial_kinetic_J);
-  w.set_attribute("/", "hertz_contact_time_s", measured(hertz.contact_time_s));
-  w.set_attribute("/", "hertz_contact_time_closed_form_s", hertz.contact_time_closed_form_s);
-  w.set_attribute("/", "hertz_max_approach_m", hertz.max_approach_m);
+  const ImpactAttributes attributes = impact_attributes(run, sum, hertz);
+  describe_impact(v, sim.particles(), run.initial_positions_m(), sim.beams(), run.series(), sim.break_events(),
+                  run.snapshots(), run.arrival_time_s(), hertz, attributes);
   w.commit();
   std::vector<io::XdmfPointSet> sets{{"final", "final/position_m", {"final/velocity_m_s", "particles/radius_m"}, {}},
                                      {"breaks", "breaks/midpoint_m", {"breaks/time_s", "breaks/mode"}, {}}};
   // the snapshots as a temporal collection; the fragments' sidecar adds fragment ids
   io::XdmfTimeSeries snapshots{"snapshots", {}, {}, {"particles/radius_m"}};
   for (std::size_t k = 0; k < run.snapshots().size(); ++k) {
-    char group[32];
-    std::snprintf(group, sizeof group, "snapshots/%04zu", k);
-    const std::string g(group);
+    const std::string g = "snapshots/" + snapshot_group(k);
     snapshots.steps.push_back({g, g + "/position_m", {g + "/velocity_m_s", g + "/acceleration_m_s2"}, run.snapshots()[k].time_s});
   }
   io::write_xdmf_sidecar(target, sets, {snapshots});
+}
+
+std::vector<double> ImpactOutcome::snapshot_time_s() const {
+  std::vector<double> t;
+  for (const auto& s : snapshots) t.push_back(s.time_s);
+  return t;
+}
+
+ImpactOutcome read_impact_outcome(const io::ArtifactReader& r) {
+  ImpactOutcome o;
+  io::schema::Reader v(r);
+  describe_particles(v, o.id, o.radius_m, o.mass_kg);
+  describe_initial(v, o.initial_position_m);
+  describe_final(v, o.final_position_m, o.final_velocity_m_s);
+  describe_topology(v, o.end_i, o.end_j, o.intact);
+  const std::size_t n = o.id.size(), m = o.end_i.size();
+  // Physical ranges: the labelling indexes particles by the beams' ends.
+  check_particle_ids(r, "particles/id", o.id);
+  check_positive(r, "particles/radius_m", o.radius_m, "m");
+  check_positive(r, "particles/mass_kg", o.mass_kg, "kg");
+  for (std::size_t k = 0; k < m; ++k)
+    for (const auto* end : {&o.end_i, &o.end_j})
+      if ((*end)[k] < 0 || static_cast<std::size_t>((*end)[k]) >= n)
+        refuse_row(r, end == &o.end_i ? "beams/end_i" : "beams/end_j", k,
+                   std::to_string((*end)[k]) + ", expected a particle row in [0, " + std::to_string(n) + ")");
+  o.attributes.speed_m_s = checked_attribute(r, "/", "speed_m_s", 0.0, HUGE_VAL, true, "> 0 m/s");
+  describe_breaks(v, "breaks", o.breaks);
+  check_break_modes(r, "breaks", o.breaks);
+  // A broken beam is not intact at the end (the labelling counts on it).
+  for (std::size_t e = 0; e < o.breaks.size(); ++e) {
+    const std::int32_t k = o.breaks[e].beam;
+    if (k < 0 || static_cast<std::size_t>(k) >= m)
+      refuse_row(r, "breaks/beam", e, std::to_string(k) + ", expected a beam row in [0, " + std::to_string(m) + ")");
+    if (o.intact[static_cast<std::size_t>(k)] != 0)
+      refuse_row(r, "beams/intact", static_cast<std::size_t>(k),
+                 std::to_string(o.intact[static_cast<std::size_t>(k)]) + ", but /breaks/beam row " + std::to_string(e) +
+                     " breaks this beam: expected 0");
+    o.break_time_s.push_back(o.breaks[e].time_s);
+    o.break_beam.push_back(k);
+    o.break_midpoint_m.push_back(o.breaks[e].midpoint_m);
+  }
+  describe_attributes(v, o.attributes);
+  describe_snapshots(v, o.snapshots, false);
+  return o;
 }
 
 void write_impact_checkpoint(const std::filesystem::path& target, const scenes::ImpactRunState& s,
@@ -221,9 +330,10 @@ void write_impact_checkpoint(const std::filesystem::path& target, const scenes::
   w.set_attribute("state", "released_J", s.released_J);
   w.set_attribute("state", "break_contact_J", s.break_contact_J);
   w.set_attribute("state", "breaks_counted", s.breaks_counted);
-  write_breaks(w, "state/breaks", st.breaks);
-  write_series(w, s.series);
-  write_snapshots(w, s.snapshots);
+  io::schema::Writer v(w);
+  describe_breaks(v, "state/breaks", st.breaks);
+  describe_series(v, s.series);
+  describe_snapshots(v, s.snapshots);
   w.commit();
 }
 
@@ -262,10 +372,28 @@ scenes::ImpactRunState read_impact_checkpoint(const io::ArtifactReader& r, const
   s.released_J = r.double_attribute("state", "released_J");
   s.break_contact_J = r.double_attribute("state", "break_contact_J");
   s.breaks_counted = static_cast<std::size_t>(r.int_attribute("state", "breaks_counted"));
-  st.breaks = read_breaks(r, "state/breaks");
-  s.series = read_series(r);
-  s.snapshots = read_snapshots(r, n);
+  io::schema::Reader v(r);
+  v.size("N", n);
+  describe_breaks(v, "state/breaks", st.breaks);
+  check_break_modes(r, "state/breaks", st.breaks);
+  describe_series(v, s.series);
+  describe_snapshots(v, s.snapshots);
   return s;
+}
+
+std::vector<io::schema::Field> impact_fields() {
+  io::schema::Catalogue v;
+  ParticleStore particles;
+  std::vector<Vec3> initial;
+  BeamStore beams;
+  scenes::ImpactSeries series;
+  std::vector<BreakEvent> breaks;
+  std::vector<scenes::ImpactSnapshot> snaps;
+  std::vector<double> arrival;
+  scenes::HertzReference hertz{};
+  ImpactAttributes attributes;
+  describe_impact(v, particles, initial, beams, series, breaks, snaps, arrival, hertz, attributes);
+  return v.fields();
 }
 
 }  // namespace fragsim::stagelib
