@@ -43,6 +43,8 @@ if(TARGET fragsim_scene_impact)
 endif()
 
 # Pipeline tests (stages, DAG, resume, bad input): shell scripts on the tiny scale.
+add_subdirectory(schema)
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/CMakeLists.txt)
   add_subdirectory(pipeline)
 endif()
