@@ -3,9 +3,12 @@ colours and the small drawing and reading helpers more than one figure uses.
 
 Every script is `figNN_name.py --out STEM INPUT...` and writes STEM.pdf and STEM.png; it reads
 artifacts only (docs/artifacts.md) and fails with a message naming the file when one is unusable.
+The helpers below read datasets and attributes through the schemas the stages declare
+(pipeline/pylib/schema.py) and format "value ± se" with the report's formatter (numfmt.py).
 """
 import argparse
 import contextlib
+import os
 import re
 import sys
 
@@ -18,6 +21,10 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
 from matplotlib.colors import to_rgb  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "pylib"))
+import numfmt  # noqa: E402
+import schema  # noqa: E402
 
 __all__ = [  # what the scripts import, by section below
     "parse_args", "open_artifact", "check_pair", "open_pair", "read_pair", "text_attr", "param", "save", "plt",
@@ -79,10 +86,16 @@ def read_pair(f, g):
     """What the 3D views read of an impact and its fragments: the impact's attributes, initial
     positions, radii, masses and beam ends; each sphere's fragment, the fragments' sphere counts
     and mass fractions, and their number."""
-    return (dict(f.attrs), f["initial/position_m"][()], f["particles/radius_m"][()], f["particles/mass_kg"][()],
-            f["beams/end_i"][()].astype(np.int64), f["beams/end_j"][()].astype(np.int64),
-            g["particles/fragment"][()].astype(np.int64), g["fragments/particles"][()],
-            g["fragments/mass_fraction"][()], int(g.attrs["n_fragments"]))
+    def imp(path):
+        return schema.read(f, "fragsim.impact", path)
+
+    def frag(path):
+        return schema.read(g, "fragsim.fragments", path)
+
+    return (dict(f.attrs), imp("initial/position_m"), imp("particles/radius_m"), imp("particles/mass_kg"),
+            imp("beams/end_i").astype(np.int64), imp("beams/end_j").astype(np.int64),
+            frag("particles/fragment").astype(np.int64), frag("fragments/particles"),
+            frag("fragments/mass_fraction"), int(schema.attr(g, "fragsim.fragments", "/", "n_fragments")))
 
 
 def text_attr(obj, name):
@@ -206,53 +219,43 @@ def panel_letter(ax, k, y=1.015):
 def threshold(f, rule=None):
     """/threshold/<rule> of a fit artifact as a dict (rule None: the quoted one, /threshold@rule)."""
     if rule is None:
-        rule = text_attr(f["threshold"], "rule")
+        rule = str(schema.attr(f["threshold"], "fragsim.fit", "threshold", "rule"))
     g = f["threshold"][rule]
-    return {
-        "rule": rule,
-        "status": text_attr(g, "status"),
-        "speed": float(g.attrs["speed_m_s"]),
-        "boot": bool(int(g.attrs["bootstrapped"])),
-        "lo": float(g.attrs["boot_lo_m_s"]),
-        "hi": float(g.attrs["boot_hi_m_s"]),
-        "valid": int(g.attrs["boot_valid"]),
-        "resamples": int(g.attrs["boot_resamples"]),
-    }
+
+    def a(name):
+        return schema.attr(g, "fragsim.fit", f"threshold/{rule}", name)
+
+    return {"rule": rule, "status": str(a("status")), "speed": float(a("speed_m_s")), "boot": bool(int(a("bootstrapped"))),
+            "lo": float(a("boot_lo_m_s")), "hi": float(a("boot_hi_m_s")), "valid": int(a("boot_valid")),
+            "resamples": int(a("boot_resamples"))}
 
 
 def speed_groups(f):
     """The /distributions/v<speed> groups of a fit artifact, in ascending speed."""
     groups = [g for name, g in f["distributions"].items() if name.startswith("v") and hasattr(g, "keys")]
-    return sorted(groups, key=lambda g: float(g.attrs["speed_m_s"]))
+    return sorted(groups, key=lambda g: float(schema.attr(g, "fragsim.fit", "distributions/v<speed>", "speed_m_s")))
 
 
 def fit_group(g):
     """One fit group (/distributions/v<speed>/<fit>): status, note, range, objective, dof,
     n_points and params {name: {value, se, boot, lo, hi}}."""
-    names = [p for p in text_attr(g, "parameters").split(",") if p]
-    params = {p: {"value": float(g.attrs[p]), "se": float(g.attrs[p + "_se"]),
-                  "boot": bool(int(g.attrs.get(p + "_bootstrapped", 0))),
-                  "lo": float(g.attrs.get(p + "_boot_lo", 0.0)), "hi": float(g.attrs.get(p + "_boot_hi", 0.0))}
-              for p in names}
-    return {"status": text_attr(g, "status"), "note": text_attr(g, "note") if "note" in g.attrs else "",
-            "lo": float(g.attrs["range_lo"]), "hi": float(g.attrs["range_hi"]),
-            "objective": float(g.attrs["objective"]), "dof": int(g.attrs["dof"]),
-            "n_points": int(g.attrs["n_points"]), "params": params}
+    where = re.sub(r"^/?distributions/v[^/]+/", "distributions/v<speed>/", g.name.lstrip("/"))
+
+    def a(name):
+        return schema.attr(g, "fragsim.fit", where, name)
+
+    names = [p for p in str(a("parameters")).split(",") if p]
+    params = {p: {"value": float(a(p)), "se": float(a(p + "_se")), "boot": bool(int(a(p + "_bootstrapped"))),
+                  "lo": float(a(p + "_boot_lo")), "hi": float(a(p + "_boot_hi"))} for p in names}
+    return {"status": str(a("status")), "note": str(a("note")), "lo": float(a("range_lo")), "hi": float(a("range_hi")),
+            "objective": float(a("objective")), "dof": int(a("dof")), "n_points": int(a("n_points")), "params": params}
 
 
 def fmt_param(p):
-    """A fit_group parameter as "value ± se" (se to 2 significant digits, the value to the same
-    place), and its bootstrap interval " [lo, hi]" to the same place when it was bootstrapped."""
+    """A fit_group parameter as "value ± se" by the report's formatter (numfmt.text_pm), and its
+    bootstrap interval " [lo, hi]" in the same notation when it was bootstrapped."""
     v, se = p["value"], p["se"]
-    dec = None
-    if not np.isfinite(se) or se <= 0:
-        s = f"{v:.4g}"
-    elif abs(v) >= 1e4 or (0 < abs(v) < 1e-3) or se >= 1e4:
-        s = f"{v:.3g} ± {se:.2g}"
-    else:
-        dec = max(0, 1 - int(np.floor(np.log10(se))))
-        s = f"{v:.{dec}f} ± {se:.{dec}f}"
+    s = numfmt.text_pm(v, se)
     if p["boot"]:
-        s += (f" [{p['lo']:.{dec}f}, {p['hi']:.{dec}f}]" if dec is not None
-              else f" [{p['lo']:.2g}, {p['hi']:.2g}]")
+        s += f" [{numfmt.text_value(p['lo'], v, se)}, {numfmt.text_value(p['hi'], v, se)}]"
     return s
