@@ -27,19 +27,6 @@ using namespace fragsim;
 
 namespace {
 
-analysis::CrackConfig crack_config(const stagelib::CracksParams& p) {
-  analysis::CrackConfig c;
-  c.times_contact_times = p.times_contact_times;
-  c.axis_exclusion_fraction = p.axis_exclusion_fraction;
-  c.plate_exclusion_fraction = p.plate_exclusion_fraction;
-  c.theta_bins = static_cast<int>(p.theta_bins);
-  c.min_breaks = p.min_breaks;
-  c.peak_smoothing_deg = p.peak_smoothing_deg;
-  c.peak_prominence = p.peak_prominence;
-  c.onset_min_cracks = static_cast<int>(p.onset_min_cracks);
-  return c;
-}
-
 stagelib::CracksRecord cracks_record(const analysis::CrackAnalysis& a, const stagelib::CracksParams& p,
                                      const stagelib::ImpactOutcome& o) {
   stagelib::CracksRecord c;
@@ -197,7 +184,7 @@ int main(int argc, char** argv) {
         const analysis::CrackAnalysis cracks = analysis::analyze_cracks(
             {o.mass_kg, o.radius_m, o.initial_position_m, o.break_time_s, o.break_midpoint_m, o.attributes.first_contact_time_s,
              o.attributes.contact_time_s, o.attributes.end_time_s, o.attributes.plate_z_m},
-            crack_config(cp));
+            cp);
 
         stagelib::FragmentsRecord f;
         f.speed_m_s = o.attributes.speed_m_s;

@@ -50,6 +50,18 @@ analysis::EnsembleMember member(const stagelib::EnsembleRunRecord& r) {
 
 stagelib::MeanSeRecord record(const analysis::MeanSe& s) { return {s.mean, s.se}; }
 
+/// The means and z of an ensemble comparison that every row of the map carries.
+template <class Row>
+void set_comparison(Row& row, const analysis::EnsembleComparison& c) {
+  row.largest = record(c.largest);
+  row.broken_fraction = record(c.broken_fraction);
+  row.fragments = record(c.fragments);
+  row.dissipated_fraction = record(c.dissipated_fraction);
+  row.z_largest = c.z_largest;
+  row.z_broken_fraction = c.z_broken_fraction;
+  row.z_dissipated_fraction = c.z_dissipated_fraction;
+}
+
 /// A fragments artifact and the impact it labels (its recorded input, content hash checked).
 struct LoadedRun {
   stagelib::EnsembleRunRecord run;
@@ -233,14 +245,8 @@ int main(int argc, char** argv) {
           out.cpu_s_per_impact = mean_of(cpu);
           out.wall_s_per_impact = mean_of(wall);
           out.cpu_s_per_simulated_us = mean_of(per_us);
-          out.largest = record(c.largest);
-          out.broken_fraction = record(c.broken_fraction);
-          out.fragments = record(c.fragments);
-          out.dissipated_fraction = record(c.dissipated_fraction);
-          out.z_largest = c.z_largest;
-          out.z_broken_fraction = c.z_broken_fraction;
+          set_comparison(out, c);
           out.z_fragments = c.z_fragments;
-          out.z_dissipated_fraction = c.z_dissipated_fraction;
           out.histogram_distance = c.histogram_distance;
           out.max_abs_z = c.max_abs_z;
           return out;
@@ -428,13 +434,7 @@ int main(int argc, char** argv) {
             // fractions, comparable across resolutions; the fragment count is not)
             const analysis::EnsembleComparison c =
                 analysis::compare_ensembles(members, base, t.histogram_m_min, bins_per_decade);
-            row.largest = record(c.largest);
-            row.broken_fraction = record(c.broken_fraction);
-            row.fragments = record(c.fragments);
-            row.dissipated_fraction = record(c.dissipated_fraction);
-            row.z_largest = c.z_largest;
-            row.z_broken_fraction = c.z_broken_fraction;
-            row.z_dissipated_fraction = c.z_dissipated_fraction;
+            set_comparison(row, c);
             t.resolution.push_back(row);
           }
         }

@@ -55,15 +55,19 @@ def tex_value(x, value=None, se=None):
     return f"\\ensuremath{{{s}}}" if s.startswith("-") else s
 
 
-def tex_pm(value, se):
-    """`value \\pm se` in math; the value alone when se is None or not positive."""
+def _pm(value, se, single, both):
     if not _finite(value):
         return NA
     if not _has_se(se):
-        return tex_value(value)
+        return single(value)
     e, d = notation(value, se)
-    body = f"{digits(value, e, d)} \\pm {digits(se, e, d)}"
-    return f"\\ensuremath{{{body}}}" if e == 0 else f"\\ensuremath{{({body})\\times10^{{{e}}}}}"
+    return both(f"{digits(value, e, d)}", f"{digits(se, e, d)}", e)
+
+
+def tex_pm(value, se):
+    """`value \\pm se` in math; the value alone when se is None or not positive."""
+    return _pm(value, se, tex_value, lambda v, s, e: f"\\ensuremath{{{v} \\pm {s}}}" if e == 0
+               else f"\\ensuremath{{({v} \\pm {s})\\times10^{{{e}}}}}")
 
 
 def text_value(x, value=None, se=None):
@@ -77,10 +81,4 @@ def text_value(x, value=None, se=None):
 
 def text_pm(value, se):
     """Plain text of tex_pm: "v ± se", or "(v ± se)×10^e"."""
-    if not _finite(value):
-        return NA
-    if not _has_se(se):
-        return text_value(value)
-    e, d = notation(value, se)
-    body = f"{digits(value, e, d)} ± {digits(se, e, d)}"
-    return body if e == 0 else f"({body})×10^{e}"
+    return _pm(value, se, text_value, lambda v, s, e: f"{v} ± {s}" if e == 0 else f"({v} ± {s})×10^{e}")

@@ -115,9 +115,7 @@ def interval_tex(mean, lo, hi):
 
 def md_num(x, se):
     """`x` as t.num formats it, in plain text."""
-    e, d = t._notation(x, se)
-    body = t._digits(x, e, d)
-    return body if e == 0 else f"{body}e{e}"
+    return t.numfmt.text_value(x, x, se)
 
 
 def interval_md(mean, lo, hi):

@@ -9,7 +9,6 @@ peak), broken beams at the peak (% of all), and the distance to the targets the 
 mean square of the four (E, nu, strength, failure strain), at the slowest rate.
 Errors are the least-squares standard errors of one bar (no bar-to-bar scatter).
 """
-import argparse
 import math
 import os
 import sys
@@ -55,11 +54,7 @@ def score(r):
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--markdown", required=True)
-    p.add_argument("--tex", required=True)
-    p.add_argument("surveys", nargs="+")
-    args = p.parse_args()
+    args = t.parse_table_args(__doc__, "surveys")
     rows = [r for path in args.surveys for r in rows_of(path)]
     slowest = {}
     for r in rows:

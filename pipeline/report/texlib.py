@@ -39,6 +39,16 @@ def parse_args(doc, add=None):
     return parser.parse_args()
 
 
+def parse_table_args(doc, inputs):
+    """--markdown FILE, --tex FILE and the inputs (one or more, named `inputs`): the table scripts'
+    command line; the docstring is the help."""
+    parser = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--markdown", required=True, help="Markdown table to write")
+    parser.add_argument("--tex", required=True, help="LaTeX table to write")
+    parser.add_argument(inputs, nargs="+")
+    return parser.parse_args()
+
+
 # ---- artifacts ---------------------------------------------------------------------------------
 
 def text(value):

@@ -12,7 +12,6 @@ standard errors over the realizations of
   - the energy dissipated by contact damping and friction, and the work of a non-conservative beam
     law, both in % of the initial kinetic energy; the worst energy-balance error.
 """
-import argparse
 import glob
 import math
 import os
@@ -87,11 +86,7 @@ def variant_rows(folder):
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--markdown", required=True)
-    p.add_argument("--tex", required=True)
-    p.add_argument("folders", nargs="+")
-    args = p.parse_args()
+    args = t.parse_table_args(__doc__, "folders")
     rows = [r for d in args.folders for r in variant_rows(d)]
     if not rows:
         t.fail("no impacts found in " + " ".join(args.folders))

@@ -152,10 +152,30 @@ class Scope {
   std::map<std::string, std::size_t> symbols_;
 };
 
+/// What the writer and the reader walk alike: the groups, by their names in the file.
+class FileWalk : public Scope {
+ public:
+  template <class F>
+  void group(std::string_view name, std::string_view /*doc_name*/, F&& body) {
+    in_group(name, body);
+  }
+  template <class F>
+  void group(std::string_view name, F&& body) {
+    in_group(name, body);
+  }
+  /// One group per item, named `key(k, item)` in the current group (reading: the items already
+  /// sized, by a column or a size attribute).
+  template <class Items, class Key, class F>
+  void each(std::string_view /*doc_name*/, Items& items, Key key, F&& body) {
+    for (std::size_t k = 0; k < items.size(); ++k)
+      local_symbols([&] { in_group(key(k, items[k]), [&] { body(items[k]); }); });
+  }
+};
+
 }  // namespace detail
 
 /// Writes a record (R const) through an ArtifactWriter; refuses tables whose shapes disagree.
-class Writer : public detail::Scope {
+class Writer : public detail::FileWalk {
  public:
   static constexpr bool reads = false;
   explicit Writer(ArtifactWriter& w) : w_(w) {}
@@ -212,20 +232,6 @@ class Writer : public detail::Scope {
     check_rows(name, dim, items.size());
     attr(name, static_cast<std::int64_t>(items.size()), doc);
   }
-  template <class F>
-  void group(std::string_view name, std::string_view /*doc_name*/, F&& body) {
-    in_group(name, body);
-  }
-  template <class F>
-  void group(std::string_view name, F&& body) {
-    in_group(name, body);
-  }
-  /// One group per item, named `key(k, item)` in the current group.
-  template <class Items, class Key, class F>
-  void each(std::string_view /*doc_name*/, const Items& items, Key key, F&& body) {
-    for (std::size_t k = 0; k < items.size(); ++k)
-      local_symbols([&] { in_group(key(k, items[k]), [&] { body(items[k]); }); });
-  }
   /// Items stored as attributes named after them: `list` holds their names (comma-separated) and
   /// each item's attributes are prefixed with its name.
   template <class Items, class Name, class F>
@@ -253,7 +259,7 @@ class Writer : public detail::Scope {
 };
 
 /// Reads a record through an ArtifactReader, with its checks; rows are checked against the symbols.
-class Reader : public detail::Scope {
+class Reader : public detail::FileWalk {
  public:
   static constexpr bool reads = true;
   explicit Reader(const ArtifactReader& r) : r_(r) {}
@@ -342,20 +348,6 @@ class Reader : public detail::Scope {
                           std::to_string(n) + (n < 0 ? ", expected a count >= 0" : ", expected " + std::to_string(expected)));
     bind(dim, static_cast<std::size_t>(n));
     items.resize(static_cast<std::size_t>(n));
-  }
-  template <class F>
-  void group(std::string_view name, std::string_view /*doc_name*/, F&& body) {
-    in_group(name, body);
-  }
-  template <class F>
-  void group(std::string_view name, F&& body) {
-    in_group(name, body);
-  }
-  /// Reads the groups of items already sized (by a column or a size attribute).
-  template <class Items, class Key, class F>
-  void each(std::string_view /*doc_name*/, Items& items, Key key, F&& body) {
-    for (std::size_t k = 0; k < items.size(); ++k)
-      local_symbols([&] { in_group(key(k, items[k]), [&] { body(items[k]); }); });
   }
   template <class Items, class Name, class F>
   void named(std::string_view list, std::string_view /*doc_name*/, Items& items, Name name_of, F&& body) {

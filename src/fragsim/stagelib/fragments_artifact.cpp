@@ -205,11 +205,11 @@ CracksParams read_cracks_params(io::ParamReader& r) {
   p.times_contact_times = read_contact_time_multiples(r, k + "times_contact_times");
   p.axis_exclusion_fraction = r.require<double>(k + "axis_exclusion_fraction", Range::half_open(0.0, 1.0));
   p.plate_exclusion_fraction = r.require<double>(k + "plate_exclusion_fraction", Range::half_open(0.0, 1.0));
-  p.theta_bins = r.require<std::int64_t>(k + "theta_bins", Range::closed(1, 3600));
+  p.theta_bins = static_cast<int>(r.require<std::int64_t>(k + "theta_bins", Range::closed(1, 3600)));
   p.min_breaks = r.require<std::int64_t>(k + "min_breaks", Range::at_least(2));
   p.peak_smoothing_deg = r.require<double>(k + "peak_smoothing_deg", Range{0.0, 90.0, false, true});
   p.peak_prominence = r.require<double>(k + "peak_prominence", Range::greater_than(0.0));
-  p.onset_min_cracks = r.require<std::int64_t>(k + "onset_min_cracks", Range::closed(1, 360));
+  p.onset_min_cracks = static_cast<int>(r.require<std::int64_t>(k + "onset_min_cracks", Range::closed(1, 360)));
   const std::string d = "analysis.first_damage.";
   p.first_damage.break_fraction = r.require<double>(d + "break_fraction", Range{0.0, 1.0, false, true});
   p.first_damage.min_breaks = r.require<std::int64_t>(d + "min_breaks", Range::at_least(1));

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "fragsim/analysis/cracks.hpp"
 #include "fragsim/io/artifact.hpp"
 #include "fragsim/io/params.hpp"
 #include "fragsim/io/schema.hpp"
@@ -31,12 +32,7 @@ struct FirstDamageParams {
 /// applies to the same break events). Read by `label`, which uses them, and by `fit`, which reads
 /// the whole file (so that every key is checked) and requires its inputs to have been labelled
 /// with the same [cracks] values.
-struct CracksParams {
-  std::vector<double> times_contact_times;
-  double axis_exclusion_fraction = 0.0, plate_exclusion_fraction = 0.0;
-  std::int64_t theta_bins = 0, min_breaks = 0;
-  double peak_smoothing_deg = 0.0, peak_prominence = 0.0;
-  std::int64_t onset_min_cracks = 0;
+struct CracksParams : analysis::CrackConfig {
   FirstDamageParams first_damage;  ///< [first_damage]
 };
 CracksParams read_cracks_params(io::ParamReader& reader);
