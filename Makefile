@@ -110,6 +110,10 @@ endif
 endif
 $(call require_overlay,PRESET,$(PRESET_FILE),preset,preset)
 
+# The Python the figures and the report share: the number formatter and the artifact schemas
+# (pipeline/pylib/artifact_schema.json, fragsim-schema's JSON): a prerequisite of every script's output.
+PYTHON_LIB := pipeline/pylib/numfmt.py pipeline/pylib/schema.py pipeline/pylib/artifact_schema.json
+
 include pipeline/specimen.mk
 include pipeline/calibrate.mk
 include pipeline/survey.mk
