@@ -81,6 +81,27 @@ check "the message names the checkpoint" grep -q "wrote checkpoint" term.log
 impact term.h5 2>/dev/null
 check "resumed after SIGTERM: bit-identical" same_artifacts straight.h5 term.h5
 
+echo "== Gear PC6: its history travels in the checkpoint (state/integrator/), resumed bit for bit"
+# Gear's stable step is 0.3129/2 of Verlet's (integrators.hpp): half of it, from the critical
+# step the Verlet run recorded.
+gear_dt=$("$PY" -c "import h5py; a = h5py.File('straight.h5', 'r').attrs; print(repr(0.5 * 0.3129 / 2.0 * float(a['dt_critical_s'])))")
+GEAR=(--set 'impact.scene.integrator="gear_pc6"' --set "impact.scene.dt_s=$gear_dt")
+impact gear_straight.h5 "${GEAR[@]}" 2>/dev/null
+check "a Gear run finishes" test -e gear_straight.h5
+rm -f gear_term.h5 gear_term.h5.ckpt
+"${IMPACT[@]}" -o gear_term.h5 "${GEAR[@]}" 2>/dev/null &
+pid=$!
+for _ in $(seq 1 400); do [ -e gear_term.h5.ckpt ] && break; sleep 0.02; done
+kill -TERM "$pid"
+wait "$pid" 2>/dev/null || true
+check "the Gear run left a checkpoint with its history" "$PY" -c "import h5py, sys
+f = h5py.File('gear_term.h5.ckpt', 'r')
+names = [e.split(':')[0] for e in f['state'].attrs['integrator_arrays'].split(';')]
+sys.exit(0 if names == [f'{q}_{k}' for k in range(6) for q in ('translation', 'rotation')] and all('integrator/' + n in f['state'] for n in names) else 1)"
+impact gear_term.h5 "${GEAR[@]}" 2>gear_resume.log
+check "the Gear rerun resumes from the checkpoint" grep -q "resumed from" gear_resume.log
+check "resumed Gear run: bit-identical to the uninterrupted one" same_artifacts gear_straight.h5 gear_term.h5
+
 echo "== a checkpoint from other parameters is refused"
 rm -f other.h5 other.h5.ckpt
 "${IMPACT[@]}" -o other.h5 2>/dev/null & pid=$!

@@ -356,9 +356,11 @@ scenes::ImpactRunState read_impact_checkpoint(const io::ArtifactReader& r, const
     const std::size_t end = std::min(listing.find(';', start), listing.size());
     const std::string entry = listing.substr(start, end - start);
     const std::size_t c1 = entry.find(':'), c2 = entry.rfind(':');
-    if (c1 == std::string::npos || c2 == c1)
-      throw io::ArtifactError(r.path(), "state/integrator_arrays", "malformed entry '" + entry + "' (name:width:units)");
-    IntegratorState::Rows a{entry.substr(0, c1), entry.substr(c2 + 1), std::stoi(entry.substr(c1 + 1, c2 - c1 - 1)), {}};
+    const std::string width = c1 == std::string::npos || c2 == c1 ? "" : entry.substr(c1 + 1, c2 - c1 - 1);
+    if (width.empty() || width.find_first_not_of("0123456789") != std::string::npos || width.size() > 2)
+      throw io::ArtifactError(r.path().string() + ": attribute state/integrator_arrays: malformed entry '" + entry +
+                              "' (expected name:width:units)");
+    IntegratorState::Rows a{entry.substr(0, c1), entry.substr(c2 + 1), std::stoi(width), {}};
     a.values = r.read_rows<double>("state/integrator/" + a.name, static_cast<std::size_t>(a.width), a.units, n);
     st.integrator.arrays.push_back(std::move(a));
     start = end + 1;
