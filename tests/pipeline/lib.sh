@@ -127,6 +127,14 @@ interruptible_impact_scale() {
     impact.recording.checkpoint_interval_steps=200 impact.recording.snapshot_interval_steps=500
 }
 
+# critical_step CMD...: the critical time step (s) an impact stage command reports for its own
+# integrator and specimen; run it with impact.scene.max_wall_time_s tiny so that it stops after
+# the probe. Empty when the stage printed none.
+critical_step() {
+  { "$@" 2>&1 || true; } |
+    sed -n -e 's/.*(critical \([0-9.e+-]*\) s).*/\1/p' -e 's/.*exceeds the critical step \([0-9.e+-]*\) s.*/\1/p' | head -1
+}
+
 # quiet CMD...: runs CMD with its stderr in a log; prints the log's last lines if CMD fails.
 QUIET_N=0
 quiet() {

@@ -32,8 +32,8 @@ critical() {
   local integrator=$1
   fresh_params; set_value "$P/impact.toml" scene integrator "\"$integrator\""
   set_value "$P/impact.toml" scene max_wall_time_s 1e-9  # stops after the probe: only the header is wanted
-  { "$STAGES/fragsim-impact" $(impact_args --speed 120) -o "$TMP/crit.h5" 2>&1 || true; } |
-    sed -n -e 's/.*(critical \([0-9.e+-]*\) s).*/\1/p' -e 's/.*exceeds the critical step \([0-9.e+-]*\) s.*/\1/p'
+  # shellcheck disable=SC2046  # $(impact_args ...) splits into words on purpose
+  critical_step "$STAGES/fragsim-impact" $(impact_args --speed 120) -o "$TMP/crit.h5"
 }
 
 echo "---- impact speed v_i"

@@ -82,9 +82,11 @@ impact term.h5 2>/dev/null
 check "resumed after SIGTERM: bit-identical" same_artifacts straight.h5 term.h5
 
 echo "== Gear PC6: its history travels in the checkpoint (state/integrator/), resumed bit for bit"
-# Gear's stable step is 0.3129/2 of Verlet's (integrators.hpp): half of it, from the critical
-# step the Verlet run recorded.
-gear_dt=$("$PY" -c "import h5py; a = h5py.File('straight.h5', 'r').attrs; print(repr(0.5 * 0.3129 / 2.0 * float(a['dt_critical_s'])))")
+# Half of Gear's own critical step, as the stage computes it for this specimen.
+gear_critical=$(critical_step "${IMPACT[@]}" -o gear_probe.h5 --set 'impact.scene.integrator="gear_pc6"' \
+  --set impact.scene.max_wall_time_s=1e-9)
+check "the stage reports Gear's critical step ($gear_critical s)" test -n "$gear_critical"
+gear_dt=$("$PY" -c "print(repr(0.5 * $gear_critical))")
 GEAR=(--set 'impact.scene.integrator="gear_pc6"' --set "impact.scene.dt_s=$gear_dt")
 impact gear_straight.h5 "${GEAR[@]}" 2>/dev/null
 check "a Gear run finishes" test -e gear_straight.h5
