@@ -103,7 +103,7 @@ void BM_BeamForces(benchmark::State& state) {
   model.beams = study_beam(law);
   ForceField field(model, s.particles, s.beams, 0.05e-3);
   for (auto _ : state) {
-    field.update_neighbors(s.particles, s.beams);
+    field.update_neighbors(s.particles);
     field.compute(s.particles, s.beams, 0.0, nullptr);
   }
   state.SetLabel(bending_variant_name(law));
@@ -126,11 +126,11 @@ void BM_ContactForces(benchmark::State& state) {
   ForceModel model;
   model.contacts = study_contact();
   ForceField field(model, s.particles, BeamStore{}, 0.05e-3);
-  field.update_neighbors(s.particles, s.beams);
+  field.update_neighbors(s.particles);
   field.compute(s.particles, s.beams, 0.0, nullptr);
   const double contacts = static_cast<double>(field.contact_count());
   for (auto _ : state) {
-    field.update_neighbors(s.particles, s.beams);
+    field.update_neighbors(s.particles);
     field.compute(s.particles, s.beams, 0.0, nullptr);
   }
   state.counters["threads"] = static_cast<double>(state.range(0));
@@ -249,10 +249,10 @@ void BM_ForcePhaseSkips(benchmark::State& state) {
   ForceField field(model, p, model.beams ? b : BeamStore{}, 0.05e-3);
   BeamStore none;
   BeamStore& beams = model.beams ? b : none;
-  field.update_neighbors(p, beams);
+  field.update_neighbors(p);
   field.compute(p, beams, 0.0, nullptr);  // beams that (P5) breaks in this state break once, here
   for (auto _ : state) {
-    field.update_neighbors(p, beams);
+    field.update_neighbors(p);
     field.compute(p, beams, 0.0, nullptr);
   }
   state.SetLabel(kLabels[state.range(0)]);

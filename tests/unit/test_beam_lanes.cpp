@@ -180,7 +180,7 @@ TEST(BeamLanes, ForceFieldSumsTheScalarLawBitwise) {
   model.beams = law;
   model.breaking = false;
   ForceField field(model, s.particles, s.beams, 0.05e-3);
-  field.update_neighbors(s.particles, s.beams);
+  field.update_neighbors(s.particles);
   field.compute(s.particles, s.beams, 0.0, nullptr);
 
   const auto& p = s.particles;
@@ -238,7 +238,7 @@ TEST(BeamLanes, BondedHertzIsEvaluatedOncePerPairForBothEnds) {
     with_contacts.contacts_between_bonded = true;
 
     ForceField reference_field(beams_only, p, s.beams, 0.05e-3);
-    reference_field.update_neighbors(p, s.beams);
+    reference_field.update_neighbors(p);
     reference_field.compute(p, s.beams, 0.0, nullptr);
     std::vector<Vec3> f_ref = p.force_N, t_ref = p.torque_N_m;
     // Rounding bound of a reordered sum: (number of terms) x eps x (sum of the terms' sizes), the
@@ -292,7 +292,7 @@ TEST(BeamLanes, BondedHertzIsEvaluatedOncePerPairForBothEnds) {
     ASSERT_GT(overlapping - bonded_overlapping, 5u) << "broken pairs must be in contact too";
 
     ForceField field(with_contacts, p, s.beams, 0.05e-3);
-    field.update_neighbors(p, s.beams);
+    field.update_neighbors(p);
     field.compute(p, s.beams, 0.0, nullptr);
     const double eps = std::numeric_limits<double>::epsilon();
     for (std::size_t i = 0; i < p.size(); ++i) {

@@ -60,7 +60,7 @@ Eigen::MatrixXd fd_stiffness(const ParticleStore& p0, const BeamStore& b, const 
   BeamStore beams = b;
   ForceField field(model, p, beams, 0.1 * kL);
   auto loads = [&](ParticleStore& q) {
-    field.update_neighbors(q, beams);
+    field.update_neighbors(q);
     field.compute(q, beams, 0.0, nullptr);
     Eigen::VectorXd f(6 * n);
     for (int i = 0; i < n; ++i) {

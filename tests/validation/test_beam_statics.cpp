@@ -94,7 +94,7 @@ StaticSolution solve_cantilever(int n_beams, const BeamLaw& law, const TipLoad& 
   // Residual, scaled: forces by force_scale, torques by force_scale * L.
   auto residual = [&](const Eigen::VectorXd& u) {
     apply(u);
-    field.update_neighbors(p, s.beams);
+    field.update_neighbors(p);
     field.compute(p, s.beams, 0.0, nullptr);
     Eigen::VectorXd r(n_dof);
     for (int k = 0; k < n_free; ++k) {

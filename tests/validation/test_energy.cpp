@@ -153,7 +153,7 @@ double highest_frequency(const BondedSpecimen& rest) {
   Eigen::MatrixXd K(6 * n, 6 * n);
   const double hx = 1e-7 * kSpacing, hr = 1e-7;
   auto generalized_force = [&](Eigen::VectorXd& out) {
-    ff.update_neighbors(p, b);
+    ff.update_neighbors(p);
     ff.compute(p, b, 0.0, nullptr);
     for (Eigen::Index i = 0; i < n; ++i) {
       out.segment<3>(6 * i) = p.force_N[i];

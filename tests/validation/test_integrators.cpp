@@ -82,11 +82,11 @@ std::complex<double> gear_principal_root(double z) { return principal_root_of(ge
 void run_verlet(ParticleStore& p, BeamStore& b, ForceField& ff, double dt, long steps,
                 const std::function<void(long)>& observe = {}) {
   VelocityVerlet v;
-  ff.update_neighbors(p, b);
+  ff.update_neighbors(p);
   ff.compute(p, b, 0.0, nullptr);
   for (long s = 0; s < steps; ++s) {
     v.pre_force(p, dt);
-    ff.update_neighbors(p, b);
+    ff.update_neighbors(p);
     ff.compute(p, b, (s + 1) * dt, nullptr);
     v.post_force(p, dt);
     if (observe) observe(s + 1);
@@ -97,7 +97,7 @@ void run_gear(ParticleStore& p, BeamStore& b, ForceField& ff, GearPC6& g, double
               const std::function<void(long)>& observe = {}) {
   for (long s = 0; s < steps; ++s) {
     g.pre_force(p, dt);
-    ff.update_neighbors(p, b);
+    ff.update_neighbors(p);
     ff.compute(p, b, (s + 1) * dt, nullptr);
     g.post_force(p, dt);
     if (observe) observe(s + 1);
@@ -264,7 +264,7 @@ TEST(IntegratorOrder, GearPC6ConsistentStartIsFifthOrder) {
   const double dt0 = kZ0 / w;
   const double hw = dt0 / 64;
   ForceField warm_ff(unbreakable_beams(), s.particles, s.beams, default_skin(s.particles));
-  warm_ff.update_neighbors(s.particles, s.beams);
+  warm_ff.update_neighbors(s.particles);
   warm_ff.compute(s.particles, s.beams, 0.0, nullptr);
   GearPC6 warm;
   warm.initialize(s.particles, hw);
@@ -375,7 +375,7 @@ GrowthFit gear_energy_growth(double z, long steps) {
   const double dt = z / pair.omega;
   ForceField ff(unbreakable_beams(), p, b, default_skin(p));
   const double e0 = pair.energy(ff);
-  ff.update_neighbors(p, b);
+  ff.update_neighbors(p);
   ff.compute(p, b, 0.0, nullptr);
   GearPC6 g;
   g.initialize(p, dt);

@@ -45,6 +45,10 @@ struct HertzContactLaw {
   [[nodiscard]] double hertz_stiffness(double radius_eff) const {
     return (4.0 / 3.0) * effective_modulus_Pa * std::sqrt(radius_eff);
   }
+  /// c of the damping force gamma c v (see DampingLaw) at overlap xi, given sqrt(xi).
+  [[nodiscard]] double damping_scale(double mass_eff, double k_hertz, double sqrt_overlap) const {
+    return damping_law == DampingLaw::viscous ? mass_eff : std::sqrt(mass_eff * k_hertz) * std::sqrt(sqrt_overlap);
+  }
   /// Stored elastic energy (2/5) k_H xi^{5/2}.
   [[nodiscard]] double elastic_energy(double radius_eff, double overlap) const {
     return 0.4 * hertz_stiffness(radius_eff) * overlap * overlap * std::sqrt(overlap);
@@ -61,22 +65,6 @@ inline double hertz_speed_for_overlap(double k_hertz, double mass_eff, double ov
   return std::sqrt(4.0 * k_hertz * std::pow(overlap, 2.5) / (5.0 * mass_eff));
 }
 
-/// The constants of one pair's contact that do not depend on the overlap (fixed by the two bodies).
-struct PairConstants {
-  double mass_eff_kg;      ///< m_i m_j / (m_i + m_j)
-  double hertz_stiffness;  ///< k_H = (4/3) E* sqrt(R_eff)  (P1)
-  double damping_root;     ///< the damping's c (DampingLaw) without its xi^{1/4}: sqrt(m_eff k_H) (tsuji) or m_eff (viscous)
-};
-inline PairConstants pair_constants(const HertzContactLaw& law, double radius_eff, double mass_eff) {
-  const double k_hertz = law.hertz_stiffness(radius_eff);
-  return {mass_eff, k_hertz, law.damping_law == DampingLaw::viscous ? mass_eff : std::sqrt(mass_eff * k_hertz)};
-}
-/// Those of two spheres.
-inline PairConstants sphere_pair_constants(const HertzContactLaw& law, double radius_i_m, double radius_j_m,
-                                           double mass_i_kg, double mass_j_kg) {
-  return pair_constants(law, reduced_radius(radius_i_m, radius_j_m), 1.0 / (1.0 / mass_i_kg + 1.0 / mass_j_kg));
-}
-
 /// Normal force of one contact: elastic (P1) plus damping on the approach speed dxi/dt, never
 /// attractive. The one normal law of sphere–sphere and sphere–plate contacts.
 struct NormalForce {
@@ -84,12 +72,12 @@ struct NormalForce {
   double total_N;         ///< max(elastic + gamma_n c dxi/dt, 0)
   double damping_scale;   ///< c of the damping (DampingLaw), for the friction too
 };
-inline NormalForce hertz_normal_force(const HertzContactLaw& law, const PairConstants& pair, double overlap,
-                                      double approach_speed) {
+inline NormalForce hertz_normal_force(const HertzContactLaw& law, double radius_eff, double mass_eff,
+                                      double overlap, double approach_speed) {
+  const double k_hertz = law.hertz_stiffness(radius_eff);
   const double sqrt_xi = std::sqrt(overlap);
-  const double elastic = pair.hertz_stiffness * overlap * sqrt_xi;
-  const double damping_scale =
-      law.damping_law == DampingLaw::viscous ? pair.damping_root : pair.damping_root * std::sqrt(sqrt_xi);
+  const double elastic = k_hertz * overlap * sqrt_xi;
+  const double damping_scale = law.damping_scale(mass_eff, k_hertz, sqrt_xi);
   double total = elastic + law.damping_normal * damping_scale * approach_speed;
   if (total < 0.0) total = 0.0;
   return {elastic, total, damping_scale};
@@ -113,19 +101,20 @@ struct ContactBody {
   double mass;
 };
 
-/// Evaluates a sphere–sphere contact on i from j, whose constants are `pair`
-/// (sphere_pair_constants). The caller has checked overlap > 0.
+/// Evaluates a sphere–sphere contact on i from j. The caller has checked overlap > 0.
 /// `n` is the unit vector from i to j, `overlap` = R_i + R_j - |x_j - x_i|.
 /// The result for (j, i) is the exact negative of the one for (i, j) (tests/unit/test_contact).
-inline ContactLoad sphere_contact(const HertzContactLaw& law, const PairConstants& pair, const ContactBody& i,
+inline ContactLoad sphere_contact(const HertzContactLaw& law, const ContactBody& i,
                                   const ContactBody& j, const Vec3& n, double overlap) {
+  const double mass_eff = 1.0 / (1.0 / i.mass + 1.0 / j.mass);
+
   // Contact-point velocities; lever arms reach the middle of the overlap.
   const double arm_i = i.radius - 0.5 * overlap;
   const double arm_j = j.radius - 0.5 * overlap;
   const Vec3 v_rel = (j.velocity + j.angular_velocity.cross((-arm_j) * n)) -
                      (i.velocity + i.angular_velocity.cross(arm_i * n));
   const double approach = -v_rel.dot(n);  // dxi/dt
-  const NormalForce f_n = hertz_normal_force(law, pair, overlap, approach);
+  const NormalForce f_n = hertz_normal_force(law, reduced_radius(i.radius, j.radius), mass_eff, overlap, approach);
   const double normal = f_n.total_N, damping_coeff = f_n.damping_scale;
 
   ContactLoad out;
@@ -148,12 +137,6 @@ inline ContactLoad sphere_contact(const HertzContactLaw& law, const PairConstant
   return out;
 }
 
-/// The same, with the pair's constants computed here.
-inline ContactLoad sphere_contact(const HertzContactLaw& law, const ContactBody& i, const ContactBody& j,
-                                  const Vec3& n, double overlap) {
-  return sphere_contact(law, sphere_pair_constants(law, i.radius, j.radius, i.mass, j.mass), i, j, n, overlap);
-}
-
 /// A rigid, fixed half-space z < top_z (normal +z): the impact plate.
 struct Plate {
   double top_z_m = 0.0;
@@ -167,7 +150,7 @@ inline ContactLoad plate_contact(const Plate& plate, const ContactBody& i, doubl
   if (elastic_energy) *elastic_energy = 0.0;
   if (overlap <= 0.0) return out;
   const double approach = -i.velocity.z();  // dxi/dt
-  const NormalForce f_n = hertz_normal_force(plate.law, pair_constants(plate.law, i.radius, i.mass), overlap, approach);
+  const NormalForce f_n = hertz_normal_force(plate.law, i.radius, i.mass, overlap, approach);
   out.force_on_i_N = Vec3(0.0, 0.0, f_n.total_N);
   out.dissipated_power_W = (f_n.total_N - f_n.elastic_N) * approach;
   if (elastic_energy) *elastic_energy = 0.4 * f_n.elastic_N * overlap;

@@ -38,10 +38,10 @@ void ForceField::build_incidence(std::size_t n, const BeamStore& b) {
     std::sort(partners_.begin() + incidence_offsets_[i], partners_.begin() + incidence_offsets_[i + 1]);
 }
 
-void ForceField::drop_joined_pairs(NeighborList& list, const ParticleStore& p, const BeamStore& b) const {
-  if (!model_.beams || b.size() == 0) return;
+void ForceField::drop_joined_pairs(NeighborList& list) const {
+  if (!model_.beams || partners_.empty()) return;
   std::vector<std::uint8_t> unjoined(list.total_entries());
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  const std::int64_t n = static_cast<std::int64_t>(incidence_offsets_.size()) - 1;  // the spheres
 #pragma omp parallel for schedule(static) if (n >= kMinParallelLoop)
   for (std::int64_t i = 0; i < n; ++i) {
     // Both ascending: one merge walk of the neighbours against the partners.
@@ -57,12 +57,12 @@ void ForceField::drop_joined_pairs(NeighborList& list, const ParticleStore& p, c
   list.retain(unjoined);
 }
 
-void ForceField::update_neighbors(const ParticleStore& p, const BeamStore& b) {
+void ForceField::update_neighbors(const ParticleStore& p) {
   if (!model_.contacts) return;
   PhaseClock clock;
   if (neighbors_.builds() == 0 || neighbors_.needs_rebuild(p)) {
     neighbors_.build(p);
-    drop_joined_pairs(neighbors_, p, b);
+    drop_joined_pairs(neighbors_);
   }
   times_.neighbors_s += clock.lap();
 }
@@ -343,7 +343,7 @@ ElasticEnergy ForceField::elastic_energy(const ParticleStore& p, const BeamStore
     const bool current = neighbors_.builds() > 0 && !neighbors_.needs_rebuild(p);
     if (!current) {
       own.build(p);
-      drop_joined_pairs(own, p, b);
+      drop_joined_pairs(own);
     }
     const NeighborList& list = current ? neighbors_ : own;
     for (std::size_t i = 0; i < p.size(); ++i)

@@ -71,7 +71,8 @@ class ForceField {
   /// Rebuilds the contact neighbour list when a sphere has moved more than half the skin since
   /// the last build, without the pairs a beam joins (intact or broken: the beam phase handles
   /// those, so a pair's path never depends on when the list was built). Call before compute().
-  void update_neighbors(const ParticleStore& p, const BeamStore& b);
+  /// (The beams' pairs are those of the store the field was built with: fixed for its life.)
+  void update_neighbors(const ParticleStore& p);
 
   /// Fills p.force_N and p.torque_N_m from the list update_neighbors() left: beams and breaking
   /// (with the Hertz of the pairs they join), then per sphere its contacts, the plate and the
@@ -124,7 +125,7 @@ class ForceField {
   /// Breaks beam k (P5): clears it, zeroes its loads, and describes the break.
   BreakEvent break_beam(const ParticleStore& p, BeamStore& b, std::int32_t k, double time_s);
   /// Drops from `list` the pairs a beam joins.
-  void drop_joined_pairs(NeighborList& list, const ParticleStore& p, const BeamStore& b) const;
+  void drop_joined_pairs(NeighborList& list) const;
   /// Beams and breaking; returns how many beams' ends touch (Hertz in the beam phase).
   std::size_t beam_phase(ParticleStore& p, BeamStore& b, double time_s, std::vector<BreakEvent>* breaks);
   /// Per sphere: beam slots, contacts, plate, fields; sums the power and the plate force.

@@ -36,7 +36,7 @@ void Simulation::evaluate_forces() {
 }
 
 void Simulation::compute_forces(double time_s, std::vector<BreakEvent>* breaks) {
-  forces_.update_neighbors(particles_, beams_);
+  forces_.update_neighbors(particles_);
   forces_.compute(particles_, beams_, time_s, breaks);
 }
 

@@ -156,7 +156,7 @@ SpecimenFigures measure(const ParticleStore& p_in, const BeamStore& b_in, const 
   model.breaking = false;
   model.contacts = contact;
   ForceField field(model, p, b, default_skin(p));
-  field.update_neighbors(p, b);
+  field.update_neighbors(p);
   field.compute(p, b, 0.0, nullptr);
   for (std::size_t i = 0; i < p.size(); ++i) {
     f.max_force_N = std::max(f.max_force_N, p.force_N[i].norm());
