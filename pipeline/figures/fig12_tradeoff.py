@@ -30,7 +30,8 @@ usage: fig12_tradeoff.py --out STEM TRADEOFF.h5   (writes STEM.pdf and STEM.png)
 import numpy as np
 from matplotlib.ticker import FuncFormatter
 
-from common import open_artifact, panel_letter, parse_args, plt, save, text_attr
+from common import open_artifact, panel_letter, parse_args, plt, save
+import schema  # noqa: E402  (pipeline/pylib, put on the path by common)
 
 INTEGRATOR = {0: ("Verlet", "C0", "o"), 1: ("Gear PC6", "C3", "s")}
 KNOB_STYLE = {
@@ -46,11 +47,20 @@ PLAIN = FuncFormatter(lambda v, _: f"{v:.4g}")
 ERROR_FLOOR = 1e-6  # tensile errors below this (an unchanged result: exactly 0) are drawn open at it
 
 
+SCHEMA = "fragsim.tradeoff"
+
+
 def columns(f, group):
-    """The datasets of `group` as {name: array} ({} when the artifact has no such group)."""
+    """The datasets of `group` as {name: array}, each checked against the schema ({} when the
+    artifact has no such group)."""
     if group not in f:
         return {}
-    return {k: v[()] for k, v in f[group].items() if hasattr(v, "shape")}
+    return {k: schema.read(f, SCHEMA, f"{group}/{k}") for k, v in f[group].items() if hasattr(v, "shape")}
+
+
+def attr(f, group, name):
+    """Attribute `name` of `group`, checked declared by the schema."""
+    return schema.attr(f[group], SCHEMA, group, name)
 
 
 def empty_panel(ax, message):
@@ -129,18 +139,18 @@ def se_panel(ax, n, cpu, se, message):
 def main():
     args = parse_args(__doc__, "the tradeoff artifact", count=1)
     with open_artifact(args.inputs[0], "fragsim.tradeoff") as f:
-        el = {k: f["elastic"][k][()] for k in f["elastic"]}
-        floor = float(f["elastic"].attrs["floor_force_rms_error"])
-        en = {k: f["ensemble"][k][()] for k in f["ensemble"]}
-        knob_names = text_attr(f["ensemble"], "knob_names").split(",")
-        significance = float(f["ensemble"].attrs["significance"])
-        speed = float(f["ensemble"].attrs["speed_m_s"])
-        re = {k: f["realizations"][k][()] for k in f["realizations"]}
+        el = columns(f, "elastic")
+        floor = float(attr(f, "elastic", "floor_force_rms_error"))
+        en = columns(f, "ensemble")
+        knob_names = str(attr(f, "ensemble", "knob_names")).split(",")
+        significance = float(attr(f, "ensemble", "significance"))
+        speed = float(attr(f, "ensemble", "speed_m_s"))
+        re = columns(f, "realizations")
         te = columns(f, "tensile")
         sc = columns(f, "scan")
         rs = columns(f, "resolution")
         # tau's speed: the ensemble speed, or the lowest where tau was bootstrapped (the stage's choice)
-        tau_speed = float(f["scan"].attrs.get("tau_speed_m_s", 0.0)) if "scan" in f else 0.0
+        tau_speed = float(attr(f, "scan", "tau_speed_m_s")) if "scan" in f else 0.0
         tau_speed = tau_speed if tau_speed > 0 else speed
         ss = columns(f, "scan/speeds")
 

@@ -209,8 +209,8 @@ TEST(FitArtifact, WrittenFromTheAnalysisReadBackTheSame) {
 
 TEST(Tables, EverySchemaHasItsFieldsAndJson) {
   const auto tables = stagelib::schema_tables();
-  ASSERT_EQ(tables.size(), 3u);
-  for (const auto& t : tables) EXPECT_GT(t.fields.size(), 20u) << t.name;
+  ASSERT_EQ(tables.size(), 8u);
+  for (const auto& t : tables) EXPECT_GT(t.fields.size(), 10u) << t.name;
   const std::string js = stagelib::schema_json(tables);
   EXPECT_NE(js.find("\"fragsim.fit\""), std::string::npos);
   EXPECT_NE(js.find("\"distributions/v<speed>/counts\""), std::string::npos);

@@ -15,6 +15,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <span>
@@ -68,6 +69,13 @@ inline std::pair<std::string_view, std::string_view> split_dims(std::string_view
   const auto comma = dims.find(',');
   if (comma == std::string_view::npos) return {trim(dims), {}};
   return {trim(dims.substr(0, comma)), trim(dims.substr(comma + 1))};
+}
+
+/// A value as an error message quotes it.
+template <class T>
+std::string text(const T& value) {
+  if constexpr (std::is_same_v<T, std::string>) return "'" + value + "'";
+  else return std::to_string(value);
 }
 
 inline std::string join(const std::vector<std::string>& names) {
@@ -205,8 +213,10 @@ class Writer : public detail::FileWalk {
     if constexpr (std::is_same_v<T, bool>) w_.set_attribute(object(), attribute_name(name), std::int64_t{value});
     else w_.set_attribute(object(), attribute_name(name), value);
   }
-  /// An integer attribute computed from the record (a count, a flag); the reader checks it.
-  void derived(std::string_view name, std::int64_t value, std::string_view doc) { attr(name, value, doc); }
+  /// An attribute computed from the record (a count, a flag) or fixed by the schema (a legend);
+  /// the reader checks it.
+  template <class T>
+  void derived(std::string_view name, const T& value, std::string_view doc) { attr(name, value, doc); }
   template <class E>
   void attr_enum(std::string_view name, const E& value, std::initializer_list<E> /*all*/, std::string_view /*doc*/) {
     w_.set_attribute(object(), attribute_name(name), std::string_view(to_string(value)));
@@ -231,6 +241,20 @@ class Writer : public detail::FileWalk {
   void size_attr(std::string_view name, const Items& items, std::string_view dim, std::string_view doc) {
     check_rows(name, dim, items.size());
     attr(name, static_cast<std::int64_t>(items.size()), doc);
+  }
+  /// A string attribute with one entry per item (`project(item)`), comma-separated, binding `dim`.
+  template <class Items, class Project>
+  void text_column(std::string_view name, const Items& items, Project project, std::string_view dim,
+                   std::string_view doc) {
+    check_rows(name, dim, items.size());
+    std::vector<std::string> entries;
+    for (const auto& item : items) entries.push_back(project(item));
+    attr(name, detail::join(entries), doc);
+  }
+  /// Fields every item holds alike, stored once, from the first item (none without items).
+  template <class Items, class F>
+  void of_first(const Items& items, F&& body) {
+    if (!items.empty()) body(items.front());
   }
   /// Items stored as attributes named after them: `list` holds their names (comma-separated) and
   /// each item's attributes are prefixed with its name.
@@ -299,12 +323,15 @@ class Reader : public detail::FileWalk {
     else if constexpr (std::is_same_v<T, bool>) value = r_.int_attribute(o, n) != 0;
     else value = static_cast<T>(r_.int_attribute(o, n));
   }
-  void derived(std::string_view name, std::int64_t value, std::string_view doc) {
-    std::int64_t stored = 0;
+  template <class T>
+  void derived(std::string_view name, const T& value, std::string_view doc) {
+    using Stored = std::conditional_t<std::is_same_v<T, bool>, std::int64_t, T>;  // a flag: exactly 0 or 1
+    Stored stored{};
     attr(name, stored, doc);
-    if (stored != value)
+    if (stored != static_cast<Stored>(value))
       throw ArtifactError(r_.path().string() + ": attribute '" + attribute_name(name) + "' of '" + object() + "' is " +
-                          std::to_string(stored) + ", expected " + std::to_string(value) + " (from the data)");
+                          detail::text(stored) + ", expected " + detail::text(static_cast<Stored>(value)) +
+                          " (from the data)");
   }
   template <class E>
   void attr_enum(std::string_view name, E& value, std::initializer_list<E> all, std::string_view /*doc*/) {
@@ -349,6 +376,23 @@ class Reader : public detail::FileWalk {
     bind(dim, static_cast<std::size_t>(n));
     items.resize(static_cast<std::size_t>(n));
   }
+  template <class Items, class Project>
+  void text_column(std::string_view name, Items& items, Project project, std::string_view dim, std::string_view doc) {
+    std::string text;
+    attr(name, text, doc);
+    const std::vector<std::string> entries = detail::split(text);
+    std::size_t expected = 0;
+    if (resolve(dim, expected) ? expected != entries.size() : !bind(dim, entries.size()))
+      throw ArtifactError(r_.path().string() + ": attribute '" + attribute_name(name) + "' of '" + object() + "' has " +
+                          std::to_string(entries.size()) + " entries, expected " + std::to_string(expected));
+    items.resize(entries.size());
+    for (std::size_t k = 0; k < entries.size(); ++k) project(items[k]) = entries[k];
+  }
+  /// Reads the first item's (the items sized before).
+  template <class Items, class F>
+  void of_first(Items& items, F&& body) {
+    if (!items.empty()) body(items.front());
+  }
   template <class Items, class Name, class F>
   void named(std::string_view list, std::string_view /*doc_name*/, Items& items, Name name_of, F&& body) {
     std::string text;
@@ -384,7 +428,8 @@ class Catalogue : public detail::Scope {
   void attr(std::string_view name, const T& /*value*/, std::string_view doc) {
     add({object(), attribute_name(name), detail::attribute_type<T>(), "", "", std::string(doc)});
   }
-  void derived(std::string_view name, std::int64_t value, std::string_view doc) { attr(name, value, doc); }
+  template <class T>
+  void derived(std::string_view name, const T& value, std::string_view doc) { attr(name, value, doc); }
   template <class E>
   void attr_enum(std::string_view name, const E& /*value*/, std::initializer_list<E> all, std::string_view doc) {
     std::string values;
@@ -423,6 +468,16 @@ class Catalogue : public detail::Scope {
     typename Items::value_type prototype{};
     in_group(doc_name, [&] { body(prototype); });
   }
+  template <class Items, class Project>
+  void text_column(std::string_view name, const Items& /*items*/, Project /*project*/, std::string_view /*dim*/,
+                   std::string_view doc) {
+    attr(name, std::string(), doc);
+  }
+  template <class Items, class F>
+  void of_first(const Items& /*items*/, F&& body) {
+    typename Items::value_type prototype{};
+    body(prototype);
+  }
   template <class Items, class Name, class F>
   void named(std::string_view list, std::string_view doc_name, const Items& /*items*/, Name /*name_of*/, F&& body) {
     attr(list, std::string(), "names of the items below, comma-separated");
@@ -439,5 +494,36 @@ class Catalogue : public detail::Scope {
   std::vector<Field> fields_;
   std::set<std::string> seen_;
 };
+
+/// An artifact of schema `name`, version `version`, written from `record` by `describe` (a generic
+/// lambda that runs the schema function: `[](auto& v, auto& r) { describe_fit(v, r); }`).
+template <class R, class Describe>
+void write_artifact(const std::filesystem::path& target, Provenance provenance, const char* name,
+                    std::int64_t version, const R& record, Describe describe) {
+  provenance.schema_name = name;
+  provenance.schema_version = version;
+  ArtifactWriter w(target, provenance);
+  Writer v(w);
+  describe(v, record);
+  w.commit();
+}
+
+/// The record `describe` reads, with the Reader's checks.
+template <class R, class Describe>
+R read_record(const ArtifactReader& reader, Describe describe) {
+  R record{};
+  Reader v(reader);
+  describe(v, record);
+  return record;
+}
+
+/// The fields `describe` declares, listed from a default-constructed record.
+template <class R, class Describe>
+std::vector<Field> fields_of(Describe describe) {
+  R record{};
+  Catalogue v;
+  describe(v, record);
+  return v.fields();
+}
 
 }  // namespace fragsim::io::schema

@@ -1,4 +1,5 @@
-// Schema of the calibration artifact (calibrate stage; layout in docs/artifacts.md).
+// Schema of the calibration artifact (calibrate stage); layout in docs/artifacts.md, whose tables
+// fragsim-schema generates from the schema function in calibration_artifact.cpp.
 // Uses the tensile scene's types from its header only (no link dependency on the scene).
 #pragma once
 
@@ -7,6 +8,7 @@
 
 #include "fragsim/engine/weibull.hpp"
 #include "fragsim/io/artifact.hpp"
+#include "fragsim/io/schema.hpp"
 #include "fragsim/scenes/tensile/tensile.hpp"
 
 namespace fragsim::stagelib {
@@ -38,5 +40,7 @@ struct CalibratedMaterial {
 };
 
 CalibratedMaterial read_calibrated_material(const io::ArtifactReader& reader);
+/// The fields of fragsim.calibration, for fragsim-schema.
+std::vector<io::schema::Field> calibration_fields();
 
 }  // namespace fragsim::stagelib

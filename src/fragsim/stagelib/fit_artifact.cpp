@@ -174,6 +174,8 @@ void describe_fit(V& v, R& f) {
   v.attr("two_part_speed_m_s", f.two_part_speed_m_s,
          "the speed `fit --two-part-speed` named (impact.toml `[design] two_part_speed_m_s`; 0 when none)");
 }
+
+constexpr auto kDescribe = [](auto& v, auto& r) { describe_fit(v, r); };
 }  // namespace
 
 std::string speed_key(double v) {
@@ -185,27 +187,15 @@ std::string speed_key(double v) {
 void write_fit(const std::filesystem::path& target, const FitRecord& f, io::Provenance provenance) {
   if (f.crack_spacing.size() != f.study.velocities.size())
     throw std::invalid_argument("write_fit: one crack spacing per speed expected");
-  provenance.schema_name = kFitSchema;
-  provenance.schema_version = kFitVersion;
-  io::ArtifactWriter w(target, provenance);
-  io::schema::Writer v(w);
-  describe_fit(v, f);
-  w.commit();
+  io::schema::write_artifact(target, std::move(provenance), kFitSchema, kFitVersion, f, kDescribe);
 }
 
 FitRecord read_fit(const io::ArtifactReader& r) {
-  FitRecord f;
-  io::schema::Reader v(r);
-  describe_fit(v, f);
+  FitRecord f = io::schema::read_record<FitRecord>(r, kDescribe);
   for (auto& x : f.study.velocities) x.histogram.edges = f.study.edges;
   return f;
 }
 
-std::vector<io::schema::Field> fit_fields() {
-  io::schema::Catalogue v;
-  FitRecord f;
-  describe_fit(v, f);
-  return v.fields();
-}
+std::vector<io::schema::Field> fit_fields() { return io::schema::fields_of<FitRecord>(kDescribe); }
 
 }  // namespace fragsim::stagelib

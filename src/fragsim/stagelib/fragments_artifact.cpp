@@ -15,6 +15,21 @@ using io::Range;
 
 // ---- the schema (SPEC §5, §5.3, §5.4, §5.8) ---------------------------------------------------
 
+/// The load axis and the plate, as the analysis groups record them (members of the same names).
+template <class V, class G>
+void describe_load_axis(V& v, G& g) {
+  v.attr("axis_x_m", g.axis_x_m, "the load axis: the vertical through the specimen's centre of mass");
+  v.attr("axis_y_m", g.axis_y_m, "the load axis");
+  v.attr("plate_z_m", g.plate_z_m, "height of the plate");
+}
+
+/// The impact's first contact and contact times (-1: not measured), as the groups record them.
+template <class V, class G>
+void describe_contact_times(V& v, G& g) {
+  v.attr("first_contact_time_s", g.first_contact_time_s, "the impact's (-1 not measured)");
+  v.attr("contact_time_s", g.contact_time_s, "the impact's (-1 not measured)");
+}
+
 template <class V, class C>
 void describe_cracks(V& v, C& c) {
   v.group("cracks", [&] {
@@ -39,15 +54,12 @@ void describe_cracks(V& v, C& c) {
     v.attr("status", c.status, "the estimate: `ok`, `too_few_breaks`, `single_crack`, `no_crack`");
     v.attr("n_cracks", c.estimate_cracks, "the estimate's crack count");
     v.attr("spacing_rad", c.estimate_spacing_rad, "its spacing (0 unless ok)");
-    v.attr("axis_x_m", c.axis_x_m, "the load axis");
-    v.attr("axis_y_m", c.axis_y_m, "the load axis");
+    describe_load_axis(v, c);
     v.attr("horizontal_radius_m", c.horizontal_radius_m, "`R_h`");
     v.attr("exclusion_radius_m", c.exclusion_radius_m, "");
     v.attr("height_m", c.height_m, "`H`");
     v.attr("exclusion_height_m", c.exclusion_height_m, "");
-    v.attr("plate_z_m", c.plate_z_m, "");
-    v.attr("first_contact_time_s", c.first_contact_time_s, "the impact's");
-    v.attr("contact_time_s", c.contact_time_s, "the impact's");
+    describe_contact_times(v, c);
     describe_cracks_settings(v, c.params);
     v.attr("onset_min_cracks", c.params.onset_min_cracks, "cracks that make the onset");
     v.attr("onset_status", c.onset_status, "`ok`, `no_onset`");
@@ -69,9 +81,7 @@ void describe_first_damage(V& v, D& d) {
     v.attr("min_breaks", d.params.min_breaks, "the setting");
     v.attr("n_breaks", d.n_breaks, "`B`");
     v.derived("n_first", static_cast<std::int64_t>(d.first_break.size()), "`k`");
-    v.attr("axis_x_m", d.axis_x_m, "");
-    v.attr("axis_y_m", d.axis_y_m, "");
-    v.attr("plate_z_m", d.plate_z_m, "");
+    describe_load_axis(v, d);
     v.attr("diameter_m", d.diameter_m, "`D`");
     v.attr("first_contact_time_s", d.first_contact_time_s, "the impact's");
     v.attr("centroid_x_m", d.centroid_m.x(), "");
@@ -105,8 +115,7 @@ void describe_run_length(V& v, R& r) {
     v.data("largest", "1", r.largest, "K+1", "`m_1`: largest mass fraction (`M_f / M_tot`)");
     v.data("second", "1", r.second, "K+1", "`m_2`: second-largest (0 with one fragment)");
     v.data("m2_over_m1", "1", r.m2_over_m1, "K+1", "`M_2/M_1` as in the root attributes");
-    v.attr("first_contact_time_s", r.first_contact_time_s, "the impact's (-1 not measured)");
-    v.attr("contact_time_s", r.contact_time_s, "the impact's (-1 not measured)");
+    describe_contact_times(v, r);
     v.attr("end_time_s", r.end_time_s, "`t_end`");
     v.derived("n_cutoffs", static_cast<std::int64_t>(r.time_s.size()) - 1, "`K`");
   });
@@ -150,6 +159,8 @@ void describe_fragments(V& v, F& f) {
   describe_run_length(v, f.run_length);
   describe_first_damage(v, f.first_damage);
 }
+
+constexpr auto kDescribe = [](auto& v, auto& r) { describe_fragments(v, r); };
 
 void check_cracks(const io::ArtifactReader& r, const CracksRecord& c) {
   const std::size_t t = c.time_s.size();
@@ -219,12 +230,7 @@ CracksParams read_cracks_params(io::ParamReader& r) {
 void write_fragments(const std::filesystem::path& target, const FragmentsRecord& f, io::Provenance provenance,
                      const FragmentsSidecar& sidecar) {
   if (f.run_length.time_s.empty()) throw std::invalid_argument("write_fragments: /run_length has no rows");
-  provenance.schema_name = kFragmentsSchema;
-  provenance.schema_version = kFragmentsVersion;
-  io::ArtifactWriter w(target, provenance);
-  io::schema::Writer v(w);
-  describe_fragments(v, f);
-  w.commit();
+  io::schema::write_artifact(target, std::move(provenance), kFragmentsSchema, kFragmentsVersion, f, kDescribe);
   // The impact's snapshots with this artifact's fragment ids (the rows of both /particles agree).
   io::XdmfTimeSeries snapshots{"snapshots", {}, sidecar.impact, {"particles/fragment", "particles/radius_m"}};
   if (!sidecar.impact.empty())
@@ -241,9 +247,7 @@ void write_fragments(const std::filesystem::path& target, const FragmentsRecord&
 }
 
 FragmentsRecord read_fragments(const io::ArtifactReader& r) {
-  FragmentsRecord f;
-  io::schema::Reader v(r);
-  describe_fragments(v, f);
+  FragmentsRecord f = io::schema::read_record<FragmentsRecord>(r, kDescribe);
   check_positive(r, "particles/mass_kg", f.particle_mass_kg, "kg");
   check_cracks(r, f.cracks);
   check_run_length(r, f.run_length);
@@ -259,11 +263,6 @@ FragmentsRecord read_fragments(const io::ArtifactReader& r) {
   return f;
 }
 
-std::vector<io::schema::Field> fragments_fields() {
-  io::schema::Catalogue v;
-  FragmentsRecord f;
-  describe_fragments(v, f);
-  return v.fields();
-}
+std::vector<io::schema::Field> fragments_fields() { return io::schema::fields_of<FragmentsRecord>(kDescribe); }
 
 }  // namespace fragsim::stagelib

@@ -9,9 +9,6 @@
 namespace fragsim::stagelib {
 
 namespace {
-using Doubles = std::span<const double>;
-using Vec3s = std::span<const Vec3>;
-
 /// Attributes must be finite; a quantity that could not be measured is recorded as -1.
 double measured(double v) { return std::isfinite(v) ? v : -1.0; }
 
@@ -23,32 +20,22 @@ std::string snapshot_group(std::size_t k) {
 
 // ---- the schema (SPEC §4, §5.2): one function per group --------------------------------------
 
-template <class V, class Ids, class Values>
-void describe_particles(V& v, Ids& id, Values& radius_m, Values& mass_kg) {
+/// The spheres, their initial and final state and the beams' topology: what `label` reads back.
+template <class V, class Ids, class Values, class Positions, class Ends, class Flags>
+void describe_state(V& v, Ids& id, Values& radius_m, Values& mass_kg, Positions& initial_m, Positions& final_m,
+                    Positions& final_velocity_m_s, Ends& end_i, Ends& end_j, Flags& intact) {
   v.group("particles", [&] {
     v.data("id", "1", id, "N", "as in the specimen");
     v.data("radius_m", "m", radius_m, "N", "as in the specimen");
     v.data("mass_kg", "kg", mass_kg, "N", "as in the specimen");
   });
-}
-
-template <class V, class P>
-void describe_initial(V& v, P& position_m) {
   v.group("initial", [&] {
-    v.data("position_m", "m", position_m, "N", "after the realization's rotation and placement on the plate");
+    v.data("position_m", "m", initial_m, "N", "after the realization's rotation and placement on the plate");
   });
-}
-
-template <class V, class P>
-void describe_final(V& v, P& position_m, P& velocity_m_s) {
   v.group("final", [&] {
-    v.data("position_m", "m", position_m, "N", "at the end of the run");
-    v.data("velocity_m_s", "m/s", velocity_m_s, "N", "at the end of the run");
+    v.data("position_m", "m", final_m, "N", "at the end of the run");
+    v.data("velocity_m_s", "m/s", final_velocity_m_s, "N", "at the end of the run");
   });
-}
-
-template <class V, class Ends, class Flags>
-void describe_topology(V& v, Ends& end_i, Ends& end_j, Flags& intact) {
   v.group("beams", [&] {
     v.data("end_i", "1", end_i, "M", "topology: rows of `/particles`");
     v.data("end_j", "1", end_j, "M", "topology: rows of `/particles`");
@@ -170,10 +157,8 @@ template <class V, class P, class Positions, class B, class S, class Events, cla
           class A>
 void describe_impact(V& v, P& particles, Positions& initial, B& beams, S& series, Events& breaks, Snapshots& snaps,
                      Arrival& arrival, H& hertz, A& attributes) {
-  describe_particles(v, particles.id, particles.radius_m, particles.mass_kg);
-  describe_initial(v, initial);
-  describe_final(v, particles.position_m, particles.velocity_m_s);
-  describe_topology(v, beams.end_i, beams.end_j, beams.intact);
+  describe_state(v, particles.id, particles.radius_m, particles.mass_kg, initial, particles.position_m,
+                 particles.velocity_m_s, beams.end_i, beams.end_j, beams.intact);
   describe_thresholds(v, beams);
   describe_series(v, series);
   describe_breaks(v, "breaks", breaks);
@@ -183,6 +168,35 @@ void describe_impact(V& v, P& particles, Positions& initial, B& beams, S& series
   });
   describe_hertz(v, hertz);
   describe_attributes(v, attributes);
+}
+
+/// A checkpoint's /state: the spheres' state (N rows), the beams' (M rows) and the run's counters;
+/// the integrator's history is written beside it, opaque.
+template <class V, class S>
+void describe_checkpoint_state(V& v, S& s) {
+  auto& st = s.simulation;
+  auto& p = st.particles;
+  v.group("state", [&] {
+    v.data("position_m", "m", p.position_m, "N", "");
+    v.data("velocity_m_s", "m/s", p.velocity_m_s, "N", "");
+    v.data("orientation", "1", p.orientation, "N", "");
+    v.data("angular_velocity_rad_s", "rad/s", p.angular_velocity_rad_s, "N", "");
+    v.data("force_N", "N", p.force_N, "N", "");
+    v.data("torque_N_m", "N*m", p.torque_N_m, "N", "");
+    v.data("intact", "1", st.intact, "M", "");
+    v.data("arrival_time_s", "s", s.arrival_time_s, "N", "");
+    v.attr("time_s", st.time_s, "");
+    v.attr("step_index", st.step_index, "");
+    v.attr("dissipated_J", st.dissipated_J, "");
+    v.attr("dissipated_power_W", st.dissipated_power_W, "");
+    v.attr("beam_nonconservative_work_J", st.beam_nonconservative_work_J, "");
+    v.attr("beam_nonconservative_power_W", st.beam_nonconservative_power_W, "");
+    v.attr("forces_current", st.forces_current, "");
+    v.attr("first_contact_time_s", s.first_contact_time_s, "");
+    v.attr("released_J", s.released_J, "");
+    v.attr("break_contact_J", s.break_contact_J, "");
+    v.attr("breaks_counted", s.breaks_counted, "");
+  });
 }
 
 void check_break_modes(const io::ArtifactReader& r, const std::string& group, const std::vector<BreakEvent>& b) {
@@ -260,10 +274,8 @@ std::vector<double> ImpactOutcome::snapshot_time_s() const {
 ImpactOutcome read_impact_outcome(const io::ArtifactReader& r) {
   ImpactOutcome o;
   io::schema::Reader v(r);
-  describe_particles(v, o.id, o.radius_m, o.mass_kg);
-  describe_initial(v, o.initial_position_m);
-  describe_final(v, o.final_position_m, o.final_velocity_m_s);
-  describe_topology(v, o.end_i, o.end_j, o.intact);
+  describe_state(v, o.id, o.radius_m, o.mass_kg, o.initial_position_m, o.final_position_m, o.final_velocity_m_s,
+                 o.end_i, o.end_j, o.intact);
   const std::size_t n = o.id.size(), m = o.end_i.size();
   // Physical ranges: the labelling indexes particles by the beams' ends.
   check_particle_ids(r, "particles/id", o.id);
@@ -300,37 +312,18 @@ void write_impact_checkpoint(const std::filesystem::path& target, const scenes::
   provenance.schema_name = kImpactCheckpointSchema;
   provenance.schema_version = kImpactCheckpointVersion;
   io::ArtifactWriter w(target, provenance);
-  const SimulationState& st = s.simulation;
-  const ParticleStore& p = st.particles;
-  w.write("state/position_m", Vec3s(p.position_m), "m");
-  w.write("state/velocity_m_s", Vec3s(p.velocity_m_s), "m/s");
-  w.write("state/orientation", std::span<const Quat>(p.orientation), "1");
-  w.write("state/angular_velocity_rad_s", Vec3s(p.angular_velocity_rad_s), "rad/s");
-  w.write("state/force_N", Vec3s(p.force_N), "N");
-  w.write("state/torque_N_m", Vec3s(p.torque_N_m), "N*m");
-  w.write("state/intact", std::span<const std::uint8_t>(st.intact), "1");
-  w.write("state/arrival_time_s", Doubles(s.arrival_time_s), "s");
+  io::schema::Writer v(w);
+  describe_checkpoint_state(v, s);
   // The integrator's history, opaque: each array under state/integrator/, listed with its width
   // and units in one attribute so that the reader needs no knowledge of the integrator.
   std::string listing;
-  for (const IntegratorState::Rows& a : st.integrator.arrays) {
-    w.write_rows("state/integrator/" + a.name, Doubles(a.values), static_cast<std::size_t>(a.width), a.units);
+  for (const IntegratorState::Rows& a : s.simulation.integrator.arrays) {
+    w.write_rows("state/integrator/" + a.name, std::span<const double>(a.values), static_cast<std::size_t>(a.width),
+                 a.units);
     listing += (listing.empty() ? "" : ";") + a.name + ":" + std::to_string(a.width) + ":" + a.units;
   }
   w.set_attribute("state", "integrator_arrays", listing);
-  w.set_attribute("state", "time_s", st.time_s);
-  w.set_attribute("state", "step_index", st.step_index);
-  w.set_attribute("state", "dissipated_J", st.dissipated_J);
-  w.set_attribute("state", "dissipated_power_W", st.dissipated_power_W);
-  w.set_attribute("state", "beam_nonconservative_work_J", st.beam_nonconservative_work_J);
-  w.set_attribute("state", "beam_nonconservative_power_W", st.beam_nonconservative_power_W);
-  w.set_attribute("state", "forces_current", static_cast<std::int64_t>(st.forces_current));
-  w.set_attribute("state", "first_contact_time_s", s.first_contact_time_s);
-  w.set_attribute("state", "released_J", s.released_J);
-  w.set_attribute("state", "break_contact_J", s.break_contact_J);
-  w.set_attribute("state", "breaks_counted", s.breaks_counted);
-  io::schema::Writer v(w);
-  describe_breaks(v, "state/breaks", st.breaks);
+  describe_breaks(v, "state/breaks", s.simulation.breaks);
   describe_series(v, s.series);
   describe_snapshots(v, s.snapshots);
   w.commit();
@@ -341,16 +334,11 @@ scenes::ImpactRunState read_impact_checkpoint(const io::ArtifactReader& r, const
   scenes::ImpactRunState s;
   SimulationState& st = s.simulation;
   st.particles = spheres;  // ids, radii, masses, inertia, mobility: fixed by the specimen
-  ParticleStore& p = st.particles;
   const std::size_t n = spheres.size();
-  p.position_m = r.read_vec3("state/position_m", "m", n);
-  p.velocity_m_s = r.read_vec3("state/velocity_m_s", "m/s", n);
-  p.orientation = r.read_quat("state/orientation", "1", n);
-  p.angular_velocity_rad_s = r.read_vec3("state/angular_velocity_rad_s", "rad/s", n);
-  p.force_N = r.read_vec3("state/force_N", "N", n);
-  p.torque_N_m = r.read_vec3("state/torque_N_m", "N*m", n);
-  st.intact = r.read<std::uint8_t>("state/intact", "1", m);
-  s.arrival_time_s = r.read<double>("state/arrival_time_s", "s", n);
+  io::schema::Reader v(r);
+  v.size("N", n);
+  v.size("M", m);
+  describe_checkpoint_state(v, s);
   const std::string listing = r.string_attribute("state", "integrator_arrays");
   for (std::size_t start = 0; start < listing.size();) {  // "name:width:units;..."
     const std::size_t end = std::min(listing.find(';', start), listing.size());
@@ -365,24 +353,25 @@ scenes::ImpactRunState read_impact_checkpoint(const io::ArtifactReader& r, const
     st.integrator.arrays.push_back(std::move(a));
     start = end + 1;
   }
-  st.time_s = r.double_attribute("state", "time_s");
-  st.step_index = r.int_attribute("state", "step_index");
-  st.dissipated_J = r.double_attribute("state", "dissipated_J");
-  st.dissipated_power_W = r.double_attribute("state", "dissipated_power_W");
-  st.beam_nonconservative_work_J = r.double_attribute("state", "beam_nonconservative_work_J");
-  st.beam_nonconservative_power_W = r.double_attribute("state", "beam_nonconservative_power_W");
-  st.forces_current = r.int_attribute("state", "forces_current") != 0;
-  s.first_contact_time_s = r.double_attribute("state", "first_contact_time_s");
-  s.released_J = r.double_attribute("state", "released_J");
-  s.break_contact_J = r.double_attribute("state", "break_contact_J");
-  s.breaks_counted = static_cast<std::size_t>(r.int_attribute("state", "breaks_counted"));
-  io::schema::Reader v(r);
-  v.size("N", n);
   describe_breaks(v, "state/breaks", st.breaks);
   check_break_modes(r, "state/breaks", st.breaks);
   describe_series(v, s.series);
   describe_snapshots(v, s.snapshots);
   return s;
+}
+
+ImpactAttributes read_impact_attributes(const io::ArtifactReader& r) {
+  ImpactAttributes a;
+  io::schema::Reader v(r);
+  describe_attributes(v, a);
+  return a;
+}
+
+scenes::ImpactSeries read_impact_series(const io::ArtifactReader& r) {
+  scenes::ImpactSeries series;
+  io::schema::Reader v(r);
+  describe_series(v, series);
+  return series;
 }
 
 std::vector<io::schema::Field> impact_fields() {

@@ -62,6 +62,10 @@ struct ImpactOutcome {
 /// break events of broken beams).
 ImpactOutcome read_impact_outcome(const io::ArtifactReader& impact);
 
+/// The root attributes and the /series of an impact artifact, with the reader's checks.
+ImpactAttributes read_impact_attributes(const io::ArtifactReader& impact);
+scenes::ImpactSeries read_impact_series(const io::ArtifactReader& impact);
+
 /// A checkpoint of a run in progress (atomic, like every artifact).
 void write_impact_checkpoint(const std::filesystem::path& target, const scenes::ImpactRunState& state,
                              io::Provenance provenance);

@@ -2,9 +2,13 @@
 
 #include <stdexcept>
 
+#include "fragsim/stagelib/calibration_artifact.hpp"
 #include "fragsim/stagelib/fit_artifact.hpp"
 #include "fragsim/stagelib/fragments_artifact.hpp"
 #include "fragsim/stagelib/impact_artifacts.hpp"
+#include "fragsim/stagelib/specimen_artifacts.hpp"
+#include "fragsim/stagelib/survey_artifact.hpp"
+#include "fragsim/stagelib/tradeoff_artifact.hpp"
 
 namespace fragsim::stagelib {
 
@@ -41,9 +45,14 @@ std::string end_marker(const std::string& name) { return "<!-- fragsim-schema " 
 }  // namespace
 
 std::vector<SchemaTable> schema_tables() {
-  return {{kImpactSchema, kImpactVersion, impact_fields()},
+  return {{kAgglomerateSchema, kAgglomerateVersion, agglomerate_fields()},
+          {kSpecimenSchema, kSpecimenVersion, specimen_fields()},
+          {kCalibrationSchema, kCalibrationVersion, calibration_fields()},
+          {kSurveySchema, kSurveyVersion, survey_fields()},
+          {kImpactSchema, kImpactVersion, impact_fields()},
           {kFragmentsSchema, kFragmentsVersion, fragments_fields()},
-          {kFitSchema, kFitVersion, fit_fields()}};
+          {kFitSchema, kFitVersion, fit_fields()},
+          {kTradeoffSchema, kTradeoffVersion, tradeoff_fields()}};
 }
 
 std::string schema_markdown(const SchemaTable& t) {

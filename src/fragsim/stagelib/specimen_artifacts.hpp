@@ -1,10 +1,12 @@
-// Schemas of the agglomerate (pack) and specimen (bond) artifacts; layout in docs/artifacts.md.
+// Schemas of the agglomerate (pack) and specimen (bond) artifacts; layout in docs/artifacts.md,
+// whose tables fragsim-schema generates from the schema functions in specimen_artifacts.cpp.
 #pragma once
 
 #include <filesystem>
 
 #include "fragsim/engine/lattice.hpp"
 #include "fragsim/io/artifact.hpp"
+#include "fragsim/io/schema.hpp"
 #include "fragsim/specimen/bonding.hpp"
 #include "fragsim/specimen/packing.hpp"
 
@@ -45,5 +47,9 @@ void write_specimen(const std::filesystem::path& target, const BondedSpecimen& s
 /// Also checks the physical ranges: radii, masses, thresholds > 0, rotation thresholds < pi,
 /// unit orientations and rest frames, centres inside the recorded shape. Not the content hash.
 BondedSpecimen read_specimen(const io::ArtifactReader& reader);
+
+/// The fields of fragsim.agglomerate and fragsim.specimen, for fragsim-schema.
+std::vector<io::schema::Field> agglomerate_fields();
+std::vector<io::schema::Field> specimen_fields();
 
 }  // namespace fragsim::stagelib

@@ -6,12 +6,11 @@
 #include <sstream>
 
 #include "fragsim/stagelib/fragments_artifact.hpp"
+#include "fragsim/stagelib/impact_artifacts.hpp"
+#include "fragsim/stagelib/schema_groups.hpp"
+#include "fragsim/stagelib/survey_artifact.hpp"
 
 namespace fragsim::stagelib {
-
-namespace {
-using Doubles = std::span<const double>;
-}
 
 RunCost read_run_cost(const std::filesystem::path& artifact, std::int64_t total_steps) {
   const std::filesystem::path file = artifact.string() + ".cost";
@@ -48,29 +47,29 @@ RunCost read_run_cost(const std::filesystem::path& artifact, std::int64_t total_
 }
 
 ElasticRunRecord read_elastic_run(const io::ArtifactReader& r) {
-  ElasticRunRecord e;
-  if (const std::int64_t broken = r.int_attribute("/", "n_broken"); broken != 0)
-    throw io::ArtifactError(r.path().string() + ": " + std::to_string(broken) +
+  const ImpactAttributes a = read_impact_attributes(r);
+  if (a.n_broken != 0)
+    throw io::ArtifactError(r.path().string() + ": " + std::to_string(a.n_broken) +
                             " beams broke: not the elastic scene (impact.scene.breaking = false)");
-  e.integrator = r.string_attribute("/", "integrator");
-  e.dt_s = r.double_attribute("/", "dt_s");
-  e.dt_critical_s = r.double_attribute("/", "dt_critical_s");
-  e.end_time_s = r.double_attribute("/", "end_time_s");
-  e.steps = r.int_attribute("/", "steps");
-  e.diameter_m = r.double_attribute("/", "specimen_diameter_m");
-  e.contact_time_s = r.double_attribute("/", "contact_time_s");
-  if (!(e.contact_time_s > 0.0))
-    throw io::ArtifactError(r.path().string() + ": attribute 'contact_time_s' of '/' is " + std::to_string(e.contact_time_s) +
+  if (!(a.contact_time_s > 0.0))
+    throw io::ArtifactError(r.path().string() + ": attribute 'contact_time_s' of '/' is " + std::to_string(a.contact_time_s) +
                             ": the run ended before the contact did");
-  e.energy_balance_error = r.double_attribute("/", "energy_balance_max_rel_error");
-  e.time_s = r.read<double>("series/time_s", "s");
-  const std::size_t n = e.time_s.size();
-  e.plate_force_N = r.read<double>("series/plate_force_N", "N", n);
-  e.center_of_mass_z_m = r.read<double>("series/center_of_mass_z_m", "m", n);
-  const std::vector<double> beams = r.read<double>("series/beam_elastic_J", "J", n);
-  const std::vector<double> contacts = r.read<double>("series/contact_elastic_J", "J", n);
-  e.elastic_J.resize(n);
-  for (std::size_t k = 0; k < n; ++k) e.elastic_J[k] = beams[k] + contacts[k];
+  ElasticRunRecord e;
+  e.integrator = a.integrator;
+  e.dt_s = a.dt_s;
+  e.dt_critical_s = a.dt_critical_s;
+  e.end_time_s = a.end_time_s;
+  e.steps = a.steps;
+  e.diameter_m = a.specimen_diameter_m;
+  e.contact_time_s = a.contact_time_s;
+  e.energy_balance_error = a.energy_balance_max_rel_error;
+  const scenes::ImpactSeries series = read_impact_series(r);
+  e.time_s = series.time_s;
+  e.plate_force_N = series.plate_force_N;
+  e.center_of_mass_z_m = series.center_of_mass_z_m;
+  e.elastic_J.resize(e.time_s.size());
+  for (std::size_t k = 0; k < e.time_s.size(); ++k)
+    e.elastic_J[k] = series.beam_elastic_J[k] + series.contact_elastic_J[k];
   e.cost = read_run_cost(r.path(), e.steps);
   return e;
 }
@@ -83,220 +82,262 @@ EnsembleRunRecord ensemble_run(const FragmentsRecord& f, const io::ArtifactReade
   e.fragments = static_cast<double>(f.n_fragments);
   e.mass_fractions = f.mass_fraction;
   e.particles = static_cast<std::int64_t>(f.particle_id.size());
-  e.dt_s = impact.double_attribute("/", "dt_s");
-  e.end_time_s = impact.double_attribute("/", "end_time_s");
-  e.dissipated_fraction = impact.double_attribute("/", "dissipated_J") / impact.double_attribute("/", "initial_kinetic_J");
-  e.cost = read_run_cost(impact.path(), impact.int_attribute("/", "steps"));
+  const ImpactAttributes a = read_impact_attributes(impact);
+  e.dt_s = a.dt_s;
+  e.end_time_s = a.end_time_s;
+  e.dissipated_fraction = a.dissipated_J / a.initial_kinetic_J;
+  e.cost = read_run_cost(impact.path(), a.steps);
   return e;
 }
 
 TensileRunRecord read_tensile_run(const io::ArtifactReader& r) {
-  const std::vector<double> rate = r.read<double>("rates/strain_rate_1_s", "1/s");
-  if (rate.size() != 1)
-    throw io::ArtifactError(r.path().string() + ": " + std::to_string(rate.size()) +
+  const std::vector<SurveyRate> rates = read_survey_rates(r);
+  if (rates.size() != 1)
+    throw io::ArtifactError(r.path().string() + ": " + std::to_string(rates.size()) +
                             " strain rates; the map reads survey runs of one rate each");
+  const SurveyRate& x = rates[0];
   TensileRunRecord t;
-  t.strain_rate_1_s = rate[0];
-  t.youngs_modulus_Pa = r.read<double>("rates/youngs_modulus_Pa", "Pa", 1)[0];
-  t.poisson_ratio = r.read<double>("rates/poisson_ratio", "1", 1)[0];
-  t.strength_Pa = r.read<double>("rates/strength_Pa", "Pa", 1)[0];
-  t.failure_strain = r.read<double>("rates/failure_strain", "1", 1)[0];
-  t.dt_s = r.read<double>("rates/dt_s", "s", 1)[0];
-  t.steps = r.read<std::int64_t>("rates/steps", "1", 1)[0];
-  t.failed = r.read<std::int64_t>("rates/failed", "1", 1)[0] != 0;
+  t.strain_rate_1_s = x.strain_rate_1_s;
+  t.youngs_modulus_Pa = x.youngs_modulus_Pa;
+  t.poisson_ratio = x.poisson_ratio;
+  t.strength_Pa = x.strength_Pa;
+  t.failure_strain = x.failure_strain;
+  t.dt_s = x.dt_s;
+  t.steps = x.steps;
+  t.failed = x.failed;
   t.cost = read_run_cost(r.path(), t.steps);
   return t;
 }
 
-void write_tradeoff(const std::filesystem::path& target, const TradeoffRecord& t, io::Provenance provenance) {
-  provenance.schema_name = kTradeoffSchema;
-  provenance.schema_version = kTradeoffVersion;
-  io::ArtifactWriter w(target, provenance);
-  const auto column = [&](const std::string& name, const auto& rows, auto field, std::string_view units) {
-    std::vector<double> v;
-    for (const auto& row : rows) v.push_back(static_cast<double>(field(row)));
-    w.write(name, Doubles(v), units);
-  };
-  // /elastic: one row per (integrator, dt fraction)
-  {
-    std::vector<std::int64_t> integrator;
-    std::vector<std::uint8_t> pareto;
-    for (const ElasticRowRecord& r : t.elastic) integrator.push_back(r.integrator), pareto.push_back(r.pareto);
-    w.write("elastic/integrator", std::span<const std::int64_t>(integrator), "1");
-    w.write("elastic/pareto", std::span<const std::uint8_t>(pareto), "1");
-    const auto& e = t.elastic;
-    using R = ElasticRowRecord;
-    column("elastic/dt_fraction", e, [](const R& r) { return r.dt_fraction; }, "1");
-    column("elastic/dt_s", e, [](const R& r) { return r.dt_s; }, "s");
-    column("elastic/cpu_s", e, [](const R& r) { return r.cpu_s; }, "s");  // recording left out
-    column("elastic/wall_s", e, [](const R& r) { return r.wall_s; }, "s");
-    column("elastic/simulated_s", e, [](const R& r) { return r.simulated_s; }, "s");
-    column("elastic/force_rms_error", e, [](const R& r) { return r.force_rms; }, "1");
-    column("elastic/com_max_error_D", e, [](const R& r) { return r.com_max_D; }, "1");
-    column("elastic/contact_time_error", e, [](const R& r) { return r.contact_time; }, "1");
-    column("elastic/peak_elastic_error", e, [](const R& r) { return r.peak_elastic; }, "1");
-    column("elastic/energy_balance_error", e, [](const R& r) { return r.energy_balance; }, "1");
-    w.set_attribute("elastic", "integrators", "0 verlet, 1 gear_pc6");
-    w.set_attribute("elastic", "speed_m_s", t.elastic_speed_m_s);
-    w.set_attribute("elastic", "reference_dt_s", t.reference_dt_s);
-    w.set_attribute("elastic", "reference_cpu_s", t.reference_cpu_s);
-    w.set_attribute("elastic", "floor_force_rms_error", t.floor_force_rms);
-    w.set_attribute("elastic", "floor_com_max_error_D", t.floor_com_max_D);
-    w.set_attribute("elastic", "floor_contact_time_error", t.floor_contact_time);
-    w.set_attribute("elastic", "floor_peak_elastic_error", t.floor_peak_elastic);
-  }
-  const auto mean_se = [&](const std::string& group, const std::string& name, const auto& rows, auto field,
-                           std::string_view units) {
-    column(group + "/" + name + "_mean", rows, [&](const auto& r) { return field(r).mean; }, units);
-    column(group + "/" + name + "_se", rows, [&](const auto& r) { return field(r).se; }, units);
-  };
-  // /ensemble: one row per (knob, value), the reference first
-  {
-    const auto& e = t.ensemble;
-    using R = EnsembleRowRecord;
-    std::vector<std::int64_t> knob, realizations;
-    for (const R& r : e) knob.push_back(r.knob), realizations.push_back(r.realizations);
-    w.write("ensemble/knob", std::span<const std::int64_t>(knob), "1");
-    w.write("ensemble/realizations", std::span<const std::int64_t>(realizations), "1");
-    column("ensemble/value", e, [](const R& r) { return r.value; }, "1");
-    column("ensemble/cpu_s_per_impact", e, [](const R& r) { return r.cpu_s_per_impact; }, "s");
-    column("ensemble/wall_s_per_impact", e, [](const R& r) { return r.wall_s_per_impact; }, "s");
-    column("ensemble/cpu_s_per_simulated_us", e, [](const R& r) { return r.cpu_s_per_simulated_us; }, "s");
-    mean_se("ensemble", "largest", e, [](const R& r) { return r.largest; }, "1");
-    mean_se("ensemble", "broken_fraction", e, [](const R& r) { return r.broken_fraction; }, "1");
-    mean_se("ensemble", "fragments", e, [](const R& r) { return r.fragments; }, "1");
-    mean_se("ensemble", "dissipated_fraction", e, [](const R& r) { return r.dissipated_fraction; }, "1");
-    column("ensemble/z_largest", e, [](const R& r) { return r.z_largest; }, "1");
-    column("ensemble/z_broken_fraction", e, [](const R& r) { return r.z_broken_fraction; }, "1");
-    column("ensemble/z_fragments", e, [](const R& r) { return r.z_fragments; }, "1");
-    column("ensemble/z_dissipated_fraction", e, [](const R& r) { return r.z_dissipated_fraction; }, "1");
-    column("ensemble/histogram_distance", e, [](const R& r) { return r.histogram_distance; }, "1");
-    column("ensemble/max_abs_z", e, [](const R& r) { return r.max_abs_z; }, "1");
-    std::string names;
-    for (const std::string& n : t.knob_names) names += (names.empty() ? "" : ",") + n;
-    w.set_attribute("ensemble", "knob_names", names);
-    w.set_attribute("ensemble", "speed_m_s", t.ensemble_speed_m_s);
-    w.set_attribute("ensemble", "significance", t.significance);
-    w.set_attribute("ensemble", "bins_per_decade", static_cast<std::int64_t>(t.bins_per_decade));
-    w.set_attribute("ensemble", "histogram_m_min", t.histogram_m_min);
-  }
-  // /realizations: the reference ensemble's first n realizations
-  {
-    const auto& e = t.realizations;
-    using R = RealizationRowRecord;
-    std::vector<std::int64_t> n;
-    for (const R& r : e) n.push_back(r.realizations);
-    w.write("realizations/count", std::span<const std::int64_t>(n), "1");
-    column("realizations/cpu_s", e, [](const R& r) { return r.cpu_s; }, "s");
-    mean_se("realizations", "largest", e, [](const R& r) { return r.largest; }, "1");
-    mean_se("realizations", "broken_fraction", e, [](const R& r) { return r.broken_fraction; }, "1");
-    mean_se("realizations", "fragments", e, [](const R& r) { return r.fragments; }, "1");
-    mean_se("realizations", "dissipated_fraction", e, [](const R& r) { return r.dissipated_fraction; }, "1");
-    w.set_attribute("realizations", "largest_realizations_for_se_0.01", t.largest_realizations_se_001);
-    w.set_attribute("realizations", "largest_realizations_for_se_0.02", t.largest_realizations_se_002);
-  }
-  // /tensile: the calibration's tensile test, one row per (knob, value), against /tensile's reference
-  {
-    const auto& e = t.tensile;
-    using R = TensileRowRecord;
-    std::vector<std::int64_t> knob, steps, failed;
-    for (const R& r : e) knob.push_back(r.knob), steps.push_back(r.run.steps), failed.push_back(r.run.failed);
-    w.write("tensile/knob", std::span<const std::int64_t>(knob), "1");
-    w.write("tensile/steps", std::span<const std::int64_t>(steps), "1");
-    w.write("tensile/failed", std::span<const std::int64_t>(failed), "1");
-    column("tensile/value", e, [](const R& r) { return r.value; }, "1");
-    column("tensile/strain_rate_1_s", e, [](const R& r) { return r.run.strain_rate_1_s; }, "1/s");
-    column("tensile/dt_s", e, [](const R& r) { return r.run.dt_s; }, "s");
-    column("tensile/cpu_s", e, [](const R& r) { return r.run.cost.cpu_s; }, "s");
-    column("tensile/wall_s", e, [](const R& r) { return r.run.cost.wall_s; }, "s");
-    column("tensile/youngs_modulus_Pa", e, [](const R& r) { return r.run.youngs_modulus_Pa; }, "Pa");
-    column("tensile/poisson_ratio", e, [](const R& r) { return r.run.poisson_ratio; }, "1");
-    column("tensile/strength_Pa", e, [](const R& r) { return r.run.strength_Pa; }, "Pa");
-    column("tensile/failure_strain", e, [](const R& r) { return r.run.failure_strain; }, "1");
-    column("tensile/youngs_modulus_error", e, [](const R& r) { return r.youngs_modulus_error; }, "1");
-    column("tensile/poisson_ratio_error", e, [](const R& r) { return r.poisson_ratio_error; }, "1");
-    column("tensile/strength_error", e, [](const R& r) { return r.strength_error; }, "1");
-    column("tensile/failure_strain_error", e, [](const R& r) { return r.failure_strain_error; }, "1");
-    const TensileRunRecord& ref = t.tensile_reference;
-    w.set_attribute("tensile", "knobs", "0 strain_rate_1_s, 1 mass_scale");
-    w.set_attribute("tensile", "reference_strain_rate_1_s", ref.strain_rate_1_s);
-    w.set_attribute("tensile", "reference_mass_scale", t.tensile_reference_mass_scale);
-    w.set_attribute("tensile", "reference_cpu_s", ref.cost.cpu_s);
-    w.set_attribute("tensile", "reference_youngs_modulus_Pa", ref.youngs_modulus_Pa);
-    w.set_attribute("tensile", "reference_poisson_ratio", ref.poisson_ratio);
-    w.set_attribute("tensile", "reference_strength_Pa", ref.strength_Pa);
-    w.set_attribute("tensile", "reference_failure_strain", ref.failure_strain);
-  }
-  // /scan: v_th per subset of realizations; /scan/speeds: m_1 and tau per (subset, speed);
-  // /scan/needed: realizations per speed for a target standard error
-  {
-    using R = ScanRowRecord;
-    const auto& e = t.scan;
-    std::vector<std::int64_t> n;
-    std::string status;
-    for (const R& r : e) n.push_back(r.realizations), status += (status.empty() ? "" : ",") + r.vth_status;
-    w.write("scan/realizations", std::span<const std::int64_t>(n), "1");
-    column("scan/cpu_s", e, [](const R& r) { return r.cpu_s; }, "s");
-    column("scan/vth_m_s", e, [](const R& r) { return r.vth_m_s; }, "m/s");
-    column("scan/vth_boot_lo_m_s", e, [](const R& r) { return r.vth_boot_lo_m_s; }, "m/s");
-    column("scan/vth_boot_hi_m_s", e, [](const R& r) { return r.vth_boot_hi_m_s; }, "m/s");
-    column("scan/vth_boot_se_m_s", e, [](const R& r) { return r.vth_boot_se_m_s; }, "m/s");
-    w.set_attribute("scan", "vth_status", status);
-    w.set_attribute("scan", "tau_speed_m_s", t.scan_tau_speed_m_s);
-    using S = ScanSpeedRecord;
-    const auto& sp = t.scan_speeds;
-    std::vector<std::int64_t> sn;
-    std::string tau_status;
-    for (const S& r : sp) sn.push_back(r.realizations), tau_status += (tau_status.empty() ? "" : ",") + r.tau_status;
-    w.write("scan/speeds/realizations", std::span<const std::int64_t>(sn), "1");
-    column("scan/speeds/speed_m_s", sp, [](const S& r) { return r.speed_m_s; }, "m/s");
-    mean_se("scan/speeds", "largest", sp, [](const S& r) { return r.largest; }, "1");
-    column("scan/speeds/tau", sp, [](const S& r) { return r.tau; }, "1");
-    column("scan/speeds/tau_boot_se", sp, [](const S& r) { return r.tau_boot_se; }, "1");
-    w.set_attribute("scan/speeds", "tau_status", tau_status);
-    using N = RealizationsNeededRecord;
-    const auto& need = t.realizations_needed;
-    std::string quantity;
-    std::vector<std::int64_t> count;
-    for (const N& r : need) quantity += (quantity.empty() ? "" : ",") + r.quantity, count.push_back(r.realizations);
-    w.write("scan/needed/realizations", std::span<const std::int64_t>(count), "1");
-    column("scan/needed/target_se", need, [](const N& r) { return r.target; }, "1");
-    w.set_attribute("scan/needed", "quantity", quantity);
-  }
-  // /resolution: one row per resolution, the scale's own first
-  {
-    using R = ResolutionRowRecord;
-    const auto& e = t.resolution;
-    std::vector<std::int64_t> particles, realizations;
-    for (const R& r : e) particles.push_back(r.particles), realizations.push_back(r.realizations);
-    w.write("resolution/particles", std::span<const std::int64_t>(particles), "1");
-    w.write("resolution/realizations", std::span<const std::int64_t>(realizations), "1");
-    column("resolution/elements_across", e, [](const R& r) { return r.elements_across; }, "1");
-    column("resolution/cpu_s_per_impact", e, [](const R& r) { return r.cpu_s_per_impact; }, "s");
-    column("resolution/calibration_cpu_s", e, [](const R& r) { return r.calibration_cpu_s; }, "s");
-    column("resolution/beam_youngs_modulus_Pa", e, [](const R& r) { return r.beam_youngs_modulus_Pa; }, "Pa");
-    column("resolution/beam_diameter_m", e, [](const R& r) { return r.beam_diameter_m; }, "m");
-    column("resolution/strain_threshold_scale", e, [](const R& r) { return r.strain_threshold_scale; }, "1");
-    column("resolution/rotation_threshold_scale_rad", e, [](const R& r) { return r.rotation_threshold_scale_rad; }, "rad");
-    column("resolution/calibrated_youngs_modulus_Pa", e, [](const R& r) { return r.calibrated_youngs_modulus_Pa; }, "Pa");
-    column("resolution/calibrated_poisson_ratio", e, [](const R& r) { return r.calibrated_poisson_ratio; }, "1");
-    column("resolution/calibrated_strength_Pa", e, [](const R& r) { return r.calibrated_strength_Pa; }, "Pa");
-    column("resolution/calibrated_failure_strain", e, [](const R& r) { return r.calibrated_failure_strain; }, "1");
-    column("resolution/fixed_micro_youngs_modulus_Pa", e, [](const R& r) { return r.fixed_micro.youngs_modulus_Pa; }, "Pa");
-    column("resolution/fixed_micro_poisson_ratio", e, [](const R& r) { return r.fixed_micro.poisson_ratio; }, "1");
-    column("resolution/fixed_micro_strength_Pa", e, [](const R& r) { return r.fixed_micro.strength_Pa; }, "Pa");
-    column("resolution/fixed_micro_failure_strain", e, [](const R& r) { return r.fixed_micro.failure_strain; }, "1");
-    mean_se("resolution", "largest", e, [](const R& r) { return r.largest; }, "1");
-    mean_se("resolution", "broken_fraction", e, [](const R& r) { return r.broken_fraction; }, "1");
-    mean_se("resolution", "fragments", e, [](const R& r) { return r.fragments; }, "1");
-    mean_se("resolution", "dissipated_fraction", e, [](const R& r) { return r.dissipated_fraction; }, "1");
-    column("resolution/z_largest", e, [](const R& r) { return r.z_largest; }, "1");
-    column("resolution/z_broken_fraction", e, [](const R& r) { return r.z_broken_fraction; }, "1");
-    column("resolution/z_dissipated_fraction", e, [](const R& r) { return r.z_dissipated_fraction; }, "1");
-    if (!e.empty())
-      w.set_attribute("resolution", "fixed_micro_strain_rate_1_s", e.front().fixed_micro.strain_rate_1_s);
-  }
-  w.commit();
+namespace {
+// ---- the schema --------------------------------------------------------------------------------
+
+constexpr Column<ElasticRowRecord> kElasticColumns[] = {
+    {"dt_fraction", "1", &ElasticRowRecord::dt_fraction, "the step as a fraction of the integrator's critical step"},
+    {"dt_s", "s", &ElasticRowRecord::dt_s, "the step"},
+    {"cpu_s", "s", &ElasticRowRecord::cpu_s,
+     "the run's cost less its recording (`phase_recording_s`: these runs record every step, for the comparison only)"},
+    {"wall_s", "s", &ElasticRowRecord::wall_s, "the same in wall-clock seconds"},
+    {"simulated_s", "s", &ElasticRowRecord::simulated_s, "simulated time (to the end of the contact)"},
+    {"force_rms_error", "1", &ElasticRowRecord::force_rms,
+     "rms(F − F_ref) / rms(F_ref) over the run's samples, the reference interpolated"},
+    {"com_max_error_D", "1", &ElasticRowRecord::com_max_D, "max |z_com − z_com,ref| / D"},
+    {"contact_time_error", "1", &ElasticRowRecord::contact_time, "relative error of t_1%"},
+    {"peak_elastic_error", "1", &ElasticRowRecord::peak_elastic,
+     "relative error of the peak elastic energy (beams + contacts)"},
+    {"energy_balance_error", "1", &ElasticRowRecord::energy_balance, "the run's own `energy_balance_max_rel_error`"},
+};
+
+/// The four ensemble statistics, each a mean and its standard error, one row per item.
+template <class V, class Items>
+void describe_ensemble_means(V& v, Items& rows, std::string_view dim) {
+  describe_mean_se<double>(v, "largest", "1", rows, [](auto& r) -> auto& { return r.largest; }, dim, "`m_1`");
+  describe_mean_se<double>(v, "broken_fraction", "1", rows, [](auto& r) -> auto& { return r.broken_fraction; }, dim,
+                           "broken beams");
+  describe_mean_se<double>(v, "fragments", "1", rows, [](auto& r) -> auto& { return r.fragments; }, dim,
+                           "fragment count");
+  describe_mean_se<double>(v, "dissipated_fraction", "1", rows, [](auto& r) -> auto& { return r.dissipated_fraction; },
+                           dim, "dissipated energy, of E(0)");
 }
+
+/// The results of a tensile test (`project(item)`, a TensileRunRecord) as columns `<prefix><x>`.
+template <class V, class Items, class Project>
+void describe_tensile_results(V& v, const std::string& prefix, Items& rows, Project run, std::string_view dim,
+                              std::string_view doc) {
+  v.template column<double>(prefix + "youngs_modulus_Pa", "Pa", rows,
+                            [&](auto& r) -> auto& { return run(r).youngs_modulus_Pa; }, dim, doc);
+  v.template column<double>(prefix + "poisson_ratio", "1", rows, [&](auto& r) -> auto& { return run(r).poisson_ratio; },
+                            dim, "");
+  v.template column<double>(prefix + "strength_Pa", "Pa", rows, [&](auto& r) -> auto& { return run(r).strength_Pa; },
+                            dim, "");
+  v.template column<double>(prefix + "failure_strain", "1", rows,
+                            [&](auto& r) -> auto& { return run(r).failure_strain; }, dim, "");
+}
+
+template <class V, class R>
+void describe_elastic(V& v, R& t) {
+  auto& e = t.elastic;
+  v.template column<std::int64_t>("integrator", "1", e, [](auto& r) -> auto& { return r.integrator; }, "E",
+                                  "one row per (integrator, dt fraction): 0 Verlet, 1 Gear PC6");
+  v.template column<std::uint8_t>("pareto", "1", e, [](auto& r) -> auto& { return r.pareto; }, "E",
+                                  "1 on the Pareto front of (CPU s per simulated µs, force error) among the runs "
+                                  "above the floor");
+  describe_columns(v, e, kElasticColumns, "E");
+  v.derived("integrators", std::string("0 verlet, 1 gear_pc6"), "the legend of `integrator`");
+  v.attr("speed_m_s", t.elastic_speed_m_s, "");
+  v.attr("reference_dt_s", t.reference_dt_s, "the finer reference run's");
+  v.attr("reference_cpu_s", t.reference_cpu_s, "");
+  v.attr("floor_force_rms_error", t.floor_force_rms,
+         "the finer reference run against the extrapolation: the resolution of every error above");
+  v.attr("floor_com_max_error_D", t.floor_com_max_D, "");
+  v.attr("floor_contact_time_error", t.floor_contact_time, "");
+  v.attr("floor_peak_elastic_error", t.floor_peak_elastic, "");
+}
+
+constexpr Column<EnsembleRowRecord> kEnsembleColumns[] = {
+    {"value", "1", &EnsembleRowRecord::value, "the knob's value (the reference: 0)"},
+    {"cpu_s_per_impact", "s", &EnsembleRowRecord::cpu_s_per_impact, "means over the setting's impacts"},
+    {"wall_s_per_impact", "s", &EnsembleRowRecord::wall_s_per_impact, ""},
+    {"cpu_s_per_simulated_us", "s", &EnsembleRowRecord::cpu_s_per_simulated_us, ""},
+    {"z_largest", "1", &EnsembleRowRecord::z_largest, "(mean − reference mean) / sqrt(se² + se_ref²)"},
+    {"z_broken_fraction", "1", &EnsembleRowRecord::z_broken_fraction, ""},
+    {"z_fragments", "1", &EnsembleRowRecord::z_fragments, ""},
+    {"z_dissipated_fraction", "1", &EnsembleRowRecord::z_dissipated_fraction, ""},
+    {"histogram_distance", "1", &EnsembleRowRecord::histogram_distance,
+     "rms over mass bins (`@bins_per_decade` from `@histogram_m_min` = one sphere) of the per-bin z of the fragment "
+     "counts"},
+    {"max_abs_z", "1", &EnsembleRowRecord::max_abs_z, "the largest |z|"},
+};
+
+template <class V, class R>
+void describe_ensemble(V& v, R& t) {
+  auto& e = t.ensemble;
+  v.template column<std::int64_t>("knob", "1", e, [](auto& r) -> auto& { return r.knob; }, "K",
+                                  "one row per (knob, value), row 0 the reference; `@knob_names` names the knobs");
+  v.template column<std::int64_t>("realizations", "1", e, [](auto& r) -> auto& { return r.realizations; }, "K", "");
+  describe_columns(v, e, kEnsembleColumns, "K");
+  describe_ensemble_means(v, e, "K");
+  v.text_column("knob_names", t.knob_names, [](auto& n) -> auto& { return n; }, "", "comma-separated");
+  v.attr("speed_m_s", t.ensemble_speed_m_s, "");
+  v.attr("significance", t.significance, "");
+  v.attr("bins_per_decade", t.bins_per_decade, "");
+  v.attr("histogram_m_min", t.histogram_m_min, "");
+}
+
+template <class V, class R>
+void describe_tensile(V& v, R& t) {
+  auto& e = t.tensile;
+  v.template column<std::int64_t>("knob", "1", e, [](auto& r) -> auto& { return r.knob; }, "T",
+                                  "0 the strain rate (1/s, mass scale 1), 1 the mass scale (at the calibration's rate)");
+  v.template column<double>("value", "1", e, [](auto& r) -> auto& { return r.value; }, "T", "the knob's value");
+  v.template column<std::int64_t>("steps", "1", e, [](auto& r) -> auto& { return r.run.steps; }, "T", "the test as run");
+  v.template column<std::int64_t>("failed", "1", e, [](auto& r) -> auto& { return r.run.failed; }, "T",
+                                  "1: the bar broke");
+  v.template column<double>("strain_rate_1_s", "1/s", e, [](auto& r) -> auto& { return r.run.strain_rate_1_s; }, "T",
+                            "");
+  v.template column<double>("dt_s", "s", e, [](auto& r) -> auto& { return r.run.dt_s; }, "T", "");
+  v.template column<double>("cpu_s", "s", e, [](auto& r) -> auto& { return r.run.cost.cpu_s; }, "T",
+                            "the survey run's cost record");
+  v.template column<double>("wall_s", "s", e, [](auto& r) -> auto& { return r.run.cost.wall_s; }, "T", "");
+  describe_tensile_results(v, "", e, [](auto& r) -> auto& { return r.run; }, "T",
+                           "the test's results (the survey stage's)");
+  v.template column<double>("youngs_modulus_error", "1", e, [](auto& r) -> auto& { return r.youngs_modulus_error; },
+                            "T", "|x − x_ref| / x_ref");
+  v.template column<double>("poisson_ratio_error", "1", e, [](auto& r) -> auto& { return r.poisson_ratio_error; }, "T",
+                            "|ν − ν_ref|");
+  v.template column<double>("strength_error", "1", e, [](auto& r) -> auto& { return r.strength_error; }, "T",
+                            "|x − x_ref| / x_ref");
+  v.template column<double>("failure_strain_error", "1", e, [](auto& r) -> auto& { return r.failure_strain_error; },
+                            "T", "|x − x_ref| / x_ref");
+  auto& ref = t.tensile_reference;
+  v.derived("knobs", std::string("0 strain_rate_1_s, 1 mass_scale"), "the legend of `knob`");
+  v.attr("reference_strain_rate_1_s", ref.strain_rate_1_s, "the reference test (the slowest rate, mass scale 1)");
+  v.attr("reference_mass_scale", t.tensile_reference_mass_scale, "");
+  v.attr("reference_cpu_s", ref.cost.cpu_s, "");
+  v.attr("reference_youngs_modulus_Pa", ref.youngs_modulus_Pa, "");
+  v.attr("reference_poisson_ratio", ref.poisson_ratio, "");
+  v.attr("reference_strength_Pa", ref.strength_Pa, "");
+  v.attr("reference_failure_strain", ref.failure_strain, "");
+}
+
+template <class V, class R>
+void describe_scan(V& v, R& t) {
+  auto& e = t.scan;
+  v.template column<std::int64_t>("realizations", "1", e, [](auto& r) -> auto& { return r.realizations; }, "S",
+                                  "each subset: the first n realizations of every speed");
+  v.template column<double>("cpu_s", "s", e, [](auto& r) -> auto& { return r.cpu_s; }, "S", "of those impacts");
+  v.template column<double>("vth_m_s", "m/s", e, [](auto& r) -> auto& { return r.vth_m_s; }, "S",
+                            "v_th (the fit stage's rule)");
+  v.template column<double>("vth_boot_lo_m_s", "m/s", e, [](auto& r) -> auto& { return r.vth_boot_lo_m_s; }, "S",
+                            "its bootstrap interval");
+  v.template column<double>("vth_boot_hi_m_s", "m/s", e, [](auto& r) -> auto& { return r.vth_boot_hi_m_s; }, "S", "");
+  v.template column<double>("vth_boot_se_m_s", "m/s", e, [](auto& r) -> auto& { return r.vth_boot_se_m_s; }, "S",
+                            "its bootstrap standard error (0: not bootstrapped)");
+  v.text_column("vth_status", e, [](auto& r) -> auto& { return r.vth_status; }, "S", "per row, comma-separated");
+  v.attr("tau_speed_m_s", t.scan_tau_speed_m_s,
+         "where tau's standard error is quoted: the ensemble speed if tau is bootstrapped there with the largest "
+         "subset, else the lowest such speed; 0: nowhere");
+  v.group("speeds", [&] {
+    auto& sp = t.scan_speeds;
+    v.template column<std::int64_t>("realizations", "1", sp, [](auto& r) -> auto& { return r.realizations; }, "S·V",
+                                    "one row per (subset, speed)");
+    v.template column<double>("speed_m_s", "m/s", sp, [](auto& r) -> auto& { return r.speed_m_s; }, "S·V", "");
+    describe_mean_se<double>(v, "largest", "1", sp, [](auto& r) -> auto& { return r.largest; }, "S·V", "mean `m_1`");
+    v.template column<double>("tau", "1", sp, [](auto& r) -> auto& { return r.tau; }, "S·V",
+                              "the binned power law's tau");
+    v.template column<double>("tau_boot_se", "1", sp, [](auto& r) -> auto& { return r.tau_boot_se; }, "S·V",
+                              "its bootstrap standard error (0: none)");
+    v.text_column("tau_status", sp, [](auto& r) -> auto& { return r.tau_status; }, "S·V", "per row, comma-separated");
+  });
+  v.group("needed", [&] {
+    auto& need = t.realizations_needed;
+    v.template column<std::int64_t>("realizations", "1", need, [](auto& r) -> auto& { return r.realizations; }, "Q",
+                                    "realizations per speed a target standard error needs, ceil(n (se_n / target)²) "
+                                    "from the largest subset");
+    v.template column<double>("target_se", "1", need, [](auto& r) -> auto& { return r.target; }, "Q", "the target");
+    v.text_column("quantity", need, [](auto& r) -> auto& { return r.quantity; }, "Q",
+                  "per row, comma-separated: `v_th_m_s` or `tau@<speed>`");
+  });
+}
+
+constexpr Column<ResolutionRowRecord> kResolutionColumns[] = {
+    {"elements_across", "1", &ResolutionRowRecord::elements_across,
+     "one row per resolution (spheres across D), the scale's own first"},
+    {"cpu_s_per_impact", "s", &ResolutionRowRecord::cpu_s_per_impact, ""},
+    {"calibration_cpu_s", "s", &ResolutionRowRecord::calibration_cpu_s, "its own calibration's"},
+    {"beam_youngs_modulus_Pa", "Pa", &ResolutionRowRecord::beam_youngs_modulus_Pa, "recalibrated micro parameters"},
+    {"beam_diameter_m", "m", &ResolutionRowRecord::beam_diameter_m, ""},
+    {"strain_threshold_scale", "1", &ResolutionRowRecord::strain_threshold_scale, ""},
+    {"rotation_threshold_scale_rad", "rad", &ResolutionRowRecord::rotation_threshold_scale_rad, ""},
+    {"calibrated_youngs_modulus_Pa", "Pa", &ResolutionRowRecord::calibrated_youngs_modulus_Pa,
+     "the calibration's macroscopic results"},
+    {"calibrated_poisson_ratio", "1", &ResolutionRowRecord::calibrated_poisson_ratio, ""},
+    {"calibrated_strength_Pa", "Pa", &ResolutionRowRecord::calibrated_strength_Pa, ""},
+    {"calibrated_failure_strain", "1", &ResolutionRowRecord::calibrated_failure_strain, ""},
+    {"z_largest", "1", &ResolutionRowRecord::z_largest, "against row 0"},
+    {"z_broken_fraction", "1", &ResolutionRowRecord::z_broken_fraction, ""},
+    {"z_dissipated_fraction", "1", &ResolutionRowRecord::z_dissipated_fraction, ""},
+};
+
+template <class V, class R>
+void describe_tradeoff(V& v, R& t) {
+  v.group("elastic", [&] { describe_elastic(v, t); });
+  v.group("ensemble", [&] { describe_ensemble(v, t); });
+  v.group("realizations", [&] {
+    auto& e = t.realizations;
+    v.template column<std::int64_t>("count", "1", e, [](auto& r) -> auto& { return r.realizations; }, "n",
+                                    "the reference ensemble's first n realizations (2, 4, 8, …, all)");
+    v.template column<double>("cpu_s", "s", e, [](auto& r) -> auto& { return r.cpu_s; }, "n", "their CPU seconds");
+    describe_ensemble_means(v, e, "n");
+    v.attr("largest_realizations_for_se_0.01", t.largest_realizations_se_001,
+           "realizations the mean m_1 needs for that standard error at the reference's spread");
+    v.attr("largest_realizations_for_se_0.02", t.largest_realizations_se_002, "");
+  });
+  v.group("tensile", [&] { describe_tensile(v, t); });
+  v.group("scan", [&] { describe_scan(v, t); });
+  v.group("resolution", [&] {
+    auto& e = t.resolution;
+    v.template column<std::int64_t>("particles", "1", e, [](auto& r) -> auto& { return r.particles; }, "L",
+                                    "the sphere's spheres");
+    v.template column<std::int64_t>("realizations", "1", e, [](auto& r) -> auto& { return r.realizations; }, "L",
+                                    "the ensemble's impacts");
+    describe_columns(v, e, kResolutionColumns, "L");
+    describe_tensile_results(v, "fixed_micro_", e, [](auto& r) -> auto& { return r.fixed_micro; }, "L",
+                             "the tensile test with the study's micro parameters (held fixed)");
+    describe_ensemble_means(v, e, "L");
+    v.of_first(e, [&](auto& r) {
+      v.attr("fixed_micro_strain_rate_1_s", r.fixed_micro.strain_rate_1_s, "the rate of those tests");
+    });
+  });
+}
+
+constexpr auto kDescribe = [](auto& v, auto& r) { describe_tradeoff(v, r); };
+}  // namespace
+
+void write_tradeoff(const std::filesystem::path& target, const TradeoffRecord& t, io::Provenance provenance) {
+  io::schema::write_artifact(target, std::move(provenance), kTradeoffSchema, kTradeoffVersion, t, kDescribe);
+}
+
+std::vector<io::schema::Field> tradeoff_fields() { return io::schema::fields_of<TradeoffRecord>(kDescribe); }
 
 }  // namespace fragsim::stagelib

@@ -1,6 +1,7 @@
 // Schema "fragsim.tradeoff" (kTradeoffVersion): the speed-accuracy map, written by `tradeoff` from the
 // impacts (and their fragments) that pipeline/tradeoff.mk runs with one knob changed each; and the
-// reading of those runs and of their cost records. Layout in docs/artifacts.md. Plain structs: the
+// reading of those runs and of their cost records. Layout in docs/artifacts.md, whose tables
+// fragsim-schema generates from the schema function in tradeoff_artifact.cpp. Plain structs: the
 // artifact code does not depend on the analysis library.
 #pragma once
 
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "fragsim/io/artifact.hpp"
+#include "fragsim/io/schema.hpp"
 #include "fragsim/stagelib/fragments_artifact.hpp"
 
 namespace fragsim::stagelib {
@@ -166,5 +168,7 @@ struct TradeoffRecord {
 };
 
 void write_tradeoff(const std::filesystem::path& target, const TradeoffRecord& t, io::Provenance provenance);
+/// The fields of fragsim.tradeoff, for fragsim-schema.
+std::vector<io::schema::Field> tradeoff_fields();
 
 }  // namespace fragsim::stagelib
