@@ -140,18 +140,22 @@ void describe_ensemble_means(V& v, Items& rows, std::string_view dim) {
                            dim, "dissipated energy, of E(0)");
 }
 
-/// The results of a tensile test (`project(item)`, a TensileRunRecord) as columns `<prefix><x>`.
+/// The results of a tensile test the map compares (the survey stage's).
+constexpr Column<TensileRunRecord> kTensileResults[] = {
+    {"youngs_modulus_Pa", "Pa", &TensileRunRecord::youngs_modulus_Pa, ""},
+    {"poisson_ratio", "1", &TensileRunRecord::poisson_ratio, ""},
+    {"strength_Pa", "Pa", &TensileRunRecord::strength_Pa, ""},
+    {"failure_strain", "1", &TensileRunRecord::failure_strain, ""},
+};
+
+/// kTensileResults of `run(item)` (a TensileRunRecord) as columns `<prefix><name>`, one row per item;
+/// the first column carries `doc`.
 template <class V, class Items, class Project>
 void describe_tensile_results(V& v, const std::string& prefix, Items& rows, Project run, std::string_view dim,
                               std::string_view doc) {
-  v.template column<double>(prefix + "youngs_modulus_Pa", "Pa", rows,
-                            [&](auto& r) -> auto& { return run(r).youngs_modulus_Pa; }, dim, doc);
-  v.template column<double>(prefix + "poisson_ratio", "1", rows, [&](auto& r) -> auto& { return run(r).poisson_ratio; },
-                            dim, "");
-  v.template column<double>(prefix + "strength_Pa", "Pa", rows, [&](auto& r) -> auto& { return run(r).strength_Pa; },
-                            dim, "");
-  v.template column<double>(prefix + "failure_strain", "1", rows,
-                            [&](auto& r) -> auto& { return run(r).failure_strain; }, dim, "");
+  for (const auto& c : kTensileResults)
+    v.template column<double>(prefix + c.name, c.units, rows, [&](auto& r) -> auto& { return run(r).*c.member; }, dim,
+                              &c == kTensileResults ? doc : c.doc);
 }
 
 template <class V, class R>
@@ -204,6 +208,13 @@ void describe_ensemble(V& v, R& t) {
   v.attr("histogram_m_min", t.histogram_m_min, "");
 }
 
+constexpr Column<TensileRowRecord> kTensileErrorColumns[] = {
+    {"youngs_modulus_error", "1", &TensileRowRecord::youngs_modulus_error, "|x − x_ref| / x_ref"},
+    {"poisson_ratio_error", "1", &TensileRowRecord::poisson_ratio_error, "|ν − ν_ref|"},
+    {"strength_error", "1", &TensileRowRecord::strength_error, "|x − x_ref| / x_ref"},
+    {"failure_strain_error", "1", &TensileRowRecord::failure_strain_error, "|x − x_ref| / x_ref"},
+};
+
 template <class V, class R>
 void describe_tensile(V& v, R& t) {
   auto& e = t.tensile;
@@ -221,38 +232,29 @@ void describe_tensile(V& v, R& t) {
   v.template column<double>("wall_s", "s", e, [](auto& r) -> auto& { return r.run.cost.wall_s; }, "T", "");
   describe_tensile_results(v, "", e, [](auto& r) -> auto& { return r.run; }, "T",
                            "the test's results (the survey stage's)");
-  v.template column<double>("youngs_modulus_error", "1", e, [](auto& r) -> auto& { return r.youngs_modulus_error; },
-                            "T", "|x − x_ref| / x_ref");
-  v.template column<double>("poisson_ratio_error", "1", e, [](auto& r) -> auto& { return r.poisson_ratio_error; }, "T",
-                            "|ν − ν_ref|");
-  v.template column<double>("strength_error", "1", e, [](auto& r) -> auto& { return r.strength_error; }, "T",
-                            "|x − x_ref| / x_ref");
-  v.template column<double>("failure_strain_error", "1", e, [](auto& r) -> auto& { return r.failure_strain_error; },
-                            "T", "|x − x_ref| / x_ref");
+  describe_columns(v, e, kTensileErrorColumns, "T");
   auto& ref = t.tensile_reference;
   v.derived("knobs", std::string("0 strain_rate_1_s, 1 mass_scale"), "the legend of `knob`");
   v.attr("reference_strain_rate_1_s", ref.strain_rate_1_s, "the reference test (the slowest rate, mass scale 1)");
   v.attr("reference_mass_scale", t.tensile_reference_mass_scale, "");
   v.attr("reference_cpu_s", ref.cost.cpu_s, "");
-  v.attr("reference_youngs_modulus_Pa", ref.youngs_modulus_Pa, "");
-  v.attr("reference_poisson_ratio", ref.poisson_ratio, "");
-  v.attr("reference_strength_Pa", ref.strength_Pa, "");
-  v.attr("reference_failure_strain", ref.failure_strain, "");
+  for (const auto& c : kTensileResults) v.attr("reference_" + std::string(c.name), ref.*c.member, "its results");
 }
+
+constexpr Column<ScanRowRecord> kScanColumns[] = {
+    {"cpu_s", "s", &ScanRowRecord::cpu_s, "of those impacts"},
+    {"vth_m_s", "m/s", &ScanRowRecord::vth_m_s, "v_th (the fit stage's rule)"},
+    {"vth_boot_lo_m_s", "m/s", &ScanRowRecord::vth_boot_lo_m_s, "its bootstrap interval"},
+    {"vth_boot_hi_m_s", "m/s", &ScanRowRecord::vth_boot_hi_m_s, ""},
+    {"vth_boot_se_m_s", "m/s", &ScanRowRecord::vth_boot_se_m_s, "its bootstrap standard error (0: not bootstrapped)"},
+};
 
 template <class V, class R>
 void describe_scan(V& v, R& t) {
   auto& e = t.scan;
   v.template column<std::int64_t>("realizations", "1", e, [](auto& r) -> auto& { return r.realizations; }, "S",
                                   "each subset: the first n realizations of every speed");
-  v.template column<double>("cpu_s", "s", e, [](auto& r) -> auto& { return r.cpu_s; }, "S", "of those impacts");
-  v.template column<double>("vth_m_s", "m/s", e, [](auto& r) -> auto& { return r.vth_m_s; }, "S",
-                            "v_th (the fit stage's rule)");
-  v.template column<double>("vth_boot_lo_m_s", "m/s", e, [](auto& r) -> auto& { return r.vth_boot_lo_m_s; }, "S",
-                            "its bootstrap interval");
-  v.template column<double>("vth_boot_hi_m_s", "m/s", e, [](auto& r) -> auto& { return r.vth_boot_hi_m_s; }, "S", "");
-  v.template column<double>("vth_boot_se_m_s", "m/s", e, [](auto& r) -> auto& { return r.vth_boot_se_m_s; }, "S",
-                            "its bootstrap standard error (0: not bootstrapped)");
+  describe_columns(v, e, kScanColumns, "S");
   v.text_column("vth_status", e, [](auto& r) -> auto& { return r.vth_status; }, "S", "per row, comma-separated");
   v.attr("tau_speed_m_s", t.scan_tau_speed_m_s,
          "where tau's standard error is quoted: the ensemble speed if tau is bootstrapped there with the largest "
