@@ -39,8 +39,8 @@ analysis::ElasticRun elastic_run(const stagelib::ElasticRunRecord& r) {
   e.elastic_J = r.elastic_J;
   e.peak_elastic_J = r.elastic_J.empty() ? 0.0 : *std::max_element(r.elastic_J.begin(), r.elastic_J.end());
   e.contact_time_s = analysis::release_time_s(r.time_s, r.plate_force_N, 0.01);
-  e.diameter_m = r.diameter_m;
-  e.energy_balance_error = r.energy_balance_error;
+  e.diameter_m = r.attributes.specimen_diameter_m;
+  e.energy_balance_error = r.attributes.energy_balance_max_rel_error;
   return e;
 }
 
@@ -172,13 +172,13 @@ int main(int argc, char** argv) {
           return stagelib::read_elastic_run(a);
         };
         const stagelib::ElasticRunRecord coarse = open_elastic(elastic_reference[0]), fine = open_elastic(elastic_reference[1]);
-        if (coarse.integrator != "verlet" || fine.integrator != "verlet" ||
-            std::abs(coarse.dt_s - 2.0 * fine.dt_s) > 1e-9 * coarse.dt_s)
+        const stagelib::ImpactAttributes &ca = coarse.attributes, &fa = fine.attributes;
+        if (ca.integrator != "verlet" || fa.integrator != "verlet" || std::abs(ca.dt_s - 2.0 * fa.dt_s) > 1e-9 * ca.dt_s)
           throw io::ArtifactError(elastic_reference[1].string() +
-                                  ": the reference runs must be Verlet at dt and dt/2 (got " + coarse.integrator + " " +
-                                  number_text(coarse.dt_s) + " s and " + fine.integrator + " " + number_text(fine.dt_s) + " s)");
+                                  ": the reference runs must be Verlet at dt and dt/2 (got " + ca.integrator + " " +
+                                  number_text(ca.dt_s) + " s and " + fa.integrator + " " + number_text(fa.dt_s) + " s)");
         const analysis::ElasticReference ref = analysis::richardson_reference(elastic_run(coarse), elastic_run(fine), 2);
-        t.reference_dt_s = fine.dt_s;
+        t.reference_dt_s = fa.dt_s;
         t.reference_cpu_s = fine.cost.cpu_s * fine.cost.physics_fraction;
         t.floor_force_rms = ref.floor_force_rms;
         t.floor_com_max_D = ref.floor_com_max_D;
@@ -187,8 +187,9 @@ int main(int argc, char** argv) {
         for (const std::filesystem::path& p : elastic) {
           const stagelib::ElasticRunRecord run = open_elastic(p);
           const analysis::ElasticErrors e = analysis::elastic_errors(elastic_run(run), ref.run);
+          const stagelib::ImpactAttributes& a = run.attributes;
           // The cost without the recording (every step is recorded here, for the comparison only).
-          t.elastic.push_back({run.integrator == "gear_pc6" ? 1 : 0, run.dt_s / run.dt_critical_s, run.dt_s, run.end_time_s,
+          t.elastic.push_back({a.integrator == "gear_pc6" ? 1 : 0, a.dt_s / a.dt_critical_s, a.dt_s, a.end_time_s,
                                run.cost.cpu_s * run.cost.physics_fraction, run.cost.wall_s * run.cost.physics_fraction,
                                e.force_rms, e.com_max_D, e.contact_time, e.peak_elastic, e.energy_balance});
         }

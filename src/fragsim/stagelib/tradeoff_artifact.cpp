@@ -6,7 +6,6 @@
 #include <sstream>
 
 #include "fragsim/stagelib/fragments_artifact.hpp"
-#include "fragsim/stagelib/impact_artifacts.hpp"
 #include "fragsim/stagelib/schema_groups.hpp"
 #include "fragsim/stagelib/survey_artifact.hpp"
 
@@ -47,22 +46,14 @@ RunCost read_run_cost(const std::filesystem::path& artifact, std::int64_t total_
 }
 
 ElasticRunRecord read_elastic_run(const io::ArtifactReader& r) {
-  const ImpactAttributes a = read_impact_attributes(r);
+  ElasticRunRecord e;
+  const ImpactAttributes& a = e.attributes = read_impact_attributes(r);
   if (a.n_broken != 0)
     throw io::ArtifactError(r.path().string() + ": " + std::to_string(a.n_broken) +
                             " beams broke: not the elastic scene (impact.scene.breaking = false)");
   if (!(a.contact_time_s > 0.0))
     throw io::ArtifactError(r.path().string() + ": attribute 'contact_time_s' of '/' is " + std::to_string(a.contact_time_s) +
                             ": the run ended before the contact did");
-  ElasticRunRecord e;
-  e.integrator = a.integrator;
-  e.dt_s = a.dt_s;
-  e.dt_critical_s = a.dt_critical_s;
-  e.end_time_s = a.end_time_s;
-  e.steps = a.steps;
-  e.diameter_m = a.specimen_diameter_m;
-  e.contact_time_s = a.contact_time_s;
-  e.energy_balance_error = a.energy_balance_max_rel_error;
   const scenes::ImpactSeries series = read_impact_series(r);
   e.time_s = series.time_s;
   e.plate_force_N = series.plate_force_N;
@@ -70,7 +61,7 @@ ElasticRunRecord read_elastic_run(const io::ArtifactReader& r) {
   e.elastic_J.resize(e.time_s.size());
   for (std::size_t k = 0; k < e.time_s.size(); ++k)
     e.elastic_J[k] = series.beam_elastic_J[k] + series.contact_elastic_J[k];
-  e.cost = read_run_cost(r.path(), e.steps);
+  e.cost = read_run_cost(r.path(), a.steps);
   return e;
 }
 

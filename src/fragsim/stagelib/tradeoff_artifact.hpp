@@ -13,6 +13,7 @@
 #include "fragsim/io/artifact.hpp"
 #include "fragsim/io/schema.hpp"
 #include "fragsim/stagelib/fragments_artifact.hpp"
+#include "fragsim/stagelib/impact_artifacts.hpp"
 
 namespace fragsim::stagelib {
 
@@ -32,11 +33,8 @@ RunCost read_run_cost(const std::filesystem::path& artifact, std::int64_t total_
 
 /// One impact of the elastic scene (breaking off), as the map reads it.
 struct ElasticRunRecord {
-  std::string integrator;
-  double dt_s = 0.0, dt_critical_s = 0.0, end_time_s = 0.0, diameter_m = 0.0;
-  std::int64_t steps = 0;
+  ImpactAttributes attributes;  ///< the impact's settings and summary
   std::vector<double> time_s, plate_force_N, center_of_mass_z_m, elastic_J;  ///< elastic: beams + contacts
-  double contact_time_s = 0.0, energy_balance_error = 0.0;
   RunCost cost;
 };
 /// Refuses an impact with broken beams (not the elastic scene) or without a measured contact time.
