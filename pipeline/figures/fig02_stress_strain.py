@@ -11,25 +11,31 @@ usage: fig02_stress_strain.py --out STEM CALIBRATION.h5   (writes STEM.pdf and S
 import matplotlib
 
 matplotlib.use("Agg")
-import h5py  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from common import parse_args, save  # noqa: E402
+from common import open_artifact, parse_args, save  # noqa: E402
+import schema  # noqa: E402  (pipeline/pylib, put on the path by common)
+
+SCHEMA = "fragsim.calibration"
+
+
+def attrs(f, group):
+    """Every attribute of `group` ("/" the root), each checked declared by the schema."""
+    obj = f if group == "/" else f[group]
+    return {k: schema.attr(obj, SCHEMA, group, k) for k in obj.attrs}
 
 
 def main(path, stem):
-    with h5py.File(path, "r") as f:
-        if f.attrs["fragsim_schema"] != "fragsim.calibration":
-            raise SystemExit(f"{path}: not a fragsim.calibration artifact")
-        n_rates = int(f["curves"].attrs["n_rates"])
+    with open_artifact(path, SCHEMA) as f:
+        n_rates = int(schema.attr(f["curves"], SCHEMA, "curves", "n_rates"))
         curves = []
         for k in range(n_rates):
-            g = f[f"curves/rate_{k}"]
-            curves.append({name: g[name][()] for name in g} | {"attrs": dict(g.attrs)})
-        targets = dict(f["targets"].attrs)
-        beams = dict(f["beams"].attrs)
-        rc = dict(f["rate_check"].attrs)
-        n_it = int(f.attrs["n_iterations"])
+            g = f"curves/rate_{k}"
+            curves.append({name: schema.read(f, SCHEMA, f"{g}/{name}") for name in f[g]} | {"attrs": attrs(f, g)})
+        targets = attrs(f, "targets")
+        beams = attrs(f, "beams")
+        rc = attrs(f, "rate_check")
+        n_it = int(schema.attr(f, SCHEMA, "/", "n_iterations"))
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10.0, 4.2), gridspec_kw={"width_ratios": [1.6, 1.0]})
     colours = ["C0", "C1", "C2", "C3"]

@@ -26,6 +26,7 @@ import h5py  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from common import KN, MJ, MM, US, param, parse_args, save  # noqa: E402
+import schema  # noqa: E402  (pipeline/pylib, put on the path by common)
 
 def hertz_scaled(n=4000):
     """Universal Hertz impact: u'' = -(5/4) u^{3/2}, u(0) = 0, u'(0) = 1 (u = x/x_max, s = t v/x_max).
@@ -63,10 +64,10 @@ def calibration_modulus(prov_inputs, impact_path):
                 with h5py.File(cand, "r") as c:
                     if c.attrs.get("fragsim_schema") != "fragsim.calibration":
                         continue
-                    mac = c["macroscopic"].attrs
+                    mac = [float(schema.attr(c["macroscopic"], "fragsim.calibration", "macroscopic", k))
+                           for k in ("youngs_modulus_Pa", "poisson_ratio", "bulk_density_kg_m3")]
                     stale = c["provenance"].attrs.get("content_hash") != digest
-                    return (float(mac["youngs_modulus_Pa"]), float(mac["poisson_ratio"]),
-                            float(mac["bulk_density_kg_m3"]), stale)
+                    return (*mac, stale)
             except (OSError, KeyError):
                 continue
     return None
