@@ -97,8 +97,8 @@ int main(int argc, char** argv) {
           cal.rotation_threshold_rad.shape = *weibull_shape;
         }
         scenes::ImpactMaterial mat{cal.beam, cal.strain_threshold, cal.rotation_threshold_rad,
-                                   m.sphere_contact(), m.plate_contact(), cal.macro_youngs_modulus_Pa,
-                                   cal.macro_poisson_ratio, m.plate_modulus_Pa, m.plate_poisson_ratio,
+                                   m.sphere_contact(), m.plate_contact(), cal.macroscopic.youngs_modulus_Pa,
+                                   cal.macroscopic.poisson_ratio, m.plate_modulus_Pa, m.plate_poisson_ratio,
                                    m.contacts_between_bonded};
         c.specimen_diameter_m = spec_in.double_attribute("/", "shape_x_m");  // the carving diameter D
         BondedSpecimen specimen = stagelib::read_specimen(spec_in);
@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
           for (double mi : specimen.particles.mass_kg) mass += mi;
           return scenes::HertzSphereOnPlate{
               mass, 0.5 * c.specimen_diameter_m,
-              effective_modulus(cal.macro_youngs_modulus_Pa, cal.macro_poisson_ratio, m.plate_modulus_Pa,
+              effective_modulus(cal.macroscopic.youngs_modulus_Pa, cal.macroscopic.poisson_ratio, m.plate_modulus_Pa,
                                 m.plate_poisson_ratio),
               speed};
         }();

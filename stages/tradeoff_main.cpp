@@ -414,10 +414,10 @@ int main(int argc, char** argv) {
             row.beam_diameter_m = m.beam.section.diameter_m;
             row.strain_threshold_scale = m.strain_threshold.scale;
             row.rotation_threshold_scale_rad = m.rotation_threshold_rad.scale;
-            row.calibrated_youngs_modulus_Pa = m.macro_youngs_modulus_Pa;
-            row.calibrated_poisson_ratio = m.macro_poisson_ratio;
-            row.calibrated_strength_Pa = m.macro_strength_Pa;
-            row.calibrated_failure_strain = m.macro_failure_strain;
+            row.calibrated_youngs_modulus_Pa = m.macroscopic.youngs_modulus_Pa;
+            row.calibrated_poisson_ratio = m.macroscopic.poisson_ratio;
+            row.calibrated_strength_Pa = m.macroscopic.strength_Pa;
+            row.calibrated_failure_strain = m.macroscopic.failure_strain;
             row.fixed_micro = open_tensile(fixed[n].fragments.front());
             std::vector<analysis::EnsembleMember> members;
             std::vector<double> cpu;

@@ -156,6 +156,46 @@ TEST(Visitors, CatalogueListsEveryFieldOnce) {
 }
 
 namespace {
+struct Row {
+  std::string status;
+  double rate = 0.0;
+};
+struct Rows {
+  std::vector<Row> rows;
+};
+template <class V, class R>
+void describe_rows(V& v, R& r) {
+  v.template column<double>("rate", "1/s", r.rows, [](auto& x) -> auto& { return x.rate; }, "R", "");
+  v.text_column("status", r.rows, [](auto& x) -> auto& { return x.status; }, "R", "");
+  v.of_first(r.rows, [&](auto& x) { v.attr("first_rate", x.rate, ""); });
+  v.derived("legend", std::string("0 off, 1 on"), "");
+}
+}  // namespace
+
+TEST(Visitors, TextColumnsSharedFieldsAndLegends) {
+  const Rows r{{{"ok", 1.5}, {"failed", 2.5}}};
+  const auto describe = [](auto& v, auto& x) { describe_rows(v, x); };
+  io::schema::write_artifact(scratch("rows.h5"), provenance(), "fragsim.test", 1, r, describe);
+  const io::ArtifactReader in(scratch("rows.h5"), "fragsim.test", 1);
+  EXPECT_EQ(in.string_attribute("/", "status"), "ok,failed");
+  EXPECT_EQ(in.double_attribute("/", "first_rate"), 1.5);
+  const Rows back = io::schema::read_record<Rows>(in, describe);
+  ASSERT_EQ(back.rows.size(), 2u);
+  EXPECT_EQ(back.rows[1].status, "failed");
+  EXPECT_EQ(back.rows[1].rate, 2.5);
+  // a status list that does not match the rows, and another legend, are refused
+  Rows bad = r;
+  bad.rows[1].status = "a,b";
+  EXPECT_THROW(io::schema::write_artifact(scratch("bad.h5"), provenance(), "fragsim.test", 1, bad, describe),
+               std::invalid_argument);
+  io::schema::Reader v(in);
+  EXPECT_THROW(v.derived("legend", std::string("0 on"), ""), io::ArtifactError);
+  const auto fields = io::schema::fields_of<Rows>(describe);
+  ASSERT_EQ(fields.size(), 4u);
+  EXPECT_EQ(fields[2].name, "first_rate");
+}
+
+namespace {
 analysis::ImpactFragments impact(double speed, std::uint64_t seed, std::vector<double> masses) {
   analysis::ImpactFragments f;
   f.speed_m_s = speed;

@@ -248,7 +248,11 @@ class Writer : public detail::FileWalk {
                    std::string_view doc) {
     check_rows(name, dim, items.size());
     std::vector<std::string> entries;
-    for (const auto& item : items) entries.push_back(project(item));
+    for (const auto& item : items) {
+      entries.push_back(project(item));
+      if (entries.back().find(',') != std::string::npos)
+        refuse(name, "entry '" + entries.back() + "' holds a comma (the list's separator)");
+    }
     attr(name, detail::join(entries), doc);
   }
   /// Fields every item holds alike, stored once, from the first item (none without items).

@@ -205,15 +205,7 @@ CalibratedMaterial read_calibrated_material(const io::ArtifactReader& r) {
   checked_attribute(r, "beams", "rotation_threshold_scale_rad", 0.0, std::numbers::pi, true, "in (0, pi) rad");
   checked_attribute(r, "macroscopic", "youngs_modulus_Pa", 0.0, HUGE_VAL, true, "> 0 Pa");
   checked_attribute(r, "macroscopic", "poisson_ratio", -1.0, 0.5, true, "in (-1, 0.5)");
-  const scenes::TensileResult& m = file.macroscopic;
-  c.macro_youngs_modulus_Pa = m.youngs_modulus_Pa;
-  c.macro_youngs_modulus_se_Pa = m.youngs_modulus_se_Pa;
-  c.macro_poisson_ratio = m.poisson_ratio;
-  c.macro_poisson_ratio_se = m.poisson_ratio_se;
-  c.macro_strength_Pa = m.strength_Pa;
-  c.macro_strength_se_Pa = m.strength_se_Pa;
-  c.macro_failure_strain = m.failure_strain;
-  c.macro_failure_strain_se = m.failure_strain_se;
+  c.macroscopic = file.macroscopic;
   c.quasi_static = file.quasi_static;
   return c;
 }

@@ -32,10 +32,7 @@ struct CalibratedMaterial {
   BeamLaw beam;                               ///< calibrated E_b, G_b; d and variant as given
   WeibullDistribution strain_threshold;       ///< (P6) calibrated eps0, shape k
   WeibullDistribution rotation_threshold_rad;  ///< (P6) calibrated theta0, shape k
-  double macro_youngs_modulus_Pa, macro_youngs_modulus_se_Pa;
-  double macro_poisson_ratio, macro_poisson_ratio_se;
-  double macro_strength_Pa, macro_strength_se_Pa;
-  double macro_failure_strain, macro_failure_strain_se;
+  scenes::TensileResult macroscopic;           ///< the converged run's analysis (/macroscopic)
   bool quasi_static;  ///< the rate check stayed within its tolerance
 };
 
