@@ -77,6 +77,13 @@ def quantity_text(q, tex):
     return t.tex_text(q) if tex else q
 
 
+def next_tabular(columns, header):
+    """The lines that close one tabular of a section and open the next a \\medskip below: its column
+    spec, its header row and the rules around it."""
+    return ["\\bottomrule", "\\end{tabular}", "", "\\medskip", f"\\begin{{tabular}}{{{columns}}}", "\\toprule",
+            header + " \\\\", "\\midrule"]
+
+
 def tensile_section(a, md, tex):
     """The calibration's tensile test, one row per (knob, value), after the reference test."""
     te = rows(a, "tensile")
@@ -319,9 +326,7 @@ def main():
         tex.append(f"{name} & {el['dt_fraction'][k]:.3g} & {el['cpu_s'][k]:.3g} & {per_us:.3g} & "
                    f"{force_tex} & {t.num(el['com_max_error_D'][k])} & "
                    f"{t.num(el['contact_time_error'][k])} & {t.num(el['energy_balance_error'][k])} \\\\")
-    tex += ["\\bottomrule", "\\end{tabular}", "", "\\medskip",
-            "\\begin{tabular}{lrrrlllll}", "\\toprule",
-            "knob & value & $R$ & CPU s & $m_1$ & broken & fragments & max $|z|$ & $F(m)$ \\\\", "\\midrule"]
+    tex += next_tabular("lrrrlllll", "knob & value & $R$ & CPU s & $m_1$ & broken & fragments & max $|z|$ & $F(m)$")
     md += ["", f"Breaking impact at {speed_en:g} m/s: means ± standard errors over R realizations; z: difference "
            f"from the reference in standard errors (|z| > {sig:g}: detectable); F(m): rms over mass bins of the "
            "per-bin z of the fragment counts.", "",
@@ -339,9 +344,7 @@ def main():
         tex.append(f"{t.tex_text(knob_label(name))} & {value} & {int(en['realizations'][k])} & "
                    f"{en['cpu_s_per_impact'][k]:.1f} & {pmx('largest', 3)} & {pmx('broken_fraction', 3)} & "
                    f"{pmx('fragments', 0)} & {en['max_abs_z'][k]:.2f} & {en['histogram_distance'][k]:.2f} \\\\")
-    tex += ["\\bottomrule", "\\end{tabular}", "", "\\medskip",
-            "\\begin{tabular}{rrllll}", "\\toprule",
-            "$n$ & CPU s & s.e. $m_1$ & s.e. broken & s.e. fragments & s.e. dissipated \\\\", "\\midrule"]
+    tex += next_tabular("rrllll", "$n$ & CPU s & s.e. $m_1$ & s.e. broken & s.e. fragments & s.e. dissipated")
     md += ["", f"Standard errors of the reference ensemble's first n realizations (m_1 needs {n001} realizations "
            f"for a standard error of 0.01 and {n002} for 0.02 at this spread):", "",
            "| n | CPU s | se m_1 | se broken | se fragments | se dissipated |", "|" + "---|" * 6]
