@@ -233,6 +233,26 @@ refused_with_edit() {
   shift 2
   refused "$@"
 }
+# refused_cases HOW CASES STAGE ARGS...: HOW (refused_with_edit or refused_with_value) on each case
+# of the array named CASES, with exit status 1 and STAGE ARGS...: a case is FILE SED_EXPR DESC
+# NEEDLES for refused_with_edit, FILE SECTION KEY VALUE DESC NEEDLES for refused_with_value.
+refused_cases() {
+  local how=$1 width k
+  local -n cases=$2
+  shift 2
+  case $how in
+    refused_with_edit) width=4 ;;
+    refused_with_value) width=6 ;;
+    *) echo "FAIL: $TEST_NAME: refused_cases: unknown HOW '$how'"; exit 1 ;;
+  esac
+  if (( ${#cases[@]} % width != 0 )); then
+    echo "FAIL: $TEST_NAME: refused_cases: ${#cases[@]} words in the cases, not cases of $width"
+    exit 1
+  fi
+  for ((k = 0; k < ${#cases[@]}; k += width)); do
+    "$how" "${cases[@]:k:width-1}" 1 "${cases[k + width - 1]}" "$@"
+  done
+}
 scale_value() { sed -i "s|^$1 = .*|$1 = $2|" "$P/scale/tiny.toml"; }  # a key the tiny scale sets
 cal_args() { echo --params "$P/particles.toml" --params "$P/beams.toml" --params "$P/calibrate.toml" \
   --scale "$P/scale/tiny.toml" --threads 1 --in "$TMP/bar.h5"; }

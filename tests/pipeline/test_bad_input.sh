@@ -4,7 +4,8 @@
 # on stderr naming the file and the key (or dataset), and leaves no output file.
 # Usage: test_bad_input.sh STAGE_BIN_DIR SOURCE_DIR [GROUP]
 #   GROUP: params | scale | artifacts | cli (default: all of them)
-# shellcheck disable=SC2046  # $(pack_args ...) splits into words on purpose (see pack_args)
+# shellcheck disable=SC2046,SC2034  # $(pack_args ...) splits into words on purpose (see pack_args);
+# the case arrays are read by name (refused_cases)
 GROUP=${3:-all}
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" "bad_input${3:+_$3}" "${1:-}" "${2:-}"
 case $GROUP in params | scale | artifacts | cli | all) ;; *) echo "unknown group $GROUP" >&2; exit 2 ;; esac
@@ -24,41 +25,38 @@ line=$(grep -n '^steps = ' "$P/packing.toml" | head -1 | cut -d: -f1)
 sed -i 's/^steps = \(.*\)/steps = = \1/' "$P/packing.toml"
 refused "malformed TOML (packing.toml line $line: 'steps = = ...')" 1 "$P/packing.toml:$line" pack $(pack_args sphere)
 
-refused_with_edit "$P/packing.toml" '/^\[gas\]/a stepz = 3' \
-  "unknown key gas.stepz in packing.toml" 1 "$P/packing.toml|gas.stepz" pack $(pack_args sphere)
+# Each case: FILE SED_EXPR DESC NEEDLES (refused_cases), refused with exit status 1.
+pack_edits=(
+  "$P/packing.toml" '/^\[gas\]/a stepz = 3'
+  "unknown key gas.stepz in packing.toml" "$P/packing.toml|gas.stepz"
+  "$P/packing.toml" 's/^speed_m_s = .*/speed_m_s = "fast"/'
+  "wrong type: gas.speed_m_s = \"fast\"" "$P/packing.toml|gas.speed_m_s"
+  "$P/packing.toml" '/^\[sphere\]/,/^\[/{/^seed = /d}'
+  "missing key sphere.seed in packing.toml" "$P/packing.toml|sphere.seed"
+  "$P/particles.toml" 's/^density_kg_m3 = .*/density_kg_m3 = -3000.0/'
+  "out of range: spheres.density_kg_m3 = -3000" "$P/particles.toml|spheres.density_kg_m3"
+  "$P/particles.toml" 's/^density_kg_m3 = .*/density_kg_m3 = nan/'
+  "NaN: spheres.density_kg_m3 = nan" "$P/particles.toml|spheres.density_kg_m3"
+  "$P/packing.toml" 's/^box_volume_factor = .*/box_volume_factor = inf/'
+  "infinity: gas.box_volume_factor = inf" "$P/packing.toml|gas.box_volume_factor"
+)
+refused_cases refused_with_edit pack_edits pack $(pack_args sphere)
 
-refused_with_edit "$P/packing.toml" 's/^speed_m_s = .*/speed_m_s = "fast"/' \
-  "wrong type: gas.speed_m_s = \"fast\"" 1 "$P/packing.toml|gas.speed_m_s" pack $(pack_args sphere)
+bond_edits=(
+  "$P/beams.toml" 's/^diameter_m = .*/diameter_m = 0.0/'
+  "out of range (bond): elastic.diameter_m = 0 in beams.toml" "$P/beams.toml|elastic.diameter_m"
+  # Model variants (issue 10): an unknown name fails naming the file and the key.
+  "$P/beams.toml" 's/^bending_variant = .*/bending_variant = "printd"/'
+  "unknown beam law: elastic.bending_variant = \"printd\"" "$P/beams.toml|elastic.bending_variant|printed"
+  "$P/beams.toml" 's/^strain_term = .*/strain_term = "cubed"/'
+  "unknown (P5) reading: thresholds.strain_term = \"cubed\"" "$P/beams.toml|thresholds.strain_term|squared"
+  "$P/particles.toml" 's/^damping_law = .*/damping_law = "tsujii"/'
+  "unknown damping law: contacts.damping_law = \"tsujii\"" "$P/particles.toml|contacts.damping_law|viscous"
+  "$P/particles.toml" 's/^hertz_between_bonded = .*/hertz_between_bonded = "yes"/'
+  "wrong type: contacts.hertz_between_bonded = \"yes\"" "$P/particles.toml|contacts.hertz_between_bonded"
+)
+refused_cases refused_with_edit bond_edits bond $(bond_args bar "$TMP/good.h5")
 
-refused_with_edit "$P/packing.toml" '/^\[sphere\]/,/^\[/{/^seed = /d}' \
-  "missing key sphere.seed in packing.toml" 1 "$P/packing.toml|sphere.seed" pack $(pack_args sphere)
-
-refused_with_edit "$P/particles.toml" 's/^density_kg_m3 = .*/density_kg_m3 = -3000.0/' \
-  "out of range: spheres.density_kg_m3 = -3000" 1 "$P/particles.toml|spheres.density_kg_m3" pack $(pack_args sphere)
-
-refused_with_edit "$P/particles.toml" 's/^density_kg_m3 = .*/density_kg_m3 = nan/' \
-  "NaN: spheres.density_kg_m3 = nan" 1 "$P/particles.toml|spheres.density_kg_m3" pack $(pack_args sphere)
-
-refused_with_edit "$P/packing.toml" 's/^box_volume_factor = .*/box_volume_factor = inf/' \
-  "infinity: gas.box_volume_factor = inf" 1 "$P/packing.toml|gas.box_volume_factor" pack $(pack_args sphere)
-
-refused_with_edit "$P/beams.toml" 's/^diameter_m = .*/diameter_m = 0.0/' \
-  "out of range (bond): elastic.diameter_m = 0 in beams.toml" 1 "$P/beams.toml|elastic.diameter_m" bond \
-  $(bond_args bar "$TMP/good.h5")
-
-# Model variants (issue 10): an unknown name fails naming the file and the key.
-refused_with_edit "$P/beams.toml" 's/^bending_variant = .*/bending_variant = "printd"/' \
-  "unknown beam law: elastic.bending_variant = \"printd\"" 1 "$P/beams.toml|elastic.bending_variant|printed" bond \
-  $(bond_args bar "$TMP/good.h5")
-refused_with_edit "$P/beams.toml" 's/^strain_term = .*/strain_term = "cubed"/' \
-  "unknown (P5) reading: thresholds.strain_term = \"cubed\"" 1 "$P/beams.toml|thresholds.strain_term|squared" bond \
-  $(bond_args bar "$TMP/good.h5")
-refused_with_edit "$P/particles.toml" 's/^damping_law = .*/damping_law = "tsujii"/' \
-  "unknown damping law: contacts.damping_law = \"tsujii\"" 1 "$P/particles.toml|contacts.damping_law|viscous" bond \
-  $(bond_args bar "$TMP/good.h5")
-refused_with_edit "$P/particles.toml" 's/^hertz_between_bonded = .*/hertz_between_bonded = "yes"/' \
-  "wrong type: contacts.hertz_between_bonded = \"yes\"" 1 "$P/particles.toml|contacts.hertz_between_bonded" bond \
-  $(bond_args bar "$TMP/good.h5")
 fresh_params
 printf '[beams.elastic]\nbending_varient = "printed"\n' > "$P/variant.toml"
 refused "a variant file's key that overrides nothing" 1 "$P/variant.toml|bending_varient" bond \

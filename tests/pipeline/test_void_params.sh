@@ -5,7 +5,8 @@
 # neighbours of some (a strong but resolvable damping) run. Also: a killed run's temporaries are
 # removed by the next run of the same target, and the impact design is read by the validated reader.
 # Usage: test_void_params.sh STAGE_BIN_DIR SOURCE_DIR
-# shellcheck disable=SC2046  # $(pack_args ...) splits into words on purpose (see pack_args)
+# shellcheck disable=SC2046,SC2034  # $(pack_args ...) splits into words on purpose (see pack_args);
+# the case arrays are read by name (refused_cases)
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" void_params "${1:-}" "${2:-}"
 
 impact_args() { echo --params "$P/particles.toml" --params "$P/impact.toml" --scale "$P/scale/tiny.toml" \
@@ -17,16 +18,18 @@ good_tiny_artifacts
 echo "---- pack"
 fresh_params; scale_value compaction.min_steps 9000
 refused "compaction.min_steps above max_steps" 1 "tiny.toml|compaction.min_steps|max_steps = 8000" pack $(pack_args sphere)
-refused_with_value "$P/packing.toml" gas box_volume_factor 2.0001 \
-  "gas.box_volume_factor 2.0001: the initial lattice overlaps" 1 "packing.toml|gas.box_volume_factor|overlapping" \
-  pack $(pack_args sphere)
-refused_with_value "$P/packing.toml" gas speed_m_s 1e30 \
-  "gas.speed_m_s 1e30: Hertz overlap above the radius" 1 "packing.toml|gas.speed_m_s|Hertz" pack $(pack_args sphere)
-refused_with_value "$P/packing.toml" compaction acceleration_m_s2 1e30 \
-  "compaction.acceleration_m_s2 1e30" 1 "packing.toml|compaction.acceleration_m_s2|Hertz" pack $(pack_args sphere)
-refused_with_value "$P/packing.toml" compaction drag_rate_1_s 1e30 \
-  "compaction.drag_rate_1_s 1e30: the drag the step cannot resolve" 1 "packing.toml|compaction.drag_rate_1_s|drag" \
-  pack $(pack_args sphere)
+# Each case: FILE SECTION KEY VALUE DESC NEEDLES (refused_cases), refused with exit status 1.
+pack_values=(
+  "$P/packing.toml" gas box_volume_factor 2.0001
+  "gas.box_volume_factor 2.0001: the initial lattice overlaps" "packing.toml|gas.box_volume_factor|overlapping"
+  "$P/packing.toml" gas speed_m_s 1e30
+  "gas.speed_m_s 1e30: Hertz overlap above the radius" "packing.toml|gas.speed_m_s|Hertz"
+  "$P/packing.toml" compaction acceleration_m_s2 1e30
+  "compaction.acceleration_m_s2 1e30" "packing.toml|compaction.acceleration_m_s2|Hertz"
+  "$P/packing.toml" compaction drag_rate_1_s 1e30
+  "compaction.drag_rate_1_s 1e30: the drag the step cannot resolve" "packing.toml|compaction.drag_rate_1_s|drag"
+)
+refused_cases refused_with_value pack_values pack $(pack_args sphere)
 
 echo "---- bond"
 fresh_params; scale_value sphere.diameter_m 1.0
@@ -42,21 +45,23 @@ refused_with_value "$P/bonding.toml" delaunay max_length_factor 0.1 \
   bond $(bond_args sphere "$TMP/agg_sphere.h5")
 
 echo "---- calibrate"
-refused_with_value "$P/calibrate.toml" test mass_scale 1e-30 \
-  "mass_scale 1e-30: a test without end" 1 "calibrate.toml|test.mass_scale|steps" calibrate $(cal_args)
-refused_with_value "$P/calibrate.toml" test dt_fraction 1e-12 \
-  "dt_fraction 1e-12: a test without end" 1 "calibrate.toml|test.dt_fraction|steps" calibrate $(cal_args)
-refused_with_value "$P/calibrate.toml" test max_strain 1e-9 \
-  "max_strain 1e-9: no record to fit" 1 "calibrate.toml|test.max_strain|records" calibrate $(cal_args)
-refused_with_value "$P/beams.toml" elastic diameter_m 1.0 \
-  "a 1 m beam diameter on 0.5 mm beams" 1 "beams.toml|elastic.diameter_m|mean beam length" calibrate $(cal_args)
-refused_with_value "$P/particles.toml" spheres density_kg_m3 2000.0 \
-  "a density the bar's spheres were not built with" 1 "particles.toml|spheres.density_kg_m3|rebuild the specimen" \
-  calibrate $(cal_args)
-refused_with_value "$P/calibrate.toml" targets youngs_modulus_Pa -1.0 \
-  "a macroscopic E target <= 0" 1 "calibrate.toml|targets.youngs_modulus_Pa" calibrate $(cal_args)
-refused_with_value "$P/calibrate.toml" targets poisson_ratio 1.5 \
-  "a macroscopic nu target 1.5" 1 "calibrate.toml|targets.poisson_ratio" calibrate $(cal_args)
+calibrate_values=(
+  "$P/calibrate.toml" test mass_scale 1e-30
+  "mass_scale 1e-30: a test without end" "calibrate.toml|test.mass_scale|steps"
+  "$P/calibrate.toml" test dt_fraction 1e-12
+  "dt_fraction 1e-12: a test without end" "calibrate.toml|test.dt_fraction|steps"
+  "$P/calibrate.toml" test max_strain 1e-9
+  "max_strain 1e-9: no record to fit" "calibrate.toml|test.max_strain|records"
+  "$P/beams.toml" elastic diameter_m 1.0
+  "a 1 m beam diameter on 0.5 mm beams" "beams.toml|elastic.diameter_m|mean beam length"
+  "$P/particles.toml" spheres density_kg_m3 2000.0
+  "a density the bar's spheres were not built with" "particles.toml|spheres.density_kg_m3|rebuild the specimen"
+  "$P/calibrate.toml" targets youngs_modulus_Pa -1.0
+  "a macroscopic E target <= 0" "calibrate.toml|targets.youngs_modulus_Pa"
+  "$P/calibrate.toml" targets poisson_ratio 1.5
+  "a macroscopic nu target 1.5" "calibrate.toml|targets.poisson_ratio"
+)
+refused_cases refused_with_value calibrate_values calibrate $(cal_args)
 
 echo "---- impact"
 fresh_params; set_value "$P/particles.toml" contacts damping_law '"tsuji"'; set_value "$P/particles.toml" contacts tsuji_normal 1e6
@@ -64,21 +69,24 @@ refused "Tsuji gamma_n 1e6: the damping sets the step" 1 "particles.toml|contact
 fresh_params; set_value "$P/particles.toml" contacts damping_law '"tsuji"'
 set_value "$P/particles.toml" contacts tsuji_tangential 1e6
 refused "Tsuji gamma_t 1e6" 1 "particles.toml|contacts.tsuji_tangential|tangential contact damping" impact $(impact_args)
-refused_with_value "$P/particles.toml" contacts viscous_normal_1_s 1e9 \
-  "viscous gamma_n 1e9 1/s (zeta 19 at dt 1e-8 s)" 1 "particles.toml|contacts.viscous_normal_1_s" impact $(impact_args)
-refused_with_value "$P/particles.toml" spheres density_kg_m3 1e308 \
-  "density 1e308 against the specimen's masses" 1 "particles.toml|spheres.density_kg_m3" impact $(impact_args)
-refused_with_value "$P/impact.toml" recording series_interval_steps 1000000000 \
-  "series_interval_steps 1e9: no series" 1 "impact.toml|recording.series_interval_steps|rows" impact $(impact_args)
-refused_with_value "$P/impact.toml" scene dt_s 1e-15 \
-  "dt_s 1e-15: a run without end" 1 "impact.toml|scene.dt_s|steps" impact $(impact_args)
-refused_with_value "$P/impact.toml" scene dt_s 1e-6 \
-  "dt_s 1e-6: unstable" 1 "impact.toml|scene.dt_s|unstable time step" impact $(impact_args)
-refused_with_value "$P/particles.toml" plate youngs_modulus_Pa 1e-300 \
-  "plate E 1e-300: the overlap, not the beams" 1 "particles.toml|plate.youngs_modulus_Pa|Hertz" impact $(impact_args)
-refused_with_value "$P/impact.toml" scene max_energy_balance_error 1e-6 \
-  "an energy balance above the limit voids the run (no artifact, no checkpoint)" 1 \
-  "impact.toml|scene.max_energy_balance_error|no artifact" impact $(impact_args)
+impact_values=(
+  "$P/particles.toml" contacts viscous_normal_1_s 1e9
+  "viscous gamma_n 1e9 1/s (zeta 19 at dt 1e-8 s)" "particles.toml|contacts.viscous_normal_1_s"
+  "$P/particles.toml" spheres density_kg_m3 1e308
+  "density 1e308 against the specimen's masses" "particles.toml|spheres.density_kg_m3"
+  "$P/impact.toml" recording series_interval_steps 1000000000
+  "series_interval_steps 1e9: no series" "impact.toml|recording.series_interval_steps|rows"
+  "$P/impact.toml" scene dt_s 1e-15
+  "dt_s 1e-15: a run without end" "impact.toml|scene.dt_s|steps"
+  "$P/impact.toml" scene dt_s 1e-6
+  "dt_s 1e-6: unstable" "impact.toml|scene.dt_s|unstable time step"
+  "$P/particles.toml" plate youngs_modulus_Pa 1e-300
+  "plate E 1e-300: the overlap, not the beams" "particles.toml|plate.youngs_modulus_Pa|Hertz"
+  "$P/impact.toml" scene max_energy_balance_error 1e-6
+  "an energy balance above the limit voids the run (no artifact, no checkpoint)"
+  "impact.toml|scene.max_energy_balance_error|no artifact"
+)
+refused_cases refused_with_value impact_values impact $(impact_args)
 # The legitimate neighbour: gamma_n = 1e6 1/s is zeta 0.02 at dt = 1e-8 s, which the step resolves.
 fresh_params; set_value "$P/particles.toml" contacts viscous_normal_1_s 1e6
 check "viscous gamma_n 1e6 1/s runs (the step resolves it)" quiet "$STAGES/fragsim-impact" $(impact_args) -o "$TMP/strong.h5"
