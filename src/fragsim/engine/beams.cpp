@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "fragsim/util/gather.hpp"
+
 namespace fragsim {
 
 namespace {
@@ -46,25 +48,15 @@ void BeamStore::renumber_ends(const std::vector<std::size_t>& perm) {
   }
 }
 
-namespace {
-template <class T>
-void keep(std::vector<T>& a, const std::vector<std::size_t>& kept) {
-  std::vector<T> out;
-  out.reserve(kept.size());
-  for (std::size_t k : kept) out.push_back(a[k]);
-  a.swap(out);
-}
-}  // namespace
-
 void BeamStore::select(const std::vector<std::size_t>& kept) {
-  keep(end_i, kept);
-  keep(end_j, kept);
-  keep(rest_length_m, kept);
-  keep(rest_frame_i, kept);
-  keep(rest_frame_j, kept);
-  keep(strain_threshold, kept);
-  keep(rotation_threshold_rad, kept);
-  keep(intact, kept);
+  gather(end_i, kept);
+  gather(end_j, kept);
+  gather(rest_length_m, kept);
+  gather(rest_frame_i, kept);
+  gather(rest_frame_j, kept);
+  gather(strain_threshold, kept);
+  gather(rotation_threshold_rad, kept);
+  gather(intact, kept);
 }
 
 std::size_t BeamStore::count_intact() const {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "fragsim/util/gather.hpp"
+
 namespace fragsim {
 
 std::size_t ParticleStore::add_sphere(const Vec3& position, double radius, double density_kg_m3,
@@ -24,28 +26,18 @@ std::size_t ParticleStore::add_sphere(const Vec3& position, double radius, doubl
   return slot;
 }
 
-namespace {
-template <class T>
-void permute(std::vector<T>& a, const std::vector<std::size_t>& perm) {
-  std::vector<T> out;
-  out.reserve(a.size());
-  for (std::size_t k : perm) out.push_back(a[k]);
-  a.swap(out);
-}
-}  // namespace
-
 void ParticleStore::reorder(const std::vector<std::size_t>& perm) {
-  permute(id, perm);
-  permute(position_m, perm);
-  permute(velocity_m_s, perm);
-  permute(orientation, perm);
-  permute(angular_velocity_rad_s, perm);
-  permute(radius_m, perm);
-  permute(mass_kg, perm);
-  permute(inertia_kg_m2, perm);
-  permute(mobility, perm);
-  permute(force_N, perm);
-  permute(torque_N_m, perm);
+  gather(id, perm);
+  gather(position_m, perm);
+  gather(velocity_m_s, perm);
+  gather(orientation, perm);
+  gather(angular_velocity_rad_s, perm);
+  gather(radius_m, perm);
+  gather(mass_kg, perm);
+  gather(inertia_kg_m2, perm);
+  gather(mobility, perm);
+  gather(force_N, perm);
+  gather(torque_N_m, perm);
 }
 
 namespace {
