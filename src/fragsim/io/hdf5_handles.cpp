@@ -62,75 +62,39 @@ ElementType element_type(hid_t type) {
   return ElementType::other;
 }
 
-std::string_view element_type_name(ElementType type) {
-  switch (type) {
-    case ElementType::float64:
-      return "float64";
-    case ElementType::int64:
-      return "int64";
-    case ElementType::int32:
-      return "int32";
-    case ElementType::uint8:
-      return "uint8";
-    case ElementType::uint64:
-      return "uint64";
-    case ElementType::other:
-      break;
-  }
-  return "an unsupported type";
-}
+namespace {
+/// One element type's name in messages, its in-memory and its little-endian storage HDF5 type, and
+/// its size in bytes: the one table the four lookups below read.
+struct ElementTypeInfo {
+  std::string_view name;
+  hid_t native;
+  hid_t file;
+  std::size_t size;
+};
 
-hid_t native_type(ElementType type) {
+ElementTypeInfo element_type_info(ElementType type) {
   switch (type) {
     case ElementType::float64:
-      return H5T_NATIVE_DOUBLE;
+      return {"float64", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, 8};
     case ElementType::int64:
-      return H5T_NATIVE_INT64;
+      return {"int64", H5T_NATIVE_INT64, H5T_STD_I64LE, 8};
     case ElementType::int32:
-      return H5T_NATIVE_INT32;
+      return {"int32", H5T_NATIVE_INT32, H5T_STD_I32LE, 4};
     case ElementType::uint8:
-      return H5T_NATIVE_UINT8;
+      return {"uint8", H5T_NATIVE_UINT8, H5T_STD_U8LE, 1};
     case ElementType::uint64:
-      return H5T_NATIVE_UINT64;
+      return {"uint64", H5T_NATIVE_UINT64, H5T_STD_U64LE, 8};
     case ElementType::other:
       break;
   }
-  return H5I_INVALID_HID;
+  return {"an unsupported type", H5I_INVALID_HID, H5I_INVALID_HID, 0};
 }
+}  // namespace
 
-hid_t file_type(ElementType type) {
-  switch (type) {
-    case ElementType::float64:
-      return H5T_IEEE_F64LE;
-    case ElementType::int64:
-      return H5T_STD_I64LE;
-    case ElementType::int32:
-      return H5T_STD_I32LE;
-    case ElementType::uint8:
-      return H5T_STD_U8LE;
-    case ElementType::uint64:
-      return H5T_STD_U64LE;
-    case ElementType::other:
-      break;
-  }
-  return H5I_INVALID_HID;
-}
-
-std::size_t element_size(ElementType type) {
-  switch (type) {
-    case ElementType::float64:
-    case ElementType::int64:
-    case ElementType::uint64:
-      return 8;
-    case ElementType::int32:
-      return 4;
-    case ElementType::uint8:
-      return 1;
-    case ElementType::other:
-      break;
-  }
-  return 0;
-}
+std::string_view element_type_name(ElementType type) { return element_type_info(type).name; }
+hid_t native_type(ElementType type) { return element_type_info(type).native; }
+hid_t file_type(ElementType type) { return element_type_info(type).file; }
+std::size_t element_size(ElementType type) { return element_type_info(type).size; }
 
 std::string object_path(const fs::path& file, std::string_view path) {
   std::string out;
