@@ -86,9 +86,8 @@ LabelStageConfig read_label_config(io::ParamReader& r) {
 FitStageConfig read_fit_config(io::ParamReader& r) {
   FitStageConfig out;
   out.analysis = read_analysis_config(r);
-  out.cracks = read_cracks_params(r);
-  (void)read_run_length_params(r);  // label's too: checked here, used by label only
-  r.finish();
+  // Then label's sections, which finish r: the run length is checked here, used by label only.
+  out.cracks = read_label_config(r).cracks;
   return out;
 }
 
