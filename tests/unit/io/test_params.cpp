@@ -28,6 +28,19 @@ density_kg_m3 = 3000
 count = 100
 )";
 
+/// material_toml as material.toml and a scale file (smoke.toml) over it, in a fresh folder.
+struct ScaledMaterial {
+  TempDir dir;
+  std::filesystem::path material;
+  std::filesystem::path scale;
+  explicit ScaledMaterial(std::string_view scale_text)
+      : material(dir.write("material.toml", material_toml)), scale(dir.write("smoke.toml", scale_text)) {}
+  /// The message loading the two fails with.
+  [[nodiscard]] std::string load_error() const {
+    return error_message<ParamError>([&] { (void)load_params({material}, scale); });
+  }
+};
+
 /// Reads the whole material section the way a stage would.
 void read_material(ParamReader& reader) {
   reader.require<double>("material.beams.youngs_modulus_Pa", Range::greater_than(0));
@@ -119,63 +132,46 @@ TEST(Params, MissingFileIsNamed) {
 }
 
 TEST(Params, ScaleFileOverridesExistingKeys) {
-  TempDir dir;
-  const auto material = dir.write("material.toml", material_toml);
-  const auto scale = dir.write("smoke.toml", "[material.particles]\ncount = 7\n");
-  const ParamSet params = load_params({material}, scale);
+  const ScaledMaterial f("[material.particles]\ncount = 7\n");
+  const ParamSet params = load_params({f.material}, f.scale);
   ParamReader reader(params);
   EXPECT_EQ(reader.require<std::int64_t>("material.particles.count"), 7);
   EXPECT_EQ(reader.require<double>("material.beams.youngs_modulus_Pa"), 6e9);  // untouched
 }
 
 TEST(Params, ScaleFileMayNotAddKeys) {
-  TempDir dir;
-  const auto material = dir.write("material.toml", material_toml);
-  const auto scale = dir.write("smoke.toml", "[material.particles]\ncuont = 7\n");
-  const std::string message =
-      error_message<ParamError>([&] { (void)load_params({material}, scale); });
-  EXPECT_EQ(message, scale.string() + ": key 'material.particles.cuont': overrides nothing, " +
-                         material.string() + " has no key 'particles.cuont'");
+  const ScaledMaterial f("[material.particles]\ncuont = 7\n");
+  EXPECT_EQ(f.load_error(), f.scale.string() + ": key 'material.particles.cuont': overrides nothing, " +
+                                f.material.string() + " has no key 'particles.cuont'");
 }
 
 TEST(Params, ScaleFileMayNotReplaceATableByAValue) {
-  TempDir dir;
-  const auto material = dir.write("material.toml", material_toml);
-  const auto scale = dir.write("smoke.toml", "[material]\nparticles = 3\n");
-  const std::string message =
-      error_message<ParamError>([&] { (void)load_params({material}, scale); });
-  EXPECT_TRUE(Contains(message, scale.string() + ": key 'material.particles': expected a table"));
+  const ScaledMaterial f("[material]\nparticles = 3\n");
+  EXPECT_TRUE(Contains(f.load_error(), f.scale.string() + ": key 'material.particles': expected a table"));
 }
 
 TEST(Params, ScaleSectionsThatAreNotLoaded) {
-  TempDir dir;
-  const auto material = dir.write("material.toml", material_toml);
-  const auto scale = dir.write("smoke.toml", "[impact]\nrealizations = 2\n");
-  const std::string message =
-      error_message<ParamError>([&] { (void)load_params({material}, scale); });
-  EXPECT_EQ(message,
-            scale.string() +
-                ": key 'impact': no parameter section 'impact' is loaded (loaded: material)");
+  const ScaledMaterial f("[impact]\nrealizations = 2\n");
+  EXPECT_EQ(f.load_error(),
+            f.scale.string() + ": key 'impact': no parameter section 'impact' is loaded (loaded: material)");
   // A stage that loads only its own base files skips sections of the other base files ...
-  (void)dir.write("impact.toml", "realizations = 36\n");
-  EXPECT_NO_THROW((void)load_params({material}, scale, OverrideScope::loaded_sections));
+  (void)f.dir.write("impact.toml", "realizations = 36\n");
+  EXPECT_NO_THROW((void)load_params({f.material}, f.scale, OverrideScope::loaded_sections));
   // ... but a section that no base file provides is a typo, even then.
-  const auto typo = dir.write("typo.toml", "[impcat]\nrealizations = 2\n");
+  const auto typo = f.dir.write("typo.toml", "[impcat]\nrealizations = 2\n");
   const std::string typo_message = error_message<ParamError>(
-      [&] { (void)load_params({material}, typo, OverrideScope::loaded_sections); });
+      [&] { (void)load_params({f.material}, typo, OverrideScope::loaded_sections); });
   EXPECT_TRUE(Contains(typo_message, typo.string() + ": key 'impcat': no parameter section 'impcat'"));
 }
 
 TEST(Params, ValueFromTheScaleFileIsBlamedOnIt) {
-  TempDir dir;
-  const auto material = dir.write("material.toml", material_toml);
-  const auto scale = dir.write("smoke.toml", "[material.particles]\ncount = -1\n");
-  const ParamSet params = load_params({material}, scale);
+  const ScaledMaterial f("[material.particles]\ncount = -1\n");
+  const ParamSet params = load_params({f.material}, f.scale);
   ParamReader reader(params);
   const std::string message = error_message<ParamError>(
       [&] { reader.require<std::int64_t>("material.particles.count", Range::at_least(1)); });
   EXPECT_EQ(message,
-            scale.string() + ": key 'material.particles.count': expected an integer >= 1, got -1");
+            f.scale.string() + ": key 'material.particles.count': expected an integer >= 1, got -1");
 }
 
 TEST(Params, SectionLoadedTwiceIsAnError) {
