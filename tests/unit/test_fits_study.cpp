@@ -10,10 +10,12 @@
 
 #include "fit_samples.hpp"
 #include "fragsim/analysis/fits.hpp"
+#include "support/impact_fragments.hpp"
 
 using namespace fragsim;
 using namespace fragsim::analysis;
 using namespace fit_test;
+using fragsim::test::impact;
 
 TEST(Threshold, Rules) {
   const std::vector<double> v{80, 90, 100, 110, 120, 130, 140, 160};
@@ -38,26 +40,6 @@ TEST(Threshold, Rules) {
   EXPECT_EQ(threshold_velocity(one, std::vector<double>{1.0}, std::vector<double>{0.1}, ThresholdRule::m2m1_peak, 0.5).status,
             ThresholdStatus::undefined);
 }
-
-namespace {
-/// An impact of N = 1000 spheres whose fragments have these masses (fractions; the rest, if any,
-/// as singletons of 1/N).
-ImpactFragments impact(double speed, std::uint64_t seed, std::vector<double> masses) {
-  ImpactFragments f;
-  f.speed_m_s = speed;
-  f.realization_seed = seed;
-  f.n_particles = 1000;
-  double sum = 0.0;
-  for (double m : masses) sum += m;
-  const auto singles = static_cast<int>(std::lround((1.0 - sum) * 1000.0));
-  for (int k = 0; k < singles; ++k) masses.push_back(1e-3);
-  for (double m : masses) {
-    f.mass_fraction.push_back(m);
-    f.particles.push_back(std::max<std::int64_t>(1, std::lround(m * 1000.0)));
-  }
-  return f;
-}
-}  // namespace
 
 TEST(Study, NotFragmentedIsAResultNotACrash) {
   AnalysisConfig c;
