@@ -79,29 +79,30 @@ std::complex<double> gear_principal_root(double z) { return principal_root_of(ge
 
 // ---------------------------------------------------------------------------------------------
 // Drivers that bypass Simulation's time-step check (SimulationConfig refuses dt > dt_critical).
+/// `steps` steps of `integrator` (VelocityVerlet or GearPC6) from the forces of the current state,
+/// `observe(n)` after step n.
+template <class Integrator>
+void run_steps(ParticleStore& p, BeamStore& b, ForceField& ff, Integrator& integrator, double dt, long steps,
+               const std::function<void(long)>& observe) {
+  for (long s = 0; s < steps; ++s) {
+    integrator.pre_force(p, dt);
+    ff.update_neighbors(p);
+    ff.compute(p, b, (s + 1) * dt, nullptr);
+    integrator.post_force(p, dt);
+    if (observe) observe(s + 1);
+  }
+}
 void run_verlet(ParticleStore& p, BeamStore& b, ForceField& ff, double dt, long steps,
                 const std::function<void(long)>& observe = {}) {
   VelocityVerlet v;
   ff.update_neighbors(p);
   ff.compute(p, b, 0.0, nullptr);
-  for (long s = 0; s < steps; ++s) {
-    v.pre_force(p, dt);
-    ff.update_neighbors(p);
-    ff.compute(p, b, (s + 1) * dt, nullptr);
-    v.post_force(p, dt);
-    if (observe) observe(s + 1);
-  }
+  run_steps(p, b, ff, v, dt, steps, observe);
 }
 /// `g` must be initialised (GearPC6::initialize after a first compute, or a seeded history).
 void run_gear(ParticleStore& p, BeamStore& b, ForceField& ff, GearPC6& g, double dt, long steps,
               const std::function<void(long)>& observe = {}) {
-  for (long s = 0; s < steps; ++s) {
-    g.pre_force(p, dt);
-    ff.update_neighbors(p);
-    ff.compute(p, b, (s + 1) * dt, nullptr);
-    g.post_force(p, dt);
-    if (observe) observe(s + 1);
-  }
+  run_steps(p, b, ff, g, dt, steps, observe);
 }
 
 double kinetic(const ParticleStore& p) {
@@ -214,18 +215,30 @@ void expect_orders(const std::vector<StateError>& err, double order, double tol,
   }
 }
 
+/// The problem the order tests integrate: the vibrating chain softened to a quarter of the stiff
+/// chain's highest frequency w, and the coarsest step dt0 = kZ0 / w.
+struct OrderProblem {
+  double w = omega_bound(vibrating_chain(1.0));
+  BondedSpecimen s = vibrating_chain(0.25 * w);
+  double dt0 = kZ0 / w;
+};
+
+/// level_errors of the engine's own runs (engine_run) of the order problem with `kind`, against
+/// its run `reference_refine` times finer.
+std::vector<StateError> engine_level_errors(const char* name, IntegratorKind kind, int reference_refine) {
+  const OrderProblem c;
+  const auto run = [&](int refine) { return engine_run(c.s, kind, c.dt0, refine); };
+  return level_errors(name, run, run(reference_refine), c.dt0);
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
 TEST(IntegratorOrder, VelocityVerletIsSecondOrder) {
   ThreadCount one(1);
-  const double w = omega_bound(vibrating_chain(1.0));
-  const BondedSpecimen s = vibrating_chain(0.25 * w);
-  const double dt0 = kZ0 / w;
-  const auto run = [&](int refine) { return engine_run(s, IntegratorKind::velocity_verlet, dt0, refine); };
   // Reference 64x finer: its own error is 64^2 = 4096x below the dt0 run and 256x below the dt0/4
   // run, which moves a measured order by at most log2(1 + 1/256) + log2(1 + 1/64) < 0.03.
-  const std::vector<StateError> err = level_errors("Verlet", run, run(64), dt0);
+  const std::vector<StateError> err = engine_level_errors("Verlet", IntegratorKind::velocity_verlet, 64);
   // Order 2 +- 0.2: the next term of the error expansion is O(dt^4) for a symmetric method,
   // i.e. relative (z/2)^2 <= 1 % at z <= 0.2: far inside the band.
   expect_orders(err, 2.0, 0.2);
@@ -239,13 +252,9 @@ TEST(IntegratorOrder, VelocityVerletIsSecondOrder) {
 // problem from a consistent history (GearPC6ConsistentStartIsFifthOrder) measures 5.
 TEST(IntegratorOrder, GearPC6FromInitializeIsFifthOrder) {
   ThreadCount one(1);
-  const double w = omega_bound(vibrating_chain(1.0));
-  const BondedSpecimen s = vibrating_chain(0.25 * w);
-  const double dt0 = kZ0 / w;
-  const auto run = [&](int refine) { return engine_run(s, IntegratorKind::gear_pc6, dt0, refine); };
   // Reference 256x finer with the same start: for any order p >= 2 its error is at most
   // (4/256)^p <= 1/4096 of the dt0/4 run's, negligible in the measured orders.
-  const std::vector<StateError> err = level_errors("GearPC6 engine start", run, run(256), dt0);
+  const std::vector<StateError> err = engine_level_errors("GearPC6 engine start", IntegratorKind::gear_pc6, 256);
   expect_orders(err, 5.0, 0.3,
                 "GearPC6::initialize sets r3 = r4 = r5 = 0: an O(dt^3) error in r3 is an O(dt^2) "
                 "velocity error that the principal roots never damp");
@@ -259,9 +268,9 @@ TEST(IntegratorOrder, GearPC6FromInitializeIsFifthOrder) {
 // below the O(h^5) integration error of the levels measured.
 TEST(IntegratorOrder, GearPC6ConsistentStartIsFifthOrder) {
   ThreadCount one(1);
-  const double w = omega_bound(vibrating_chain(1.0));
-  BondedSpecimen s = vibrating_chain(0.25 * w);
-  const double dt0 = kZ0 / w;
+  OrderProblem c;
+  BondedSpecimen& s = c.s;
+  const double dt0 = c.dt0;
   const double hw = dt0 / 64;
   ForceField warm_ff(unbreakable_beams(), s.particles, s.beams, default_skin(s.particles));
   warm_ff.update_neighbors(s.particles);
