@@ -8,6 +8,7 @@
 #include "fragsim/io/schema.hpp"
 #include "fragsim/stagelib/fit_artifact.hpp"
 #include "fragsim/stagelib/schema_tables.hpp"
+#include "support/impact_fragments.hpp"
 
 using namespace fragsim;
 namespace fs = std::filesystem;
@@ -195,22 +196,7 @@ TEST(Visitors, TextColumnsSharedFieldsAndLegends) {
   EXPECT_EQ(fields[2].name, "first_rate");
 }
 
-namespace {
-analysis::ImpactFragments impact(double speed, std::uint64_t seed, std::vector<double> masses) {
-  analysis::ImpactFragments f;
-  f.speed_m_s = speed;
-  f.realization_seed = seed;
-  f.n_particles = 1000;
-  double sum = 0.0;
-  for (double m : masses) sum += m;
-  for (auto k = std::lround((1.0 - sum) * 1000.0); k > 0; --k) masses.push_back(1e-3);
-  for (double m : masses) {
-    f.mass_fraction.push_back(m);
-    f.particles.push_back(std::max<std::int64_t>(1, std::lround(m * 1000.0)));
-  }
-  return f;
-}
-}  // namespace
+using fragsim::test::impact;
 
 TEST(FitArtifact, WrittenFromTheAnalysisReadBackTheSame) {
   analysis::AnalysisConfig c;
