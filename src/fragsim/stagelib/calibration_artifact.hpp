@@ -1,4 +1,5 @@
-// Schema of the calibration artifact (calibrate stage; layout in docs/artifacts.md).
+// Schema of the calibration artifact (calibrate stage); layout in docs/artifacts.md, whose tables
+// fragsim-schema generates from the schema function in calibration_artifact.cpp.
 // Uses the tensile scene's types from its header only (no link dependency on the scene).
 #pragma once
 
@@ -7,6 +8,7 @@
 
 #include "fragsim/engine/weibull.hpp"
 #include "fragsim/io/artifact.hpp"
+#include "fragsim/io/schema.hpp"
 #include "fragsim/scenes/tensile/tensile.hpp"
 
 namespace fragsim::stagelib {
@@ -30,13 +32,12 @@ struct CalibratedMaterial {
   BeamLaw beam;                               ///< calibrated E_b, G_b; d and variant as given
   WeibullDistribution strain_threshold;       ///< (P6) calibrated eps0, shape k
   WeibullDistribution rotation_threshold_rad;  ///< (P6) calibrated theta0, shape k
-  double macro_youngs_modulus_Pa, macro_youngs_modulus_se_Pa;
-  double macro_poisson_ratio, macro_poisson_ratio_se;
-  double macro_strength_Pa, macro_strength_se_Pa;
-  double macro_failure_strain, macro_failure_strain_se;
+  scenes::TensileResult macroscopic;           ///< the converged run's analysis (/macroscopic)
   bool quasi_static;  ///< the rate check stayed within its tolerance
 };
 
 CalibratedMaterial read_calibrated_material(const io::ArtifactReader& reader);
+/// The fields of fragsim.calibration, for fragsim-schema.
+std::vector<io::schema::Field> calibration_fields();
 
 }  // namespace fragsim::stagelib

@@ -1,6 +1,7 @@
 // Schema "fragsim.tradeoff" (kTradeoffVersion): the speed-accuracy map, written by `tradeoff` from the
 // impacts (and their fragments) that pipeline/tradeoff.mk runs with one knob changed each; and the
-// reading of those runs and of their cost records. Layout in docs/artifacts.md. Plain structs: the
+// reading of those runs and of their cost records. Layout in docs/artifacts.md, whose tables
+// fragsim-schema generates from the schema function in tradeoff_artifact.cpp. Plain structs: the
 // artifact code does not depend on the analysis library.
 #pragma once
 
@@ -10,7 +11,9 @@
 #include <vector>
 
 #include "fragsim/io/artifact.hpp"
+#include "fragsim/io/schema.hpp"
 #include "fragsim/stagelib/fragments_artifact.hpp"
+#include "fragsim/stagelib/impact_artifacts.hpp"
 
 namespace fragsim::stagelib {
 
@@ -30,11 +33,8 @@ RunCost read_run_cost(const std::filesystem::path& artifact, std::int64_t total_
 
 /// One impact of the elastic scene (breaking off), as the map reads it.
 struct ElasticRunRecord {
-  std::string integrator;
-  double dt_s = 0.0, dt_critical_s = 0.0, end_time_s = 0.0, diameter_m = 0.0;
-  std::int64_t steps = 0;
+  ImpactAttributes attributes;  ///< the impact's settings and summary
   std::vector<double> time_s, plate_force_N, center_of_mass_z_m, elastic_J;  ///< elastic: beams + contacts
-  double contact_time_s = 0.0, energy_balance_error = 0.0;
   RunCost cost;
 };
 /// Refuses an impact with broken beams (not the elastic scene) or without a measured contact time.
@@ -166,5 +166,7 @@ struct TradeoffRecord {
 };
 
 void write_tradeoff(const std::filesystem::path& target, const TradeoffRecord& t, io::Provenance provenance);
+/// The fields of fragsim.tradeoff, for fragsim-schema.
+std::vector<io::schema::Field> tradeoff_fields();
 
 }  // namespace fragsim::stagelib
