@@ -160,6 +160,7 @@ namespace {
 struct Row {
   std::string status;
   double rate = 0.0;
+  double shared_rate = 0.0;  ///< alike in every row: stored once
 };
 struct Rows {
   std::vector<Row> rows;
@@ -168,22 +169,23 @@ template <class V, class R>
 void describe_rows(V& v, R& r) {
   v.template column<double>("rate", "1/s", r.rows, [](auto& x) -> auto& { return x.rate; }, "R", "");
   v.text_column("status", r.rows, [](auto& x) -> auto& { return x.status; }, "R", "");
-  v.of_first(r.rows, [&](auto& x) { v.attr("first_rate", x.rate, ""); });
+  v.of_first(r.rows, [&](auto& x) { v.attr("shared_rate", x.shared_rate, ""); });
   v.derived("legend", std::string("0 off, 1 on"), "");
 }
 }  // namespace
 
 TEST(Visitors, TextColumnsSharedFieldsAndLegends) {
-  const Rows r{{{"ok", 1.5}, {"failed", 2.5}}};
+  const Rows r{{{"ok", 1.5, 7.0}, {"failed", 2.5, 7.0}}};
   const auto describe = [](auto& v, auto& x) { describe_rows(v, x); };
   io::schema::write_artifact(scratch("rows.h5"), provenance(), "fragsim.test", 1, r, describe);
   const io::ArtifactReader in(scratch("rows.h5"), "fragsim.test", 1);
   EXPECT_EQ(in.string_attribute("/", "status"), "ok,failed");
-  EXPECT_EQ(in.double_attribute("/", "first_rate"), 1.5);
+  EXPECT_EQ(in.double_attribute("/", "shared_rate"), 7.0);
   const Rows back = io::schema::read_record<Rows>(in, describe);
   ASSERT_EQ(back.rows.size(), 2u);
   EXPECT_EQ(back.rows[1].status, "failed");
   EXPECT_EQ(back.rows[1].rate, 2.5);
+  EXPECT_EQ(back.rows[1].shared_rate, 7.0);  // the shared field reaches every row, not the first only
   // a status list that does not match the rows, and another legend, are refused
   Rows bad = r;
   bad.rows[1].status = "a,b";
@@ -193,7 +195,7 @@ TEST(Visitors, TextColumnsSharedFieldsAndLegends) {
   EXPECT_THROW(v.derived("legend", std::string("0 on"), ""), io::ArtifactError);
   const auto fields = io::schema::fields_of<Rows>(describe);
   ASSERT_EQ(fields.size(), 4u);
-  EXPECT_EQ(fields[2].name, "first_rate");
+  EXPECT_EQ(fields[2].name, "shared_rate");
 }
 
 using fragsim::test::impact;

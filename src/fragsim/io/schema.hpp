@@ -392,10 +392,11 @@ class Reader : public detail::FileWalk {
     items.resize(entries.size());
     for (std::size_t k = 0; k < entries.size(); ++k) project(items[k]) = entries[k];
   }
-  /// Reads the first item's (the items sized before).
+  /// Reads the shared fields into every item (the items sized before), as the writer took them
+  /// from the first: a reader of items[k] sees what was written, whatever k.
   template <class Items, class F>
   void of_first(Items& items, F&& body) {
-    if (!items.empty()) body(items.front());
+    for (auto& item : items) body(item);
   }
   template <class Items, class Name, class F>
   void named(std::string_view list, std::string_view /*doc_name*/, Items& items, Name name_of, F&& body) {
