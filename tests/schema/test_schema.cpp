@@ -193,6 +193,15 @@ TEST(Visitors, TextColumnsSharedFieldsAndLegends) {
                std::invalid_argument);
   io::schema::Reader v(in);
   EXPECT_THROW(v.derived("legend", std::string("0 on"), ""), io::ArtifactError);
+  // a text column too short for its dimension says so (it once said "expected 0")
+  io::schema::Reader fresh(in);
+  std::vector<Row> rows;
+  try {
+    fresh.text_column("status", rows, [](auto& x) -> auto& { return x.status; }, "R+3", "");
+    ADD_FAILURE() << "two entries bound R+3";
+  } catch (const io::ArtifactError& e) {
+    EXPECT_NE(std::string(e.what()).find("2 entries, too few for its dimension 'R+3'"), std::string::npos) << e.what();
+  }
   const auto fields = io::schema::fields_of<Rows>(describe);
   ASSERT_EQ(fields.size(), 4u);
   EXPECT_EQ(fields[2].name, "shared_rate");

@@ -281,3 +281,26 @@ TEST(DeterminismImpact, InvariantUnderReorderAndEndSwap) {
     expect_same_breaks(base, s, "ends swapped");
   }
 }
+
+// The force field keeps which beams are intact (its batches walk only those) and re-sorts them as
+// beams break. Restoring an earlier state, in which beams broken since are intact again, must
+// bring them back into the batches: the restored run repeats the first continuation bit for bit.
+TEST(DeterminismImpact, RestoringAnEarlierStateRepeatsItsSteps) {
+  Scene scene = make_scene(1234);
+  for (double& t : scene.beams.strain_threshold) t *= 0.1;  // weaker beams: breaks go on all run
+  for (double& t : scene.beams.rotation_threshold_rad) t *= 0.1;
+  const SimulationConfig cfg = config_for(scene, IntegratorKind::velocity_verlet);
+  Simulation sim(scene.particles, scene.beams, scene.model, cfg);
+  sim.run(kSteps / 2);
+  const SimulationState half = sim.capture();
+  const std::size_t broken_at_half = half.breaks.size();
+  sim.run(kSteps / 2);
+  const Outcome first{sim.particles(), sim.beams(), sim.break_events(), cfg.dt_s, 0.0, 0, 1};
+  // Not vacuous: enough beams broke after the capture for the field to re-sort its lists.
+  ASSERT_GT(first.breaks.size() - broken_at_half, scene.beams.size() / ForceField::kResortFraction)
+      << "too few breaks in the second half to re-sort the beam lists (" << broken_at_half << " before)";
+  sim.restore(half);
+  sim.run(kSteps / 2);
+  const Outcome again{sim.particles(), sim.beams(), sim.break_events(), cfg.dt_s, 0.0, 0, 1};
+  expect_bit_identical(first, again, "restored in the same simulation");
+}

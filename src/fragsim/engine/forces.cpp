@@ -13,6 +13,27 @@ ForceField::ForceField(ForceModel model, const ParticleStore& p, const BeamStore
   sphere_power_W_.assign(p.size(), 0.0);
   if (model_.plate) sphere_plate_force_N_.assign(p.size(), 0.0);
   if (model_.contacts) beam_pair_power_W_.assign(b.size(), 0.0);
+  refresh(p, b);
+}
+
+void ForceField::refresh(const ParticleStore& p, const BeamStore& b) {
+  if (model_.contacts && model_.beams) {
+    pair_constants_.resize(b.size());
+    for (std::size_t k = 0; k < b.size(); ++k) {
+      const std::int32_t i = b.end_i[k], j = b.end_j[k];
+      pair_constants_[k] = pair_contact_constants(*model_.contacts, p.radius_m[i], p.radius_m[j],
+                                                  p.mass_kg[i], p.mass_kg[j]);
+    }
+  }
+  sort_beams_by_state(b);
+}
+
+void ForceField::sort_beams_by_state(const BeamStore& b) {
+  live_beams_.clear();
+  broken_beams_.clear();
+  for (std::size_t k = 0; k < b.size(); ++k)
+    (b.intact[k] ? live_beams_ : broken_beams_).push_back(static_cast<std::int32_t>(k));
+  breaks_since_sort_ = 0;
 }
 
 void ForceField::build_incidence(std::size_t n, const BeamStore& b) {
@@ -90,7 +111,8 @@ bool ForceField::add_pair_contact(const ParticleStore& p, const BeamStore& b, st
   const std::int32_t i = b.end_i[k], j = b.end_j[k];
   const Vec3 r = neighbors_.displacement(p.position_m[i], p.position_m[j]);
   const double dist2 = r.squaredNorm();
-  const double reach = p.radius_m[i] + p.radius_m[j];
+  const PairContactConstants& pair = pair_constants_[k];
+  const double reach = pair.reach_m;
   if (dist2 >= reach * reach) {
     beam_pair_power_W_[k] = 0.0;
     return false;
@@ -100,7 +122,7 @@ bool ForceField::add_pair_contact(const ParticleStore& p, const BeamStore& b, st
                            p.mass_kg[i]};
   const ContactBody body_j{p.position_m[j], p.velocity_m_s[j], p.angular_velocity_rad_s[j], p.radius_m[j],
                            p.mass_kg[j]};
-  const ContactLoad c = sphere_contact(*model_.contacts, body_i, body_j, r / dist, reach - dist);
+  const ContactLoad c = sphere_contact(*model_.contacts, pair, body_i, body_j, r / dist, reach - dist);
   load.force_on_j_N -= c.force_on_i_N;
   load.torque_on_i_N_m += c.torque_on_i_N_m;
   load.torque_on_j_N_m += c.torque_on_j_N_m;
@@ -109,18 +131,18 @@ bool ForceField::add_pair_contact(const ParticleStore& p, const BeamStore& b, st
 }
 
 namespace {
-/// Fills `batch` with beams first .. first + lanes - 1 (broken ones and the rest idle); returns
-/// how many are intact.
-int gather_batch(const ParticleStore& p, const BeamStore& b, std::int64_t first, int lanes,
+/// Fills `batch` with beams beams[0 .. lanes - 1] (broken ones and the rest idle); returns how
+/// many are intact.
+int gather_batch(const ParticleStore& p, const BeamStore& b, const std::int32_t* beams, int lanes,
                  BeamBatch& batch) {
   int active = 0;
   for (int l = 0; l < kBeamBatch; ++l) {
-    const std::int64_t k = first + l;
-    if (l >= lanes || !b.intact[k]) {
+    if (l >= lanes || !b.intact[beams[l]]) {
       batch.set_idle(l);
       continue;
     }
     ++active;
+    const std::int32_t k = beams[l];
     const std::int32_t i = b.end_i[k], j = b.end_j[k];
     for (int d = 0; d < 3; ++d) {
       batch.xi[d][l] = p.position_m[i][d];
@@ -188,7 +210,12 @@ std::size_t ForceField::beam_phase(ParticleStore& p, BeamStore& b, double time_s
     }
     const bool pair_contacts = model_.contacts.has_value();  // Hertz of broken beams' ends
     const bool bonded_contacts = pair_contacts && model_.contacts_between_bonded;
-    const std::int64_t n_batches = (n_beams + kBeamBatch - 1) / kBeamBatch;
+    // The batches walk the beams intact at the last sort (see kResortFraction): broken beams
+    // stop costing lanes, and each sort is one pass over the intact flags.
+    if (breaks_since_sort_ * kResortFraction > static_cast<std::int64_t>(live_beams_.size())) sort_beams_by_state(b);
+    const std::int64_t n_live = static_cast<std::int64_t>(live_beams_.size());
+    const std::int64_t n_broken = static_cast<std::int64_t>(broken_beams_.size());
+    const std::int64_t n_batches = (n_live + kBeamBatch - 1) / kBeamBatch;
     std::vector<BreakEvent> found;
 #pragma omp parallel reduction(+ : pair_contacts_seen) if (n_beams >= kMinParallelLoop)
     {
@@ -196,15 +223,16 @@ std::size_t ForceField::beam_phase(ParticleStore& p, BeamStore& b, double time_s
       BeamBatch batch;
       // Static halves: each core's beams touch about half of the spheres, which stay in its
       // cache (dynamic 1024-beam chunks, tried for the load balance: 7.2 ms a step instead of 5.2).
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
       for (std::int64_t batch_index = 0; batch_index < n_batches; ++batch_index) {
-        const std::int64_t k0 = batch_index * kBeamBatch;
-        const int lanes = static_cast<int>(std::min<std::int64_t>(kBeamBatch, n_beams - k0));
-        const int intact = gather_batch(p, b, k0, lanes, batch);
+        const std::int64_t first = batch_index * kBeamBatch;
+        const std::int32_t* beams = live_beams_.data() + first;
+        const int lanes = static_cast<int>(std::min<std::int64_t>(kBeamBatch, n_live - first));
+        const int intact = gather_batch(p, b, beams, lanes, batch);
         if (intact == 0 && !pair_contacts) continue;  // all broken, nothing to do
         if (intact > 0) evaluate_batch(constants, batch);
         for (int l = 0; l < lanes; ++l) {
-          const std::int64_t k = k0 + l;
+          const std::int64_t k = beams[l];
           BeamLoad& load = beam_loads_[k];
           if (b.intact[k] && breaking && lane_breaks(batch, l, constants))
             local.push_back(break_beam(p, b, static_cast<std::int32_t>(k), time_s));
@@ -225,6 +253,15 @@ std::size_t ForceField::beam_phase(ParticleStore& p, BeamStore& b, double time_s
                      batch.nonconservative_force_on_j[2][l]);
         }
       }
+      if (pair_contacts) {  // the beams broken before the last sort: their ends' Hertz only
+#pragma omp for schedule(static)
+        for (std::int64_t index = 0; index < n_broken; ++index) {
+          const std::int64_t k = broken_beams_[index];
+          BeamLoad& load = beam_loads_[k];
+          load = BeamLoad{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+          if (add_pair_contact(p, b, k, load)) ++pair_contacts_seen;
+        }
+      }
 #pragma omp critical(fragsim_breaks)
       found.insert(found.end(), local.begin(), local.end());
     }
@@ -233,6 +270,7 @@ std::size_t ForceField::beam_phase(ParticleStore& p, BeamStore& b, double time_s
                 [](const BreakEvent& a, const BreakEvent& c) { return a.beam < c.beam; });
       breaks->insert(breaks->end(), found.begin(), found.end());
     }
+    breaks_since_sort_ += static_cast<std::int64_t>(found.size());
   }
 
   return pair_contacts_seen;

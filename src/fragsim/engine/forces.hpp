@@ -68,6 +68,10 @@ class ForceField {
  public:
   ForceField(ForceModel model, const ParticleStore& p, const BeamStore& b, double skin_m);
 
+  /// The beam batches walk the beams intact at the last sort; a beam broken since idles its lane
+  /// until more than 1/kResortFraction of them are, and then the lists are sorted again.
+  static constexpr std::int64_t kResortFraction = 64;
+
   /// Rebuilds the contact neighbour list when a sphere has moved more than half the skin since
   /// the last build, without the pairs a beam joins (intact or broken: the beam phase handles
   /// those, so a pair's path never depends on when the list was built). Call before compute().
@@ -79,6 +83,11 @@ class ForceField {
   /// fields. With breaking on, beams that meet (P5) break now, transmit nothing from this
   /// evaluation on, and are appended to `breaks` in ascending beam order.
   void compute(ParticleStore& p, BeamStore& b, double time_s, std::vector<BreakEvent>* breaks);
+
+  /// Re-reads what the field keeps from the stores: each beam's pair contact constants (its
+  /// ends' radii and masses) and which beams are intact. The constructor calls it; so does
+  /// Simulation after its store was written from outside (a restore, a scene's edit).
+  void refresh(const ParticleStore& p, const BeamStore& b);
 
   /// Power dissipated by contact damping and friction at the last compute (W), summed in slot
   /// order so that it does not depend on the thread count.
@@ -141,8 +150,15 @@ class ForceField {
   /// Broken beams always; intact ones with contacts_between_bonded. Returns whether they overlap.
   bool add_pair_contact(const ParticleStore& p, const BeamStore& b, std::int64_t k, BeamLoad& load);
 
+  /// Splits the beams into live_beams_ and broken_beams_ by b.intact.
+  void sort_beams_by_state(const BeamStore& b);
+
   ForceModel model_;
   NeighborList neighbors_;
+  std::vector<PairContactConstants> pair_constants_;  ///< per beam, of its ends (contact law on)
+  std::vector<std::int32_t> live_beams_;    ///< intact at the last sort, ascending: the batches' beams
+  std::vector<std::int32_t> broken_beams_;  ///< broken at the last sort, ascending: Hertz only
+  std::int64_t breaks_since_sort_ = 0;      ///< live_beams_ entries broken since (idle lanes)
   std::vector<std::int64_t> incidence_offsets_;
   std::vector<std::int32_t> incidence_;
   std::vector<std::int32_t> partners_;  ///< per incidence entry, the beam's other end; ascending per sphere

@@ -36,6 +36,7 @@ void Simulation::evaluate_forces() {
 }
 
 void Simulation::compute_forces(double time_s, std::vector<BreakEvent>* breaks) {
+  if (store_changed_) forces_.refresh(particles_, beams_);  // masses, radii or intact flags may be new
   forces_.update_neighbors(particles_);
   forces_.compute(particles_, beams_, time_s, breaks);
 }

@@ -386,9 +386,12 @@ class Reader : public detail::FileWalk {
     attr(name, text, doc);
     const std::vector<std::string> entries = detail::split(text);
     std::size_t expected = 0;
-    if (resolve(dim, expected) ? expected != entries.size() : !bind(dim, entries.size()))
+    const bool known = resolve(dim, expected);
+    if (known ? expected != entries.size() : !bind(dim, entries.size()))
       throw ArtifactError(r_.path().string() + ": attribute '" + attribute_name(name) + "' of '" + object() + "' has " +
-                          std::to_string(entries.size()) + " entries, expected " + std::to_string(expected));
+                          std::to_string(entries.size()) + " entries, " +
+                          (known ? "expected " + std::to_string(expected)
+                                 : "too few for its dimension '" + std::string(dim) + "'"));
     items.resize(entries.size());
     for (std::size_t k = 0; k < entries.size(); ++k) project(items[k]) = entries[k];
   }

@@ -35,7 +35,7 @@ struct ImpactConfig {
   /// config() then holds the resolved dt_s)
   double dt_fraction = 0.0;
   bool breaking = true;  ///< (P5) on; off: unbreakable beams, the speed-accuracy map's elastic scene
-  double neighbor_skin_diameters = 0.2;  ///< neighbour-list skin over the mean sphere diameter (cost only)
+  double neighbor_skin_diameters = 0.4;  ///< neighbour-list skin over the mean sphere diameter (cost only)
   double quiet_time_s = 50e-6;  ///< end when no beam broke for this long after first contact
   /// ... and the plate force is below this fraction of its recorded peak (the contact is over)
   double quiet_force_fraction = 0.01;
