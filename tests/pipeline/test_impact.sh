@@ -65,6 +65,8 @@ check "the cost record gives the peak memory and where the wall time went (phase
 d = tomllib.load(open(sys.argv[1], "rb"))
 phases = [d["phase_" + k + "_s"] for k in ("neighbors", "beams", "contacts", "integration", "recording", "checkpoints")]
 sys.exit(0 if d["peak_memory_MiB"] > 0 and min(phases) >= 0 and phases[1] > 0 and sum(phases) <= d["wall_s"] else 1)' straight.h5.cost
+check "the cost record counts the neighbour-list builds (at least the first)" \
+  grep -qE "^neighbor_builds = [1-9][0-9]*$" straight.h5.cost
 
 echo "== SIGTERM writes a checkpoint and exits non-zero"
 rm -f term.h5 term.h5.ckpt

@@ -25,11 +25,12 @@ expect "exactly the four artifacts, their sidecars and cost records, nothing els
   [ "$(listing "$D")" = "agglomerate_bar.h5 agglomerate_bar.h5.cost agglomerate_bar.xmf agglomerate_sphere.h5 agglomerate_sphere.h5.cost agglomerate_sphere.xmf specimen_bar.h5 specimen_bar.h5.cost specimen_bar.xmf specimen_sphere.h5 specimen_sphere.h5.cost specimen_sphere.xmf " ]
 for a in agglomerate_sphere agglomerate_bar specimen_sphere specimen_bar; do
   stage=pack; case $a in specimen_*) stage=bond ;; esac
-  expect "$a.h5.cost: stage \"$stage\", wall and CPU seconds >= 0, threads >= 1, the CPU model, peak memory > 0, phase times >= 0" \
+  expect "$a.h5.cost: stage \"$stage\", wall and CPU seconds >= 0, threads >= 1, the CPU model, peak memory > 0, phase times >= 0, with them the neighbour-list builds" \
     "$PY" -c 'import sys, tomllib; d = tomllib.load(open(sys.argv[1], "rb"))
 required = {"stage", "wall_s", "cpu_s", "threads", "cpu_model", "peak_memory_MiB"}
 phases = {k for k in d if k.startswith("phase_") and k.endswith("_s")}
-sys.exit(not (set(d) - phases == required and d["stage"] == sys.argv[2] and min([d[k] for k in phases], default=0) >= 0
+builds = {"neighbor_builds"} if phases else set()
+sys.exit(not (set(d) - phases - builds == required and all(d[k] >= 1 for k in builds) and d["stage"] == sys.argv[2] and min([d[k] for k in phases], default=0) >= 0
         and d["wall_s"] >= 0 and d["cpu_s"] >= 0 and d["threads"] >= 1 and d["cpu_model"] and d["peak_memory_MiB"] > 0))' "$D/$a.h5.cost" "$stage"
 done
 

@@ -112,6 +112,12 @@ TEST(Tradeoff, EnsemblesOfOneSettingDoNotDifferAndShiftedOnesDo) {
   EXPECT_NEAR(moved.z_largest, 0.2 / (sd * std::sqrt(2.0 / 8.0)), 1e-9);
   EXPECT_EQ(moved.z_broken_fraction, 0.0);
   EXPECT_GT(moved.max_abs_z, 10.0);
+  // Counts that differ in a bin where neither ensemble spreads: an infinite distance, not a
+  // large stand-in number.
+  const std::vector<EnsembleMember> one_fragment(3, EnsembleMember{1.0, 0.0, 1.0, 0.0, {1.0}});
+  const std::vector<EnsembleMember> two_halves(3, EnsembleMember{0.5, 0.0, 2.0, 0.0, {0.5, 0.5}});
+  EXPECT_TRUE(std::isinf(histogram_distance(one_fragment, two_halves, 1e-3, 3)));
+  EXPECT_EQ(histogram_distance(one_fragment, one_fragment, 1e-3, 3), 0.0);
 }
 
 TEST(Tradeoff, RealizationCurveAndRealizationsNeeded) {

@@ -140,7 +140,7 @@ double histogram_distance(const std::vector<EnsembleMember>& a, const std::vecto
     const MeanSe sa = mean_and_se(ca), sb = mean_and_se(cb);
     if (sa.mean == 0.0 && sb.mean == 0.0) continue;
     const double z = difference_in_se(sa, sb);
-    sum += std::isfinite(z) ? z * z : 1e300;
+    sum += z * z;  // z = +-inf (counts differ, neither ensemble spreads): the distance is inf
     ++used;
   }
   return used ? std::sqrt(sum / static_cast<double>(used)) : 0.0;

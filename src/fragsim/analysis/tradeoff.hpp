@@ -74,7 +74,8 @@ std::vector<double> mass_histogram(std::span<const double> mass_fractions, doubl
 
 /// Distance between two ensembles' F(m) histograms: the rms over bins (where either ensemble has
 /// fragments) of the bin's difference_in_se of the per-realization counts. Near 1 or below for
-/// ensembles of one distribution; 0 for identical ones.
+/// ensembles of one distribution; 0 for identical ones; +inf when a bin's counts differ while
+/// neither ensemble spreads there (no standard error to measure the difference in).
 double histogram_distance(const std::vector<EnsembleMember>& a, const std::vector<EnsembleMember>& b,
                           double m_min, int bins_per_decade);
 

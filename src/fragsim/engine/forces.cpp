@@ -84,6 +84,7 @@ void ForceField::update_neighbors(const ParticleStore& p) {
   if (neighbors_.builds() == 0 || neighbors_.needs_rebuild(p)) {
     neighbors_.build(p);
     drop_joined_pairs(neighbors_);
+    ++times_.neighbor_builds;
   }
   times_.neighbors_s += clock.lap();
 }

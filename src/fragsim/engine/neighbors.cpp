@@ -54,6 +54,10 @@ class OccupiedCells {
 
   [[nodiscard]] std::size_t size() const { return key_.size(); }
   [[nodiscard]] std::int64_t key(std::size_t c) const { return key_[c]; }
+  /// The occupied cells' keys, ascending (occupied cell c has key keys()[c]).
+  [[nodiscard]] const std::vector<std::int64_t>& keys() const { return key_; }
+  /// Whether find() probes a hash table (a grid much larger than the spheres), not a dense array.
+  [[nodiscard]] bool hashed() const { return hashed_; }
   /// The occupied cell of `key`, -1 if it holds no sphere.
   [[nodiscard]] std::int32_t find(std::int64_t key) const {
     if (!hashed_) return dense_[key];
@@ -182,24 +186,62 @@ void NeighborList::build(const ParticleStore& p) {
   std::vector<std::int32_t> near_count(static_cast<std::size_t>(n_occupied), 0);  // entries at near[27 c ...]
   // Not value-initialised: each cell writes the entries it uses.
   const std::unique_ptr<NeighborCell[]> near(new NeighborCell[static_cast<std::size_t>(n_occupied) * 27]);
-#pragma omp parallel for schedule(static) if (n_occupied >= kMinParallelLoop)
-  for (std::int64_t c = 0; c < n_occupied; ++c) {
-    const std::int64_t key = cells.key(static_cast<std::size_t>(c));
-    const std::int64_t coord[3] = {key % dim[0], (key / dim[0]) % dim[1], key / (dim[0] * dim[1])};
-    std::int64_t zs[3], ys[3], xs[3];
-    double sz[3], sy[3], sx[3];
-    const int nz = stencil(coord[2], 2, zs, sz), ny = stencil(coord[1], 1, ys, sy),
-              nx = stencil(coord[0], 0, xs, sx);
-    std::int64_t count = 0;
-    for (int a = 0; a < nz; ++a)
-      for (int bb = 0; bb < ny; ++bb)
-        for (int cc = 0; cc < nx; ++cc) {
-          const std::int32_t other = cells.find((zs[a] * dim[1] + ys[bb]) * dim[0] + xs[cc]);
-          if (other < 0) continue;
-          near[27 * c + count++] = NeighborCell{
-              other, {static_cast<std::int8_t>(sx[cc]), static_cast<std::int8_t>(sy[bb]), static_cast<std::int8_t>(sz[a])}};
+  if (!box_ && cells.hashed()) {
+    // A sparse grid (fragments spread far apart): 27 probes per cell into a hash table larger
+    // than the cache cost most of a build. The occupied keys are sorted, and for a fixed (dz, dy)
+    // row offset the neighbour row's key grows with the cell's, so each of the 9 rows is found by
+    // a pointer that only moves forward. The order of a cell's neighbour cells differs from the
+    // probing's; each sphere's list is sorted below, so the list is the same.
+    const std::vector<std::int64_t>& keys = cells.keys();
+    const std::int64_t row = dim[0], plane = dim[0] * dim[1];
+#pragma omp parallel if (n_occupied >= kMinParallelLoop)
+    {
+      const std::int64_t threads = omp_get_num_threads(), t = omp_get_thread_num();
+      const std::int64_t c0 = n_occupied * t / threads, c1 = n_occupied * (t + 1) / threads;
+      std::int64_t next[9];  // per row offset: the first key not below the row's x - 1
+      for (int r = 0; r < 9 && c0 < c1; ++r) {
+        const std::int64_t offset = (r / 3 - 1) * plane + (r % 3 - 1) * row;
+        next[r] = std::lower_bound(keys.begin(), keys.end(), keys[c0] + offset - 1) - keys.begin();
+      }
+      for (std::int64_t c = c0; c < c1; ++c) {
+        const std::int64_t key = keys[c];
+        const std::int64_t x = key % dim[0], y = (key / dim[0]) % dim[1], z = key / plane;
+        std::int64_t count = 0;
+        for (int r = 0; r < 9; ++r) {
+          const std::int64_t dz = r / 3 - 1, dy = r % 3 - 1;
+          const std::int64_t centre = key + dz * plane + dy * row;
+          std::int64_t& q = next[r];
+          while (q < n_occupied && keys[q] < centre - 1) ++q;  // before the bounds test: keeps q current
+          if (z + dz < 0 || z + dz >= dim[2] || y + dy < 0 || y + dy >= dim[1]) continue;
+          for (std::int64_t k = q; k < n_occupied && keys[k] <= centre + 1; ++k) {
+            const std::int64_t dx = keys[k] - centre;  // -1, 0, 1; x + dx outside the grid: another row
+            if (x + dx < 0 || x + dx >= dim[0]) continue;
+            near[27 * c + count++] = NeighborCell{static_cast<std::int32_t>(k), {0, 0, 0}};
+          }
         }
-    near_count[c] = static_cast<std::int32_t>(count);
+        near_count[c] = static_cast<std::int32_t>(count);
+      }
+    }
+  } else {
+#pragma omp parallel for schedule(static) if (n_occupied >= kMinParallelLoop)
+    for (std::int64_t c = 0; c < n_occupied; ++c) {
+      const std::int64_t key = cells.key(static_cast<std::size_t>(c));
+      const std::int64_t coord[3] = {key % dim[0], (key / dim[0]) % dim[1], key / (dim[0] * dim[1])};
+      std::int64_t zs[3], ys[3], xs[3];
+      double sz[3], sy[3], sx[3];
+      const int nz = stencil(coord[2], 2, zs, sz), ny = stencil(coord[1], 1, ys, sy),
+                nx = stencil(coord[0], 0, xs, sx);
+      std::int64_t count = 0;
+      for (int a = 0; a < nz; ++a)
+        for (int bb = 0; bb < ny; ++bb)
+          for (int cc = 0; cc < nx; ++cc) {
+            const std::int32_t other = cells.find((zs[a] * dim[1] + ys[bb]) * dim[0] + xs[cc]);
+            if (other < 0) continue;
+            near[27 * c + count++] = NeighborCell{
+                other, {static_cast<std::int8_t>(sx[cc]), static_cast<std::int8_t>(sy[bb]), static_cast<std::int8_t>(sz[a])}};
+          }
+      near_count[c] = static_cast<std::int32_t>(count);
+    }
   }
   std::vector<std::int32_t> occupied_of(n);
   for (std::int64_t c = 0; c < n_occupied; ++c)

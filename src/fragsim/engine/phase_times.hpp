@@ -13,6 +13,7 @@ struct PhaseTimes {
   double integration_s = 0.0;  ///< the integrator's passes
   double recording_s = 0.0;    ///< a scene's series, wave front, snapshots
   double checkpoints_s = 0.0;  ///< a stage's checkpoint writes
+  long long neighbor_builds = 0;  ///< how many times the neighbour list was built (not a time)
 };
 
 /// lap() returns the seconds since construction or the previous lap.

@@ -124,6 +124,7 @@ std::int64_t run_sorted(ParticleStore& p, const ForceModel& model, const Simulat
     times.neighbors_s += t.neighbors_s;
     times.contacts_s += t.contacts_s;
     times.integration_s += t.integration_s;
+    times.neighbor_builds += t.neighbor_builds;
     p = sim.release_particles();
     if (stop) return s - 1;  // the step that stopped it counts as the last done, as before
     if (s >= max_steps) return s;

@@ -95,7 +95,8 @@ void write_cost_record(const std::string& stage, const std::filesystem::path& ar
       const PhaseTimes& t = *notes.phase_times;
       out << "phase_neighbors_s = " << t.neighbors_s << "\nphase_beams_s = " << t.beams_s
           << "\nphase_contacts_s = " << t.contacts_s << "\nphase_integration_s = " << t.integration_s
-          << "\nphase_recording_s = " << t.recording_s << "\nphase_checkpoints_s = " << t.checkpoints_s << "\n";
+          << "\nphase_recording_s = " << t.recording_s << "\nphase_checkpoints_s = " << t.checkpoints_s
+          << "\nneighbor_builds = " << t.neighbor_builds << "\n";
     }
     if (!out) throw std::runtime_error(tmp.string() + ": cannot write the cost record");
   }
