@@ -72,29 +72,15 @@ struct NormalForce {
   double total_N;         ///< max(elastic + gamma_n c dxi/dt, 0)
   double damping_scale;   ///< c of the damping (DampingLaw), for the friction too
 };
-inline NormalForce hertz_normal_force(const HertzContactLaw& law, double k_hertz, double mass_eff,
+inline NormalForce hertz_normal_force(const HertzContactLaw& law, double radius_eff, double mass_eff,
                                       double overlap, double approach_speed) {
+  const double k_hertz = law.hertz_stiffness(radius_eff);
   const double sqrt_xi = std::sqrt(overlap);
   const double elastic = k_hertz * overlap * sqrt_xi;
   const double damping_scale = law.damping_scale(mass_eff, k_hertz, sqrt_xi);
   double total = elastic + law.damping_normal * damping_scale * approach_speed;
   if (total < 0.0) total = 0.0;
   return {elastic, total, damping_scale};
-}
-
-/// What a sphere pair's contact needs that its positions do not change: R_i + R_j, m_eff and
-/// k_H of (P1). The force field keeps it per beam, so a bonded pair pays its divisions and
-/// square root once per run instead of every step; any pair computes it the same way, so the
-/// loads are bit-identical either way.
-struct PairContactConstants {
-  double reach_m;      ///< R_i + R_j: they touch below this distance
-  double mass_eff_kg;  ///< 1 / (1/m_i + 1/m_j)
-  double k_hertz;      ///< (4/3) E* sqrt(R_eff), N/m^{3/2}
-};
-inline PairContactConstants pair_contact_constants(const HertzContactLaw& law, double radius_i_m,
-                                                   double radius_j_m, double mass_i_kg, double mass_j_kg) {
-  return {radius_i_m + radius_j_m, 1.0 / (1.0 / mass_i_kg + 1.0 / mass_j_kg),
-          law.hertz_stiffness(reduced_radius(radius_i_m, radius_j_m))};
 }
 
 /// Force and torque on sphere i from one contact, the friction torque on j (the force on j is
@@ -118,9 +104,9 @@ struct ContactBody {
 /// Evaluates a sphere–sphere contact on i from j. The caller has checked overlap > 0.
 /// `n` is the unit vector from i to j, `overlap` = R_i + R_j - |x_j - x_i|.
 /// The result for (j, i) is the exact negative of the one for (i, j) (tests/unit/test_contact).
-/// `pair` is pair_contact_constants() of the two spheres.
-inline ContactLoad sphere_contact(const HertzContactLaw& law, const PairContactConstants& pair,
-                                  const ContactBody& i, const ContactBody& j, const Vec3& n, double overlap) {
+inline ContactLoad sphere_contact(const HertzContactLaw& law, const ContactBody& i,
+                                  const ContactBody& j, const Vec3& n, double overlap) {
+  const double mass_eff = 1.0 / (1.0 / i.mass + 1.0 / j.mass);
 
   // Contact-point velocities; lever arms reach the middle of the overlap.
   const double arm_i = i.radius - 0.5 * overlap;
@@ -128,7 +114,7 @@ inline ContactLoad sphere_contact(const HertzContactLaw& law, const PairContactC
   const Vec3 v_rel = (j.velocity + j.angular_velocity.cross((-arm_j) * n)) -
                      (i.velocity + i.angular_velocity.cross(arm_i * n));
   const double approach = -v_rel.dot(n);  // dxi/dt
-  const NormalForce f_n = hertz_normal_force(law, pair.k_hertz, pair.mass_eff_kg, overlap, approach);
+  const NormalForce f_n = hertz_normal_force(law, reduced_radius(i.radius, j.radius), mass_eff, overlap, approach);
   const double normal = f_n.total_N, damping_coeff = f_n.damping_scale;
 
   ContactLoad out;
@@ -151,12 +137,6 @@ inline ContactLoad sphere_contact(const HertzContactLaw& law, const PairContactC
   return out;
 }
 
-/// The same, computing the pair's constants on the spot (a contact found through the neighbour list).
-inline ContactLoad sphere_contact(const HertzContactLaw& law, const ContactBody& i, const ContactBody& j,
-                                  const Vec3& n, double overlap) {
-  return sphere_contact(law, pair_contact_constants(law, i.radius, j.radius, i.mass, j.mass), i, j, n, overlap);
-}
-
 /// A rigid, fixed half-space z < top_z (normal +z): the impact plate.
 struct Plate {
   double top_z_m = 0.0;
@@ -170,7 +150,7 @@ inline ContactLoad plate_contact(const Plate& plate, const ContactBody& i, doubl
   if (elastic_energy) *elastic_energy = 0.0;
   if (overlap <= 0.0) return out;
   const double approach = -i.velocity.z();  // dxi/dt
-  const NormalForce f_n = hertz_normal_force(plate.law, plate.law.hertz_stiffness(i.radius), i.mass, overlap, approach);
+  const NormalForce f_n = hertz_normal_force(plate.law, i.radius, i.mass, overlap, approach);
   out.force_on_i_N = Vec3(0.0, 0.0, f_n.total_N);
   out.dissipated_power_W = (f_n.total_N - f_n.elastic_N) * approach;
   if (elastic_energy) *elastic_energy = 0.4 * f_n.elastic_N * overlap;

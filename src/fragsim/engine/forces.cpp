@@ -13,18 +13,6 @@ ForceField::ForceField(ForceModel model, const ParticleStore& p, const BeamStore
   sphere_power_W_.assign(p.size(), 0.0);
   if (model_.plate) sphere_plate_force_N_.assign(p.size(), 0.0);
   if (model_.contacts) beam_pair_power_W_.assign(b.size(), 0.0);
-  refresh(p, b);
-}
-
-void ForceField::refresh(const ParticleStore& p, const BeamStore& b) {
-  if (model_.contacts && model_.beams) {
-    pair_constants_.resize(b.size());
-    for (std::size_t k = 0; k < b.size(); ++k) {
-      const std::int32_t i = b.end_i[k], j = b.end_j[k];
-      pair_constants_[k] = pair_contact_constants(*model_.contacts, p.radius_m[i], p.radius_m[j],
-                                                  p.mass_kg[i], p.mass_kg[j]);
-    }
-  }
   sort_beams_by_state(b);
 }
 
@@ -112,8 +100,7 @@ bool ForceField::add_pair_contact(const ParticleStore& p, const BeamStore& b, st
   const std::int32_t i = b.end_i[k], j = b.end_j[k];
   const Vec3 r = neighbors_.displacement(p.position_m[i], p.position_m[j]);
   const double dist2 = r.squaredNorm();
-  const PairContactConstants& pair = pair_constants_[k];
-  const double reach = pair.reach_m;
+  const double reach = p.radius_m[i] + p.radius_m[j];
   if (dist2 >= reach * reach) {
     beam_pair_power_W_[k] = 0.0;
     return false;
@@ -123,7 +110,7 @@ bool ForceField::add_pair_contact(const ParticleStore& p, const BeamStore& b, st
                            p.mass_kg[i]};
   const ContactBody body_j{p.position_m[j], p.velocity_m_s[j], p.angular_velocity_rad_s[j], p.radius_m[j],
                            p.mass_kg[j]};
-  const ContactLoad c = sphere_contact(*model_.contacts, pair, body_i, body_j, r / dist, reach - dist);
+  const ContactLoad c = sphere_contact(*model_.contacts, body_i, body_j, r / dist, reach - dist);
   load.force_on_j_N -= c.force_on_i_N;
   load.torque_on_i_N_m += c.torque_on_i_N_m;
   load.torque_on_j_N_m += c.torque_on_j_N_m;

@@ -84,10 +84,9 @@ class ForceField {
   /// evaluation on, and are appended to `breaks` in ascending beam order.
   void compute(ParticleStore& p, BeamStore& b, double time_s, std::vector<BreakEvent>* breaks);
 
-  /// Re-reads what the field keeps from the stores: each beam's pair contact constants (its
-  /// ends' radii and masses) and which beams are intact. The constructor calls it; so does
-  /// Simulation after its store was written from outside (a restore, a scene's edit).
-  void refresh(const ParticleStore& p, const BeamStore& b);
+  /// Re-reads which beams are intact, after they were set from outside (a restored state, in
+  /// which beams broken since may be intact again). The constructor does it too.
+  void sort_beams_by_state(const BeamStore& b);
 
   /// Power dissipated by contact damping and friction at the last compute (W), summed in slot
   /// order so that it does not depend on the thread count.
@@ -150,12 +149,8 @@ class ForceField {
   /// Broken beams always; intact ones with contacts_between_bonded. Returns whether they overlap.
   bool add_pair_contact(const ParticleStore& p, const BeamStore& b, std::int64_t k, BeamLoad& load);
 
-  /// Splits the beams into live_beams_ and broken_beams_ by b.intact.
-  void sort_beams_by_state(const BeamStore& b);
-
   ForceModel model_;
   NeighborList neighbors_;
-  std::vector<PairContactConstants> pair_constants_;  ///< per beam, of its ends (contact law on)
   std::vector<std::int32_t> live_beams_;    ///< intact at the last sort, ascending: the batches' beams
   std::vector<std::int32_t> broken_beams_;  ///< broken at the last sort, ascending: Hertz only
   std::int64_t breaks_since_sort_ = 0;      ///< live_beams_ entries broken since (idle lanes)

@@ -36,7 +36,6 @@ void Simulation::evaluate_forces() {
 }
 
 void Simulation::compute_forces(double time_s, std::vector<BreakEvent>* breaks) {
-  if (store_changed_) forces_.refresh(particles_, beams_);  // masses, radii or intact flags may be new
   forces_.update_neighbors(particles_);
   forces_.compute(particles_, beams_, time_s, breaks);
 }
@@ -154,6 +153,7 @@ void Simulation::restore(const SimulationState& s) {
   particles_ = s.particles;
   store_changed_ = true;  // checked (and Gear histories compared) at the next step
   beams_.intact = s.intact;
+  forces_.sort_beams_by_state(beams_);  // beams broken since the capture are intact again
   if (auto* gear = std::get_if<GearPC6>(&integrator_))
     gear->load(s.integrator, particles_.size());
   else if (!s.integrator.empty())
