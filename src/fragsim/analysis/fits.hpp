@@ -198,14 +198,22 @@ struct Regimes {
   MeanSe largest, second, m2_over_m1, n_fragments;
 };
 
-struct VelocityAnalysis {
+/// The fits of one speed's pooled fragments.
+struct VelocityFits {
+  FitResult power_law, power_law_mle, q3_weibull, combined;
+  FitResult q3_weibull_large;  ///< the study's Q3 fit: the large fragments' sizes only
+  FitResult two_part;          ///< the study's F(m) fit in two parts
+  /// In this order: the bootstrap's targets and its replicates' fits.
+  std::vector<FitResult*> all() {
+    return {&power_law, &power_law_mle, &q3_weibull, &combined, &q3_weibull_large, &two_part};
+  }
+};
+
+struct VelocityAnalysis : VelocityFits {
   double speed_m_s = 0.0;
   Regimes regimes;
   MassHistogram histogram;
   Q3Curve q3;
-  FitResult power_law, power_law_mle, q3_weibull, combined;
-  FitResult q3_weibull_large;  ///< the study's Q3 fit: the large fragments' sizes only
-  FitResult two_part;          ///< the study's F(m) fit in two parts
 };
 
 /// A speed read off the mean curves of the scan, with its bootstrap interval over realizations.

@@ -14,14 +14,6 @@ using detail::refused;
 
 namespace {
 
-struct VelocityFits {
-  FitResult power_law, power_law_mle, q3_weibull, combined, q3_weibull_large, two_part;
-  /// In this order: the bootstrap's targets and its replicates' fits.
-  std::vector<FitResult*> all() {
-    return {&power_law, &power_law_mle, &q3_weibull, &combined, &q3_weibull_large, &two_part};
-  }
-};
-
 struct Pooled {
   std::vector<std::vector<double>> masses, sizes;
   std::int64_t n_multi = 0;  ///< realizations with two or more fragments
@@ -160,12 +152,7 @@ StudyAnalysis analyze_study(std::vector<ImpactFragments> impacts, const Analysis
         return fits;
       });
     }
-    va.power_law = full.power_law;
-    va.power_law_mle = full.power_law_mle;
-    va.q3_weibull = full.q3_weibull;
-    va.combined = full.combined;
-    va.q3_weibull_large = full.q3_weibull_large;
-    va.two_part = full.two_part;
+    static_cast<VelocityFits&>(va) = std::move(full);
     out.velocities.push_back(std::move(va));
   }
   // v_th by both rules and the study's definitions, bootstrap over the realizations of every

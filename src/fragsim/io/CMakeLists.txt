@@ -25,6 +25,7 @@ add_library(fragsim_io STATIC
   artifact_writer.cpp
   artifact_reader.cpp
   xdmf.cpp
+  text_escape.cpp
   hash.cpp
   hdf5_handles.cpp
   code_version.cpp

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 
 #include "fragsim/io/params_internal.hpp"
+#include "fragsim/io/text_escape.hpp"
 
 namespace fragsim::io::detail {
 
@@ -38,48 +38,11 @@ bool is_bare_key(std::string_view key) {
   });
 }
 
-std::string quote_string(std::string_view s) {
-  std::string out = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\b':
-        out += "\\b";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\f':
-        out += "\\f";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04X", static_cast<unsigned>(c));
-          out += buf;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
 
 namespace {
 
 std::string toml_key(std::string_view segment) {
-  return is_bare_key(segment) ? std::string(segment) : quote_string(segment);
+  return is_bare_key(segment) ? std::string(segment) : double_quoted(segment);
 }
 
 /// Shortest text that reads back as the same double, always recognisable as a TOML float.
@@ -98,7 +61,7 @@ std::string format_double(double v) {
 std::string format_node(const toml::node& node) {
   switch (node.type()) {
     case toml::node_type::string:
-      return quote_string(node.as_string()->get());
+      return double_quoted(node.as_string()->get());
     case toml::node_type::integer:
       return std::to_string(node.as_integer()->get());
     case toml::node_type::floating_point:

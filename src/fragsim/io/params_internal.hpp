@@ -30,8 +30,6 @@ std::string join(const KeyPath& path, std::size_t first = 0);
 KeyPath split_key(std::string_view key);
 /// Letters, digits, '_' and '-' only (a TOML bare key).
 bool is_bare_key(std::string_view key);
-/// A TOML basic string, escaped.
-std::string quote_string(std::string_view s);
 /// A value in TOML syntax, on one line (floats in their shortest exact form).
 std::string format_node(const toml::node& node);
 /// Calls fn(path, node) for every value that is not a non-empty table, in key order.

@@ -8,6 +8,7 @@
 
 #include "fragsim/io/hash.hpp"
 #include "fragsim/io/params_internal.hpp"
+#include "fragsim/io/text_escape.hpp"
 
 namespace fragsim::io {
 
@@ -295,7 +296,7 @@ std::string ParamReader::choice_among(std::string_view key,
                                       const std::vector<std::string_view>& allowed) {
   std::string expected = "one of";
   for (std::size_t k = 0; k < allowed.size(); ++k) {
-    expected += (k == 0 ? " " : ", ") + quote_string(allowed[k]);
+    expected += (k == 0 ? " " : ", ") + double_quoted(allowed[k]);
   }
   const toml::node* node = impl_->lookup(key);
   if (node == nullptr) impl_->missing(key, expected);

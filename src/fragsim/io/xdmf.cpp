@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "fragsim/io/hdf5_handles.hpp"
+#include "fragsim/io/text_escape.hpp"
 
 namespace fragsim::io {
 
@@ -15,29 +16,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using detail::ElementType;
-
-std::string xml_escape(std::string_view text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 /// XDMF NumberType and Precision of an element type.
 std::pair<std::string_view, int> xdmf_number_type(ElementType type) {
@@ -86,7 +64,7 @@ void data_item(std::ostringstream& xml, const std::string& indent, const Dataset
   xml << indent << "<DataItem Dimensions=\"" << d.rows();
   if (d.info.dims.size() == 2) xml << " " << d.columns();
   xml << "\" NumberType=\"" << number_type << "\" Precision=\"" << precision << "\" Format=\"HDF\">"
-      << xml_escape(d.file) << ":" << xml_escape(d.path) << "</DataItem>\n";
+      << xml_escaped(d.file) << ":" << xml_escaped(d.path) << "</DataItem>\n";
 }
 
 /// The HDF5 files a sidecar references, opened once each.
@@ -139,7 +117,7 @@ void grid(std::ostringstream& xml, const std::string& indent, const fs::path& ar
     }
   if (positions.rows() == 0) return;
 
-  xml << indent << "<Grid Name=\"" << xml_escape(set.name) << "\" GridType=\"Uniform\">\n";
+  xml << indent << "<Grid Name=\"" << xml_escaped(set.name) << "\" GridType=\"Uniform\">\n";
   if (set.time_s) {
     char time[40];  // shortest text that reads back as the same double
     xml << indent << "  <Time Value=\""
@@ -152,7 +130,7 @@ void grid(std::ostringstream& xml, const std::string& indent, const fs::path& ar
   xml << indent << "  </Geometry>\n";
   for (const auto& field : fields) {
     const std::string field_name = field.path.substr(field.path.rfind('/') + 1);
-    xml << indent << "  <Attribute Name=\"" << xml_escape(field_name) << "\" AttributeType=\""
+    xml << indent << "  <Attribute Name=\"" << xml_escaped(field_name) << "\" AttributeType=\""
         << attribute_type(field.columns()) << "\" Center=\"Node\">\n";
     data_item(xml, indent + "    ", field);
     xml << indent << "  </Attribute>\n";
@@ -190,7 +168,7 @@ fs::path write_xdmf_sidecar(const fs::path& artifact, const std::vector<XdmfPoin
     std::ostringstream steps;
     for (const auto& set : s.steps) grid(steps, "      ", artifact, sources, set, s.steps_file, s.artifact_fields);
     if (steps.str().empty()) continue;
-    xml << "    <Grid Name=\"" << xml_escape(s.name) << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n"
+    xml << "    <Grid Name=\"" << xml_escaped(s.name) << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n"
         << steps.str() << "    </Grid>\n";
   }
   xml << "  </Domain>\n</Xdmf>\n";

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "fragsim/io/text_escape.hpp"
 #include "fragsim/stagelib/calibration_artifact.hpp"
 #include "fragsim/stagelib/fit_artifact.hpp"
 #include "fragsim/stagelib/fragments_artifact.hpp"
@@ -20,25 +21,6 @@ std::string cell(const std::string& s) {
   return out;
 }
 std::string code(const std::string& s) { return s.empty() ? "" : "`" + s + "`"; }
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (const unsigned char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += static_cast<char>(c);
-    } else if (c == '\n') {
-      out += "\\n";
-    } else if (c < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  return out + "\"";
-}
 
 std::string begin_marker(const std::string& name) { return "<!-- fragsim-schema " + name + " begin -->"; }
 std::string end_marker(const std::string& name) { return "<!-- fragsim-schema " + name + " end -->"; }
@@ -75,21 +57,21 @@ std::string schema_json(const std::vector<SchemaTable>& tables) {
   std::string js = "{\n";
   for (std::size_t k = 0; k < tables.size(); ++k) {
     const SchemaTable& t = tables[k];
-    js += "  " + json_string(t.name) + ": {\n    \"version\": " + std::to_string(t.version) + ",\n    \"datasets\": [";
+    js += "  " + io::double_quoted(t.name) + ": {\n    \"version\": " + std::to_string(t.version) + ",\n    \"datasets\": [";
     bool first = true;
     for (const auto& f : t.fields)
       if (!f.is_attribute()) {
-        js += std::string(first ? "\n" : ",\n") + "      {\"path\": " + json_string(f.object) + ", \"type\": " +
-              json_string(f.type) + ", \"shape\": " + json_string(f.shape) + ", \"units\": " + json_string(f.units) +
-              ", \"doc\": " + json_string(f.doc) + "}";
+        js += std::string(first ? "\n" : ",\n") + "      {\"path\": " + io::double_quoted(f.object) + ", \"type\": " +
+              io::double_quoted(f.type) + ", \"shape\": " + io::double_quoted(f.shape) + ", \"units\": " + io::double_quoted(f.units) +
+              ", \"doc\": " + io::double_quoted(f.doc) + "}";
         first = false;
       }
     js += "\n    ],\n    \"attributes\": [";
     first = true;
     for (const auto& f : t.fields)
       if (f.is_attribute()) {
-        js += std::string(first ? "\n" : ",\n") + "      {\"object\": " + json_string(f.object) + ", \"name\": " +
-              json_string(f.name) + ", \"type\": " + json_string(f.type) + ", \"doc\": " + json_string(f.doc) + "}";
+        js += std::string(first ? "\n" : ",\n") + "      {\"object\": " + io::double_quoted(f.object) + ", \"name\": " +
+              io::double_quoted(f.name) + ", \"type\": " + io::double_quoted(f.type) + ", \"doc\": " + io::double_quoted(f.doc) + "}";
         first = false;
       }
     js += "\n    ]\n  }" + std::string(k + 1 < tables.size() ? "," : "") + "\n";

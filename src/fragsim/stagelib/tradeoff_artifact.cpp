@@ -7,7 +7,6 @@
 
 #include "fragsim/stagelib/fragments_artifact.hpp"
 #include "fragsim/stagelib/schema_groups.hpp"
-#include "fragsim/stagelib/survey_artifact.hpp"
 
 namespace fragsim::stagelib {
 
@@ -86,16 +85,7 @@ TensileRunRecord read_tensile_run(const io::ArtifactReader& r) {
   if (rates.size() != 1)
     throw io::ArtifactError(r.path().string() + ": " + std::to_string(rates.size()) +
                             " strain rates; the map reads survey runs of one rate each");
-  const SurveyRate& x = rates[0];
-  TensileRunRecord t;
-  t.strain_rate_1_s = x.strain_rate_1_s;
-  t.youngs_modulus_Pa = x.youngs_modulus_Pa;
-  t.poisson_ratio = x.poisson_ratio;
-  t.strength_Pa = x.strength_Pa;
-  t.failure_strain = x.failure_strain;
-  t.dt_s = x.dt_s;
-  t.steps = x.steps;
-  t.failed = x.failed;
+  TensileRunRecord t{rates[0], {}};
   t.cost = read_run_cost(r.path(), t.steps);
   return t;
 }

@@ -14,6 +14,7 @@
 #include "fragsim/io/schema.hpp"
 #include "fragsim/stagelib/fragments_artifact.hpp"
 #include "fragsim/stagelib/impact_artifacts.hpp"
+#include "fragsim/stagelib/survey_artifact.hpp"
 
 namespace fragsim::stagelib {
 
@@ -51,12 +52,8 @@ struct EnsembleRunRecord {
 /// From the fragments artifact's record (read_fragments) and the impact it labels.
 EnsembleRunRecord ensemble_run(const FragmentsRecord& fragments, const io::ArtifactReader& impact);
 
-/// One tensile test of the survey stage (its one rate), as the map reads it.
-struct TensileRunRecord {
-  double strain_rate_1_s = 0.0, dt_s = 0.0;
-  std::int64_t steps = 0;
-  bool failed = false;  ///< the bar broke (stress fell below the stop fraction after its peak)
-  double youngs_modulus_Pa = 0.0, poisson_ratio = 0.0, strength_Pa = 0.0, failure_strain = 0.0;
+/// One tensile test of the survey stage: its one rate (the row, not the curves) and its cost.
+struct TensileRunRecord : SurveyRate {
   RunCost cost;
 };
 /// Refuses a survey artifact of more than one rate (the map runs one per knob value).
