@@ -100,8 +100,9 @@ kill -TERM "$pid"
 wait "$pid" 2>/dev/null || true
 check "the Gear run left a checkpoint with its history" "$PY" -c "import h5py, sys
 f = h5py.File('gear_term.h5.ckpt', 'r')
-names = [e.split(':')[0] for e in f['state'].attrs['integrator_arrays'].split(';')]
-sys.exit(0 if names == [f'{q}_{k}' for k in range(6) for q in ('translation', 'rotation')] and all('integrator/' + n in f['state'] for n in names) else 1)"
+names = f['state'].attrs['integrator_arrays'].split(',')
+widths = list(f['state/integrator_widths'][()])
+sys.exit(0 if names == [f'{q}_{k}' for k in range(6) for q in ('translation', 'rotation')] and widths == [3, 4] * 6 and all(f['state/integrator/' + n].shape[1:] == (w,) for n, w in zip(names, widths)) else 1)"
 impact gear_term.h5 "${GEAR[@]}" 2>gear_resume.log
 check "the Gear rerun resumes from the checkpoint" grep -q "resumed from" gear_resume.log
 check "resumed Gear run: bit-identical to the uninterrupted one" same_artifacts gear_straight.h5 gear_term.h5

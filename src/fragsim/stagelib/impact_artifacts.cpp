@@ -170,8 +170,8 @@ void describe_impact(V& v, P& particles, Positions& initial, B& beams, S& series
   describe_attributes(v, attributes);
 }
 
-/// A checkpoint's /state: the spheres' state (N rows), the beams' (M rows) and the run's counters;
-/// the integrator's history is written beside it, opaque.
+/// A checkpoint's /state: the spheres' state (N rows), the beams' (M rows), the run's counters and
+/// the list of the integrator's opaque arrays (I rows), which are written beside it.
 template <class V, class S>
 void describe_checkpoint_state(V& v, S& s) {
   auto& st = s.simulation;
@@ -196,6 +196,13 @@ void describe_checkpoint_state(V& v, S& s) {
     v.attr("released_J", s.released_J, "");
     v.attr("break_contact_J", s.break_contact_J, "");
     v.attr("breaks_counted", s.breaks_counted, "");
+    // The integrator's history, opaque: one dataset per array under /state/integrator/, named here.
+    auto& arrays = st.integrator.arrays;
+    v.text_column("integrator_arrays", arrays, [](auto& a) -> auto& { return a.name; }, "I",
+                  "the datasets under `integrator/` (none for Verlet)");
+    v.text_column("integrator_units", arrays, [](auto& a) -> auto& { return a.units; }, "I", "their units");
+    v.template column<std::int64_t>("integrator_widths", "1", arrays, [](auto& a) -> auto& { return a.width; }, "I",
+                                    "their doubles per sphere");
   });
 }
 
@@ -314,15 +321,9 @@ void write_impact_checkpoint(const std::filesystem::path& target, const scenes::
   io::ArtifactWriter w(target, provenance);
   io::schema::Writer v(w);
   describe_checkpoint_state(v, s);
-  // The integrator's history, opaque: each array under state/integrator/, listed with its width
-  // and units in one attribute so that the reader needs no knowledge of the integrator.
-  std::string listing;
-  for (const IntegratorState::Rows& a : s.simulation.integrator.arrays) {
+  for (const IntegratorState::Rows& a : s.simulation.integrator.arrays)
     w.write_rows("state/integrator/" + a.name, std::span<const double>(a.values), static_cast<std::size_t>(a.width),
                  a.units);
-    listing += (listing.empty() ? "" : ";") + a.name + ":" + std::to_string(a.width) + ":" + a.units;
-  }
-  w.set_attribute("state", "integrator_arrays", listing);
   describe_breaks(v, "state/breaks", s.simulation.breaks);
   describe_series(v, s.series);
   describe_snapshots(v, s.snapshots);
@@ -339,19 +340,11 @@ scenes::ImpactRunState read_impact_checkpoint(const io::ArtifactReader& r, const
   v.size("N", n);
   v.size("M", m);
   describe_checkpoint_state(v, s);
-  const std::string listing = r.string_attribute("state", "integrator_arrays");
-  for (std::size_t start = 0; start < listing.size();) {  // "name:width:units;..."
-    const std::size_t end = std::min(listing.find(';', start), listing.size());
-    const std::string entry = listing.substr(start, end - start);
-    const std::size_t c1 = entry.find(':'), c2 = entry.rfind(':');
-    const std::string width = c1 == std::string::npos || c2 == c1 ? "" : entry.substr(c1 + 1, c2 - c1 - 1);
-    if (width.empty() || width.find_first_not_of("0123456789") != std::string::npos || width.size() > 2)
-      throw io::ArtifactError(r.path().string() + ": attribute state/integrator_arrays: malformed entry '" + entry +
-                              "' (expected name:width:units)");
-    IntegratorState::Rows a{entry.substr(0, c1), entry.substr(c2 + 1), std::stoi(width), {}};
+  for (IntegratorState::Rows& a : st.integrator.arrays) {
+    if (a.width < 1 || a.width > 64)
+      throw io::ArtifactError(r.path().string() + ": /state/integrator_widths: " + std::to_string(a.width) + " for '" +
+                              a.name + "', expected 1 to 64 doubles per sphere");
     a.values = r.read_rows<double>("state/integrator/" + a.name, static_cast<std::size_t>(a.width), a.units, n);
-    st.integrator.arrays.push_back(std::move(a));
-    start = end + 1;
   }
   describe_breaks(v, "state/breaks", st.breaks);
   check_break_modes(r, "state/breaks", st.breaks);
