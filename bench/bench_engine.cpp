@@ -235,7 +235,12 @@ void BM_ForcePhaseSkips(benchmark::State& state) {
   for (int k = 0; k < 300; ++k) sim.step();
   ParticleStore p = sim.particles();
   BeamStore b = sim.beams();
+  // GCC 12 warns that the copied optional<CentralField> may be uninitialised (GCC bug 80635:
+  // a false positive on copies of a disengaged std::optional); its members all have initialisers.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
   ForceModel model = sim.forces().model();
+#pragma GCC diagnostic pop
   static const char* const kLabels[] = {"impact", "breaking off", "no plate", "bonded-pair Hertz on",
                                         "no contacts", "no beams"};
   switch (state.range(0)) {

@@ -64,12 +64,8 @@ int main(int argc, char** argv) {
         const stagelib::Material& m = cfg.material;
         scenes::ImpactConfig c = cfg.scene;
         c.speed_m_s = speed;
-        const std::uint64_t base_seed = cfg.base_seed;
-        c.realization_seed = scenes::stream_seed(base_seed, static_cast<std::uint64_t>(realization));
+        c.realization_seed = scenes::stream_seed(cfg.base_seed, static_cast<std::uint64_t>(realization));
         if (realization >= cfg.snapshot_realizations) c.snapshot_interval_steps = 0;
-        const double quiet_contact_times = cfg.quiet_contact_times, max_wall_time_s = cfg.max_wall_time_s,
-                     max_energy_error = cfg.max_energy_balance_error;
-        const std::int64_t checkpoint_every = cfg.checkpoint_interval_steps;
         const char* dt_key = cfg.dt_key();
         // A run without end is refused before it starts (dt_fraction: once the step is resolved).
         const auto refuse_endless = [&](double dt_s) {
@@ -79,7 +75,6 @@ int main(int argc, char** argv) {
                                  number_text(kMaxRunSteps) + " any scene of the study needs");
         };
         if (c.dt_fraction == 0.0) refuse_endless(c.dt_s);
-
 
         const io::ArtifactReader spec_in(specimen_path, stagelib::kSpecimenSchema, stagelib::kSpecimenVersion);
         const io::ArtifactReader cal_in(calibration_path, stagelib::kCalibrationSchema, stagelib::kCalibrationVersion);
@@ -137,9 +132,9 @@ int main(int argc, char** argv) {
                        " s and stays on it for " + number_text(hertz_contact_s) +
                        " s (Hertz contact time of the calibrated sphere), longer than the run: it would end "
                        "mid-contact");
-        if (quiet_contact_times > 0.0) {
-          c.quiet_time_s = quiet_contact_times * hertz_contact_s;
-          std::fprintf(stderr, "impact: quiet time %g Hertz contact times = %.3g us\n", quiet_contact_times,
+        if (cfg.quiet_contact_times > 0.0) {
+          c.quiet_time_s = cfg.quiet_contact_times * hertz_contact_s;
+          std::fprintf(stderr, "impact: quiet time %g Hertz contact times = %.3g us\n", cfg.quiet_contact_times,
                        c.quiet_time_s * 1e6);
         }
         scenes::ImpactRun run = [&] {
@@ -160,7 +155,7 @@ int main(int argc, char** argv) {
 
         io::Provenance prov = stagelib::make_provenance(
             "impact", r, {spec_in.as_input(), cal_in.as_input()},
-            {{"realization", c.realization_seed}, {"base", base_seed}});
+            {{"realization", c.realization_seed}, {"base", cfg.base_seed}});
         // The command line's inputs are parameters too: recorded (and hashed) with the rest.
         char cli[200];
         std::snprintf(cli, sizeof cli, "cli.realization = %lld\ncli.speed_m_s = %.17g\ncli.weibull_shape = %.17g\n",
@@ -212,16 +207,16 @@ int main(int argc, char** argv) {
           if (k - probe_from == kWallProbeSteps) {
             const double probe_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - probe_start).count();
             const double estimate_s = probe_s / kWallProbeSteps * static_cast<double>(run.max_steps() - probe_from);
-            if (!(estimate_s <= max_wall_time_s)) {
+            if (!(estimate_s <= cfg.max_wall_time_s)) {
               std::filesystem::remove(ckpt);
               r.refuse("impact.scene.max_wall_time_s",
                        "the run to impact.scene.max_time_s would take about " + number_text(estimate_s) + " s of wall time (" +
                            number_text(run.max_steps() - probe_from) + " steps at " + number_text(probe_s / kWallProbeSteps) +
                            " s a step, timed over the first " + number_text(kWallProbeSteps) + "), more than the limit " +
-                           number_text(max_wall_time_s) + " s; stopped at once, no artifact written");
+                           number_text(cfg.max_wall_time_s) + " s; stopped at once, no artifact written");
             }
           }
-          if (k % checkpoint_every == 0) {
+          if (k % cfg.checkpoint_interval_steps == 0) {
             PhaseClock clock;
             stagelib::write_impact_checkpoint(ckpt, run.capture(), prov);
             checkpoints_s += clock.lap();
@@ -252,11 +247,11 @@ int main(int argc, char** argv) {
                      sum.end_reason.c_str(), static_cast<long long>(sum.steps), sum.end_time_s * 1e6, sum.broken,
                      sum.beams, sum.contact_time_s * 1e6, hertz.contact_time_s * 1e6, sum.wave_speed_m_s,
                      sum.wave_speed_stderr_m_s, sum.wave_points, sum.energy_balance_max_rel_error);
-        if (!(sum.energy_balance_max_rel_error <= max_energy_error)) {
+        if (!(sum.energy_balance_max_rel_error <= cfg.max_energy_balance_error)) {
           std::filesystem::remove(ckpt);  // the run is void: resuming it would only end here again
           r.refuse("impact.scene.max_energy_balance_error",
                    "the run's energy balance is off by " + number_text(sum.energy_balance_max_rel_error) +
-                       " of E(0), more than the limit " + number_text(max_energy_error) +
+                       " of E(0), more than the limit " + number_text(cfg.max_energy_balance_error) +
                        ": its result is void (a time step too close to the critical one, or damping the step "
                        "cannot resolve); no artifact written");
         }

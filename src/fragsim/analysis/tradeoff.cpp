@@ -111,13 +111,11 @@ double difference_in_se(const MeanSe& a, const MeanSe& b) {
 std::vector<double> mass_histogram(std::span<const double> mass_fractions, double m_min, int bins_per_decade) {
   if (!(m_min > 0.0 && m_min <= 1.0) || bins_per_decade < 1)
     throw std::invalid_argument("mass_histogram: needs 0 < m_min <= 1 and bins_per_decade >= 1");
-  const int lowest = static_cast<int>(std::floor(std::log10(m_min) * bins_per_decade));
-  const auto bins = static_cast<std::size_t>(-lowest + 1);  // the last bin holds m = 1
-  std::vector<double> counts(bins, 0.0);
+  const std::vector<double> edges = log_bin_edges(m_min, 1.0, bins_per_decade);
+  std::vector<double> counts(edges.size(), 0.0);  // the bins below m = 1, then m = 1 alone
   for (double m : mass_fractions) {
     if (!(m >= m_min)) continue;
-    const int j = std::min(static_cast<int>(std::floor(std::log10(m) * bins_per_decade)), 0);
-    counts[static_cast<std::size_t>(j - lowest)] += 1.0;
+    counts[m >= 1.0 ? counts.size() - 1 : static_cast<std::size_t>(bin_index(edges, m))] += 1.0;
   }
   return counts;
 }

@@ -68,8 +68,8 @@ struct EnsembleMember {
 /// spread and equal means), +-inf when the means differ without spread.
 double difference_in_se(const MeanSe& a, const MeanSe& b);
 
-/// Fragments of one realization per logarithmic mass bin [10^(j/per_decade), 10^((j+1)/per_decade))
-/// from m_min up to m = 1 (inclusive): the F(m) histogram's counts, the bins both ensembles share.
+/// Fragments of one realization per bin of log_bin_edges(m_min, 1, per_decade) (the fit stage's F(m)
+/// bins), with m = 1, the sphere left whole, in a last bin of its own: the bins both ensembles share.
 std::vector<double> mass_histogram(std::span<const double> mass_fractions, double m_min, int bins_per_decade);
 
 /// Distance between two ensembles' F(m) histograms: the rms over bins (where either ensemble has
