@@ -81,10 +81,15 @@ stagelib::CracksRecord cracks_record(const analysis::CrackAnalysis& a, const sta
   return c;
 }
 
+/// The impact's spheres and breaks, as the break analyses read them.
+analysis::ImpactBreaks impact_breaks(const stagelib::ImpactOutcome& o) {
+  return {o.mass_kg, o.initial_position_m, o.break_time_s, o.break_midpoint_m, o.attributes.first_contact_time_s,
+          o.attributes.plate_z_m};
+}
+
 stagelib::FirstDamageRecord first_damage_record(const stagelib::ImpactOutcome& o, const stagelib::FirstDamageParams& p) {
   const analysis::FirstDamage d = analysis::locate_first_damage(
-      {o.mass_kg, o.initial_position_m, o.break_time_s, o.break_midpoint_m, o.attributes.first_contact_time_s, o.attributes.plate_z_m,
-       o.attributes.specimen_diameter_m},
+      {impact_breaks(o), o.attributes.specimen_diameter_m},
       {p.break_fraction, p.min_breaks});
   stagelib::FirstDamageRecord r;
   r.params = p;
@@ -182,8 +187,7 @@ int main(int argc, char** argv) {
         const analysis::Labelling l = analysis::label_fragments(
             {o.mass_kg, o.initial_position_m, o.final_position_m, o.final_velocity_m_s, o.end_i, o.end_j, o.intact});
         const analysis::CrackAnalysis cracks = analysis::analyze_cracks(
-            {o.mass_kg, o.radius_m, o.initial_position_m, o.break_time_s, o.break_midpoint_m, o.attributes.first_contact_time_s,
-             o.attributes.contact_time_s, o.attributes.end_time_s, o.attributes.plate_z_m},
+            {impact_breaks(o), o.radius_m, o.attributes.contact_time_s, o.attributes.end_time_s},
             cp);
 
         stagelib::FragmentsRecord f;

@@ -75,7 +75,7 @@ struct Scene {
     }
   }
   [[nodiscard]] CrackInput input(double first_contact = 0.0, double contact = 1e-5, double end = 5e-5) const {
-    return {mass, radius, initial, time, midpoint, first_contact, contact, end, plate_z};
+    return {{mass, initial, time, midpoint, first_contact, plate_z}, radius, contact, end};
   }
 };
 

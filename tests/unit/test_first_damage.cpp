@@ -36,7 +36,7 @@ struct Impact {
     time.push_back(t);
   }
   [[nodiscard]] FirstDamageInput input() const {
-    return {mass, initial, time, midpoint, first_contact, plate_z, D};
+    return {{mass, initial, time, midpoint, first_contact, plate_z}, D};
   }
 };
 

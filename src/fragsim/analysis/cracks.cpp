@@ -184,13 +184,10 @@ SpacingEstimate crack_spacing(std::span<const double> azimuth_rad, const CrackCo
 
 CrackAnalysis analyze_cracks(const CrackInput& in, const CrackConfig& config) {
   check_config(config);
+  const LoadAxis axis = load_axis(in, "analyze_cracks");
   const std::size_t n = in.mass_kg.size();
-  if (n == 0 || in.radius_m.size() != n || in.initial_position_m.size() != n)
-    throw std::invalid_argument("analyze_cracks: need spheres with a mass, radius and initial position each");
-  if (in.break_time_s.size() != in.break_midpoint_m.size())
-    throw std::invalid_argument("analyze_cracks: one time per break midpoint expected");
+  if (in.radius_m.size() != n) throw std::invalid_argument("analyze_cracks: one radius per sphere expected");
   CrackAnalysis a;
-  const LoadAxis axis = load_axis(in.mass_kg, in.initial_position_m);
   a.axis_x_m = axis.x_m;
   a.axis_y_m = axis.y_m;
   double top = -INFINITY;
@@ -261,6 +258,14 @@ LoadAxis load_axis(std::span<const double> mass_kg, std::span<const Vec3> initia
   }
   if (!(mass > 0.0)) throw std::invalid_argument("load_axis: total mass must be > 0");
   return {cx / mass, cy / mass};
+}
+
+LoadAxis load_axis(const ImpactBreaks& in, std::string_view who) {
+  if (in.mass_kg.empty() || in.initial_position_m.size() != in.mass_kg.size())
+    throw std::invalid_argument(std::string(who) + ": need spheres with a mass and an initial position each");
+  if (in.break_time_s.size() != in.break_midpoint_m.size())
+    throw std::invalid_argument(std::string(who) + ": one time per break midpoint expected");
+  return load_axis(in.mass_kg, in.initial_position_m);
 }
 
 SpacingSummary summarize_spacing(std::span<const std::int64_t> cracks, std::span<const double> spacing_rad) {

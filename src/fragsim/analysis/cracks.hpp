@@ -109,17 +109,32 @@ SpacingEstimate crack_spacing(const AzimuthProfile& profile, std::int64_t n_azim
 /// Both steps on raw azimuths.
 SpacingEstimate crack_spacing(std::span<const double> azimuth_rad, const CrackConfig& config);
 
-/// One impact's broken beams and what locates them (views into the impact artifact's data).
-struct CrackInput {
-  std::span<const double> mass_kg;             ///< (N)
-  std::span<const double> radius_m;            ///< (N)
-  std::span<const Vec3> initial_position_m;    ///< (N)
-  std::span<const double> break_time_s;        ///< (B)
-  std::span<const Vec3> break_midpoint_m;      ///< (B), at the time of breaking
-  double first_contact_time_s = -1.0;          ///< < 0: never touched
-  double contact_time_s = -1.0;                ///< <= 0: not measured (then only the end)
+/// The load axis (SPEC §5.4): the vertical line through the centre of mass of the initial
+/// configuration; its x and y.
+struct LoadAxis {
+  double x_m = 0.0, y_m = 0.0;
+};
+LoadAxis load_axis(std::span<const double> mass_kg, std::span<const Vec3> initial_position_m);
+
+/// One impact's spheres and broken beams, as the break analyses (the cracks here, the first
+/// damage in first_damage.hpp) read them: views into the impact artifact's data.
+struct ImpactBreaks {
+  std::span<const double> mass_kg;           ///< (N)
+  std::span<const Vec3> initial_position_m;  ///< (N)
+  std::span<const double> break_time_s;      ///< (B)
+  std::span<const Vec3> break_midpoint_m;    ///< (B), at the time of breaking
+  double first_contact_time_s = -1.0;        ///< < 0: never touched
+  double plate_z_m = 0.0;                    ///< the plate's surface (load along -z)
+};
+/// The load axis of `in`'s spheres, once their spans and the breaks' agree in length (else
+/// std::invalid_argument, its message led by `who`).
+LoadAxis load_axis(const ImpactBreaks& in, std::string_view who);
+
+/// What the crack analysis reads beyond the breaks.
+struct CrackInput : ImpactBreaks {
+  std::span<const double> radius_m;  ///< (N)
+  double contact_time_s = -1.0;      ///< <= 0: not measured (then only the end)
   double end_time_s = 0.0;
-  double plate_z_m = 0.0;                      ///< the plate's surface (load along -z)
 };
 
 struct CrackAnalysis {
@@ -153,12 +168,5 @@ struct SpacingSummary {
   MeanSe spacing_rad, cracks;
 };
 SpacingSummary summarize_spacing(std::span<const std::int64_t> cracks, std::span<const double> spacing_rad);
-
-/// The load axis (SPEC §5.4): the vertical line through the centre of mass of the initial
-/// configuration; its x and y.
-struct LoadAxis {
-  double x_m = 0.0, y_m = 0.0;
-};
-LoadAxis load_axis(std::span<const double> mass_kg, std::span<const Vec3> initial_position_m);
 
 }  // namespace fragsim::analysis

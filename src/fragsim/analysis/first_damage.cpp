@@ -5,7 +5,6 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "fragsim/analysis/cracks.hpp"
 
 namespace fragsim::analysis {
 
@@ -23,10 +22,8 @@ FirstDamage locate_first_damage(const FirstDamageInput& in, const FirstDamageCon
   if (c.min_breaks < 1) throw std::invalid_argument("first damage: min_breaks must be >= 1");
   if (!(in.diameter_m > 0.0) || !std::isfinite(in.diameter_m))
     throw std::invalid_argument("first damage: the specimen's diameter must be > 0");
-  if (in.break_time_s.size() != in.break_midpoint_m.size())
-    throw std::invalid_argument("first damage: one time per break midpoint expected");
+  const LoadAxis axis = load_axis(in, "first damage");
   FirstDamage d;
-  const LoadAxis axis = load_axis(in.mass_kg, in.initial_position_m);
   d.axis_x_m = axis.x_m;
   d.axis_y_m = axis.y_m;
   const std::size_t b = in.break_time_s.size();

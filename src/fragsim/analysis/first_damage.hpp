@@ -20,6 +20,7 @@
 #include <string_view>
 #include <vector>
 
+#include "fragsim/analysis/cracks.hpp"  // ImpactBreaks, load_axis
 #include "fragsim/engine/vec.hpp"
 
 namespace fragsim::analysis {
@@ -29,14 +30,9 @@ struct FirstDamageConfig {
   std::int64_t min_breaks = 5;   ///< at least this many first breaks (>= 1)
 };
 
-struct FirstDamageInput {
-  std::span<const double> mass_kg;           ///< (N)
-  std::span<const Vec3> initial_position_m;  ///< (N)
-  std::span<const double> break_time_s;      ///< (B)
-  std::span<const Vec3> break_midpoint_m;    ///< (B), at the time of breaking
-  double first_contact_time_s = -1.0;        ///< < 0: never touched
-  double plate_z_m = 0.0;
-  double diameter_m = 0.0;                   ///< D, > 0
+/// What the first damage reads beyond the breaks.
+struct FirstDamageInput : ImpactBreaks {
+  double diameter_m = 0.0;  ///< D, > 0
 };
 
 enum class FirstDamageStatus { ok, too_few_breaks };
