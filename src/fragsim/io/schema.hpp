@@ -24,6 +24,7 @@
 #include <string_view>
 #include <type_traits>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "fragsim/io/artifact.hpp"
@@ -502,6 +503,32 @@ class Catalogue : public detail::Scope {
   std::vector<Field> fields_;
   std::set<std::string> seen_;
 };
+
+// ---- tables of columns: one dataset per row, one row of the dataset per item ------------------
+
+/// The member types a column of items may bind, each stored as its own type.
+template <class R>
+using ColumnMember = std::variant<double R::*, std::int64_t R::*, std::int32_t R::*, Vec3 R::*>;
+/// A dataset with one row per item, bound to a member of the items' type R.
+template <class R>
+struct Column {
+  const char* name;
+  const char* units;
+  ColumnMember<R> member;
+  const char* doc;
+};
+
+/// The columns of `table`, in its order, one row per item of `items`, all of shape `dim`.
+template <class V, class Items, class R, std::size_t N>
+void columns(V& v, Items& items, const Column<R> (&table)[N], std::string_view dim) {
+  for (const auto& c : table)
+    std::visit(
+        [&](auto member) {
+          using Stored = std::remove_reference_t<decltype(std::declval<R&>().*member)>;
+          v.template column<Stored>(c.name, c.units, items, [&](auto& x) -> auto& { return x.*member; }, dim, c.doc);
+        },
+        c.member);
+}
 
 /// An artifact of schema `name`, version `version`, written from `record` by `describe` (a generic
 /// lambda that runs the schema function: `[](auto& v, auto& r) { describe_fit(v, r); }`).

@@ -1,6 +1,6 @@
 // Schema pieces that more than one artifact declares (io/schema.hpp): the tensile test's micro
-// parameters, its results and targets (calibration, survey), tables of float64 columns, a mean
-// with its standard error (tradeoff). Uses the tensile scene's types from its header only.
+// parameters, its results and targets (calibration, survey), a mean with its standard error
+// (tradeoff). Uses the tensile scene's types from its header only.
 #pragma once
 
 #include <cstddef>
@@ -67,22 +67,6 @@ void describe_targets(V& v, T& t) {
   v.attr("poisson_ratio_tol", t.poisson_ratio_tol, "its tolerance");
   v.attr("failure_strain", t.failure_strain, "failure strain target (reported against, not fitted)");
   v.attr("failure_strain_tol", t.failure_strain_tol, "its tolerance");
-}
-
-/// A float64 column of rows of type R: its name, units, the row's member and its doc. A table of
-/// them declares the plain columns of a group (describe_columns).
-template <class R>
-struct Column {
-  const char* name;
-  const char* units;
-  double R::*member;
-  const char* doc;
-};
-/// One float64 dataset per entry of `table`, one row per item.
-template <class V, class Items, class R, std::size_t N>
-void describe_columns(V& v, Items& items, const Column<R> (&table)[N], std::string_view dim) {
-  for (const Column<R>& c : table)
-    v.template column<double>(c.name, c.units, items, [&](auto& x) -> auto& { return x.*c.member; }, dim, c.doc);
 }
 
 /// Two columns `<name>_mean` and `<name>_se` of the current group, from `project(item)` (a

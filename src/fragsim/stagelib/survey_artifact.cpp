@@ -6,9 +6,11 @@
 namespace fragsim::stagelib {
 
 namespace {
+using io::schema::Column;
+
 // ---- the schema --------------------------------------------------------------------------------
 
-/// The float64 columns of /rates, one row per rate.
+/// The plain columns of /rates, one row per rate.
 constexpr Column<SurveyRate> kRateColumns[] = {
     {"strain_rate_1_s", "1/s", &SurveyRate::strain_rate_1_s, "the rates, in the order run"},
     {"youngs_modulus_Pa", "Pa", &SurveyRate::youngs_modulus_Pa, "as `/macroscopic` of the calibration"},
@@ -21,13 +23,13 @@ constexpr Column<SurveyRate> kRateColumns[] = {
     {"broken_beams_at_peak", "1", &SurveyRate::broken_beams_at_peak, "beams broken when the stress peaked"},
     {"stress_intercept_Pa", "Pa", &SurveyRate::stress_intercept_Pa, ""},
     {"dt_s", "s", &SurveyRate::dt_s, "the time step (`dt_fraction` of the critical one)"},
+    {"steps", "1", &SurveyRate::steps, "steps run"},
 };
 
 template <class V, class Rates>
 void describe_rates(V& v, Rates& rates) {
   v.group("rates", [&] {
-    describe_columns(v, rates, kRateColumns, "R");
-    v.template column<std::int64_t>("steps", "1", rates, [](auto& x) -> auto& { return x.steps; }, "R", "steps run");
+    columns(v, rates, kRateColumns, "R");
     v.template column<std::int64_t>("failed", "1", rates, [](auto& x) -> auto& { return x.failed; }, "R",
                                     "1 when the curve fell below the stop fraction");
   });

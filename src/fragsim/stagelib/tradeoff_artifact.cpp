@@ -91,6 +91,8 @@ TensileRunRecord read_tensile_run(const io::ArtifactReader& r) {
 }
 
 namespace {
+using io::schema::Column;
+
 // ---- the schema --------------------------------------------------------------------------------
 
 constexpr Column<ElasticRowRecord> kElasticColumns[] = {
@@ -121,12 +123,18 @@ void describe_ensemble_means(V& v, Items& rows, std::string_view dim) {
                            dim, "dissipated energy, of E(0)");
 }
 
-/// The results of a tensile test the map compares (the survey stage's).
-constexpr Column<TensileRunRecord> kTensileResults[] = {
-    {"youngs_modulus_Pa", "Pa", &TensileRunRecord::youngs_modulus_Pa, ""},
-    {"poisson_ratio", "1", &TensileRunRecord::poisson_ratio, ""},
-    {"strength_Pa", "Pa", &TensileRunRecord::strength_Pa, ""},
-    {"failure_strain", "1", &TensileRunRecord::failure_strain, ""},
+/// The results of a tensile test the map compares (the survey stage's), as columns and as the
+/// reference's attributes.
+struct TensileResult {
+  const char* name;
+  const char* units;
+  double SurveyRate::*member;
+};
+constexpr TensileResult kTensileResults[] = {
+    {"youngs_modulus_Pa", "Pa", &SurveyRate::youngs_modulus_Pa},
+    {"poisson_ratio", "1", &SurveyRate::poisson_ratio},
+    {"strength_Pa", "Pa", &SurveyRate::strength_Pa},
+    {"failure_strain", "1", &SurveyRate::failure_strain},
 };
 
 /// kTensileResults of `run(item)` (a TensileRunRecord) as columns `<prefix><name>`, one row per item;
@@ -136,7 +144,7 @@ void describe_tensile_results(V& v, const std::string& prefix, Items& rows, Proj
                               std::string_view doc) {
   for (const auto& c : kTensileResults)
     v.template column<double>(prefix + c.name, c.units, rows, [&](auto& r) -> auto& { return run(r).*c.member; }, dim,
-                              &c == kTensileResults ? doc : c.doc);
+                              &c == kTensileResults ? doc : "");
 }
 
 template <class V, class R>
@@ -147,7 +155,7 @@ void describe_elastic(V& v, R& t) {
   v.template column<std::uint8_t>("pareto", "1", e, [](auto& r) -> auto& { return r.pareto; }, "E",
                                   "1 on the Pareto front of (CPU s per simulated µs, force error) among the runs "
                                   "above the floor");
-  describe_columns(v, e, kElasticColumns, "E");
+  columns(v, e, kElasticColumns, "E");
   v.derived("integrators", std::string("0 verlet, 1 gear_pc6"), "the legend of `integrator`");
   v.attr("speed_m_s", t.elastic_speed_m_s, "");
   v.attr("reference_dt_s", t.reference_dt_s, "the finer reference run's");
@@ -160,6 +168,8 @@ void describe_elastic(V& v, R& t) {
 }
 
 constexpr Column<EnsembleRowRecord> kEnsembleColumns[] = {
+    {"knob", "1", &EnsembleRowRecord::knob, "one row per (knob, value), row 0 the reference; `@knob_names` names the knobs"},
+    {"realizations", "1", &EnsembleRowRecord::realizations, ""},
     {"value", "1", &EnsembleRowRecord::value, "the knob's value (the reference: 0)"},
     {"cpu_s_per_impact", "s", &EnsembleRowRecord::cpu_s_per_impact, "means over the setting's impacts"},
     {"wall_s_per_impact", "s", &EnsembleRowRecord::wall_s_per_impact, ""},
@@ -177,10 +187,7 @@ constexpr Column<EnsembleRowRecord> kEnsembleColumns[] = {
 template <class V, class R>
 void describe_ensemble(V& v, R& t) {
   auto& e = t.ensemble;
-  v.template column<std::int64_t>("knob", "1", e, [](auto& r) -> auto& { return r.knob; }, "K",
-                                  "one row per (knob, value), row 0 the reference; `@knob_names` names the knobs");
-  v.template column<std::int64_t>("realizations", "1", e, [](auto& r) -> auto& { return r.realizations; }, "K", "");
-  describe_columns(v, e, kEnsembleColumns, "K");
+  columns(v, e, kEnsembleColumns, "K");
   describe_ensemble_means(v, e, "K");
   v.text_column("knob_names", t.knob_names, [](auto& n) -> auto& { return n; }, "", "comma-separated");
   v.attr("speed_m_s", t.ensemble_speed_m_s, "");
@@ -213,7 +220,7 @@ void describe_tensile(V& v, R& t) {
   v.template column<double>("wall_s", "s", e, [](auto& r) -> auto& { return r.run.cost.wall_s; }, "T", "");
   describe_tensile_results(v, "", e, [](auto& r) -> auto& { return r.run; }, "T",
                            "the test's results (the survey stage's)");
-  describe_columns(v, e, kTensileErrorColumns, "T");
+  columns(v, e, kTensileErrorColumns, "T");
   auto& ref = t.tensile_reference;
   v.derived("knobs", std::string("0 strain_rate_1_s, 1 mass_scale"), "the legend of `knob`");
   v.attr("reference_strain_rate_1_s", ref.strain_rate_1_s, "the reference test (the slowest rate, mass scale 1)");
@@ -223,6 +230,7 @@ void describe_tensile(V& v, R& t) {
 }
 
 constexpr Column<ScanRowRecord> kScanColumns[] = {
+    {"realizations", "1", &ScanRowRecord::realizations, "each subset: the first n realizations of every speed"},
     {"cpu_s", "s", &ScanRowRecord::cpu_s, "of those impacts"},
     {"vth_m_s", "m/s", &ScanRowRecord::vth_m_s, "v_th (the fit stage's rule)"},
     {"vth_boot_lo_m_s", "m/s", &ScanRowRecord::vth_boot_lo_m_s, "its bootstrap interval"},
@@ -233,9 +241,7 @@ constexpr Column<ScanRowRecord> kScanColumns[] = {
 template <class V, class R>
 void describe_scan(V& v, R& t) {
   auto& e = t.scan;
-  v.template column<std::int64_t>("realizations", "1", e, [](auto& r) -> auto& { return r.realizations; }, "S",
-                                  "each subset: the first n realizations of every speed");
-  describe_columns(v, e, kScanColumns, "S");
+  columns(v, e, kScanColumns, "S");
   v.text_column("vth_status", e, [](auto& r) -> auto& { return r.vth_status; }, "S", "per row, comma-separated");
   v.attr("tau_speed_m_s", t.scan_tau_speed_m_s,
          "where tau's standard error is quoted: the ensemble speed if tau is bootstrapped there with the largest "
@@ -264,6 +270,8 @@ void describe_scan(V& v, R& t) {
 }
 
 constexpr Column<ResolutionRowRecord> kResolutionColumns[] = {
+    {"particles", "1", &ResolutionRowRecord::particles, "the sphere's spheres"},
+    {"realizations", "1", &ResolutionRowRecord::realizations, "the ensemble's impacts"},
     {"elements_across", "1", &ResolutionRowRecord::elements_across,
      "one row per resolution (spheres across D), the scale's own first"},
     {"cpu_s_per_impact", "s", &ResolutionRowRecord::cpu_s_per_impact, ""},
@@ -300,11 +308,7 @@ void describe_tradeoff(V& v, R& t) {
   v.group("scan", [&] { describe_scan(v, t); });
   v.group("resolution", [&] {
     auto& e = t.resolution;
-    v.template column<std::int64_t>("particles", "1", e, [](auto& r) -> auto& { return r.particles; }, "L",
-                                    "the sphere's spheres");
-    v.template column<std::int64_t>("realizations", "1", e, [](auto& r) -> auto& { return r.realizations; }, "L",
-                                    "the ensemble's impacts");
-    describe_columns(v, e, kResolutionColumns, "L");
+    columns(v, e, kResolutionColumns, "L");
     describe_tensile_results(v, "fixed_micro_", e, [](auto& r) -> auto& { return r.fixed_micro; }, "L",
                              "the tensile test with the study's micro parameters (held fixed)");
     describe_ensemble_means(v, e, "L");
