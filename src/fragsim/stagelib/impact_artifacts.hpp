@@ -16,7 +16,8 @@ namespace fragsim::stagelib {
 inline constexpr const char* kImpactSchema = "fragsim.impact";
 inline constexpr std::int64_t kImpactVersion = 2;  ///< 2: /series/center_of_mass_z_m
 inline constexpr const char* kImpactCheckpointSchema = "fragsim.impact_checkpoint";
-inline constexpr std::int64_t kImpactCheckpointVersion = 4;  ///< 4: the integrator's arrays listed in schema columns; 3: opaque; 2: its series as the impact's
+/// 4: the integrator's arrays listed in schema columns; 3: its state opaque; 2: its series as the impact's.
+inline constexpr std::int64_t kImpactCheckpointVersion = 4;
 
 /// The root attributes of fragsim.impact: the run's settings and summary. A quantity that could
 /// not be measured is -1.

@@ -14,6 +14,8 @@
 namespace fragsim::stagelib {
 
 namespace {
+using io::double_quoted;
+
 /// Text for a Markdown table cell.
 std::string cell(const std::string& s) {
   std::string out;
@@ -57,21 +59,23 @@ std::string schema_json(const std::vector<SchemaTable>& tables) {
   std::string js = "{\n";
   for (std::size_t k = 0; k < tables.size(); ++k) {
     const SchemaTable& t = tables[k];
-    js += "  " + io::double_quoted(t.name) + ": {\n    \"version\": " + std::to_string(t.version) + ",\n    \"datasets\": [";
+    js += "  " + double_quoted(t.name) + ": {\n    \"version\": " + std::to_string(t.version) +
+          ",\n    \"datasets\": [";
     bool first = true;
     for (const auto& f : t.fields)
       if (!f.is_attribute()) {
-        js += std::string(first ? "\n" : ",\n") + "      {\"path\": " + io::double_quoted(f.object) + ", \"type\": " +
-              io::double_quoted(f.type) + ", \"shape\": " + io::double_quoted(f.shape) + ", \"units\": " + io::double_quoted(f.units) +
-              ", \"doc\": " + io::double_quoted(f.doc) + "}";
+        js += std::string(first ? "\n" : ",\n") + "      {\"path\": " + double_quoted(f.object) +
+              ", \"type\": " + double_quoted(f.type) + ", \"shape\": " + double_quoted(f.shape) +
+              ", \"units\": " + double_quoted(f.units) + ", \"doc\": " + double_quoted(f.doc) + "}";
         first = false;
       }
     js += "\n    ],\n    \"attributes\": [";
     first = true;
     for (const auto& f : t.fields)
       if (f.is_attribute()) {
-        js += std::string(first ? "\n" : ",\n") + "      {\"object\": " + io::double_quoted(f.object) + ", \"name\": " +
-              io::double_quoted(f.name) + ", \"type\": " + io::double_quoted(f.type) + ", \"doc\": " + io::double_quoted(f.doc) + "}";
+        js += std::string(first ? "\n" : ",\n") + "      {\"object\": " + double_quoted(f.object) +
+              ", \"name\": " + double_quoted(f.name) + ", \"type\": " + double_quoted(f.type) +
+              ", \"doc\": " + double_quoted(f.doc) + "}";
         first = false;
       }
     js += "\n    ]\n  }" + std::string(k + 1 < tables.size() ? "," : "") + "\n";

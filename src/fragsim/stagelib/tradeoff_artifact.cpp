@@ -168,7 +168,8 @@ void describe_elastic(V& v, R& t) {
 }
 
 constexpr Column<EnsembleRowRecord> kEnsembleColumns[] = {
-    {"knob", "1", &EnsembleRowRecord::knob, "one row per (knob, value), row 0 the reference; `@knob_names` names the knobs"},
+    {"knob", "1", &EnsembleRowRecord::knob,
+     "one row per (knob, value), row 0 the reference; `@knob_names` names the knobs"},
     {"realizations", "1", &EnsembleRowRecord::realizations, ""},
     {"value", "1", &EnsembleRowRecord::value, "the knob's value (the reference: 0)"},
     {"cpu_s_per_impact", "s", &EnsembleRowRecord::cpu_s_per_impact, "means over the setting's impacts"},
