@@ -10,7 +10,7 @@
 #   make figures, figN   every figure of SPEC §5 (N = 2..11, the study's numbering)
 #   make paper           the report (PDF) after verifying the provenance of what it uses
 #   make tradeoff        the speed-accuracy map (params/tradeoff.toml): tradeoff.h5, figure 12 and
-#                        the report's section (issue 11; not part of `make`)
+#                        the report's section (not part of `make`)
 # Variables:
 #   SCALE   smoke | paper | any params/scale/<name>.toml            (default smoke)
 #   RUN     launcher prefixed to every stage command, e.g. RUN="srun -n1 -c2"
@@ -37,7 +37,7 @@ VARIANT_FILE := $(if $(VARIANT),params/variants/$(VARIANT).toml)
 # $(DATA)/preset/<name> (the specimens stay the scale's).
 PRESET ?=
 PRESET_FILE := $(if $(PRESET),params/preset/$(PRESET).toml)
-# A resolution (the speed-accuracy map's rows, issue 11; pipeline/tradeoff.mk runs them): the overlay
+# A resolution (the speed-accuracy map's rows; pipeline/tradeoff.mk runs them): the overlay
 # RESOLUTION_FILE (D1, d and the packings' counts, written by fragsim-params --tradeoff-design) is
 # applied after the scale to every stage, the specimens included, which go under
 # $(DATA_ROOT)/$(SCALE)/resolution/$(RESOLUTION).

@@ -1,4 +1,4 @@
-# Analysis (SPEC §5.8–5.10, issue 5): `label` turns every impact into a fragments artifact, `fit`
+# Analysis (SPEC §5.8–5.10): `label` turns every impact into a fragments artifact, `fit`
 # takes those of one Weibull shape to its fit artifact, pipeline/report/results.py that to the
 # report's macros (results.tex). $(IMPACTS), $(SHAPES)
 # and shape_dir come from pipeline/impact.mk. `label` reads params/analysis.toml [cracks] (the
@@ -24,7 +24,7 @@ endef
 LABEL_RULE = $(call LABEL_LIST_RULE,$(1),$(call fragments_of,$(1)))
 $(foreach k,$(SHAPES),$(eval $(call LABEL_RULE,$(k))))
 
-# The design's speed of the two-part fit (TWO_PART_SPEED from design.mk, issue 15; empty: none)
+# The design's speed of the two-part fit (TWO_PART_SPEED from design.mk; empty: none)
 # reaches fit as --two-part-speed; its stamp, rewritten only when it changes, reruns the fits.
 two_part_flag = $(if $(TWO_PART_SPEED),--two-part-speed $(TWO_PART_SPEED))
 $(STAMPS)/fit_two_part_speed.txt: FORCE

@@ -63,7 +63,7 @@ $(REPORT_DIR)/cost.tex: $(FITS) $(CALIBRATION) $(SPECIMEN_SPHERE) $(IMPACTS) pip
 $(REPORT_DIR)/fits.tex: $(FITS) $(RESULTS_TEX) pipeline/report/fits.py $(REPORT_LIB) | $(REPORT_VERIFIED)
 	$(REPORT_PYTHON) pipeline/report/fits.py --out $@ $(addprefix --fit ,$(FITS)) $(addprefix --results ,$(RESULTS_TEX))
 
-# The run-length table (issue 10): per Weibull shape and speed, the fragments counting only the
+# The run-length table: per Weibull shape and speed, the fragments counting only the
 # beams broken by each cut-off of analysis.toml [run_length] (the fragments' /run_length); \input
 # in paper/report.tex's subsection "Run length" (not a macro file), with a Markdown copy for the
 # docs/results.md. One command writes both (a grouped target).
@@ -72,7 +72,7 @@ $(REPORT_RUNLENGTH) $(REPORT_DIR)/runlength.md &: $(FRAGMENTS) pipeline/report/r
 	$(REPORT_PYTHON) pipeline/report/runlength.py --out $(REPORT_RUNLENGTH) --markdown $(REPORT_DIR)/runlength.md $(FRAGMENTS) > /dev/null
 REPORT_MACROS += $(REPORT_RUNLENGTH)
 
-# Cracks over time and the first diffuse damage (issue 15), per speed of the main scan: its
+# Cracks over time and the first diffuse damage, per speed of the main scan: its
 # fragments' /cracks (onset, spacing at the onset and at the end) and /first_damage, bootstrapped
 # over realizations with its fit's analysis.bootstrap settings; \fsCrk{key}{speed} and
 # \fsCrackTimeTable, with a Markdown copy for docs/results.md. One command writes both.

@@ -1,4 +1,4 @@
-# Table 1 from the study's own micro parameters (issue 10): the tensile test on the bar, uncalibrated
+# Table 1 from the study's own micro parameters: the tensile test on the bar, uncalibrated
 # (params/beams.toml as printed in the study), for every combination of beam law x (P5) strain term
 # x Hertz contact between bonded spheres, at every rate of [calibrate.survey]. One artifact per
 # combination, $(DATA)/survey/<law>-<term>-<bonded>.h5, independent jobs (make -jN); the table
@@ -29,7 +29,7 @@ $(DATA)/table1.md $(DATA)/report/table1.tex &: $(SURVEYS) pipeline/report/table1
 survey: $(SURVEYS)
 table1: $(DATA)/table1.md $(DATA)/report/table1.tex
 
-# Impact observables per model variant (issue 10 item 5): every params/variants/*.toml (or
+# Impact observables per model variant: every params/variants/*.toml (or
 # VARIANTS=...) runs its own calibration, the impacts of its [impact.design] and their fragments
 # (a recursive make with VARIANT=<name>, so each is the ordinary DAG); the table reads them all.
 VARIANTS ?= $(basename $(notdir $(wildcard params/variants/*.toml)))

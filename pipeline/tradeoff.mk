@@ -1,4 +1,4 @@
-# The speed-accuracy map (issue 11): `make tradeoff` -> $(DATA)/tradeoff.h5, figure 12 and the
+# The speed-accuracy map: `make tradeoff` -> $(DATA)/tradeoff.h5, figure 12 and the
 # report's section ($(DATA)/report/tradeoff.tex, which the report \input's once it exists). Every
 # run is the impact or label stage as the main design runs it, with one knob changed by --set
 # (no second copy of the physics); the design is params/tradeoff.toml (with the scale's [tradeoff]

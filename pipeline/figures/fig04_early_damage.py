@@ -15,7 +15,7 @@ as dots at the beam's midpoint in the same initial configuration (the damage map
 material it broke; the specimen has moved and deformed by up to v_i t since), coloured by the
 break mode (P5: blue stretching dominated, red bending dominated, green compression dominated). The panel title gives the
 time, the broken beams in the slab and in the whole specimen.
-The first diffuse damage (issue 15; the fragments' /first_damage): the centroid of the first breaks
+The first diffuse damage (the fragments' /first_damage): the centroid of the first breaks
 (params/analysis.toml [first_damage]: the first fraction of the final broken count), its distance
 from the load axis (along the centroid's own azimuth, drawn on the x side it lies on) and height
 above the plate, is a black star in every panel from the time those breaks are complete (hollow

@@ -28,7 +28,7 @@ through the specimen's initial centre of mass.
     Gaussian, relative to uniform: 1 = uniformly scattered), the grey band +-2 standard errors of
     it for uniform azimuths at the end, and the cracks (triangles): the peaks of the end curve that
     stand out by the [cracks] prominence; their number n gives the spacing.
-(e) Cracks over time (issue 15): the number of cracks (significant peaks of the azimuthal
+(e) Cracks over time: the number of cracks (significant peaks of the azimuthal
     distribution by the [cracks] rule) at each recorded time after first contact, in contact times
     t_c (the end of the run last); hollow markers: fewer kept breaks than the [cracks] minimum
     (no crack counted). The crack onset, the first time with at least onset_min_cracks cracks, is

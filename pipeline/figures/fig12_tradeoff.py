@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The speed-accuracy map (issue 11) from a fragsim.tradeoff artifact.
+"""The speed-accuracy map from a fragsim.tradeoff artifact.
 
 usage: fig12_tradeoff.py --out STEM TRADEOFF.h5   (writes STEM.pdf and STEM.png)
 

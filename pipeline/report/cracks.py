@@ -1,4 +1,4 @@
-"""Cracks over time and the first diffuse damage (issue 15), over the realizations of each speed,
+"""Cracks over time and the first diffuse damage, over the realizations of each speed,
 from the fragments artifacts' /cracks and /first_damage groups (docs/artifacts.md,
 fragsim.fragments):
 
@@ -207,7 +207,7 @@ def main():
     conf = t.plain(100.0 * float(settings["confidence"]))
     m.raw("\\newcommand{\\fsCrackTimeTable}{%")
     m.raw("\\begin{table}[tbp]\\centering\\scriptsize")
-    m.raw("\\caption{Cracks over time and the first diffuse damage (issue 15), per speed: the mean over the "
+    m.raw("\\caption{Cracks over time and the first diffuse damage, per speed: the mean over the "
           f"realizations where the value is defined (their number in parentheses when not all), [the {conf}\\,\\% "
           f"bootstrap interval of the mean over them, {int(settings['resamples'])} resamples; none with fewer than "
           f"{int(settings['min_realizations'])}]. Onset: the first recorded time after first contact "

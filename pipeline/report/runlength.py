@@ -1,4 +1,4 @@
-"""The run-length table (issue 10): fragment statistics against the cut-off time, from the
+"""The run-length table: fragment statistics against the cut-off time, from the
 fragments artifacts' /run_length groups (docs/artifacts.md, fragsim.fragments):
 
   runlength.py --out runlength.tex [--markdown runlength.md] FRAGMENTS...

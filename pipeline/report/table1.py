@@ -1,4 +1,4 @@
-"""Table 1 from the study's own micro parameters (issue 10), from the survey artifacts:
+"""Table 1 from the study's own micro parameters, from the survey artifacts:
 
   table1.py --markdown table1.md --tex table1.tex survey/*.h5
 

@@ -1,4 +1,4 @@
-"""The speed-accuracy map's section of the report and its Markdown copy (issue 11), from a
+"""The speed-accuracy map's section of the report and its Markdown copy, from a
 fragsim.tradeoff artifact:
 
   tradeoff.py --tex tradeoff.tex --markdown tradeoff.md TRADEOFF.h5

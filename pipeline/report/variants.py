@@ -1,4 +1,4 @@
-"""Impact observables per model variant (issue 10 item 5), from the variants' impact and fragment
+"""Impact observables per model variant, from the variants' impact and fragment
 artifacts:
 
   variants.py --markdown variants.md --tex variants.tex DIR...

@@ -1,4 +1,4 @@
-# Pipeline tests (issue 3): bash scripts driving the stage executables and the Makefile at the
+# Pipeline tests: bash scripts driving the stage executables and the Makefile at the
 # tiny scale (params/scale/tiny.toml), each in a fresh temporary folder, with artifact checks in
 # artifact_checks.py (run under /usr/bin/python3: Debian's h5py and numpy). Each test takes the
 # stage executables' folder and the source folder; `ctest -L pipeline` runs them all.
@@ -30,16 +30,16 @@ fragsim_pipeline_test(bad_params test_bad_input.sh 120 params)
 fragsim_pipeline_test(bad_scale test_bad_input.sh 120 scale)
 fragsim_pipeline_test(bad_artifacts test_bad_input.sh 120 artifacts)
 fragsim_pipeline_test(bad_cli test_bad_input.sh 120 cli)
-# 4b. damaged and wrong-kind input artifacts (issue 12): a checkpoint with a flipped bit (discarded,
+# 4b. damaged and wrong-kind input artifacts: a checkpoint with a flipped bit (discarded,
 # restart from step 0), content hashes verified by every stage, physical ranges, wrong kinds (~15 s)
 if(TARGET fragsim-calibrate AND TARGET fragsim-impact AND TARGET fragsim-label AND TARGET fragsim-fit
    AND TARGET fragsim-verify)
   fragsim_pipeline_test(bad_hashed_inputs test_bad_artifacts.sh 300)
-  # 4c. values that void a result or were refused for the wrong cause (issue 12 items 4-12): damping
+  # 4c. values that void a result or were refused for the wrong cause: damping
   # the step cannot resolve, runs without end, shapes that carve nothing, a density the specimen
   # contradicts, an energy balance above its limit; a killed run's temporaries; the design reader (~15 s)
   fragsim_pipeline_test(void_params test_void_params.sh 300)
-  # 4d. the knobs at their extremes (issue 11 item 3): v_i 1e-3 .. 5000 m/s, dt 1e-15 s and 0.99 / 1.01 of
+  # 4d. the knobs at their extremes: v_i 1e-3 .. 5000 m/s, dt 1e-15 s and 0.99 / 1.01 of
   # the critical step for both integrators, the wall-time limit, Weibull k 1e-3 .. 1e6, plate modulus 1 Pa
   # .. 1e14 Pa, mass scale 1e-30 .. 1e4: a correct result or a clear refusal, never NaN (~15 s)
   fragsim_pipeline_test(extremes test_extremes.sh 300)
@@ -50,7 +50,7 @@ endif()
 # Their timeouts leave room for a warm-up build when this folder is behind its sources.
 fragsim_pipeline_test(dag test_dag.sh 1800)
 fragsim_pipeline_test(make_dryrun test_make_dryrun.sh 1800)
-# 5b. the speed-accuracy map through the Makefile at the tiny scale (issue 11): make tradeoff, its
+# 5b. the speed-accuracy map through the Makefile at the tiny scale: make tradeoff, its
 # artifact, figure 12, the report section, a cost-only knob that changes nothing (~60 s)
 fragsim_pipeline_test(tradeoff test_tradeoff.sh 1800)
 set_tests_properties(pipeline_dag pipeline_make_dryrun pipeline_tradeoff PROPERTIES RUN_SERIAL TRUE RESOURCE_LOCK fragsim_build_tree)
@@ -58,12 +58,12 @@ set_tests_properties(pipeline_dag pipeline_make_dryrun pipeline_tradeoff PROPERT
 fragsim_pipeline_test(make_build_error test_make_build_error.sh 120)
 # 6. fragsim-verify on a pack -> bond chain: passes intact; replaced, truncated, missing and modified files fail naming the file (~10 s)
 fragsim_pipeline_test(verify test_verify.sh 180)
-# 7. the XDMF sidecar checker (issue 15) on synthetic sidecars, good and broken (~1 s); it checks
+# 7. the XDMF sidecar checker on synthetic sidecars, good and broken (~1 s); it checks
 # every sidecar the pipeline makes in test_smoke.sh (specimens), test_impact.sh and
 # test_label_fit.sh (every sidecar under the scratch DATA_ROOT: specimens, impacts, fragments)
 add_test(NAME pipeline_xdmf_checker COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_xdmf.py --self-test)
 set_tests_properties(pipeline_xdmf_checker PROPERTIES TIMEOUT 60 LABELS pipeline)
-# 8. the fuzz suite (issue 12): >= 200 generated cases, seeded -- mutated parameter files (wrong
+# 8. the fuzz suite: >= 200 generated cases, seeded -- mutated parameter files (wrong
 # type, missing, unknown and duplicated keys, NaN, +-inf, 0, negative, huge, tiny, empty, garbage),
 # impact command-line values, the design reader, damaged and wrong input artifacts (truncation, bit
 # flips, another kind, a missing dataset, a wrong shape, NaN, wrong units, empty, a directory, a
@@ -80,7 +80,7 @@ if(TARGET fragsim-calibrate AND TARGET fragsim-survey AND TARGET fragsim-impact 
     set_tests_properties(pipeline_fuzz_${family} PROPERTIES TIMEOUT 400 LABELS pipeline SKIP_RETURN_CODE 77)
   endforeach()
 endif()
-# 7. the DAG under a real Slurm scheduler (issue 13): installs Debian's Slurm (install-deps.sh
+# 7. the DAG under a real Slurm scheduler: installs Debian's Slurm (install-deps.sh
 # --slurm), starts a single-node Slurm of its own; make -j4 RUN="srun -n1 -c1" gives the local
 # run's content hashes; an impact cancelled with scancel resumes from its checkpoint (~35 s,
 # ~45 s when it installs the packages). Skips only when not root or Slurm cannot be installed.

@@ -1,4 +1,4 @@
-# Tests of the analysis library and the label/fit stages (issue 5). Included from tests/CMakeLists.txt.
+# Tests of the analysis library and the label/fit stages. Included from tests/CMakeLists.txt.
 include(GoogleTest)
 if(TARGET fragsim_analysis)
   find_package(Boost REQUIRED)  # Boost.Graph (headers): an independent check of the labelling

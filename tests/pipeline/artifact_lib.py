@@ -229,7 +229,7 @@ def check_generic(path, schema, stage, documented_units=None, documented=True):
 
 
 def check_xdmf(path, shapes=None, dtypes=None):
-    """The artifact's sidecar against every HDF5 file it references (check_xdmf.py, issue 15): each
+    """The artifact's sidecar against every HDF5 file it references (check_xdmf.py): each
     dataset exists with the stated dimensions and type (`shapes`, `dtypes`: unused, kept for the
     callers; the files themselves are read)."""
     if os.path.dirname(os.path.abspath(__file__)) not in sys.path:

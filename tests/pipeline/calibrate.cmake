@@ -1,4 +1,4 @@
-# Tests of the tensile scene and the calibrate stage (issue 4). Included from tests/CMakeLists.txt.
+# Tests of the tensile scene and the calibrate stage. Included from tests/CMakeLists.txt.
 include(GoogleTest)
 if(TARGET fragsim_scene_tensile)
   fragsim_unit_test(test_tensile_analysis test_tensile_analysis.cpp 120 fragsim_scene_tensile)

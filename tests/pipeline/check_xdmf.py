@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Every XDMF sidecar against the HDF5 files it references (issue 15; src/fragsim/io/xdmf.hpp).
+"""Every XDMF sidecar against the HDF5 files it references (src/fragsim/io/xdmf.hpp).
 
 usage: check_xdmf.py PATH...     (.xmf files, or folders searched recursively for them)
        check_xdmf.py --self-test (the checker on synthetic sidecars, good and broken)

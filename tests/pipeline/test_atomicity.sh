@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Pipeline test 3 (issue 3): atomic artifacts. A stage killed (SIGKILL, SIGTERM) while it computes
+# Pipeline test 3: atomic artifacts. A stage killed (SIGKILL, SIGTERM) while it computes
 # or while it writes never leaves its target (at most a *.tmp.<pid>), and never damages a target
 # that was already there; a stage that fails leaves no target and no temporary.
 # Usage: test_atomicity.sh STAGE_BIN_DIR SOURCE_DIR

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Pipeline test (issue 12, items 1-3): damaged or wrong input artifacts at the tiny scale.
+# Pipeline test: damaged or wrong input artifacts at the tiny scale.
 #  1. A checkpoint changed after it was written (one bit of /state/position_m flipped after a
 #     SIGTERM) is discarded with a message and the run restarts from step 0: the result is
 #     bit-identical to an uninterrupted run and fragsim-verify passes it.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Pipeline test 4 (issue 3): bad input. Every bad parameter file, scale file, input artifact or
+# Pipeline test 4: bad input. Every bad parameter file, scale file, input artifact or
 # command line makes the stage exit non-zero (1: bad input, 2: bad command line) with a message
 # on stderr naming the file and the key (or dataset), and leaves no output file.
 # Usage: test_bad_input.sh STAGE_BIN_DIR SOURCE_DIR [GROUP]
@@ -45,7 +45,7 @@ refused_cases refused_with_edit pack_edits pack $(pack_args sphere)
 bond_edits=(
   "$P/beams.toml" 's/^diameter_m = .*/diameter_m = 0.0/'
   "out of range (bond): elastic.diameter_m = 0 in beams.toml" "$P/beams.toml|elastic.diameter_m"
-  # Model variants (issue 10): an unknown name fails naming the file and the key.
+  # Model variants: an unknown name fails naming the file and the key.
   "$P/beams.toml" 's/^bending_variant = .*/bending_variant = "printd"/'
   "unknown beam law: elastic.bending_variant = \"printd\"" "$P/beams.toml|elastic.bending_variant|printed"
   "$P/beams.toml" 's/^strain_term = .*/strain_term = "cubed"/'
@@ -161,7 +161,7 @@ refused "a dataset with a wrong row count (particles/radius_m one short)" 1 "$TM
   $(bond_args bar "$TMP/rows.h5")
 
 # A value changed after commit (the stored content hash no longer matches): every stage verifies
-# its inputs' content hashes before using them (issue 12; more cases in test_bad_artifacts.sh).
+# its inputs' content hashes before using them (more cases in test_bad_artifacts.sh).
 spoil "$TMP/tampered.h5" 'd = f["particles/position_m"]; a = d[()]; a[0, 0] += 1e-9; d[...] = a'
 refused "a position changed after commit (content hash mismatch)" 1 "$TMP/tampered.h5|content hash" bond \
   $(bond_args bar "$TMP/tampered.h5")

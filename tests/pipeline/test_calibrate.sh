@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Pipeline test of the calibrate stage (issue 4): pack -> bond the tiny bar, calibrate it, then
+# Pipeline test of the calibrate stage: pack -> bond the tiny bar, calibrate it, then
 # assert from the artifact that the loop reached the SPEC §3 targets, that the update rule was the
 # documented one, that the two-rate quasi-static check ran and its figures are recorded; draw the
 # figure; and check that a loop that cannot converge fails without leaving an artifact.

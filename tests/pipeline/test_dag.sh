@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Pipeline test 5 (issue 3): the DAG, through the project's Makefile (SCALE=tiny, a scratch
+# Pipeline test 5: the DAG, through the project's Makefile (SCALE=tiny, a scratch
 # DATA_ROOT, BUILD = the build folder under test). `make specimens` builds the four artifacts; a
 # second make runs no stage; touched parameter files (contents unchanged) or an edited comment
 # rerun nothing (stages depend on stamps of the values they read: Makefile, fragsim-params); an

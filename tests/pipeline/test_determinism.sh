@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Pipeline test 2 (issue 3): determinism. Same parameters and seed -> bit-identical datasets and
+# Pipeline test 2: determinism. Same parameters and seed -> bit-identical datasets and
 # equal content hashes (the creation time differs and is in no hash), with 1 or 2 threads; a
 # different seed -> different artifacts.
 # Usage: test_determinism.sh STAGE_BIN_DIR SOURCE_DIR

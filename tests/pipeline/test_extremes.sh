@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Pipeline test (issue 11 item 3): the knobs at their extremes, on the tiny scale. Every case ends
+# Pipeline test: the knobs at their extremes, on the tiny scale. Every case ends
 # in a correct result (checked) or in a clear refusal (exit 1, the key named, no output file); none
 # may hang, crash or write NaN. The README's table "Extremes" lists the cases and their outcomes.
 # Usage: test_extremes.sh STAGE_BIN_DIR SOURCE_DIR

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The fuzz suite of issue 12: generated bad input for every stage at the tiny scale.
+"""The fuzz suite: generated bad input for every stage at the tiny scale.
 
 Usage: test_fuzz.py STAGE_BIN_DIR SOURCE_DIR [--family NAME] [--list] [--only SUBSTRING] [--keep] [--timeout S]
 

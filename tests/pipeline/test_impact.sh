@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The impact stage at the tiny scale (issue 4): determinism; resume after SIGKILL ends
+# The impact stage at the tiny scale: determinism; resume after SIGKILL ends
 # bit-identical to an uninterrupted run; SIGTERM leaves a checkpoint and exits non-zero; a
 # checkpoint from other parameters is refused; bad v_i and an unstable dt are refused.
 # Usage: test_impact.sh STAGE_BIN_DIR SOURCE_DIR
@@ -102,7 +102,9 @@ check "the Gear run left a checkpoint with its history" "$PY" -c "import h5py, s
 f = h5py.File('gear_term.h5.ckpt', 'r')
 names = f['state'].attrs['integrator_arrays'].split(',')
 widths = list(f['state/integrator_widths'][()])
-sys.exit(0 if names == [f'{q}_{k}' for k in range(6) for q in ('translation', 'rotation')] and widths == [3, 4] * 6 and all(f['state/integrator/' + n].shape[1:] == (w,) for n, w in zip(names, widths)) else 1)"
+expected = [f'{q}_{k}' for k in range(6) for q in ('translation', 'rotation')]
+shapes_ok = all(f['state/integrator/' + n].shape[1:] == (w,) for n, w in zip(names, widths))
+sys.exit(0 if names == expected and widths == [3, 4] * 6 and shapes_ok else 1)"
 impact gear_term.h5 "${GEAR[@]}" 2>gear_resume.log
 check "the Gear rerun resumes from the checkpoint" grep -q "resumed from" gear_resume.log
 check "resumed Gear run: bit-identical to the uninterrupted one" same_artifacts gear_straight.h5 gear_term.h5

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Pipeline test (issue 5): `make SCALE=tiny fit` from clean in a scratch DATA_ROOT runs pack, bond,
+# Pipeline test: `make SCALE=tiny fit` from clean in a scratch DATA_ROOT runs pack, bond,
 # calibrate, impact, label and fit. Checks: the fragments artifact against its impact (the
 # labelling recomputed here from the impact's intact beams; particle counts add to N, masses to
 # M_tot; per-fragment sums; summary and M2/M1 of SPEC §5.8), units, content hash and sidecar; its
@@ -202,7 +202,7 @@ refused "fit with m_o_start outside m_o_limits" "$S/bad.h5" "m_o_limits" \
 sed 's/^vth_rule = .*/vth_rule = "median"/' "$S/analysis.toml" > "$S/bad_rule/analysis.toml"
 refused "fit with an unknown vth_rule" "$S/bad.h5" "vth_rule" \
   "$STAGES/fragsim-fit" --params "$S/bad_rule/analysis.toml" --in "$S/frag_v160_r0.h5" -o "$S/bad.h5"
-# the study's definitions (issue 15): range-checked, the file and key named; a two-part speed not in the scan
+# the study's definitions: range-checked, the file and key named; a two-part speed not in the scan
 for bad in 's/^onset_level = .*/onset_level = 1.0/:regimes.onset_level' 's/^split_mass = .*/split_mass = 0.0/:two_part.split_mass' \
            's/^large_size_range = .*/large_size_range = [0.5, 0.3]/:q3.large_size_range'; do
   mkdir -p "$S/bad_${bad##*:}"

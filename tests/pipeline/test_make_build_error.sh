@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Pipeline test 5c (issue 3): a failing build stops the DAG. The executables are nodes of the DAG
+# Pipeline test 5c: a failing build stops the DAG. The executables are nodes of the DAG
 # (Makefile: `build`), so when `cmake --build` fails, make must fail before any stage runs with
 # executables that may be stale. A build folder whose cache is unusable makes cmake --build fail
 # for sure (the stage executables are links to those under test).

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Pipeline test 5b (issue 3): `make -n` tells what a make would run. With everything up to date it
+# Pipeline test 5b: `make -n` tells what a make would run. With everything up to date it
 # lists no stage command, nor after touching every parameter file; after an edited value it lists
 # exactly the stages that read it and everything downstream (the phony `build` node's and the
 # parameter stamps' own lines are left out by the filter); and a dry run rewrites no artifact.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Pipeline test (issue 13, item 3): the DAG under a real Slurm scheduler. It installs Debian's
+# Pipeline test: the DAG under a real Slurm scheduler. It installs Debian's
 # Slurm through the project's dependency script (pipeline/install-deps.sh --slurm), starts a
 # single-node Slurm of its own (munged, slurmctld, slurmd on localhost as root, everything in its
 # scratch folder, on free ports), and then:

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Pipeline test 1 (issue 3): pack -> bond at the tiny scale for the sphere and the bar, then the
+# Pipeline test 1: pack -> bond at the tiny scale for the sphere and the bar, then the
 # artifacts' contents, figures, units, provenance and XDMF sidecars (artifact_checks.py).
 # Usage: test_smoke.sh STAGE_BIN_DIR SOURCE_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" smoke "$@"

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Pipeline test (issue 11): `make SCALE=tiny tradeoff` from clean in a scratch DATA_ROOT runs the
+# Pipeline test: `make SCALE=tiny tradeoff` from clean in a scratch DATA_ROOT runs the
 # speed-accuracy map of the tiny scale's [tradeoff] (params/scale/tiny.toml): the elastic scene per
 # integrator and dt plus the two reference runs, the breaking impact's ensembles, the tradeoff
 # stage, figure 12 and the report's section. Checks:

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Pipeline test (report issue): fragsim-verify on a pack -> bond chain at the tiny scale, made in
+# Pipeline test: fragsim-verify on a pack -> bond chain at the tiny scale, made in
 # the scratch folder with relative paths (as make records them). Checks: the intact chain passes
 # (from its folder, and from elsewhere with --root; one artifact checked once however many
 # consumers read it); each of these fails (exit 1) with a message naming the bad file:

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Pipeline test (issue 12, items 4-12): values that would void a result, or that used to be refused
+# Pipeline test: values that would void a result, or that used to be refused
 # for the wrong cause. Each is refused at the tiny scale with exit 1, a message naming the file and
 # the key, and no output file (no target, sidecar, checkpoint or temporary); the legitimate
 # neighbours of some (a strong but resolvable damping) run. Also: a killed run's temporaries are

@@ -318,7 +318,7 @@ TEST(CrackSpacing, TimesAreContactTimesAfterFirstContactThenTheEnd) {
   EXPECT_EQ(analyze_cracks(s.input(-1.0, 4e-6, 3e-5), CrackConfig{}).time_s, std::vector<double>{3e-5});
 }
 
-// Cracks over time (issue 15): uniform damage first, meridional cracks from a known time on. The
+// Cracks over time: uniform damage first, meridional cracks from a known time on. The
 // crack count per recorded time is 0 before it and n from the first recorded time after it: the
 // onset, with the spacing 2 pi / n there and at the end.
 TEST(CrackOnset, IsTheFirstRecordedTimeWithCracks) {

@@ -1,4 +1,4 @@
-// First diffuse damage (SPEC §5.3, issue 15): the centroid of the first breaks, on synthetic break
+// First diffuse damage (SPEC §5.3): the centroid of the first breaks, on synthetic break
 // events with a known answer: its height above the plate and offset from the load axis in units
 // of D, and the time after first contact.
 #include <gtest/gtest.h>

@@ -134,7 +134,7 @@ TEST(Study, DeterministicAndIndependentOfInputOrder) {
   EXPECT_THROW(analyze_study(in, c), std::invalid_argument);
 }
 
-// ---- the study's definitions (issue 15) -----------------------------------------------------
+// ---- the study's definitions ----------------------------------------------------------------
 
 namespace {
 double normal(Rng& rng) {  // Box–Muller

@@ -136,7 +136,7 @@ TEST(HertzReference, CvodeContactTimeMatchesClosedForm) {
   EXPECT_NEAR(peak / (0.5 * M * 100.0 * 100.0), 1.0, 1e-3);  // all kinetic energy stored at x_max
 }
 
-// Each scene computes only what it needs (issue 11): with (P5) off the run must be the run with
+// Each scene computes only what it needs: with (P5) off the run must be the run with
 // thresholds no beam can reach, bit for bit; the neighbour skin is cost only; dt_fraction gives
 // that fraction of the critical step.
 TEST(ImpactSceneKnobs, BreakingOffEqualsUnreachableThresholds) {

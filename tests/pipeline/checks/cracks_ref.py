@@ -119,7 +119,7 @@ def check_cracks(check, name, imp, f):
           and np.allclose(c['crack_prominence'][()], end_prom if want_az else [], rtol=1e-9),
           f'{name}: {status}, {C["n_cracks"]} cracks at {[round(math.degrees(a)) for a in want_az]} deg, '
           f'spacing {math.degrees(C["spacing_rad"]):.4g} deg (the end row)')
-    # the crack onset (issue 15): the first row with at least onset_min_cracks cracks
+    # the crack onset: the first row with at least onset_min_cracks cracks
     rows = [k for k in range(len(times)) if c['n_azimuths'][k] >= C['min_breaks'] and c['n_cracks'][k] >= C['onset_min_cracks']]
     if rows:
         k = rows[0]

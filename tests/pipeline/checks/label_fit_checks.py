@@ -114,7 +114,7 @@ with h5py.File(fit, 'r') as f:
     for rule in ('m2m1_peak', 'largest_level'):
         a = f[f'threshold/{rule}'].attrs
         check(a['status'] in ('ok', 'at_lower_edge', 'at_upper_edge', 'undefined'), f'threshold/{rule}: {a["status"]}, {a["speed_m_s"]:g} m/s')
-    # the study's definitions (issue 15): the M2/M1 peak is v_th's rule, the same number
+    # the study's definitions: the M2/M1 peak is v_th's rule, the same number
     for name in ('onset', 'second_peak', 'm2m1_peak'):
         a = f[f'threshold_definitions/{name}'].attrs
         check(a['status'] in ('ok', 'at_lower_edge', 'at_upper_edge', 'undefined'), f'threshold_definitions/{name}: {a["status"]}')
@@ -179,7 +179,7 @@ missing = [(k, w) for w in wheres for k in keys if (k, w) not in per]
 check(not missing, f'results.tex: {len(keys)} \\fsv keys for each of {wheres} (missing {missing[:5]})')
 extra = sorted({k for k, _ in per} - set(keys))
 check(not extra, f'results.tex: no undocumented \\fsv keys ({extra})')
-# every XDMF sidecar under DATA_ROOT against the HDF5 files it references (issue 15): the
+# every XDMF sidecar under DATA_ROOT against the HDF5 files it references: the
 # fragments' temporal collection takes the impact's snapshots from the impact artifact
 import check_xdmf
 sidecars = check_xdmf.find_sidecars([data])

@@ -139,7 +139,7 @@ def param_cases(src, rng):
             break
     add('bond', 'sphere', 'param', 'scale: unknown section [bondnig]', kind='unknown_section', file='scale',
         section='bondnig', key='sphere.diameter_m', op='unknown_section', value='3.0e-3', base_value=None)
-    # Issue 12's own cases (items 4, 6-11), as parameter mutations
+    # Values that would void a result (as in test_void_params.sh), as parameter mutations
     for stage, stem, k, lit, shape in [
             ('pack', 'packing', 'compaction.damping_normal', '1e6', 'sphere'),
             ('pack', 'packing', 'gas.box_volume_factor', '2.0001', 'sphere'),

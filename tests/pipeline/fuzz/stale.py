@@ -14,7 +14,7 @@ def control_cases():
     return out
 
 
-# Files left in the output folder by an earlier run (issue 12 items 1 and 12): a stale temporary of
+# Files left in the output folder by an earlier run: a stale temporary of
 # the same target must be removed and the run must give the good result; a checkpoint that is no
 # checkpoint of this run must be discarded (the run from step 0 gives the good result) or refused
 # naming it.

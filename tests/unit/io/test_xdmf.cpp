@@ -95,7 +95,7 @@ TEST(Xdmf, TimesMakeATemporalCollection) {
   EXPECT_EQ(count(xml, "<Grid "), 3U);
 }
 
-// Issue 15: static point sets beside a temporal collection whose steps take positions and some
+// Static point sets beside a temporal collection whose steps take positions and some
 // fields from another artifact (the impact's snapshots), named relative to the sidecar's folder.
 TEST(Xdmf, SeriesBesideStaticSetsWithAnExternalFile) {
   TempDir dir;
