@@ -5,7 +5,6 @@
 #include <numeric>
 #include <stdexcept>
 
-
 namespace fragsim::analysis {
 
 std::string_view to_string(FirstDamageStatus s) {
