@@ -70,8 +70,11 @@ class Simulation {
   void particles_changed() { store_changed_ = true; }
   /// The store, moved out at the end of a run (the simulation is not stepped again).
   [[nodiscard]] ParticleStore release_particles() { return std::move(particles_); }
+  /// Read only: the force field keeps which beams are intact (restore() re-reads it), so the
+  /// flags change through steps and restore() alone.
   [[nodiscard]] const BeamStore& beams() const { return beams_; }
-  [[nodiscard]] BeamStore& beams() { return beams_; }
+  /// The beams, moved out at the end of a run (the simulation is not stepped again).
+  [[nodiscard]] BeamStore release_beams() { return std::move(beams_); }
   [[nodiscard]] ForceField& forces() { return forces_; }
   [[nodiscard]] const ForceField& forces() const { return forces_; }
   [[nodiscard]] const SimulationConfig& config() const { return config_; }

@@ -85,7 +85,7 @@ StiffeningResult stiffen_and_relax(ParticleStore& p, BeamStore& b, const HertzCo
   }
   StiffeningResult out{cfg.dt_s, max_speed(sim.particles())};
   p = sim.release_particles();
-  b = std::move(sim.beams());
+  b = sim.release_beams();
   b.reset_rest_state(p);
   for (auto& v : p.velocity_m_s) v.setZero();
   for (auto& w : p.angular_velocity_rad_s) w.setZero();
