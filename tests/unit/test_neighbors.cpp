@@ -3,6 +3,7 @@
 // slot order, for any cloud the scenes reach; it must ask for a rebuild exactly when a sphere has
 // moved more than skin/2 since the last build (the Verlet-list guarantee that no contact is missed).
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
 #include <cstdio>
@@ -153,24 +154,29 @@ TEST(NeighborList, MatchesBruteForceOnDegenerateClouds) {
 // The late stage of an impact: fragments (tight clumps of spheres) scattered over a slab whose
 // bounding box is ~40 times the clumps' cells, so the grid hashes its occupied cells (more than 4
 // cells per sphere) at the natural cell size; clumps touch each other here and there.
-// With 240 clumps the occupied cells pass kMinParallelLoop, so each thread walks its own share of
-// them (the sorted-key walk starts at a binary search there).
+// With 240 clumps the occupied cells pass kMinParallelLoop, so at 2 threads each walks its own share
+// of them (the sorted-key walk starts at a binary search there); 1 thread walks them all.
 TEST(NeighborList, SpreadingFragmentsMatchBruteForce) {
-  for (const int clumps : {60, 240}) {
-    std::mt19937_64 rng(8);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    const double D = 2 * kR, skin = 0.2 * D;
-    ParticleStore p;
-    for (int clump = 0; clump < clumps; ++clump) {
-      const Vec3 centre(100 * D * u(rng), 100 * D * u(rng), 8 * D * u(rng));
-      for (int k = 0; k < 30; ++k)
-        p.add_sphere(centre + 3 * D * Vec3(u(rng), u(rng), u(rng)), (0.8 + 0.2 * u(rng)) * kR, 3000.0);
+  const int saved_threads = omp_get_max_threads();
+  for (const int threads : {1, 2}) {
+    for (const int clumps : {60, 240}) {
+      omp_set_num_threads(threads);
+      std::mt19937_64 rng(8);
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      const double D = 2 * kR, skin = 0.2 * D;
+      ParticleStore p;
+      for (int clump = 0; clump < clumps; ++clump) {
+        const Vec3 centre(100 * D * u(rng), 100 * D * u(rng), 8 * D * u(rng));
+        for (int k = 0; k < 30; ++k)
+          p.add_sphere(centre + 3 * D * Vec3(u(rng), u(rng), u(rng)), (0.8 + 0.2 * u(rng)) * kR, 3000.0);
+      }
+      NeighborList list(skin);
+      list.build(p);
+      const std::size_t pairs = expect_equal_to_brute_force(list, p, skin, "spreading fragments");
+      EXPECT_GT(pairs, 2u * p.size());  // the clumps give the test neighbours to find
     }
-    NeighborList list(skin);
-    list.build(p);
-    const std::size_t pairs = expect_equal_to_brute_force(list, p, skin, "spreading fragments");
-    EXPECT_GT(pairs, 2u * p.size());  // the clumps give the test neighbours to find
   }
+  omp_set_num_threads(saved_threads);
 }
 
 // Periodic box (the gas phase of the packing, SPEC §2.1): the list equals brute force through the
