@@ -193,7 +193,7 @@ TEST(Visitors, TextColumnsSharedFieldsAndLegends) {
                std::invalid_argument);
   io::schema::Reader v(in);
   EXPECT_THROW(v.derived("legend", std::string("0 on"), ""), io::ArtifactError);
-  // a text column too short for its dimension says so (it once said "expected 0")
+  // a text column too short for its dimension says so, not "expected 0"
   io::schema::Reader fresh(in);
   std::vector<Row> rows;
   try {

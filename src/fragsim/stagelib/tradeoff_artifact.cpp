@@ -125,12 +125,12 @@ void describe_ensemble_means(V& v, Items& rows, std::string_view dim) {
 
 /// The results of a tensile test the map compares (the survey stage's), as columns and as the
 /// reference's attributes.
-struct TensileResult {
+struct TensileResultColumn {
   const char* name;
   const char* units;
   double SurveyRate::*member;
 };
-constexpr TensileResult kTensileResults[] = {
+constexpr TensileResultColumn kTensileResults[] = {
     {"youngs_modulus_Pa", "Pa", &SurveyRate::youngs_modulus_Pa},
     {"poisson_ratio", "1", &SurveyRate::poisson_ratio},
     {"strength_Pa", "Pa", &SurveyRate::strength_Pa},
